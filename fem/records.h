@@ -1,0 +1,47 @@
+// What the FEM reports. Column names and signs match the DEM's (dem/records.h).
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+namespace rockcreep::fem {
+
+struct HistorySample {
+  std::int64_t step = 0;
+  double time = 0;               // s
+  int stage = 0;
+  double axial_stress = 0;       // Pa, compression positive
+  double confining_stress = 0;   // Pa
+  double axial_strain = 0;       // -, shortening positive
+  double lateral_strain = 0;     // -, dilation negative
+  double volumetric_strain = 0;  // axial + 2 lateral
+  double max_damage = 0;         // -
+  double mean_damage = 0;        // -
+};
+
+enum class RunStatus { Completed, Failed, Stable, TimeLimit, Stopped };
+
+struct Result {
+  RunStatus status = RunStatus::Completed;
+  double time_to_failure = -1;            // s from the start of the hold stage that failed, -1 if none
+  double peak_axial_stress = 0;           // Pa (LoadStrain)
+  double min_axial_strain_rate = 0;       // 1/s
+  double secondary_axial_strain_rate = 0; // 1/s
+  double min_lateral_strain_rate = 0;     // 1/s
+  double secondary_lateral_strain_rate = 0;
+  std::int64_t dofs = 0;
+  std::int64_t steps = 0;
+  double wall_time = 0;                   // s
+};
+
+class Observer {
+ public:
+  virtual ~Observer() = default;
+  virtual void on_sample(const HistorySample &) {}
+  virtual void on_message(const std::string &) {}
+  // Called with the path stem the engine should write fields to, or empty for no fields.
+  virtual std::string field_output_stem() { return {}; }
+  virtual bool stop_requested() { return false; }
+};
+
+}  // namespace rockcreep::fem
