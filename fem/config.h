@@ -16,33 +16,36 @@ struct Material {
   double youngs_modulus = 12.4e9;  // Pa
   double poisson_ratio = 0.29;     // -
   double reference_ucs = 47.27e6;  // Pa, the strength that "0.7 UCS" refers to
-  // Secondary (steady) creep: rate = creep_rate * exp(stress_sensitivity (s - threshold)/reference_ucs)
+  // Secondary (steady) creep: rate = creep_rate * (exp(stress_sensitivity (s - threshold)/reference_ucs) - 1)
   // or creep_rate * ((s - threshold)/reference_ucs)^creep_exponent, with s the Drucker-Prager
   // equivalent effective stress q + pressure_sensitivity * (-p) (p = mean stress, compression positive).
   CreepStressLaw stress_law = CreepStressLaw::Exponential;
-  double creep_rate = 1e-12;           // 1/s
-  double stress_sensitivity = 20.0;    // - (exponential)
-  double creep_exponent = 3.0;         // - (power)
-  double creep_threshold = 20e6;       // Pa, no creep below it (creep stabilises)
-  double pressure_sensitivity = 0.6;   // - (confinement lowers s and so the rate)
-  double dilatancy = 0.3;              // - plastic potential slope: volumetric/deviatoric flow ratio
+  double creep_rate = 1e-12;          // 1/s
+  double stress_sensitivity = 20.0;   // - (exponential)
+  double creep_exponent = 3.0;        // - (power)
+  double creep_threshold = 20e6;      // Pa, no creep below it (creep stabilises)
+  double pressure_sensitivity = 0.6;  // - (confinement lowers s and so the rate)
+  double dilatancy = 0.3;             // - plastic potential slope: volumetric/deviatoric flow ratio
   // Primary (decelerating) creep: a Kelvin element in deviatoric strain.
-  double primary_modulus = 60e9;       // Pa
-  double primary_viscosity = 1e15;     // Pa s
-  // Kachanov-Rabotnov damage: dD/dt = damage_rate ((s - threshold)/reference_ucs)^damage_exponent / (1-D)^damage_power
-  double damage_rate = 1e-7;           // 1/s
-  double damage_exponent = 6.0;        // -
-  double damage_power = 2.0;           // -
-  double critical_damage = 0.9;        // D at which the point has failed
+  double primary_modulus = 60e9;    // Pa
+  double primary_viscosity = 1e15;  // Pa s
+  // Kachanov-Rabotnov damage: dD/dt = damage_rate ((s - threshold)/reference_ucs)^damage_exponent /
+  // (1-D)^damage_power
+  double damage_rate = 1e-7;     // 1/s
+  double damage_exponent = 6.0;  // -
+  double damage_power = 2.0;     // -
+  double critical_damage = 0.9;  // D at which the point has failed
   bool damage_enabled = true;
 };
 
 struct Mesh {
-  double diameter = 0.05;   // m
-  double height = 0.10;     // m
-  int refinements = 1;      // global refinements of GridGenerator::cylinder
-  int degree = 1;           // Q1 or Q2
-  bool bonded_ends = false; // false: frictionless ends (axial only fixed); true: ends fixed radially too
+  double diameter = 0.05;    // m
+  double height = 0.10;      // m
+  int refinements = 1;       // global refinements of GridGenerator::cylinder
+  int degree = 1;            // Q1 or Q2
+  bool bonded_ends = false;  // false: frictionless ends (axial only fixed); true: ends fixed radially too
+  int axial_subdivisions =
+      2;  // coarse cells along the axis before refinement (GridGenerator::subdivided_cylinder)
 };
 
 enum class StageKind { Confine, LoadStrain, LoadStress, Hold, Unload };
@@ -50,14 +53,14 @@ enum class StageKind { Confine, LoadStrain, LoadStress, Hold, Unload };
 struct Stage {
   StageKind kind = StageKind::LoadStress;
   std::string name;
-  double confining_pressure = 0;   // Pa, on the hull from this stage on
-  double axial_strain_rate = 1e-5; // 1/s (LoadStrain)
-  double target_axial_stress = 0;  // Pa (LoadStress, Hold, Unload)
-  double stress_rate = 1e6;        // Pa/s (LoadStress, Unload)
+  double confining_pressure = 0;                              // Pa, on the hull from this stage on
+  double axial_strain_rate = 1e-5;                            // 1/s (LoadStrain)
+  double target_axial_stress = 0;                             // Pa (LoadStress, Hold, Unload)
+  double stress_rate = 1e6;                                   // Pa/s (LoadStress, Unload)
   double duration = std::numeric_limits<double>::infinity();  // s (Hold)
-  bool until_failure = false;      // Hold
-  double post_peak_fraction = 0.7; // LoadStrain stops when stress < fraction x peak after the peak
-  double max_axial_strain = 0.02;  // LoadStrain stops here anyway
+  bool until_failure = false;                                 // Hold
+  double post_peak_fraction = 0.7;  // LoadStrain stops when stress < fraction x peak after the peak
+  double max_axial_strain = 0.02;   // LoadStrain stops here anyway
 };
 
 struct Solver {
@@ -67,7 +70,13 @@ struct Solver {
   double max_damage_increment = 0.02;     // cap on the damage increment per step
   double newton_tolerance = 1e-8;         // relative residual
   int max_newton_iterations = 20;
-  double max_time = 1e9;                  // s, time limit of a run
+  double max_time = 1e9;  // s, time limit of a run
+  // Added with fem/run.h (defaults keep the agreed behaviour):
+  double min_timestep = 1e-3;         // s, a step that will not converge at this size is a failure
+  int min_steps_per_ramp = 10;        // load and unload ramps take at least this many steps
+  double linear_tolerance = 1e-10;    // relative residual of the Krylov solver
+  double stable_strain_rate = 1e-14;  // 1/s, a hold creeping slower than this with no active flow is stable
+  int field_output_every = 0;         // write fields every N steps (0: at the end of each stage only)
 };
 
 struct Config {

@@ -8,7 +8,7 @@ namespace rockcreep::fem {
 
 struct HistorySample {
   std::int64_t step = 0;
-  double time = 0;               // s
+  double time = 0;  // s
   int stage = 0;
   double axial_stress = 0;       // Pa, compression positive
   double confining_stress = 0;   // Pa
@@ -23,15 +23,15 @@ enum class RunStatus { Completed, Failed, Stable, TimeLimit, Stopped };
 
 struct Result {
   RunStatus status = RunStatus::Completed;
-  double time_to_failure = -1;            // s from the start of the hold stage that failed, -1 if none
-  double peak_axial_stress = 0;           // Pa (LoadStrain)
-  double min_axial_strain_rate = 0;       // 1/s
-  double secondary_axial_strain_rate = 0; // 1/s
-  double min_lateral_strain_rate = 0;     // 1/s
+  double time_to_failure = -1;             // s from the start of the hold stage that failed, -1 if none
+  double peak_axial_stress = 0;            // Pa (LoadStrain)
+  double min_axial_strain_rate = 0;        // 1/s
+  double secondary_axial_strain_rate = 0;  // 1/s
+  double min_lateral_strain_rate = 0;      // 1/s
   double secondary_lateral_strain_rate = 0;
   std::int64_t dofs = 0;
   std::int64_t steps = 0;
-  double wall_time = 0;                   // s
+  double wall_time = 0;  // s
 };
 
 class Observer {

@@ -1,0 +1,32 @@
+# FEM engine: deal.II viscoplastic-damage model of the cylinder, and the SUNDIALS 0-D material-point driver.
+# deal.II is found here only, so the rest of the tree builds without it (DESIGN.md).
+find_package(deal.II 9.4 REQUIRED
+  HINTS ${DEAL_II_DIR} $ENV{DEAL_II_DIR} /usr/share/deal.II/cmake /usr/share/cmake/deal.II /usr/lib/cmake/deal.II)
+
+# deal.II's imported targets (deal.ii = release, deal.ii.g = debug) carry no include directories or
+# definitions in 9.4, so one interface target bundles them; a Debug build gets the debug library, every
+# other build type the release one.
+# deal.IIConfig.cmake names its exported targets but leaves including them to DEAL_II_SETUP_TARGET; do it
+# here, and make them global (imported targets are directory-scoped) so that tests/ and benchmarks/ see them.
+if(NOT TARGET ${DEAL_II_TARGET_RELEASE})
+  include(${DEAL_II_TARGET_CONFIG})
+endif()
+set_target_properties(${DEAL_II_TARGET_DEBUG} ${DEAL_II_TARGET_RELEASE} PROPERTIES IMPORTED_GLOBAL TRUE)
+add_library(rockcreep_dealii INTERFACE)
+set(_dealii_includes ${DEAL_II_INCLUDE_DIRS})
+list(REMOVE_ITEM _dealii_includes /usr/include)  # -isystem /usr/include breaks #include_next in libstdc++
+target_include_directories(rockcreep_dealii SYSTEM INTERFACE ${_dealii_includes})
+target_compile_definitions(rockcreep_dealii INTERFACE ${DEAL_II_USER_DEFINITIONS}
+  $<IF:$<CONFIG:Debug>,${DEAL_II_USER_DEFINITIONS_DEBUG},${DEAL_II_USER_DEFINITIONS_RELEASE}>)
+target_link_libraries(rockcreep_dealii INTERFACE
+  debug ${DEAL_II_TARGET_DEBUG} optimized ${DEAL_II_TARGET_RELEASE})
+target_link_options(rockcreep_dealii INTERFACE -rdynamic)
+
+add_library(rockcreep_fem
+  validate.cc
+  run.cc
+  law.cc
+)
+target_include_directories(rockcreep_fem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(rockcreep_fem PUBLIC rockcreep_dealii)
+rockcreep_target_defaults(rockcreep_fem)

@@ -1,0 +1,202 @@
+// Viscoplastic-damage law: backward-Euler return map and its consistent tangent (fem/LAW.md §3–4).
+#include "fem/law.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace rockcreep::fem {
+
+using dealii::outer_product;
+using dealii::unit_symmetric_tensor;
+
+namespace {
+const Stress identity = unit_symmetric_tensor<3>();
+// A deviatoric trial stress below this (Pa) has no direction; flow is then switched off.
+constexpr double tiny_stress = 1e-6;
+// exp() argument cap: creep rates beyond exp(700) are meaningless and would overflow.
+constexpr double max_exponent = 700;
+}  // namespace
+
+ViscoplasticDamageLaw::ViscoplasticDamageLaw(const Material &material) : m_(material) {
+  G_ = m_.youngs_modulus / (2 * (1 + m_.poisson_ratio));
+  K_ = m_.youngs_modulus / (3 * (1 - 2 * m_.poisson_ratio));
+  stiffness_ = 2 * G_ * dealii::deviator_tensor<3>() + K_ * outer_product(identity, identity);
+}
+
+Strain ViscoplasticDamageLaw::elastic_strain(const Stress &stress) const {
+  return dealii::deviator(stress) / (2 * G_) + dealii::trace(stress) / (9 * K_) * identity;
+}
+
+double ViscoplasticDamageLaw::equivalent_stress(const Stress &stress) const {
+  const Stress s = dealii::deviator(stress);
+  const double q = std::sqrt(1.5 * (s * s));
+  const double p = -dealii::trace(stress) / 3;  // compression positive
+  return q - m_.pressure_sensitivity * p;
+}
+
+// phi(s) = A (exp(b x) - 1) or A x^n with x = <s - s_th> / sigma_ref (LAW.md eq. 5).
+double ViscoplasticDamageLaw::creep_rate(double s) const {
+  if (s <= m_.creep_threshold || m_.creep_rate == 0) return 0;
+  const double x = (s - m_.creep_threshold) / m_.reference_ucs;
+  if (m_.stress_law == CreepStressLaw::Exponential)
+    return m_.creep_rate * std::expm1(std::min(m_.stress_sensitivity * x, max_exponent));
+  return m_.creep_rate * std::pow(x, m_.creep_exponent);
+}
+
+double ViscoplasticDamageLaw::creep_rate_derivative(double s) const {
+  if (s <= m_.creep_threshold || m_.creep_rate == 0) return 0;
+  const double x = (s - m_.creep_threshold) / m_.reference_ucs;
+  if (m_.stress_law == CreepStressLaw::Exponential)
+    return m_.creep_rate * m_.stress_sensitivity / m_.reference_ucs *
+           std::exp(std::min(m_.stress_sensitivity * x, max_exponent));
+  return m_.creep_rate * m_.creep_exponent / m_.reference_ucs * std::pow(x, m_.creep_exponent - 1);
+}
+
+// B(s) = A_D <(s - s_th)/sigma_ref>^m (LAW.md eq. 7).
+double ViscoplasticDamageLaw::damage_drive(double s) const {
+  if (!m_.damage_enabled || s <= m_.creep_threshold) return 0;
+  const double x = (s - m_.creep_threshold) / m_.reference_ucs;
+  return m_.damage_rate * std::pow(x, m_.damage_exponent);
+}
+
+double ViscoplasticDamageLaw::damage_drive_derivative(double s) const {
+  if (!m_.damage_enabled || s <= m_.creep_threshold) return 0;
+  const double x = (s - m_.creep_threshold) / m_.reference_ucs;
+  return m_.damage_rate * m_.damage_exponent / m_.reference_ucs * std::pow(x, m_.damage_exponent - 1);
+}
+
+LawRates ViscoplasticDamageLaw::rates(const Stress &effective_stress, const LawState &state) const {
+  LawRates r;
+  const Stress dev = dealii::deviator(effective_stress);
+  const double q = std::sqrt(1.5 * (dev * dev));
+  const double s = equivalent_stress(effective_stress);
+  if (std::isfinite(m_.primary_viscosity))
+    r.primary_strain = (1.5 * dev - m_.primary_modulus * state.primary_strain) / m_.primary_viscosity;
+  const double gamma_dot = q > tiny_stress ? creep_rate(s) : 0;
+  r.accumulated_viscoplastic_strain = gamma_dot;
+  if (gamma_dot > 0) r.viscoplastic_strain = gamma_dot * (1.5 * dev / q + m_.dilatancy / 3 * identity);
+  if (m_.damage_enabled) r.damage = damage_drive(s) / std::pow(1 - state.damage, m_.damage_power);
+  return r;
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Backward-Euler step (LAW.md §3). With the Kelvin update eps_k = a eps_k^n + c s~ and the flow
+// direction (3/2) s~/q~ + (beta/3) I, the effective deviator stays parallel to its trial value
+// s~* = 2G (dev(eps - eps_vp^n) - a eps_k^n), so the whole step reduces to one scalar equation
+//     f(dg) = dg - dt phi(s(dg)) = 0,   s(dg) = (q* - 3G dg)/(1 + 2Gc) - mu (p* + K beta dg),
+// monotone in dg, solved by Newton from dg = 0 inside the bracket [0, dg(s = threshold)].
+// Damage then follows from the converged s with the stress frozen over the step, integrated exactly:
+//     (1 - D)^(k+1) = (1 - D^n)^(k+1) - (k+1) dt B(s).
+// ---------------------------------------------------------------------------------------------------
+LawUpdate ViscoplasticDamageLaw::update(const LawState &old, const Strain &strain, double dt) const {
+  LawUpdate out;
+  const double G = G_, K = K_, mu = m_.pressure_sensitivity, beta = m_.dilatancy;
+
+  // Kelvin (primary) element, backward Euler: eps_k = a eps_k^n + c s~.
+  double a = 1, c = 0;
+  if (dt > 0 && std::isfinite(m_.primary_viscosity)) {
+    a = 1 / (1 + dt * m_.primary_modulus / m_.primary_viscosity);
+    c = 1.5 * dt / m_.primary_viscosity * a;
+  }
+  const double h = 1 + 2 * G * c;
+
+  const Strain e_trial = dealii::deviator(strain - old.viscoplastic_strain) - a * old.primary_strain;
+  const Stress s_trial = 2 * G * e_trial;
+  const double q_trial = std::sqrt(1.5 * (s_trial * s_trial));
+  const double p_trial = -K * dealii::trace(strain - old.viscoplastic_strain);
+  const bool has_direction = q_trial > tiny_stress;
+  const Stress n_hat = has_direction ? Stress(s_trial / q_trial) : Stress();
+
+  const double s_gamma = -3 * G / h - mu * K * beta;  // ds/d(dg) < 0 for admissible parameters
+  auto s_of = [&](double dg) { return (q_trial - 3 * G * dg) / h - mu * (p_trial + K * beta * dg); };
+
+  // Scalar return map for the viscoplastic multiplier.
+  double dg = 0;
+  const double s0 = s_of(0);
+  if (dt > 0 && has_direction && creep_rate(s0) > 0) {
+    double lo = 0, hi = q_trial / (3 * G);
+    if (s_gamma < 0) hi = std::min(hi, (s0 - m_.creep_threshold) / (-s_gamma));
+    out.converged = false;
+    for (int it = 0; it < 200; ++it) {
+      const double s = s_of(dg);
+      const double f = dg - dt * creep_rate(s);
+      const double fp = 1 - dt * creep_rate_derivative(s) * s_gamma;
+      if (f < 0)
+        lo = dg;
+      else
+        hi = dg;
+      double next = dg - f / fp;
+      if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+      const double change = std::abs(next - dg);
+      dg = next;
+      if (change <= 1e-13 * dg || hi - lo <= 1e-15 * hi) {
+        out.converged = true;
+        break;
+      }
+    }
+  }
+
+  const double q_eff = (q_trial - 3 * G * dg) / h;
+  const double p_eff = p_trial + K * beta * dg;
+  const double s = q_eff - mu * p_eff;
+  const Stress sigma_eff = q_eff * n_hat - p_eff * identity;
+
+  out.state.viscoplastic_strain = old.viscoplastic_strain + dg * (1.5 * n_hat + beta / 3 * identity);
+  out.state.primary_strain = a * old.primary_strain + c * q_eff * n_hat;
+  out.state.accumulated_viscoplastic_strain = old.accumulated_viscoplastic_strain + dg;
+  out.viscoplastic_increment = dg;
+  {
+    const Strain d = out.state.primary_strain - old.primary_strain;
+    out.primary_increment = std::sqrt(2.0 / 3.0 * (d * d));
+  }
+  out.equivalent_stress = s;
+
+  // Damage with the stress frozen over the step.
+  double D = old.damage, dD_ds = 0;
+  const double B = dt > 0 ? damage_drive(s) : 0;
+  if (B > 0) {
+    const double k1 = m_.damage_power + 1;
+    const double R = std::pow(1 - old.damage, k1) - k1 * dt * B;
+    const double R_critical = std::pow(1 - m_.critical_damage, k1);
+    if (R <= R_critical) {
+      D = std::max(old.damage, m_.critical_damage);
+      out.failed = true;
+    } else {
+      D = 1 - std::pow(R, 1 / k1);
+      dD_ds = std::pow(R, 1 / k1 - 1) * dt * damage_drive_derivative(s);
+    }
+  }
+  if (old.damage >= m_.critical_damage) out.failed = true;
+  out.state.damage = D;
+  out.damage_increment = D - old.damage;
+  out.stress = (1 - D) * sigma_eff;
+
+  // Consistent tangent (LAW.md §4): implicit differentiation of the scalar equation, then the chain rule.
+  const Tangent P_dev = dealii::deviator_tensor<3>();
+  const Tangent IxI = outer_product(identity, identity);
+  Tangent d_sigma_eff;
+  Strain ds;  // total derivative of s with respect to the strain
+  if (has_direction) {
+    const Strain ds_partial = 3 * G / h * n_hat + mu * K * identity;
+    Strain d_dg;
+    if (dg > 0) {
+      const double g = dt * creep_rate_derivative(s);
+      d_dg = g / (1 - g * s_gamma) * ds_partial;
+    }
+    const Strain dq = (3 * G * n_hat - 3 * G * d_dg) / h;
+    const Strain dp = -K * identity + K * beta * d_dg;
+    d_sigma_eff = outer_product(n_hat, dq) +
+                  q_eff * (2 * G / q_trial) * (P_dev - 1.5 * outer_product(n_hat, n_hat)) -
+                  outer_product(identity, dp);
+    ds = ds_partial + s_gamma * d_dg;
+  } else {
+    d_sigma_eff = 2 * G / h * P_dev + K * IxI;
+    ds = mu * K * identity;
+  }
+  out.tangent = (1 - D) * d_sigma_eff - outer_product(sigma_eff, dD_ds * ds);
+  out.symmetric = dg == 0 && dD_ds == 0;
+  return out;
+}
+
+}  // namespace rockcreep::fem

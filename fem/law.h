@@ -1,0 +1,81 @@
+// The viscoplastic-damage constitutive law of the FEM (equations in fem/LAW.md).
+// Continuum sign convention inside (tension positive); rock-mechanics signs only in what a user sees.
+// The law is a value class with const methods (step-42 `ConstitutiveLaw` style): the 3D FEM calls
+// update() at each quadrature point, the 0-D driver calls rates(); both evaluate the same functions.
+#pragma once
+
+#include <deal.II/base/symmetric_tensor.h>
+
+#include "fem/config.h"
+
+namespace rockcreep::fem {
+
+using Strain = dealii::SymmetricTensor<2, 3>;
+using Stress = dealii::SymmetricTensor<2, 3>;
+using Tangent = dealii::SymmetricTensor<4, 3>;  // minor symmetries only; not major-symmetric in general
+
+// Internal variables of one material point (step-18 `PointHistory`).
+struct LawState {
+  Strain viscoplastic_strain;                  // secondary + tertiary inelastic strain, -
+  Strain primary_strain;                       // Kelvin (primary, recoverable) strain, deviatoric, -
+  double damage = 0;                           // D in [0, critical_damage]
+  double accumulated_viscoplastic_strain = 0;  // sum of the viscoplastic multiplier, -
+};
+
+// What one backward-Euler step of the law returns.
+struct LawUpdate {
+  Stress stress;                      // nominal Cauchy stress, Pa (tension positive)
+  Tangent tangent;                    // d stress / d strain, Pa (consistent with the discrete update)
+  LawState state;                     // internal variables at the end of the step
+  double equivalent_stress = 0;       // s of the effective stress at the end of the step, Pa
+  double viscoplastic_increment = 0;  // Delta gamma, -
+  double primary_increment = 0;       // equivalent norm sqrt(2/3) |Delta eps_k|, -
+  double damage_increment = 0;        // Delta D, -
+  bool failed = false;                // D reached critical_damage in this step
+  bool converged = true;              // the scalar return map converged
+  bool symmetric = true;              // tangent is major-symmetric (no flow, no damage growth)
+};
+
+// Rates of the internal variables at a given effective stress (for the 0-D ODE driver).
+struct LawRates {
+  Strain viscoplastic_strain;
+  Strain primary_strain;
+  double damage = 0;
+  double accumulated_viscoplastic_strain = 0;
+};
+
+class ViscoplasticDamageLaw {
+ public:
+  explicit ViscoplasticDamageLaw(const Material &material);
+
+  // One implicit step from `old` (end of the last accepted step) to total strain `strain` over `dt`.
+  // dt = 0 gives the instantaneous (elastic, damaged) response.
+  LawUpdate update(const LawState &old, const Strain &strain, double dt) const;
+
+  // Rates at the effective stress `effective_stress` and state `state` (the continuous law).
+  LawRates rates(const Stress &effective_stress, const LawState &state) const;
+
+  // Drucker-Prager equivalent stress s = q - mu p (p mean stress, compression positive), Pa.
+  double equivalent_stress(const Stress &stress) const;
+  // Secondary creep rate phi(s) of the viscoplastic multiplier, 1/s, and its derivative d phi / d s.
+  double creep_rate(double s) const;
+  double creep_rate_derivative(double s) const;
+  // Damage driving function B(s) = damage_rate <(s - threshold)/reference_ucs>^m, 1/s, and dB/ds.
+  double damage_drive(double s) const;
+  double damage_drive_derivative(double s) const;
+
+  // Undamaged elastic stiffness and compliance.
+  const Tangent &elastic_tangent() const { return stiffness_; }
+  Strain elastic_strain(const Stress &stress) const;
+
+  const Material &material() const { return m_; }
+  double shear_modulus() const { return G_; }
+  double bulk_modulus() const { return K_; }
+
+ private:
+  Material m_;
+  double G_, K_;
+  Tangent stiffness_;
+};
+
+}  // namespace rockcreep::fem

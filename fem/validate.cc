@@ -1,0 +1,127 @@
+// Configuration checks of the FEM engine: every field, its allowed range and unit in the message.
+#include <cmath>
+#include <sstream>
+#include <string>
+
+#include "fem/run.h"
+
+namespace rockcreep::fem {
+
+namespace {
+
+[[noreturn]] void fail(const std::string &key, double value, const std::string &allowed) {
+  std::ostringstream s;
+  s << "fem config: " << key << " = " << value << " is out of range (allowed: " << allowed << ")";
+  throw ConfigError(s.str());
+}
+
+void require(bool ok, const std::string &key, double value, const std::string &allowed) {
+  if (!ok || std::isnan(value)) fail(key, value, allowed);
+}
+
+void check_material(const Material &m) {
+  require(m.youngs_modulus > 0 && std::isfinite(m.youngs_modulus), "material.youngs_modulus",
+          m.youngs_modulus, "> 0 Pa");
+  require(m.poisson_ratio > -1 && m.poisson_ratio < 0.5, "material.poisson_ratio", m.poisson_ratio,
+          "(-1, 0.5)");
+  require(m.reference_ucs > 0 && std::isfinite(m.reference_ucs), "material.reference_ucs", m.reference_ucs,
+          "> 0 Pa");
+  require(m.creep_rate >= 0 && std::isfinite(m.creep_rate), "material.creep_rate", m.creep_rate, ">= 0 1/s");
+  require(m.stress_sensitivity >= 0 && m.stress_sensitivity <= 200, "material.stress_sensitivity",
+          m.stress_sensitivity, "[0, 200]");
+  require(m.creep_exponent >= 1 && m.creep_exponent <= 100, "material.creep_exponent", m.creep_exponent,
+          "[1, 100]");
+  require(m.creep_threshold >= 0 && std::isfinite(m.creep_threshold), "material.creep_threshold",
+          m.creep_threshold, ">= 0 Pa");
+  require(m.pressure_sensitivity >= 0 && m.pressure_sensitivity < 3, "material.pressure_sensitivity",
+          m.pressure_sensitivity, "[0, 3)");
+  require(m.dilatancy > -1.5 && m.dilatancy < 3, "material.dilatancy", m.dilatancy, "(-1.5, 3)");
+  require(m.primary_modulus > 0, "material.primary_modulus", m.primary_modulus, "> 0 Pa");
+  require(m.primary_viscosity > 0, "material.primary_viscosity", m.primary_viscosity,
+          "> 0 Pa s (infinity switches primary creep off)");
+  require(m.damage_rate >= 0 && std::isfinite(m.damage_rate), "material.damage_rate", m.damage_rate,
+          ">= 0 1/s");
+  require(m.damage_exponent >= 1 && m.damage_exponent <= 100, "material.damage_exponent", m.damage_exponent,
+          "[1, 100]");
+  require(m.damage_power >= 0 && m.damage_power <= 100, "material.damage_power", m.damage_power, "[0, 100]");
+  require(m.critical_damage > 0 && m.critical_damage < 1, "material.critical_damage", m.critical_damage,
+          "(0, 1)");
+}
+
+void check_mesh(const Mesh &m) {
+  require(m.diameter > 0 && std::isfinite(m.diameter), "mesh.diameter", m.diameter, "> 0 m");
+  require(m.height > 0 && std::isfinite(m.height), "mesh.height", m.height, "> 0 m");
+  require(m.refinements >= 1 && m.refinements <= 6, "mesh.refinements", m.refinements,
+          "[1, 6] (the frictionless-end pins need the axis vertex of a refined mesh)");
+  require(m.degree == 1 || m.degree == 2, "mesh.degree", m.degree, "1 or 2");
+  require(m.axial_subdivisions >= 1 && m.axial_subdivisions <= 64, "mesh.axial_subdivisions",
+          m.axial_subdivisions, "[1, 64]");
+}
+
+void check_solver(const Solver &s) {
+  require(s.initial_timestep > 0 && std::isfinite(s.initial_timestep), "solver.initial_timestep",
+          s.initial_timestep, "> 0 s");
+  require(s.max_timestep >= s.initial_timestep, "solver.max_timestep", s.max_timestep,
+          ">= solver.initial_timestep");
+  require(s.min_timestep > 0 && s.min_timestep <= s.initial_timestep, "solver.min_timestep", s.min_timestep,
+          "(0, solver.initial_timestep]");
+  require(s.max_inelastic_increment > 0, "solver.max_inelastic_increment", s.max_inelastic_increment, "> 0");
+  require(s.max_damage_increment > 0 && s.max_damage_increment < 1, "solver.max_damage_increment",
+          s.max_damage_increment, "(0, 1)");
+  require(s.newton_tolerance > 0 && s.newton_tolerance < 1, "solver.newton_tolerance", s.newton_tolerance,
+          "(0, 1)");
+  require(s.max_newton_iterations >= 1 && s.max_newton_iterations <= 1000, "solver.max_newton_iterations",
+          s.max_newton_iterations, "[1, 1000]");
+  require(s.max_time > 0, "solver.max_time", s.max_time, "> 0 s");
+  require(s.min_steps_per_ramp >= 1 && s.min_steps_per_ramp <= 100000, "solver.min_steps_per_ramp",
+          s.min_steps_per_ramp, "[1, 100000]");
+  require(s.linear_tolerance > 0 && s.linear_tolerance < 1, "solver.linear_tolerance", s.linear_tolerance,
+          "(0, 1)");
+  require(s.stable_strain_rate >= 0, "solver.stable_strain_rate", s.stable_strain_rate, ">= 0 1/s");
+  require(s.field_output_every >= 0, "solver.field_output_every", s.field_output_every, ">= 0");
+}
+
+void check_stage(const Stage &st, std::size_t i) {
+  const std::string k = "protocol[" + std::to_string(i) + "].";
+  require(st.confining_pressure >= 0 && std::isfinite(st.confining_pressure), k + "confining_pressure",
+          st.confining_pressure, ">= 0 Pa");
+  switch (st.kind) {
+    case StageKind::Confine:
+      require(st.stress_rate > 0 && std::isfinite(st.stress_rate), k + "stress_rate", st.stress_rate,
+              "> 0 Pa/s");
+      break;
+    case StageKind::LoadStress:
+    case StageKind::Unload:
+      require(st.target_axial_stress >= 0 && std::isfinite(st.target_axial_stress), k + "target_axial_stress",
+              st.target_axial_stress, ">= 0 Pa");
+      require(st.stress_rate > 0 && std::isfinite(st.stress_rate), k + "stress_rate", st.stress_rate,
+              "> 0 Pa/s");
+      break;
+    case StageKind::Hold:
+      require(st.target_axial_stress >= 0 && std::isfinite(st.target_axial_stress), k + "target_axial_stress",
+              st.target_axial_stress, ">= 0 Pa (0: hold the current stress)");
+      require(st.duration > 0, k + "duration", st.duration, "> 0 s (infinity: until failure or stability)");
+      break;
+    case StageKind::LoadStrain:
+      require(st.axial_strain_rate > 0 && std::isfinite(st.axial_strain_rate), k + "axial_strain_rate",
+              st.axial_strain_rate, "> 0 1/s");
+      require(st.post_peak_fraction > 0 && st.post_peak_fraction < 1, k + "post_peak_fraction",
+              st.post_peak_fraction, "(0, 1)");
+      require(st.max_axial_strain > 0 && st.max_axial_strain < 0.5, k + "max_axial_strain",
+              st.max_axial_strain, "(0, 0.5)");
+      break;
+  }
+}
+
+}  // namespace
+
+void validate(const Config &config) {
+  check_material(config.material);
+  check_mesh(config.mesh);
+  check_solver(config.solver);
+  if (config.protocol.empty())
+    throw ConfigError("fem config: protocol is empty (allowed: at least one stage)");
+  for (std::size_t i = 0; i < config.protocol.size(); ++i) check_stage(config.protocol[i], i);
+}
+
+}  // namespace rockcreep::fem
