@@ -1,4 +1,7 @@
 add_library(rockcreep_dem
+  contact_law.cc
+  engine.cc
+  genesis.cc
   records.cc
   run.cc
 )

@@ -14,52 +14,52 @@ namespace rockcreep::dem {
 
 // Micro-parameters of the bonded-particle material (seed Table 2 as defaults).
 struct Material {
-  double density = 2650.0;           // kg/m^3, grain density of the balls
-  double radius_min = 2.0e-3;        // m, Rmin
-  double radius_ratio = 1.25;        // Rmax/Rmin (radii uniform in [Rmin, Rmax])
-  double contact_modulus = 9.0e9;    // Pa, E* of the linear contact: kn = A E*/L
-  double contact_kratio = 2.2;       // kappa* = kn/ks
-  double friction = 0.3;             // ball-ball Coulomb coefficient
-  double platen_friction = 0.15;     // ball-platen Coulomb coefficient
-  double lateral_wall_friction = 0;  // ball-confining-wall Coulomb coefficient
-  double bond_modulus = 9.0e9;       // Pa, parallel-bond modulus Ebar*: kbar_n = Ebar*/(R1+R2)
-  double bond_kratio = 2.2;          // kappabar* = kbar_n/kbar_s
-  double bond_radius_multiplier = 1;  // lambdabar: Rbar = lambdabar min(R1,R2)
+  double density = 2650.0;              // kg/m^3, grain density of the balls
+  double radius_min = 2.0e-3;           // m, Rmin
+  double radius_ratio = 1.25;           // Rmax/Rmin (radii uniform in [Rmin, Rmax])
+  double contact_modulus = 9.0e9;       // Pa, E* of the linear contact: kn = A E*/L
+  double contact_kratio = 2.2;          // kappa* = kn/ks
+  double friction = 0.3;                // ball-ball Coulomb coefficient
+  double platen_friction = 0.15;        // ball-platen Coulomb coefficient
+  double lateral_wall_friction = 0;     // ball-confining-wall Coulomb coefficient
+  double bond_modulus = 9.0e9;          // Pa, parallel-bond modulus Ebar*: kbar_n = Ebar*/(R1+R2)
+  double bond_kratio = 2.2;             // kappabar* = kbar_n/kbar_s
+  double bond_radius_multiplier = 1;    // lambdabar: Rbar = lambdabar min(R1,R2)
   double bond_tensile_strength = 55e6;  // Pa, sigmabar_c
   double bond_shear_strength = 30e6;    // Pa, taubar_c
   // Parallel-bonded stress corrosion (seed Eq. 5): dD/dt = -beta1 exp(beta2 sigma/sigma_c), sigma >= sigma_a.
-  double psc_beta1 = 8e-15;          // m/s
-  double psc_beta2 = 18.5;           // -
+  double psc_beta1 = 8e-15;             // m/s
+  double psc_beta2 = 18.5;              // -
   double psc_activation_stress = 10e6;  // Pa, sigma_a
-  double reference_ucs = 47.27e6;    // Pa, the strength that "0.7 UCS" in a case refers to
+  double reference_ucs = 47.27e6;       // Pa, the strength that "0.7 UCS" in a case refers to
 };
 
 // A packing a user brings (or one this engine exported): ball centres and radii.
 struct Packing {
-  std::vector<Vec3> centers;   // m; the specimen axis is z, the bottom platen at z = 0
-  std::vector<double> radii;   // m
+  std::vector<Vec3> centers;  // m; the specimen axis is z, the bottom platen at z = 0
+  std::vector<double> radii;  // m
 };
 
 // The specimen: a right circular cylinder, axis z, bottom face at z = 0.
 struct Specimen {
-  double diameter = 0.05;   // m
-  double height = 0.10;     // m
+  double diameter = 0.05;  // m
+  double height = 0.10;    // m
   // Resolution: balls are Material::radius_min..radius_min*radius_ratio. resolution_scale < 1
   // shrinks the radii (more balls) without editing the material; 1 = as the material says.
   double resolution_scale = 1.0;
-  std::uint64_t seed = 1;   // fixes the specimen
+  std::uint64_t seed = 1;          // fixes the specimen
   std::optional<Packing> packing;  // if set, genesis skips placement and compaction
 };
 
 // Specimen genesis after Potyondy & Cundall (2004).
 struct Genesis {
-  double target_porosity = 0.36;         // sets the ball count: N = (1-n) V / mean ball volume
-  double initial_radius_factor = 0.6;    // balls are placed at this fraction of their size, then grown
-  double isotropic_stress = 0.1e6;       // Pa, locked-in stress installed by radius scaling
-  double isotropic_tolerance = 0.1;      // relative tolerance on the installed isotropic stress
-  double bond_gap_tolerance = 0.02;      // install a bond where the surface gap <= this x Rmin
-  int min_contacts = 3;                  // balls with fewer contacts are floaters (removed)
-  int max_steps = 400000;                // cap on the genesis cycling
+  double target_porosity = 0.36;       // sets the ball count: N = (1-n) V / mean ball volume
+  double initial_radius_factor = 0.6;  // balls are placed at this fraction of their size, then grown
+  double isotropic_stress = 0.1e6;     // Pa, locked-in stress installed by radius scaling
+  double isotropic_tolerance = 0.1;    // relative tolerance on the installed isotropic stress
+  double bond_gap_tolerance = 0.02;    // install a bond where the surface gap <= this x Rmin
+  int min_contacts = 3;                // balls with fewer contacts are floaters (removed)
+  int max_steps = 400000;              // cap on the genesis cycling
 };
 
 // Time stepping, damping and neighbour search.
@@ -89,18 +89,18 @@ enum class StageKind {
 struct Stage {
   StageKind kind = StageKind::LoadStrain;
   std::string name;
-  double confining_pressure = 0;      // Pa (Confine; kept by the lateral servo in later stages)
-  double axial_strain_rate = 0.05;    // 1/s of mechanical time (LoadStrain), both platens together
-  double target_axial_stress = 0;     // Pa (LoadStress, Hold, Unload)
-  double stress_rate = 0;             // Pa/s (LoadStress, Unload; informational for the DEM)
+  double confining_pressure = 0;    // Pa (Confine; kept by the lateral servo in later stages)
+  double axial_strain_rate = 0.05;  // 1/s of mechanical time (LoadStrain), both platens together
+  double target_axial_stress = 0;   // Pa (LoadStress, Hold, Unload)
+  double stress_rate = 0;           // Pa/s (LoadStress, Unload; informational for the DEM)
   double duration = std::numeric_limits<double>::infinity();  // s of creep time (Hold)
-  bool until_failure = false;         // Hold: stop at failure
-  double post_peak_fraction = 0.7;    // LoadStrain stops when stress < fraction x peak, after the peak
-  double max_axial_strain = 0.02;     // LoadStrain stops here anyway
+  bool until_failure = false;                                 // Hold: stop at failure
+  double post_peak_fraction = 0.7;  // LoadStrain stops when stress < fraction x peak, after the peak
+  double max_axial_strain = 0.02;   // LoadStrain stops here anyway
 };
 
 struct Output {
-  int snapshot_count = 5;            // snapshots spread over the run (0: none)
+  int snapshot_count = 5;  // snapshots spread over the run (0: none)
 };
 
 struct Config {

@@ -15,10 +15,10 @@ enum class CrackMode : int { Tensile = 0, Shear = 1 };
 
 // One broken parallel bond.
 struct Crack {
-  double time = 0;         // s, mechanical time
-  double creep_time = 0;   // s, creep time (0 outside creep stages)
-  Vec3 position;           // m, contact point
-  Vec3 normal;             // unit contact normal (ball i -> ball j)
+  double time = 0;        // s, mechanical time
+  double creep_time = 0;  // s, creep time (0 outside creep stages)
+  Vec3 position;          // m, contact point
+  Vec3 normal;            // unit contact normal (ball i -> ball j)
   CrackMode mode = CrackMode::Tensile;
   double bond_radius = 0;  // m, Rbar at failure
   int stage = 0;           // index into the protocol
@@ -28,13 +28,13 @@ struct Crack {
 // One row of the history table.
 struct HistorySample {
   std::int64_t step = 0;
-  double time = 0;              // s, mechanical
-  double creep_time = 0;        // s
+  double time = 0;        // s, mechanical
+  double creep_time = 0;  // s
   int stage = 0;
-  double axial_stress = 0;      // Pa, mean platen force / initial section, compression positive
-  double confining_stress = 0;  // Pa, lateral wall force / its area (0 unconfined)
-  double axial_strain = 0;      // -, shortening positive, from platen displacement
-  double lateral_strain = 0;    // -, from the confining wall or the mid-height surface balls
+  double axial_stress = 0;       // Pa, mean platen force / initial section, compression positive
+  double confining_stress = 0;   // Pa, lateral wall force / its area (0 unconfined)
+  double axial_strain = 0;       // -, shortening positive, from platen displacement
+  double lateral_strain = 0;     // -, from the confining wall or the mid-height surface balls
   double volumetric_strain = 0;  // axial + 2 lateral
   std::int64_t cracks_tensile = 0, cracks_shear = 0;
   double unbalanced_ratio = 0;  // unbalanced-force ratio (the configured form)
@@ -50,7 +50,7 @@ struct Snapshot {
   std::vector<double> radii;
   std::vector<std::array<int, 2>> bonds;  // intact bonds
   std::vector<double> bond_radii;
-  std::vector<Crack> cracks;              // all cracks so far
+  std::vector<Crack> cracks;  // all cracks so far
 };
 
 enum class RunStatus { Completed, Failed, Stable, TimeLimit, Stopped };
@@ -62,20 +62,20 @@ struct Result {
   int bonds_installed = 0;
   int floaters_removed = 0;
   double porosity = 0;
-  double coordination = 0;      // mean contacts per ball at bonding
-  double timestep = 0;          // s
+  double coordination = 0;  // mean contacts per ball at bonding
+  double timestep = 0;      // s
   // Compression
-  double peak_axial_stress = 0;       // Pa (UCS for an unconfined test)
+  double peak_axial_stress = 0;  // Pa (UCS for an unconfined test)
   double axial_strain_at_peak = 0;
-  double confining_stress = 0;        // Pa at the peak
-  double youngs_modulus = 0;          // Pa, tangent at 50% of peak
-  double poisson_ratio = 0;           // -, at 50% of peak
+  double confining_stress = 0;  // Pa at the peak
+  double youngs_modulus = 0;    // Pa, tangent at 50% of peak
+  double poisson_ratio = 0;     // -, at 50% of peak
   // Cracks
   std::int64_t cracks_tensile = 0, cracks_shear = 0;
   // Cost
   std::int64_t steps = 0;
-  double mechanical_time = 0;   // s
-  double wall_time = 0;         // s
+  double mechanical_time = 0;  // s
+  double wall_time = 0;        // s
 };
 
 const char *to_string(RunStatus s);

@@ -1,10 +1,479 @@
-// Temporary: the engine lands in the next commits.
+// The DEM test driver: generate -> bond -> relax -> stages of the protocol -> report (STYLE.md 1).
 #include "dem/run.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "dem/engine.h"
+#include "dem/genesis.h"
 
 namespace rockcreep::dem {
 
-void validate(const Config &) {}
-Packing generate_packing(const Config &, Observer &) { throw ConfigError("dem: engine not built yet"); }
-Result run(const Config &, Observer &) { throw ConfigError("dem: engine not built yet"); }
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+std::string format(const char *f, double a = 0, double b = 0, double c = 0, double d = 0, double e = 0,
+                   double g = 0) {
+  char buf[512];
+  std::snprintf(buf, sizeof buf, f, a, b, c, d, e, g);
+  return buf;
+}
+
+void require(bool ok, const std::string &field, const std::string &allowed, double value) {
+  if (ok) return;
+  std::ostringstream s;
+  s << field << " = " << value << ": must be " << allowed;
+  throw ConfigError(s.str());
+}
+
+const char *stage_name(StageKind k) {
+  switch (k) {
+    case StageKind::Confine:
+      return "confine";
+    case StageKind::LoadStrain:
+      return "ramp (strain)";
+    case StageKind::LoadStress:
+      return "ramp (stress)";
+    case StageKind::Hold:
+      return "hold";
+    case StageKind::Unload:
+      return "unload";
+  }
+  return "?";
+}
+
+// Least-squares slope of y against x.
+double slope(const std::vector<double> &x, const std::vector<double> &y) {
+  const std::size_t n = x.size();
+  if (n < 2) return 0.0;
+  double mx = 0, my = 0;
+  for (std::size_t i = 0; i < n; ++i) mx += x[i], my += y[i];
+  mx /= n, my /= n;
+  double sxy = 0, sxx = 0;
+  for (std::size_t i = 0; i < n; ++i) sxy += (x[i] - mx) * (y[i] - my), sxx += (x[i] - mx) * (x[i] - mx);
+  return sxx > 0 ? sxy / sxx : 0.0;
+}
+
+class Simulation {
+ public:
+  Simulation(const Config &c, Observer &o) : cfg_(c), obs_(o), engine_(c.material, c.solver) {
+    engine_.on_crack = [this](const Crack &cr) {
+      cracks_.push_back(cr);
+      (cr.mode == CrackMode::Tensile ? result_.cracks_tensile : result_.cracks_shear)++;
+      obs_.on_crack(cr);
+    };
+  }
+
+  Result run() {
+    const auto t0 = std::chrono::steady_clock::now();
+    generate();
+    relax();
+    for (std::size_t s = 0; s < cfg_.protocol.size() && !stopped_; ++s) {
+      stage_ = static_cast<int>(s);
+      engine_.stage = stage_;
+      const Stage &st = cfg_.protocol[s];
+      log(std::string("stage ") + std::to_string(s) + ": " + stage_name(st.kind) +
+          (st.name.empty() ? "" : " '" + st.name + "'"));
+      switch (st.kind) {
+        case StageKind::Confine:
+          confine(st);
+          break;
+        case StageKind::LoadStrain:
+          load_strain(st);
+          break;
+        case StageKind::LoadStress:
+        case StageKind::Unload:
+          load_stress(st);
+          break;
+        case StageKind::Hold:
+          throw ConfigError("protocol: hold stages need the PSC creep solver");
+      }
+      sample();
+      snapshot();
+    }
+    report();
+    result_.steps = engine_.steps();
+    result_.mechanical_time = engine_.time();
+    result_.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (stopped_) result_.status = RunStatus::Stopped;
+    log(format("done: %.0f steps, %.3g s mechanical time, %.1f s wall", static_cast<double>(result_.steps),
+               result_.mechanical_time, result_.wall_time));
+    return result_;
+  }
+
+  Packing packing_only() {
+    build_specimen(
+        engine_, cfg_, [this](const std::string &m) { log(m); }, false);
+    Packing p;
+    const auto &b = engine_.balls();
+    // Export in generation order (stable ids), not the engine's spatial order.
+    std::vector<std::size_t> order(b.size());
+    for (std::size_t i = 0; i < b.size(); ++i) order[i] = i;
+    std::sort(order.begin(), order.end(), [&](auto x, auto y) { return b.id[x] < b.id[y]; });
+    for (auto i : order) p.centers.push_back(b.x[i]), p.radii.push_back(b.radius[i]);
+    return p;
+  }
+
+ private:
+  void log(const std::string &m) { obs_.on_message(m); }
+
+  // --- generate: vessel, packing, isotropic stress, floaters, bonds ---
+  void generate() {
+    if (cfg_.solver.density_scale != 1.0)
+      log(format("density scaling: every mass and inertia x %.4g (quasi-static runs only)",
+                 cfg_.solver.density_scale));
+    const GenesisReport g = build_specimen(engine_, cfg_, [this](const std::string &m) { log(m); });
+    result_.balls = static_cast<int>(engine_.balls().size());
+    result_.bonds_installed = g.bonds;
+    result_.floaters_removed = g.floaters_removed;
+    result_.porosity = g.porosity;
+    result_.coordination = g.coordination;
+    const double dt = engine_.choose_timestep();
+    result_.timestep = dt;
+    log(format("time step %.4g s (critical estimate %.4g s x safety %.2f)", dt, engine_.critical_timestep(),
+               cfg_.solver.timestep_safety));
+  }
+
+  // --- relax the locked-in stress: platens held by servo at the genesis stress, lateral wall kept only if
+  //     the first stage confines ---
+  void relax() {
+    Walls &w = engine_.walls();
+    const bool confined_first = !cfg_.protocol.empty() && cfg_.protocol.front().kind == StageKind::Confine &&
+                                cfg_.protocol.front().confining_pressure > 0;
+    if (!confined_first) w.lateral.active = false;
+    w.bottom_servo = {true, cfg_.genesis.isotropic_stress};
+    w.top_servo = {true, cfg_.genesis.isotropic_stress};
+    w.lateral_servo = {confined_first, cfg_.genesis.isotropic_stress};
+    const bool eq = engine_.equilibrate(cfg_.solver.equilibrium_ratio, 50000);
+    log(format("relaxed after bonding: unbalanced ratio %.3g at step %.0f", engine_.unbalanced_ratio(),
+               static_cast<double>(engine_.steps())) +
+        (eq ? "" : " (equilibrium not reached in 50000 steps)"));
+    set_reference();
+    sample();
+    snapshot();
+  }
+
+  void set_reference() {
+    const Walls &w = engine_.walls();
+    h0_ = w.top.z - w.bottom.z;
+    r0_ = 0.5 * cfg_.specimen.diameter;
+    lateral_r0_ = w.lateral.radius;
+    area0_ = kPi * r0_ * r0_;
+    // Circumferential gauge: surface balls of the middle third of the specimen.
+    const auto &b = engine_.balls();
+    gauge_.clear();
+    gauge_rho0_.clear();
+    const double rmax = engine_.max_radius();
+    for (std::size_t i = 0; i < b.size(); ++i) {
+      const double rho = std::hypot(b.x[i].x, b.x[i].y);
+      const double zrel = (b.x[i].z - w.bottom.z) / h0_;
+      if (zrel > 1.0 / 3.0 && zrel < 2.0 / 3.0 && rho + b.radius[i] > r0_ - rmax) {
+        gauge_.push_back(i);
+        gauge_rho0_.push_back(rho);
+      }
+    }
+  }
+
+  // --- measurements (rock-mechanics signs) ---
+  double axial_stress() const {
+    const Walls &w = engine_.walls();
+    return 0.5 * (w.top.force + w.bottom.force) / area0_;
+  }
+  double confining_stress() const {
+    const Walls &w = engine_.walls();
+    if (!w.lateral.active) return 0.0;
+    return w.lateral.force / (2.0 * kPi * w.lateral.radius * (w.top.z - w.bottom.z));
+  }
+  double axial_strain() const {
+    const Walls &w = engine_.walls();
+    return (h0_ - (w.top.z - w.bottom.z)) / h0_;
+  }
+  double lateral_strain() const {
+    const Walls &w = engine_.walls();
+    if (w.lateral.active) return -(w.lateral.radius - lateral_r0_) / lateral_r0_;
+    if (gauge_.empty()) return 0.0;
+    const auto &b = engine_.balls();
+    double s = 0;
+    for (std::size_t g = 0; g < gauge_.size(); ++g)
+      s += std::hypot(b.x[gauge_[g]].x, b.x[gauge_[g]].y) - gauge_rho0_[g];
+    return -(s / gauge_.size()) / r0_;
+  }
+
+  HistorySample sample() {
+    HistorySample h;
+    h.step = engine_.steps();
+    h.time = engine_.time();
+    h.creep_time = engine_.creep_time;
+    h.stage = stage_;
+    h.axial_stress = axial_stress();
+    h.confining_stress = confining_stress();
+    h.axial_strain = axial_strain();
+    h.lateral_strain = lateral_strain();
+    h.volumetric_strain = h.axial_strain + 2.0 * h.lateral_strain;
+    h.cracks_tensile = result_.cracks_tensile;
+    h.cracks_shear = result_.cracks_shear;
+    h.unbalanced_ratio = engine_.unbalanced_ratio();
+    h.kinetic_energy = engine_.kinetic_energy();
+    h.strain_energy = engine_.strain_energy();
+    obs_.on_sample(h);
+    if (obs_.stop_requested()) stopped_ = true;
+    return h;
+  }
+
+  void snapshot() {
+    if (cfg_.output.snapshot_count <= 0) return;
+    Snapshot s;
+    s.time = engine_.time();
+    s.stage = stage_;
+    const auto &b = engine_.balls();
+    s.centers = b.x;
+    s.velocities = b.v;
+    s.radii = b.radius;
+    const auto &in = engine_.interactions();
+    for (std::size_t k = 0; k < in.size(); ++k)
+      if (in.bonded[k]) s.bonds.push_back({in.i[k], in.j[k]}), s.bond_radii.push_back(in.bond[k].radius);
+    s.cracks = cracks_;
+    obs_.on_snapshot(s);
+  }
+
+  // --- stages ---
+  void confine(const Stage &st) {
+    Walls &w = engine_.walls();
+    sigma3_ = st.confining_pressure;
+    if (sigma3_ <= 0.0) {
+      w.lateral.active = false;
+      w.lateral_servo.enabled = false;
+      w.lateral.velocity = 0;
+      return;
+    }
+    if (!w.lateral.active)
+      throw ConfigError("protocol: confinement after an unconfined stage is not supported");
+    w.bottom_servo = {true, sigma3_};
+    w.top_servo = {true, sigma3_};
+    w.lateral_servo = {true, sigma3_};
+    // Servo until every wall is within 1% of the target and the specimen is in equilibrium.
+    for (int chunk = 0; chunk < 400 && !stopped_; ++chunk) {
+      engine_.cycle(500);
+      const bool ok = std::fabs(axial_stress() - sigma3_) < 0.01 * sigma3_ &&
+                      std::fabs(confining_stress() - sigma3_) < 0.01 * sigma3_ &&
+                      engine_.unbalanced_ratio() < 10 * cfg_.solver.equilibrium_ratio;
+      if (chunk % 10 == 0) sample();
+      if (ok) break;
+    }
+    log(format("confined: axial %.4g MPa, lateral %.4g MPa (target %.4g MPa)", axial_stress() / 1e6,
+               confining_stress() / 1e6, sigma3_ / 1e6));
+  }
+
+  void load_strain(const Stage &st) {
+    Walls &w = engine_.walls();
+    w.bottom_servo.enabled = w.top_servo.enabled = false;
+    const double h = w.top.z - w.bottom.z;
+    const double v = 0.5 * st.axial_strain_rate * h;  // each platen
+    w.bottom.velocity = v;
+    w.top.velocity = -v;
+    w.lateral_servo = {w.lateral.active, sigma3_};
+    std::vector<double> eps_a, eps_l, sig;
+    double peak = -1e300, eps_peak = 0;
+    const double eps_start = axial_strain();
+    const int interval = std::max(1, cfg_.solver.sample_interval);
+    std::int64_t n = 0;
+    auto wall_clock = std::chrono::steady_clock::now();
+    while (!stopped_) {
+      engine_.step();
+      ++n;
+      if (n % interval != 0) continue;
+      const HistorySample hs = sample();
+      const double s = hs.axial_stress - hs.confining_stress;  // deviatoric
+      eps_a.push_back(hs.axial_strain), eps_l.push_back(hs.lateral_strain), sig.push_back(s);
+      if (hs.axial_stress > peak)
+        peak = hs.axial_stress, eps_peak = hs.axial_strain, peak_sample_ = sig.size() - 1;
+      const auto now = std::chrono::steady_clock::now();
+      if (std::chrono::duration<double>(now - wall_clock).count() > 5.0) {
+        wall_clock = now;
+        log(format("loading: axial strain %.4f%%, stress %.3f MPa (peak %.3f), cracks %.0f/%.0f, step %.0f",
+                   100 * hs.axial_strain, hs.axial_stress / 1e6, peak / 1e6,
+                   static_cast<double>(hs.cracks_tensile), static_cast<double>(hs.cracks_shear),
+                   static_cast<double>(hs.step)));
+      }
+      const bool post_peak = hs.axial_strain > eps_peak && hs.axial_stress < st.post_peak_fraction * peak &&
+                             peak > sigma3_ + 1e3;
+      if (post_peak || hs.axial_strain - eps_start >= st.max_axial_strain) break;
+    }
+    w.bottom.velocity = w.top.velocity = 0;
+    if (peak > result_.peak_axial_stress) {
+      result_.peak_axial_stress = peak;
+      result_.axial_strain_at_peak = eps_peak;
+      result_.confining_stress = sigma3_;
+      // E and nu at 50% of the peak deviatoric stress: least squares over the pre-peak samples with
+      // deviatoric stress in [40%, 60%] of its peak (ISRM-style tangent values).
+      const double dpeak = peak - sigma3_;
+      std::vector<double> xa, ya, yl;
+      for (std::size_t i = 0; i <= peak_sample_ && i < sig.size(); ++i)
+        if (sig[i] >= 0.4 * dpeak && sig[i] <= 0.6 * dpeak)
+          xa.push_back(eps_a[i]), ya.push_back(sig[i]), yl.push_back(eps_l[i]);
+      result_.youngs_modulus = slope(xa, ya);
+      result_.poisson_ratio = -slope(xa, yl);
+      log(format("peak axial stress %.4g MPa at axial strain %.4f%%; E = %.4g GPa, nu = %.3f (%.0f samples)",
+                 peak / 1e6, 100 * eps_peak, result_.youngs_modulus / 1e9, result_.poisson_ratio,
+                 static_cast<double>(xa.size())));
+    }
+  }
+
+  void load_stress(const Stage &st) {
+    // Quasi-static stress ramp: the platen servo target moves linearly to the target over the mechanical
+    // time that a platen strain rate of axial_strain_rate would need on a specimen of modulus E*, then holds.
+    Walls &w = engine_.walls();
+    const double from = axial_stress(), to = st.target_axial_stress;
+    const double ramp_time = std::fabs(to - from) / (cfg_.material.contact_modulus * st.axial_strain_rate);
+    const auto ramp_steps =
+        std::max<std::int64_t>(1000, static_cast<std::int64_t>(ramp_time / engine_.timestep()));
+    w.lateral_servo = {w.lateral.active, sigma3_};
+    const int interval = std::max(1, cfg_.solver.sample_interval);
+    for (std::int64_t s = 1; s <= ramp_steps && !stopped_; ++s) {
+      const double target = from + (to - from) * static_cast<double>(s) / ramp_steps;
+      w.bottom_servo = {true, target};
+      w.top_servo = {true, target};
+      engine_.step();
+      if (s % interval == 0) sample();
+    }
+    engine_.equilibrate(cfg_.solver.equilibrium_ratio, 50000);
+    log(format("axial stress %.4g MPa (target %.4g MPa)", axial_stress() / 1e6, to / 1e6));
+  }
+
+  void report() {
+    log(format("cracks: %.0f tensile, %.0f shear", static_cast<double>(result_.cracks_tensile),
+               static_cast<double>(result_.cracks_shear)));
+  }
+
+  const Config &cfg_;
+  Observer &obs_;
+  Engine engine_;
+  Result result_;
+  std::vector<Crack> cracks_;
+  int stage_ = 0;
+  bool stopped_ = false;
+  double sigma3_ = 0;
+  double h0_ = 0, r0_ = 0, lateral_r0_ = 0, area0_ = 0;
+  std::vector<std::size_t> gauge_;
+  std::vector<double> gauge_rho0_;
+  std::size_t peak_sample_ = 0;
+};
+
+}  // namespace
+
+void validate(const Config &c) {
+  const Material &m = c.material;
+  require(m.density > 0, "material.density", "> 0 kg/m^3", m.density);
+  require(m.radius_min > 0, "material.dem.radius_min", "> 0 m", m.radius_min);
+  require(m.radius_ratio >= 1 && m.radius_ratio <= 10, "material.dem.radius_ratio", "in [1, 10]",
+          m.radius_ratio);
+  require(m.contact_modulus > 0, "material.dem.contact_modulus", "> 0 Pa", m.contact_modulus);
+  require(m.contact_kratio > 0, "material.dem.contact_kratio", "> 0", m.contact_kratio);
+  require(m.friction >= 0, "material.dem.friction", ">= 0", m.friction);
+  require(m.platen_friction >= 0, "material.dem.platen_friction", ">= 0", m.platen_friction);
+  require(m.lateral_wall_friction >= 0, "material.dem.lateral_wall_friction", ">= 0",
+          m.lateral_wall_friction);
+  require(m.bond_modulus > 0, "material.dem.bond_modulus", "> 0 Pa", m.bond_modulus);
+  require(m.bond_kratio > 0, "material.dem.bond_kratio", "> 0", m.bond_kratio);
+  require(m.bond_radius_multiplier > 0 && m.bond_radius_multiplier <= 1,
+          "material.dem.bond_radius_multiplier", "in (0, 1]", m.bond_radius_multiplier);
+  require(m.bond_tensile_strength > 0, "material.dem.bond_tensile_strength", "> 0 Pa",
+          m.bond_tensile_strength);
+  require(m.bond_shear_strength > 0, "material.dem.bond_shear_strength", "> 0 Pa", m.bond_shear_strength);
+  require(m.psc_beta1 >= 0, "material.psc.beta1", ">= 0 m/s", m.psc_beta1);
+  require(m.psc_beta2 >= 0, "material.psc.beta2", ">= 0", m.psc_beta2);
+  require(m.psc_activation_stress >= 0, "material.psc.activation_stress", ">= 0 Pa", m.psc_activation_stress);
+  const Specimen &s = c.specimen;
+  require(s.diameter > 0, "specimen.diameter", "> 0 m", s.diameter);
+  require(s.height > 0, "specimen.height", "> 0 m", s.height);
+  require(s.resolution_scale > 0 && s.resolution_scale <= 1, "specimen.resolution", "in (0, 1]",
+          s.resolution_scale);
+  const double rmax = m.radius_min * m.radius_ratio * s.resolution_scale;
+  require(s.diameter >= 6 * rmax, "specimen.diameter",
+          "at least 6 x the largest ball radius (" + std::to_string(6 * rmax) +
+              " m); lower specimen.resolution or material.dem.radius_min",
+          s.diameter);
+  require(s.height >= 6 * rmax, "specimen.height", "at least 6 x the largest ball radius", s.height);
+  const double expected = (1 - c.genesis.target_porosity) * kPi * 0.25 * s.diameter * s.diameter * s.height /
+                          (4.0 / 3.0 * kPi * std::pow(m.radius_min * s.resolution_scale, 3));
+  require(expected < 5e6, "specimen.resolution", "coarse enough for at most ~5 million balls",
+          s.resolution_scale);
+  if (s.packing) {
+    const Packing &p = *s.packing;
+    require(p.centers.size() == p.radii.size() && !p.centers.empty(), "specimen.packing",
+            "a non-empty list of balls", static_cast<double>(p.centers.size()));
+    for (std::size_t b = 0; b < p.radii.size(); ++b) {
+      const Vec3 &x = p.centers[b];
+      require(p.radii[b] > 0 && std::isfinite(p.radii[b]),
+              "specimen.packing ball " + std::to_string(b) + " radius", "> 0 m", p.radii[b]);
+      require(std::isfinite(x.x + x.y + x.z) && std::hypot(x.x, x.y) < 0.5 * s.diameter && x.z > 0 &&
+                  x.z < s.height,
+              "specimen.packing ball " + std::to_string(b) + " centre", "inside the specimen cylinder", x.z);
+    }
+  }
+  const Genesis &g = c.genesis;
+  require(g.target_porosity > 0.2 && g.target_porosity < 0.8, "dem.genesis.target_porosity",
+          "in (0.2, 0.8): a random packing of spheres cannot be denser", g.target_porosity);
+  require(g.initial_radius_factor > 0.1 && g.initial_radius_factor <= 1, "dem.genesis.initial_radius_factor",
+          "in (0.1, 1]", g.initial_radius_factor);
+  require(g.isotropic_stress > 0, "dem.genesis.isotropic_stress", "> 0 Pa", g.isotropic_stress);
+  require(g.isotropic_tolerance > 0 && g.isotropic_tolerance < 1, "dem.genesis.isotropic_tolerance",
+          "in (0, 1)", g.isotropic_tolerance);
+  require(g.bond_gap_tolerance >= 0 && g.bond_gap_tolerance <= 1, "dem.genesis.bond_gap_tolerance",
+          "in [0, 1]", g.bond_gap_tolerance);
+  require(g.min_contacts >= 0 && g.min_contacts <= 12, "dem.genesis.min_contacts", "in [0, 12]",
+          g.min_contacts);
+  require(g.max_steps > 0, "dem.genesis.max_steps", "> 0", g.max_steps);
+  const Solver &v = c.solver;
+  require(v.timestep_safety > 0 && v.timestep_safety <= 1, "dem.solver.timestep_safety", "in (0, 1]",
+          v.timestep_safety);
+  require(v.fixed_timestep >= 0, "dem.solver.fixed_timestep", ">= 0 s (0: automatic)", v.fixed_timestep);
+  require(v.local_damping >= 0 && v.local_damping < 1, "dem.solver.local_damping", "in [0, 1)",
+          v.local_damping);
+  require(v.density_scale >= 1, "dem.solver.density_scale", ">= 1", v.density_scale);
+  require(v.skin_factor > 0 && v.skin_factor <= 2, "dem.solver.skin_factor", "in (0, 2]", v.skin_factor);
+  require(v.threads >= 0, "dem.solver.threads", ">= 0 (0: all cores)", v.threads);
+  require(v.sample_interval >= 1, "dem.solver.sample_interval", ">= 1 step", v.sample_interval);
+  require(v.equilibrium_ratio > 0 && v.equilibrium_ratio < 1, "dem.solver.equilibrium_ratio", "in (0, 1)",
+          v.equilibrium_ratio);
+  require(v.servo_gain > 0 && v.servo_gain <= 1, "dem.solver.servo_gain", "in (0, 1]", v.servo_gain);
+  require(v.servo_max_velocity > 0, "dem.solver.servo_max_velocity", "> 0 m/s", v.servo_max_velocity);
+  for (std::size_t k = 0; k < c.protocol.size(); ++k) {
+    const Stage &st = c.protocol[k];
+    const std::string at = "protocol[" + std::to_string(k) + "]";
+    require(st.confining_pressure >= 0, at + ".pressure", ">= 0 Pa", st.confining_pressure);
+    if (st.kind == StageKind::LoadStrain) {
+      require(st.axial_strain_rate > 0 && st.axial_strain_rate <= 10, at + ".axial_strain_rate",
+              "in (0, 10] 1/s of mechanical time", st.axial_strain_rate);
+      require(st.post_peak_fraction > 0 && st.post_peak_fraction < 1, at + ".post_peak_fraction", "in (0, 1)",
+              st.post_peak_fraction);
+      require(st.max_axial_strain > 0 && st.max_axial_strain < 0.5, at + ".max_axial_strain", "in (0, 0.5)",
+              st.max_axial_strain);
+    }
+    if (st.kind == StageKind::LoadStress || st.kind == StageKind::Unload || st.kind == StageKind::Hold)
+      require(st.target_axial_stress >= 0, at + ".axial_stress", ">= 0 Pa", st.target_axial_stress);
+    if (st.kind == StageKind::Hold)
+      throw ConfigError(at +
+                        ".hold: creep stages need the PSC creep solver, which this build does not have yet");
+    if (st.kind == StageKind::Confine && k > 0 && st.confining_pressure > 0 &&
+        c.protocol.front().kind != StageKind::Confine)
+      throw ConfigError(
+          at + ".pressure: confinement must be the first stage (the lateral wall is removed otherwise)");
+  }
+}
+
+Packing generate_packing(const Config &config, Observer &observer) {
+  validate(config);
+  Simulation sim(config, observer);
+  return sim.packing_only();
+}
+
+Result run(const Config &config, Observer &observer) {
+  validate(config);
+  Simulation sim(config, observer);
+  return sim.run();
+}
 
 }  // namespace rockcreep::dem

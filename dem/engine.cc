@@ -1,0 +1,791 @@
+#include "dem/engine.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <stdexcept>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace rockcreep::dem {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+inline double sgn(double v) { return (v > 0.0) - (v < 0.0); }
+
+// Cundall local damping of one component: F - alpha |F| sign(v).
+inline double damped(double f, double v, double alpha) { return f - alpha * std::fabs(f) * sgn(v); }
+
+int thread_count(int requested) {
+#ifdef _OPENMP
+  return requested > 0 ? requested : omp_get_max_threads();
+#else
+  (void)requested;
+  return 1;
+#endif
+}
+}  // namespace
+
+Engine::Engine(const Material &material, const Solver &solver) : mat_(material), solver_(solver) {
+  bond_.kn_per_area = 0;  // depends on R1+R2: set per bond (see bond_params / interaction_forces)
+  bond_.tensile_strength = mat_.bond_tensile_strength;
+  bond_.shear_strength = mat_.bond_shear_strength;
+  skin_ = solver_.skin_factor * mat_.radius_min;
+  density_scale_ = solver_.density_scale;
+#ifdef _OPENMP
+  if (solver_.threads > 0) omp_set_num_threads(solver_.threads);
+#endif
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Parameters
+// ---------------------------------------------------------------------------------------------------
+BondParams Engine::bond_params() const { return bond_; }
+
+LinearContactParams Engine::ball_contact_params(double ra, double rb) const {
+  const double rmin = std::min(ra, rb);
+  LinearContactParams p;
+  p.kn = kPi * rmin * rmin * mat_.contact_modulus / (ra + rb);
+  p.ks = p.kn / mat_.contact_kratio;
+  p.friction = mat_.friction;
+  return p;
+}
+
+LinearContactParams Engine::wall_contact_params(double r, double friction) const {
+  LinearContactParams p;
+  p.kn = kPi * r * mat_.contact_modulus;  // A E*/L with A = pi r^2, L = r
+  p.ks = p.kn / mat_.contact_kratio;
+  p.friction = friction;
+  return p;
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Set-up
+// ---------------------------------------------------------------------------------------------------
+void Engine::add_ball(const Vec3 &x, double radius, std::int32_t id) {
+  balls_.x.push_back(x);
+  balls_.v.push_back({});
+  balls_.w.push_back({});
+  balls_.force.push_back({});
+  balls_.torque.push_back({});
+  balls_.radius.push_back(radius);
+  balls_.mass.push_back(0);
+  balls_.inertia.push_back(0);
+  balls_.id.push_back(id);
+  for (int w = 0; w < 3; ++w) {
+    wall_shear_[w].push_back({});
+    wall_normal_[w].push_back(0);
+    wall_kn_[w].push_back(0);
+  }
+  set_radius(balls_.size() - 1, radius);
+  need_rebuild_ = true;
+}
+
+void Engine::set_radius(std::size_t b, double radius) {
+  radius_growth_ = std::max(radius_growth_, radius - balls_.radius[b]);
+  if (radius_growth_ > 0.5 * skin_) need_rebuild_ = true;
+  forces_valid_ = false;
+  balls_.radius[b] = radius;
+  const double m = density_scale_ * mat_.density * 4.0 / 3.0 * kPi * radius * radius * radius;
+  balls_.mass[b] = m;
+  balls_.inertia[b] = 0.4 * m * radius * radius;
+}
+
+void Engine::scale_radii(double factor) {
+  for (std::size_t b = 0; b < balls_.size(); ++b) set_radius(b, balls_.radius[b] * factor);
+}
+
+void Engine::set_density_scale(double s) {
+  const double f = s / density_scale_;
+  density_scale_ = s;
+  for (std::size_t b = 0; b < balls_.size(); ++b) {
+    balls_.mass[b] *= f;
+    balls_.inertia[b] *= f;
+  }
+}
+
+void Engine::set_friction(double ball, double platen, double lateral_wall) {
+  mat_.friction = ball;
+  mat_.platen_friction = platen;
+  mat_.lateral_wall_friction = lateral_wall;
+}
+
+double Engine::max_radius() const {
+  double r = 0;
+  for (double ri : balls_.radius) r = std::max(r, ri);
+  return r;
+}
+
+void Engine::remove_balls(const std::vector<std::uint8_t> &remove) {
+  const std::size_t n = balls_.size();
+  std::vector<std::int32_t> new_index(n, -1);
+  std::size_t m = 0;
+  for (std::size_t b = 0; b < n; ++b)
+    if (!remove[b]) new_index[b] = static_cast<std::int32_t>(m++);
+  auto compact = [&](auto &vec) {
+    std::size_t out = 0;
+    for (std::size_t b = 0; b < n; ++b)
+      if (!remove[b]) vec[out++] = vec[b];
+    vec.resize(out);
+  };
+  compact(balls_.x), compact(balls_.v), compact(balls_.w), compact(balls_.force), compact(balls_.torque);
+  compact(balls_.radius), compact(balls_.mass), compact(balls_.inertia), compact(balls_.id);
+  for (int w = 0; w < 3; ++w) compact(wall_shear_[w]), compact(wall_normal_[w]), compact(wall_kn_[w]);
+  // Interactions of kept pairs survive with their state; indices are renumbered (order is preserved, so
+  // the list stays sorted by (i, j)).
+  Interactions kept;
+  for (std::size_t k = 0; k < inter_.size(); ++k) {
+    const auto a = new_index[inter_.i[k]], b = new_index[inter_.j[k]];
+    if (a < 0 || b < 0) continue;
+    kept.i.push_back(a), kept.j.push_back(b);
+    kept.shear_force.push_back(inter_.shear_force[k]);
+    kept.normal_force.push_back(inter_.normal_force[k]);
+    kept.bonded.push_back(inter_.bonded[k]);
+    kept.bond.push_back(inter_.bond[k]);
+    kept.force.push_back(inter_.force[k]);
+    kept.torque_i.push_back(inter_.torque_i[k]);
+    kept.torque_j.push_back(inter_.torque_j[k]);
+  }
+  inter_ = std::move(kept);
+  need_rebuild_ = true;
+  forces_valid_ = false;
+}
+
+void Engine::sort_spatially() {
+  const std::size_t n = balls_.size();
+  if (n == 0) return;
+  Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+  for (const auto &p : balls_.x) {
+    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+  }
+  const double h = 2.0 * max_radius();
+  auto cell = [&](const Vec3 &p, int axis) {
+    return static_cast<std::int64_t>(std::floor((p[axis] - lo[axis]) / h));
+  };
+  const std::int64_t nx = cell(hi, 0) + 1, ny = cell(hi, 1) + 1;
+  std::vector<std::int64_t> key(n);
+  for (std::size_t b = 0; b < n; ++b) {
+    const auto &p = balls_.x[b];
+    key[b] = (cell(p, 2) * ny + cell(p, 1)) * nx + cell(p, 0);
+  }
+  std::vector<std::size_t> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](auto a, auto b) { return key[a] < key[b]; });
+  auto permute = [&](auto &vec) {
+    auto copy = vec;
+    for (std::size_t b = 0; b < n; ++b) vec[b] = copy[order[b]];
+  };
+  permute(balls_.x), permute(balls_.v), permute(balls_.w), permute(balls_.force), permute(balls_.torque);
+  permute(balls_.radius), permute(balls_.mass), permute(balls_.inertia), permute(balls_.id);
+  for (int w = 0; w < 3; ++w) permute(wall_shear_[w]), permute(wall_normal_[w]), permute(wall_kn_[w]);
+  if (inter_.size() > 0) {
+    for (std::size_t k = 0; k < inter_.size(); ++k)
+      if (inter_.bonded[k]) throw std::logic_error("sort_spatially: call before install_bonds");
+  }
+  inter_ = Interactions{};  // unbonded contact state is rebuilt on the next step
+  x_at_build_.clear();
+  need_rebuild_ = true;
+  forces_valid_ = false;
+}
+
+int Engine::install_bonds(double gap) {
+  if (need_rebuild_) rebuild_neighbours();
+  int installed = 0;
+  for (std::size_t k = 0; k < inter_.size(); ++k) {
+    if (inter_.bonded[k]) continue;
+    const auto i = inter_.i[k], j = inter_.j[k];
+    const double d = norm(balls_.x[j] - balls_.x[i]);
+    if (d - balls_.radius[i] - balls_.radius[j] > gap) continue;
+    BondState s;
+    s.radius = s.radius0 = mat_.bond_radius_multiplier * std::min(balls_.radius[i], balls_.radius[j]);
+    inter_.bonded[k] = 1;
+    inter_.bond[k] = s;
+    ++installed;
+  }
+  return installed;
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Neighbour search: cell list, Verlet list with skin
+// ---------------------------------------------------------------------------------------------------
+void Engine::rebuild_neighbours() {
+  const std::size_t n = balls_.size();
+  const double rmax = max_radius();
+  radius_growth_ = 0.0;
+  x_at_build_ = balls_.x;
+  need_rebuild_ = false;
+  if (n == 0) {
+    inter_ = Interactions{};
+    build_ball_index();
+    return;
+  }
+  Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+  for (const auto &p : balls_.x) {
+    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+  }
+  const double h = 2.0 * rmax + skin_;
+  const int nx = std::max(1, static_cast<int>((hi.x - lo.x) / h) + 1);
+  const int ny = std::max(1, static_cast<int>((hi.y - lo.y) / h) + 1);
+  const int nz = std::max(1, static_cast<int>((hi.z - lo.z) / h) + 1);
+  const std::size_t ncell = static_cast<std::size_t>(nx) * ny * nz;
+  auto cell_of = [&](const Vec3 &p, int &cx, int &cy, int &cz) {
+    cx = std::min(nx - 1, static_cast<int>((p.x - lo.x) / h));
+    cy = std::min(ny - 1, static_cast<int>((p.y - lo.y) / h));
+    cz = std::min(nz - 1, static_cast<int>((p.z - lo.z) / h));
+  };
+  // Counting sort of balls into cells.
+  std::vector<std::int32_t> cell_start(ncell + 1, 0), cell_balls(n);
+  std::vector<std::int32_t> ball_cell(n);
+  for (std::size_t b = 0; b < n; ++b) {
+    int cx, cy, cz;
+    cell_of(balls_.x[b], cx, cy, cz);
+    ball_cell[b] = static_cast<std::int32_t>((static_cast<std::size_t>(cz) * ny + cy) * nx + cx);
+    ++cell_start[ball_cell[b] + 1];
+  }
+  for (std::size_t c = 0; c < ncell; ++c) cell_start[c + 1] += cell_start[c];
+  {
+    std::vector<std::int32_t> fill(cell_start.begin(), cell_start.end() - 1);
+    for (std::size_t b = 0; b < n; ++b) cell_balls[fill[ball_cell[b]]++] = static_cast<std::int32_t>(b);
+  }
+  // Candidate pairs per ball (j > i), two passes: count, then fill; each ball's list sorted by j.
+  std::vector<std::int32_t> cand_offset(n + 1, 0);
+  std::vector<std::int32_t> cand;
+  auto scan = [&](std::size_t i, auto &&emit) {
+    int cx, cy, cz;
+    cell_of(balls_.x[i], cx, cy, cz);
+    const Vec3 xi = balls_.x[i];
+    const double ri = balls_.radius[i];
+    for (int dz = -1; dz <= 1; ++dz) {
+      const int z = cz + dz;
+      if (z < 0 || z >= nz) continue;
+      for (int dy = -1; dy <= 1; ++dy) {
+        const int y = cy + dy;
+        if (y < 0 || y >= ny) continue;
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int x = cx + dx;
+          if (x < 0 || x >= nx) continue;
+          const std::size_t c = (static_cast<std::size_t>(z) * ny + y) * nx + x;
+          for (auto e = cell_start[c]; e < cell_start[c + 1]; ++e) {
+            const auto j = cell_balls[e];
+            if (static_cast<std::size_t>(j) <= i) continue;
+            const double cut = ri + balls_.radius[j] + skin_;
+            if (norm2(balls_.x[j] - xi) < cut * cut) emit(j);
+          }
+        }
+      }
+    }
+  };
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    std::int32_t count = 0;
+    scan(i, [&](std::int32_t) { ++count; });
+    cand_offset[i + 1] = count;
+  }
+  for (std::size_t i = 0; i < n; ++i) cand_offset[i + 1] += cand_offset[i];
+  cand.resize(cand_offset[n]);
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    auto out = cand_offset[i];
+    scan(i, [&](std::int32_t j) { cand[out++] = j; });
+    std::sort(cand.begin() + cand_offset[i], cand.begin() + cand_offset[i + 1]);
+  }
+  // Merge with the old list (both sorted by (i, j)): matching pairs keep their state, bonded pairs that
+  // are no longer candidates are kept anyway, other old pairs are dropped.
+  Interactions next;
+  const std::size_t reserve = cand.size() + 16;
+  next.i.reserve(reserve), next.j.reserve(reserve);
+  auto push = [&](std::int32_t a, std::int32_t b) {
+    next.i.push_back(a), next.j.push_back(b);
+    next.shear_force.push_back({}), next.normal_force.push_back(0), next.bonded.push_back(0);
+    next.bond.push_back({}), next.force.push_back({}), next.torque_i.push_back({}),
+        next.torque_j.push_back({});
+  };
+  auto copy_state = [&](std::size_t k) {
+    const std::size_t t = next.size() - 1;
+    next.shear_force[t] = inter_.shear_force[k];
+    next.normal_force[t] = inter_.normal_force[k];
+    next.bonded[t] = inter_.bonded[k];
+    next.bond[t] = inter_.bond[k];
+    next.force[t] = inter_.force[k];
+    next.torque_i[t] = inter_.torque_i[k];
+    next.torque_j[t] = inter_.torque_j[k];
+  };
+  std::size_t k = 0;
+  const std::size_t nold = inter_.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    for (auto e = cand_offset[i]; e < cand_offset[i + 1]; ++e) {
+      const auto j = cand[e];
+      // Old pairs that sort before (i, j): keep only the bonded ones.
+      while (k < nold && (static_cast<std::size_t>(inter_.i[k]) < i ||
+                          (static_cast<std::size_t>(inter_.i[k]) == i && inter_.j[k] < j))) {
+        if (inter_.bonded[k]) push(inter_.i[k], inter_.j[k]), copy_state(k);
+        ++k;
+      }
+      push(static_cast<std::int32_t>(i), j);
+      if (k < nold && static_cast<std::size_t>(inter_.i[k]) == i && inter_.j[k] == j) copy_state(k), ++k;
+    }
+  }
+  for (; k < nold; ++k)
+    if (inter_.bonded[k]) push(inter_.i[k], inter_.j[k]), copy_state(k);
+  inter_ = std::move(next);
+  build_ball_index();
+}
+
+void Engine::build_ball_index() {
+  const std::size_t n = balls_.size();
+  ball_offset_.assign(n + 1, 0);
+  for (std::size_t k = 0; k < inter_.size(); ++k)
+    ++ball_offset_[inter_.i[k] + 1], ++ball_offset_[inter_.j[k] + 1];
+  for (std::size_t b = 0; b < n; ++b) ball_offset_[b + 1] += ball_offset_[b];
+  ball_entries_.resize(ball_offset_[n]);
+  std::vector<std::int32_t> fill(ball_offset_.begin(), ball_offset_.end() - 1);
+  // k ascending, so each ball's entries are in interaction order: a fixed summation order.
+  for (std::size_t k = 0; k < inter_.size(); ++k) {
+    ball_entries_[fill[inter_.i[k]]++] = static_cast<std::int32_t>(2 * k);
+    ball_entries_[fill[inter_.j[k]]++] = static_cast<std::int32_t>(2 * k + 1);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Forces
+// ---------------------------------------------------------------------------------------------------
+void Engine::interaction_forces() {
+  const std::size_t m = inter_.size();
+  const double dt = dt_;
+  const double ebar = mat_.bond_modulus, kbar_ratio = mat_.bond_kratio;
+  const double estar = mat_.contact_modulus, kratio = mat_.contact_kratio, mu = mat_.friction;
+  const Vec3 *x = balls_.x.data(), *v = balls_.v.data(), *w = balls_.w.data();
+  const double *rad = balls_.radius.data();
+  std::vector<std::vector<PendingBreak>> local(thread_count(solver_.threads));
+#pragma omp parallel
+  {
+#ifdef _OPENMP
+    auto &mine = local[omp_get_thread_num()];
+#else
+    auto &mine = local[0];
+#endif
+#pragma omp for schedule(static)
+    for (std::size_t k = 0; k < m; ++k) {
+      const auto i = inter_.i[k], j = inter_.j[k];
+      const Vec3 dx = x[j] - x[i];
+      const double ri = rad[i], rj = rad[j], rsum = ri + rj;
+      const double d2 = norm2(dx);
+      const bool bonded = inter_.bonded[k];
+      if (!bonded && d2 >= rsum * rsum) {
+        inter_.shear_force[k] = {};
+        inter_.normal_force[k] = 0;
+        inter_.force[k] = {};
+        inter_.torque_i[k] = {};
+        inter_.torque_j[k] = {};
+        continue;
+      }
+      const double d = std::sqrt(d2);
+      const Vec3 n = (1.0 / d) * dx;
+      ContactKinematics kin;
+      kin.normal = n;
+      kin.overlap = rsum - d;
+      const double li = ri - 0.5 * kin.overlap, lj = rj - 0.5 * kin.overlap;  // centre -> contact point
+      const Vec3 vrel = (v[j] - lj * cross(w[j], n)) - (v[i] + li * cross(w[i], n));
+      const double vn = dot(vrel, n);
+      kin.dun = vn * dt;
+      kin.dus = dt * (vrel - vn * n);
+      const Vec3 wrel = w[j] - w[i];
+      const double wt = dot(wrel, n);
+      kin.dtheta_twist = wt * dt;
+      kin.dtheta_bend = dt * (wrel - wt * n);
+      const double dphi = 0.5 * dot(w[i] + w[j], n) * dt;
+
+      Vec3 f{}, moment{};
+      // Linear component (always acts in parallel with the bond when the surfaces overlap).
+      if (kin.overlap > 0.0) {
+        const double rmin = std::min(ri, rj);
+        LinearContactParams lp;
+        lp.kn = kPi * rmin * rmin * estar / rsum;
+        lp.ks = lp.kn / kratio;
+        lp.friction = mu;
+        LinearContactState ls{rotate_into_plane(inter_.shear_force[k], n, dphi)};
+        const auto r = linear_contact_update(lp, ls, kin);
+        inter_.shear_force[k] = ls.shear_force;
+        inter_.normal_force[k] = r.normal_force;
+        f = r.normal_force * n + ls.shear_force;
+      } else {
+        inter_.shear_force[k] = {};
+        inter_.normal_force[k] = 0;
+      }
+      // Parallel bond.
+      if (bonded) {
+        BondState &s = inter_.bond[k];
+        s.shear_force = rotate_into_plane(s.shear_force, n, dphi);
+        s.bend_moment = rotate_into_plane(s.bend_moment, n, dphi);
+        BondParams bp = bond_;
+        bp.kn_per_area = ebar / rsum;
+        bp.ks_per_area = bp.kn_per_area / kbar_ratio;
+        const BondBreak br = bond_update(bp, s, kin);
+        if (br != BondBreak::None) {
+          mine.push_back({static_cast<std::int32_t>(k), br, s});
+          inter_.bonded[k] = 0;
+          s = BondState{};
+        } else {
+          f += s.shear_force - s.normal_force * n;
+          moment = s.twist_moment * n + s.bend_moment;
+        }
+      }
+      const Vec3 nxf = cross(n, f);
+      inter_.force[k] = f;
+      inter_.torque_i[k] = -li * nxf - moment;
+      inter_.torque_j[k] = -lj * nxf + moment;
+    }
+  }
+  breaks_.clear();
+  for (auto &l : local) breaks_.insert(breaks_.end(), l.begin(), l.end());
+  std::sort(breaks_.begin(), breaks_.end(), [](const auto &a, const auto &b) { return a.k < b.k; });
+}
+
+void Engine::ball_forces() {
+  const std::size_t n = balls_.size();
+  const double dt = dt_;
+  const double estar = mat_.contact_modulus, kratio = mat_.contact_kratio;
+  const Walls &W = walls_;
+#pragma omp parallel for schedule(static)
+  for (std::size_t b = 0; b < n; ++b) {
+    Vec3 f{}, t{};
+    for (auto e = ball_offset_[b]; e < ball_offset_[b + 1]; ++e) {
+      const auto entry = ball_entries_[e];
+      const auto k = entry >> 1;
+      if (entry & 1) {
+        f += inter_.force[k];
+        t += inter_.torque_j[k];
+      } else {
+        f -= inter_.force[k];
+        t += inter_.torque_i[k];
+      }
+    }
+    // Ball-wall contacts: the wall plays "i", the ball "j"; n points from the wall into the specimen.
+    const Vec3 xb = balls_.x[b], vb = balls_.v[b], wb = balls_.w[b];
+    const double r = balls_.radius[b];
+    auto wall_contact = [&](int which, const Vec3 &n, double overlap, const Vec3 &v_wall, double friction) {
+      if (overlap <= 0.0) {
+        wall_shear_[which][b] = {};
+        wall_normal_[which][b] = 0;
+        wall_kn_[which][b] = 0;
+        return;
+      }
+      LinearContactParams p;
+      p.kn = kPi * r * estar;
+      p.ks = p.kn / kratio;
+      p.friction = friction;
+      const double l = r - 0.5 * overlap;
+      const Vec3 vrel = (vb - l * cross(wb, n)) - v_wall;
+      const double vn = dot(vrel, n);
+      ContactKinematics kin;
+      kin.normal = n;
+      kin.overlap = overlap;
+      kin.dun = vn * dt;
+      kin.dus = dt * (vrel - vn * n);
+      LinearContactState s{rotate_into_plane(wall_shear_[which][b], n, dot(wb, n) * dt)};
+      const auto res = linear_contact_update(p, s, kin);
+      wall_shear_[which][b] = s.shear_force;
+      wall_normal_[which][b] = res.normal_force;
+      wall_kn_[which][b] = p.kn;
+      const Vec3 fw = res.normal_force * n + s.shear_force;
+      f += fw;
+      t += -l * cross(n, fw);
+    };
+    if (W.bottom.active)
+      wall_contact(0, {0, 0, 1}, r - (xb.z - W.bottom.z), {0, 0, W.bottom.velocity}, mat_.platen_friction);
+    if (W.top.active)
+      wall_contact(1, {0, 0, -1}, r - (W.top.z - xb.z), {0, 0, W.top.velocity}, mat_.platen_friction);
+    if (W.lateral.active) {
+      const double rho = std::sqrt(xb.x * xb.x + xb.y * xb.y);
+      const double overlap = rho + r - W.lateral.radius;
+      if (overlap > 0.0 && rho > 0.0) {
+        const Vec3 n{-xb.x / rho, -xb.y / rho, 0.0};
+        wall_contact(2, n, overlap, -W.lateral.velocity * n, mat_.lateral_wall_friction);
+      } else {
+        wall_contact(2, {1, 0, 0}, -1.0, {}, 0.0);
+      }
+    }
+    balls_.force[b] = f;
+    balls_.torque[b] = t;
+  }
+  // Wall reactions, summed in ball order (deterministic).
+  auto sum = [&](int which, double &force, double &stiffness, int &contacts) {
+    force = stiffness = 0;
+    contacts = 0;
+    for (std::size_t b = 0; b < n; ++b) {
+      if (wall_kn_[which][b] == 0.0) continue;
+      force += wall_normal_[which][b];
+      stiffness += wall_kn_[which][b];
+      ++contacts;
+    }
+  };
+  sum(0, walls_.bottom.force, walls_.bottom.stiffness, walls_.bottom.contacts);
+  sum(1, walls_.top.force, walls_.top.stiffness, walls_.top.contacts);
+  sum(2, walls_.lateral.force, walls_.lateral.stiffness, walls_.lateral.contacts);
+  if (!walls_.bottom.active) walls_.bottom.force = walls_.bottom.stiffness = 0, walls_.bottom.contacts = 0;
+  if (!walls_.top.active) walls_.top.force = walls_.top.stiffness = 0, walls_.top.contacts = 0;
+  if (!walls_.lateral.active)
+    walls_.lateral.force = walls_.lateral.stiffness = 0, walls_.lateral.contacts = 0;
+}
+
+void Engine::compute_forces() {
+  if (need_rebuild_) rebuild_neighbours();
+  forces_valid_ = true;
+  interaction_forces();
+  ball_forces();
+  if (!breaks_.empty()) {
+    for (const auto &b : breaks_) {
+      if (!on_crack) continue;
+      const auto i = inter_.i[b.k], j = inter_.j[b.k];
+      const Vec3 dx = balls_.x[j] - balls_.x[i];
+      const double d = norm(dx);
+      const Vec3 n = (1.0 / d) * dx;
+      const double ri = balls_.radius[i], rj = balls_.radius[j];
+      Crack c;
+      c.time = time_;
+      c.creep_time = creep_time;
+      c.normal = n;
+      c.position = balls_.x[i] + (ri + 0.5 * (d - ri - rj)) * n;
+      c.mode = b.mode == BondBreak::Tensile ? CrackMode::Tensile : CrackMode::Shear;
+      c.bond_radius = b.state.radius;
+      c.stage = stage;
+      c.ball_i = balls_.id[i];
+      c.ball_j = balls_.id[j];
+      on_crack(c);
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Time integration
+// ---------------------------------------------------------------------------------------------------
+void Engine::half_kick() {
+  const std::size_t n = balls_.size();
+  const double h = 0.5 * dt_, a = solver_.local_damping;
+#pragma omp parallel for schedule(static)
+  for (std::size_t b = 0; b < n; ++b) {
+    Vec3 &v = balls_.v[b], &w = balls_.w[b];
+    const Vec3 &f = balls_.force[b], &t = balls_.torque[b];
+    const double im = h / balls_.mass[b], ii = h / balls_.inertia[b];
+    v.x += im * damped(f.x, v.x, a);
+    v.y += im * damped(f.y, v.y, a);
+    v.z += im * damped(f.z, v.z, a);
+    w.x += ii * damped(t.x, w.x, a);
+    w.y += ii * damped(t.y, w.y, a);
+    w.z += ii * damped(t.z, w.z, a);
+  }
+}
+
+void Engine::drift() {
+  const std::size_t n = balls_.size();
+  const double dt = dt_;
+  double max_d2 = 0.0;
+  const bool have_ref = x_at_build_.size() == n;
+#pragma omp parallel for schedule(static) reduction(max : max_d2)
+  for (std::size_t b = 0; b < n; ++b) {
+    balls_.x[b] += dt * balls_.v[b];
+    if (have_ref) max_d2 = std::max(max_d2, norm2(balls_.x[b] - x_at_build_[b]));
+  }
+  walls_.bottom.z += dt * walls_.bottom.velocity;
+  walls_.top.z += dt * walls_.top.velocity;
+  walls_.lateral.radius += dt * walls_.lateral.velocity;
+  // Two balls approaching each other each by the largest displacement, both grown by the largest growth.
+  if (!have_ref || 2.0 * (std::sqrt(max_d2) + radius_growth_) > skin_) need_rebuild_ = true;
+}
+
+void Engine::apply_servos() {
+  const double cap = solver_.servo_max_velocity, gain = solver_.servo_gain, dt = dt_;
+  // Closing speed u >= 0 moves the wall into the specimen.
+  auto closing_speed = [&](double target_force, double force, double stiffness) {
+    double u;
+    if (stiffness > 0.0) {
+      u = gain / (stiffness * dt) * (target_force - force);
+    } else {
+      u = target_force > 0.0 ? 0.1 * cap : -0.1 * cap;
+    }
+    return std::clamp(u, -cap, cap);
+  };
+  const double area = platen_area;
+  if (walls_.bottom_servo.enabled)
+    walls_.bottom.velocity =
+        closing_speed(walls_.bottom_servo.target_stress * area, walls_.bottom.force, walls_.bottom.stiffness);
+  if (walls_.top_servo.enabled)
+    walls_.top.velocity =
+        -closing_speed(walls_.top_servo.target_stress * area, walls_.top.force, walls_.top.stiffness);
+  if (walls_.lateral_servo.enabled) {
+    const double h = walls_.top.z - walls_.bottom.z;
+    const double lat_area = 2.0 * kPi * walls_.lateral.radius * h;
+    walls_.lateral.velocity = -closing_speed(walls_.lateral_servo.target_stress * lat_area,
+                                             walls_.lateral.force, walls_.lateral.stiffness);
+  }
+}
+
+void Engine::step() {
+  if (dt_ <= 0.0) throw std::logic_error("Engine::step: time step not set");
+  if (!forces_valid_) compute_forces();
+  apply_servos();
+  half_kick();
+  drift();
+  time_ += dt_;
+  ++steps_;
+  compute_forces();
+  half_kick();
+}
+
+void Engine::cycle(std::int64_t n) {
+  for (std::int64_t s = 0; s < n; ++s) step();
+}
+
+bool Engine::equilibrate(double ratio, std::int64_t max_steps, std::int64_t chunk, std::int64_t first) {
+  std::int64_t done = 0;
+  cycle(first);
+  done += first;
+  while (unbalanced_ratio() > ratio) {
+    if (done >= max_steps) return false;
+    const std::int64_t n = std::min(chunk, max_steps - done);
+    cycle(n);
+    done += n;
+  }
+  return true;
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Measurements
+// ---------------------------------------------------------------------------------------------------
+double Engine::unbalanced_ratio() const {
+  const std::size_t n = balls_.size(), m = inter_.size();
+  if (n == 0) return 0.0;
+  if (!solver_.average_ratio) {
+    double fu = 0.0, fc = 0.0;
+    for (std::size_t b = 0; b < n; ++b) fu = std::max(fu, norm2(balls_.force[b]));
+    for (std::size_t k = 0; k < m; ++k) fc = std::max(fc, norm2(inter_.force[k]));
+    for (int w = 0; w < 3; ++w)
+      for (std::size_t b = 0; b < n; ++b) fc = std::max(fc, wall_normal_[w][b] * wall_normal_[w][b]);
+    return fc > 0.0 ? std::sqrt(fu / fc) : 0.0;
+  }
+  double su = 0.0, sc = 0.0;
+  std::size_t nc = 0;
+  for (std::size_t b = 0; b < n; ++b) su += norm(balls_.force[b]);
+  for (std::size_t k = 0; k < m; ++k) {
+    const double f = norm(inter_.force[k]);
+    if (f > 0.0) sc += f, ++nc;
+  }
+  if (nc == 0) return 0.0;
+  return (su / n) / (sc / nc);
+}
+
+double Engine::kinetic_energy() const {
+  double e = 0.0;
+  for (std::size_t b = 0; b < balls_.size(); ++b)
+    e += 0.5 * balls_.mass[b] * norm2(balls_.v[b]) + 0.5 * balls_.inertia[b] * norm2(balls_.w[b]);
+  return e;
+}
+
+double Engine::strain_energy() const {
+  double e = 0.0;
+  for (std::size_t k = 0; k < inter_.size(); ++k) {
+    const auto i = inter_.i[k], j = inter_.j[k];
+    const double ri = balls_.radius[i], rj = balls_.radius[j];
+    if (inter_.normal_force[k] > 0.0 || norm2(inter_.shear_force[k]) > 0.0)
+      e += linear_contact_energy(ball_contact_params(ri, rj), inter_.normal_force[k], inter_.shear_force[k]);
+    if (inter_.bonded[k]) {
+      BondParams bp = bond_;
+      bp.kn_per_area = mat_.bond_modulus / (ri + rj);
+      bp.ks_per_area = bp.kn_per_area / mat_.bond_kratio;
+      e += bond_energy(bp, inter_.bond[k]);
+    }
+  }
+  for (int w = 0; w < 3; ++w)
+    for (std::size_t b = 0; b < balls_.size(); ++b) {
+      const double kn = wall_kn_[w][b];
+      if (kn <= 0.0) continue;
+      const double fn = wall_normal_[w][b];
+      e += 0.5 * fn * fn / kn + 0.5 * norm2(wall_shear_[w][b]) / (kn / mat_.contact_kratio);
+    }
+  return e;
+}
+
+int Engine::contact_count() const {
+  int c = 0;
+  for (std::size_t k = 0; k < inter_.size(); ++k) c += (inter_.bonded[k] || inter_.normal_force[k] > 0.0);
+  return c;
+}
+
+std::vector<int> Engine::contacts_per_ball(bool include_walls) const {
+  std::vector<int> c(balls_.size(), 0);
+  for (std::size_t k = 0; k < inter_.size(); ++k) {
+    const auto i = inter_.i[k], j = inter_.j[k];
+    const double d = norm(balls_.x[j] - balls_.x[i]);
+    if (inter_.bonded[k] || d < balls_.radius[i] + balls_.radius[j]) ++c[i], ++c[j];
+  }
+  if (include_walls)
+    for (int w = 0; w < 3; ++w)
+      for (std::size_t b = 0; b < balls_.size(); ++b) c[b] += wall_kn_[w][b] > 0.0;
+  return c;
+}
+
+int Engine::bond_count() const {
+  int c = 0;
+  for (auto b : inter_.bonded) c += b;
+  return c;
+}
+
+double Engine::critical_timestep() const {
+  // Per ball: translational stiffness kt = sum (kn + ks), rotational kr = sum (ks l^2 + bond moments),
+  // dt_b = min(sqrt(m/kt), sqrt(I/kr)). Counts every interaction that is touching or bonded and every
+  // wall the ball touches. Gershgorin's bound makes sqrt(m/kt) safe with the safety factor.
+  const std::size_t n = balls_.size();
+  std::vector<double> kt(n, 0.0), kr(n, 0.0);
+  for (std::size_t k = 0; k < inter_.size(); ++k) {
+    const auto i = inter_.i[k], j = inter_.j[k];
+    const double ri = balls_.radius[i], rj = balls_.radius[j];
+    const double d = norm(balls_.x[j] - balls_.x[i]);
+    const bool touching = d < ri + rj + skin_;
+    if (!touching && !inter_.bonded[k]) continue;
+    const auto lp = ball_contact_params(ri, rj);
+    double kn = lp.kn, ks = lp.ks, krot_i = ks * ri * ri, krot_j = ks * rj * rj;
+    if (inter_.bonded[k]) {
+      const auto sec = bond_section(inter_.bond[k].radius);
+      const double kbn = mat_.bond_modulus / (ri + rj), kbs = kbn / mat_.bond_kratio;
+      kn += kbn * sec.area;
+      ks += kbs * sec.area;
+      const double extra = kbs * sec.polar + kbn * sec.inertia;
+      krot_i += kbs * sec.area * ri * ri + extra;
+      krot_j += kbs * sec.area * rj * rj + extra;
+    }
+    kt[i] += kn + ks, kt[j] += kn + ks;
+    kr[i] += krot_i, kr[j] += krot_j;
+  }
+  double dt = std::numeric_limits<double>::infinity();
+  for (std::size_t b = 0; b < n; ++b) {
+    const double r = balls_.radius[b];
+    const auto wp = wall_contact_params(r, 0.0);
+    // A ball may touch a platen and the lateral wall at the same time: count two walls for all balls.
+    const double ktb = kt[b] + 2.0 * (wp.kn + wp.ks);
+    const double krb = kr[b] + 2.0 * wp.ks * r * r;
+    dt = std::min(dt, std::sqrt(balls_.mass[b] / ktb));
+    dt = std::min(dt, std::sqrt(balls_.inertia[b] / krb));
+  }
+  return dt;
+}
+
+double Engine::choose_timestep() {
+  if (need_rebuild_) rebuild_neighbours();
+  const double crit = critical_timestep();
+  if (solver_.fixed_timestep > 0.0) {
+    if (solver_.fixed_timestep > crit)
+      throw std::runtime_error("solver.fixed_timestep exceeds the critical time step estimate");
+    dt_ = solver_.fixed_timestep;
+  } else {
+    dt_ = solver_.timestep_safety * crit;
+  }
+  return dt_;
+}
+
+}  // namespace rockcreep::dem

@@ -1,0 +1,183 @@
+// The bonded-particle engine: balls, interactions (contacts and parallel bonds), walls, time stepping.
+//
+// Pipeline of one mechanical step (STYLE.md 7), velocity Verlet in kick-drift-kick form:
+//   1. half kick   v += dt/2 (F - alpha|F|sign v)/m,  w += dt/2 (T - alpha|T|sign w)/I   (Cundall damping)
+//   2. drift       x += dt v;  walls move with their (servo) velocities
+//   3. neighbours  rebuild the Verlet list when a ball has moved more than half the skin
+//   4. forces      per interaction (parallel, each writes only its own slot), then per ball (parallel,
+//                  each ball sums its own interactions in a fixed order) + ball-wall contacts
+//   5. half kick   as 1, with the new forces
+// Every reduction runs in a fixed order, so results are identical on any number of threads (tested).
+// Spheres need no orientation: bonds integrate relative rotation increments w dt (seed Eq. 1).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "dem/config.h"
+#include "dem/contact_law.h"
+#include "dem/records.h"
+#include "dem/vec3.h"
+
+namespace rockcreep::dem {
+
+// Hot per-ball data, one array per quantity (struct of arrays). Index = ball slot in the engine.
+struct Balls {
+  std::vector<Vec3> x;           // m, centre, global frame (specimen axis z)
+  std::vector<Vec3> v;           // m/s
+  std::vector<Vec3> w;           // rad/s, angular velocity
+  std::vector<Vec3> force;       // N, net contact + wall force of the last force evaluation (undamped)
+  std::vector<Vec3> torque;      // N m
+  std::vector<double> radius;    // m
+  std::vector<double> mass;      // kg, including density scaling
+  std::vector<double> inertia;   // kg m^2 (2/5 m r^2), including density scaling
+  std::vector<std::int32_t> id;  // stable identity (index in the generated packing)
+  std::size_t size() const { return x.size(); }
+};
+
+// Interactions between ball pairs i < j within the Verlet cutoff, sorted by (i, j). State persists across
+// neighbour-list rebuilds; bonded pairs are kept whatever their distance.
+struct Interactions {
+  std::vector<std::int32_t> i, j;
+  std::vector<Vec3> shear_force;         // N, linear contact shear force on j
+  std::vector<double> normal_force;      // N, linear contact normal force (compression +), last step
+  std::vector<std::uint8_t> bonded;      // 1 while a parallel bond is intact
+  std::vector<BondState> bond;           // valid where bonded
+  std::vector<Vec3> force;               // N, total force on j (linear + bond), last step
+  std::vector<Vec3> torque_i, torque_j;  // N m, total torque on i and on j, last step
+  std::size_t size() const { return i.size(); }
+};
+
+// A planar platen normal to z. Bottom pushes along +z, top along -z.
+struct Platen {
+  bool active = true;
+  double z = 0;         // m, position of the face
+  double velocity = 0;  // m/s along +z
+  // Measured in the last force evaluation:
+  double force = 0;      // N, compressive normal force the balls exert on it (>= 0)
+  double stiffness = 0;  // N/m, summed normal stiffness of its contacts
+  int contacts = 0;
+};
+
+// The lateral confining wall: a cylinder of radius `radius` about the z axis, balls inside.
+struct LateralWall {
+  bool active = true;
+  double radius = 0;     // m
+  double velocity = 0;   // m/s, dR/dt (positive = opening)
+  double force = 0;      // N, total outward radial force of the balls on it (>= 0)
+  double stiffness = 0;  // N/m
+  int contacts = 0;
+};
+
+// Servo on a wall to a target stress (PFC's form): closing speed u = G (F_target - F), G = gain/(Kc dt),
+// Kc the wall's summed contact stiffness, |u| <= max_velocity. "Closing" means moving towards the specimen
+// (positive u pushes harder). With no contact the wall closes at max_velocity/10.
+struct Servo {
+  bool enabled = false;
+  double target_stress = 0;  // Pa, compression positive
+};
+
+struct Walls {
+  Platen bottom, top;
+  LateralWall lateral;
+  Servo bottom_servo, top_servo, lateral_servo;
+};
+
+class Engine {
+ public:
+  Engine(const Material &material, const Solver &solver);
+
+  // --- set-up ---
+  void add_ball(const Vec3 &x, double radius, std::int32_t id);
+  void set_radius(std::size_t b, double radius);  // also rescales mass and inertia
+  void scale_radii(double factor);
+  void remove_balls(const std::vector<std::uint8_t> &remove);  // drops interactions of removed balls
+  void sort_spatially();  // reorders balls along cells for memory locality (once, before bonding)
+  // Bonds every pair with surface gap <= gap (m). Returns the number of bonds installed.
+  int install_bonds(double gap);
+  void set_timestep(double dt) { dt_ = dt; }
+  double critical_timestep() const;  // estimate from masses and stiffnesses (no safety factor)
+  double choose_timestep();          // safety x critical (or the fixed one); sets and returns it
+  void set_density_scale(double s);
+  void set_friction(double ball, double platen, double lateral_wall);
+
+  // --- stepping ---
+  void step();
+  void cycle(std::int64_t n);
+  void compute_forces();  // also refreshes wall measurements
+  // Cycles until unbalanced_ratio() <= ratio (checked every `chunk` steps after `first` steps).
+  // Returns false if max_steps pass first.
+  bool equilibrate(double ratio, std::int64_t max_steps, std::int64_t chunk = 500, std::int64_t first = 10);
+  void apply_servos();  // sets wall velocities from the servo targets
+
+  // --- measurements ---
+  double unbalanced_ratio() const;  // max or mean form, as Solver::average_ratio says
+  double kinetic_energy() const;
+  double strain_energy() const;
+  int contact_count() const;  // ball-ball pairs in contact or bonded
+  std::vector<int> contacts_per_ball(bool include_walls) const;
+  int bond_count() const;
+
+  // --- access ---
+  Balls &balls() { return balls_; }
+  const Balls &balls() const { return balls_; }
+  const Interactions &interactions() const { return inter_; }
+  Interactions &interactions() { return inter_; }
+  Walls &walls() { return walls_; }
+  const Walls &walls() const { return walls_; }
+  const Material &material() const { return mat_; }
+  double timestep() const { return dt_; }
+  double time() const { return time_; }
+  std::int64_t steps() const { return steps_; }
+  double max_radius() const;
+
+  // Called once per broken bond, in interaction order, after the force evaluation that broke it.
+  std::function<void(const Crack &)> on_crack;
+  double creep_time = 0;   // stamped on crack records
+  double platen_area = 0;  // m^2, section the platen servos convert stress to force with
+  int stage = 0;           // stamped on crack records
+
+  // Single-bond helpers for tests and PSC: parameters of the bond between balls a and b.
+  BondParams bond_params() const;
+  LinearContactParams ball_contact_params(double ra, double rb) const;
+  LinearContactParams wall_contact_params(double r, double friction) const;
+
+ private:
+  void rebuild_neighbours();
+  void build_ball_index();
+  void interaction_forces();
+  void ball_forces();
+  void half_kick();
+  void drift();
+
+  Material mat_;
+  Solver solver_;
+  BondParams bond_;
+  Balls balls_;
+  Interactions inter_;
+  Walls walls_;
+  double dt_ = 0;
+  double time_ = 0;
+  std::int64_t steps_ = 0;
+  double density_scale_ = 1.0;
+  double skin_ = 0;
+  bool need_rebuild_ = true;
+  std::vector<Vec3> x_at_build_;
+  double radius_growth_ = 0;  // largest radius increase since the last neighbour build
+  bool forces_valid_ = false;
+  // Per-ball incident interactions: offsets (size n+1) and entries 2k+side (side 1: ball is j).
+  std::vector<std::int32_t> ball_offset_, ball_entries_;
+  // Per-ball ball-wall state: shear force on the ball from bottom, top, lateral wall.
+  std::array<std::vector<Vec3>, 3> wall_shear_;
+  std::array<std::vector<double>, 3> wall_normal_, wall_kn_;
+  struct PendingBreak {
+    std::int32_t k;
+    BondBreak mode;
+    BondState state;
+  };
+  std::vector<PendingBreak> breaks_;
+};
+
+}  // namespace rockcreep::dem
