@@ -26,6 +26,11 @@ add_library(rockcreep_fem
   validate.cc
   run.cc
   law.cc
+  cylinder_setup.cc
+  cylinder_assemble.cc
+  cylinder_solve.cc
+  cylinder_output.cc
+  cylinder_run.cc
 )
 target_include_directories(rockcreep_fem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(rockcreep_fem PUBLIC rockcreep_dealii)

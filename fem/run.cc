@@ -1,10 +1,13 @@
 #include "fem/run.h"
 
+#include "fem/cylinder.h"
+
 namespace rockcreep::fem {
 
-Result run(const Config &config, Observer &) {
+Result run(const Config &config, Observer &observer) {
   validate(config);
-  throw std::logic_error("fem::run: the cylinder problem is not built yet");
+  ensure_mpi_and_petsc();
+  return run_cylinder(config, observer, MPI_COMM_WORLD);
 }
 
 }  // namespace rockcreep::fem

@@ -1,0 +1,17 @@
+// The 3D cylinder model as a function (light header: no deal.II). fem::run calls it on MPI_COMM_WORLD.
+#pragma once
+
+#include <mpi.h>
+
+#include "fem/config.h"
+#include "fem/records.h"
+
+namespace rockcreep::fem {
+
+// Runs config.protocol on the cylinder distributed over `communicator` (MPI and PETSc initialised).
+Result run_cylinder(const Config &config, Observer &observer, MPI_Comm communicator);
+
+// Initialises MPI and PETSc once if the caller has not (a static guard finalises them at exit).
+void ensure_mpi_and_petsc();
+
+}  // namespace rockcreep::fem

@@ -1,0 +1,112 @@
+// Cylinder problem, part 4: specimen-scale measurements (as a lab would take them) and field output
+// (XDMF + HDF5 through DataOut::write_hdf5_parallel, one .h5 per output time, one .xdmf for the series).
+#include <deal.II/base/mpi.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/lac/vector.h>
+#include <deal.II/numerics/data_out.h>
+
+#include <cmath>
+#include <cstdio>
+#include <iomanip>
+#include <sstream>
+
+#include "fem/cylinder_problem.h"
+
+namespace rockcreep::fem {
+
+using namespace dealii;
+
+// Axial strain from the mean end displacements over the height; lateral strain from the mean radial
+// displacement over radius of the hull's middle half (|x| <= H/4), like a circumferential gauge; axial
+// stress as the volume average of -sigma_xx, which equals the end force over the (discrete) section.
+Measurements CylinderProblem::measure(const AssemblyStats &stats) const {
+  const double H = config_.mesh.height;
+  FEFaceValues<3> fv(mapping_, fe_, face_quadrature_,
+                     update_values | update_quadrature_points | update_JxW_values);
+  const FEValuesExtractors::Vector displacement(0);
+  std::vector<Tensor<1, 3>> u(face_quadrature_.size());
+  double sums[6] = {0, 0, 0, 0, 0, 0};  // end1 ux*da, end1 da, end2 ux*da, end2 da, hull ur/r*da, hull da
+  for (const auto &cell : dof_handler_.active_cell_iterators()) {
+    if (!cell->is_locally_owned()) continue;
+    for (const auto f : cell->face_indices()) {
+      if (!cell->face(f)->at_boundary()) continue;
+      const auto id = cell->face(f)->boundary_id();
+      if (id == 0 && std::abs(cell->face(f)->center()[0]) > H / 4) continue;
+      fv.reinit(cell, f);
+      fv[displacement].get_function_values(solution_ghosted_, u);
+      for (unsigned q = 0; q < face_quadrature_.size(); ++q) {
+        const double da = fv.JxW(q);
+        if (id == 1 || id == 2) {
+          sums[2 * (id - 1)] += u[q][0] * da;
+          sums[2 * (id - 1) + 1] += da;
+        } else {
+          const Point<3> &p = fv.quadrature_point(q);
+          const double r2 = p[1] * p[1] + p[2] * p[2];
+          sums[4] += (u[q][1] * p[1] + u[q][2] * p[2]) / r2 * da;
+          sums[5] += da;
+        }
+      }
+    }
+  }
+  Utilities::MPI::sum(ArrayView<const double>(sums, 6), comm_, ArrayView<double>(sums, 6));
+  Measurements m;
+  const double u1 = sums[0] / sums[1], u2 = sums[2] / sums[3];
+  m.platen_displacement = u2;
+  m.axial_strain = (u1 - u2) / H;
+  m.lateral_strain = -sums[4] / sums[5];
+  m.axial_stress = stats.volume > 0 ? -stats.integral_sigma_xx / stats.volume : 0;
+  m.max_damage = stats.max_damage;
+  m.mean_damage = stats.volume > 0 ? stats.integral_damage / stats.volume : 0;
+  return m;
+}
+
+// Displacement plus cell averages of damage, equivalent stress, axial stress and viscoplastic strain.
+// Written to a temporary name and renamed once complete, so that a killed run leaves no file that looks
+// whole.
+void CylinderProblem::output_results(const std::string &stem, unsigned index, double time) {
+  const unsigned n_q = quadrature_.size();
+  Vector<float> damage(triangulation_.n_active_cells()), seq(damage.size()), sxx(damage.size()),
+      gamma(damage.size());
+  for (const auto &cell : triangulation_.active_cell_iterators()) {
+    if (!cell->is_locally_owned()) continue;
+    const auto history = quadrature_point_history_.get_data(cell);
+    double d = 0, s = 0, x = 0, g = 0;
+    for (unsigned q = 0; q < n_q; ++q) {
+      d += history[q]->old_state.damage;
+      s += history[q]->equivalent_stress;
+      x += -history[q]->stress[0][0];
+      g += history[q]->old_state.accumulated_viscoplastic_strain;
+    }
+    const auto c = cell->active_cell_index();
+    damage[c] = d / n_q, seq[c] = s / n_q, sxx[c] = x / n_q, gamma[c] = g / n_q;
+  }
+  DataOut<3> data_out;
+  data_out.attach_dof_handler(dof_handler_);
+  std::vector<DataComponentInterpretation::DataComponentInterpretation> vector_kind(
+      3, DataComponentInterpretation::component_is_part_of_vector);
+  data_out.add_data_vector(solution_ghosted_, std::vector<std::string>(3, "displacement"),
+                           DataOut<3>::type_dof_data, vector_kind);
+  data_out.add_data_vector(damage, "damage");
+  data_out.add_data_vector(seq, "equivalent_stress");
+  data_out.add_data_vector(sxx, "axial_stress");
+  data_out.add_data_vector(gamma, "viscoplastic_strain");
+  data_out.build_patches(mapping_, config_.mesh.degree);
+
+  std::ostringstream name;
+  name << stem << "-" << std::setw(4) << std::setfill('0') << index << ".h5";
+  const std::string h5 = name.str(), tmp = h5 + ".tmp";
+  const std::string h5_base = h5.substr(h5.find_last_of('/') + 1);
+  DataOutBase::DataOutFilter filter(DataOutBase::DataOutFilterFlags(true, true));
+  data_out.write_filtered_data(filter);
+  data_out.write_hdf5_parallel(filter, tmp, comm_);
+  xdmf_entries_.push_back(data_out.create_xdmf_entry(filter, h5_base, time, comm_));
+  const std::string xdmf = stem + ".xdmf";
+  data_out.write_xdmf_file(xdmf_entries_, xdmf + ".tmp", comm_);
+  if (Utilities::MPI::this_mpi_process(comm_) == 0) {
+    std::rename(tmp.c_str(), h5.c_str());
+    std::rename((xdmf + ".tmp").c_str(), xdmf.c_str());
+  }
+  MPI_Barrier(comm_);
+}
+
+}  // namespace rockcreep::fem

@@ -1,0 +1,124 @@
+// The 3D cylinder: a step-44-like problem class (internal to fem/; the public entry is fem/run.h).
+//
+// Geometry: GridGenerator::subdivided_cylinder, axis x from -H/2 (end 1, boundary id 1) to +H/2 (end 2,
+// boundary id 2), hull boundary id 0 on a CylindricalManifold. Small strain, displacement field Q1 or Q2.
+// Boundary conditions (continuum signs inside; sigma1, sigma3 compression positive):
+//   end 1: u_x = 0;   end 2: traction -sigma1 n (stress control) or u_x = platen displacement;
+//   hull: traction -sigma3 n;   bonded ends: u_y = u_z = 0 on both ends;
+//   frictionless ends: rigid-body pins at end 1, u_y = u_z = 0 on the axis and u_z = 0 at (y, z) = (R, 0).
+// Each time step is a global Newton solve with the consistent tangent of the law at every quadrature point.
+#pragma once
+
+#include <deal.II/base/conditional_ostream.h>
+#include <deal.II/base/data_out_base.h>
+#include <deal.II/base/index_set.h>
+#include <deal.II/base/quadrature_lib.h>
+#include <deal.II/base/quadrature_point_data.h>
+#include <deal.II/distributed/tria.h>
+#include <deal.II/dofs/dof_handler.h>
+#include <deal.II/fe/fe_system.h>
+#include <deal.II/fe/mapping_q.h>
+#include <deal.II/lac/affine_constraints.h>
+#include <deal.II/lac/petsc_sparse_matrix.h>
+#include <deal.II/lac/petsc_vector.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "fem/config.h"
+#include "fem/law.h"
+#include "fem/records.h"
+
+namespace rockcreep::fem {
+
+// Internal variables of one quadrature point: the state of the last accepted step and the trial state
+// of the step being solved (step-44 `PointHistory`).
+struct QuadraturePointData {
+  LawState old_state;
+  LawState new_state;
+  Stress stress;                 // nominal stress of the trial state, Pa
+  double equivalent_stress = 0;  // Pa
+};
+
+// Boundary loads at the end of a step.
+struct Loads {
+  double sigma1 = 0;  // Pa, axial stress on end 2 (stress control)
+  double sigma3 = 0;  // Pa, confining pressure on the hull
+  bool strain_control = false;
+  double platen_displacement = 0;  // m, u_x of end 2 (strain control)
+};
+
+// Sums over the quadrature points of one assembly (the state at the current Newton iterate).
+struct AssemblyStats {
+  double internal_force_scale = 0;  // sqrt(sum over cells |f_int,cell|^2), N
+  double max_inelastic_increment = 0;
+  double max_damage_increment = 0;
+  double max_damage = 0;
+  double integral_sigma_xx = 0;  // Pa m^3 (continuum sign)
+  double integral_damage = 0;    // m^3
+  double volume = 0;             // m^3
+  bool law_converged = true;
+  bool failed = false;    // some point reached critical damage
+  bool symmetric = true;  // the tangent is symmetric everywhere
+};
+
+struct Measurements {
+  double axial_stress = 0;         // Pa, compression positive (volume average of -sigma_xx)
+  double axial_strain = 0;         // -, shortening positive, from the end displacements
+  double lateral_strain = 0;       // -, dilation negative, mean u_r / r on the hull's mid-height half
+  double platen_displacement = 0;  // m, mean u_x of end 2
+  double max_damage = 0, mean_damage = 0;
+};
+
+class CylinderProblem {
+ public:
+  CylinderProblem(const Config &config, Observer &observer, MPI_Comm communicator);
+  Result run();
+
+ private:
+  void make_grid();
+  void setup_system();
+  void setup_quadrature_point_history();
+  void find_pins();
+  dealii::AffineConstraints<double> make_constraints(const Loads &loads, bool homogeneous) const;
+  AssemblyStats assemble_system(const Loads &loads, double dt, const dealii::AffineConstraints<double> &c);
+  bool solve_linear(bool symmetric, unsigned &iterations);
+  bool solve_step(const Loads &loads, double dt, AssemblyStats &stats);
+  void accept_step();
+  Measurements measure(const AssemblyStats &stats) const;
+  void output_results(const std::string &stem, unsigned index, double time);
+  void emit_sample(std::int64_t step, double time, int stage, const Loads &loads, const Measurements &m);
+
+  const Config config_;
+  Observer &observer_;
+  MPI_Comm comm_;
+  dealii::ConditionalOStream pcout_;
+  const ViscoplasticDamageLaw law_;
+
+  dealii::parallel::distributed::Triangulation<3> triangulation_;
+  const dealii::FESystem<3> fe_;
+  const dealii::MappingQ<3> mapping_;
+  dealii::DoFHandler<3> dof_handler_;
+  const dealii::QGauss<3> quadrature_;
+  const dealii::QGauss<2> face_quadrature_;
+  dealii::IndexSet locally_owned_, locally_relevant_;
+
+  dealii::IndexSet end1_axial_, end2_axial_, end_radial_;  // locally relevant constrained dofs
+  std::vector<dealii::types::global_dof_index> pins_;      // rigid-body pins (frictionless ends)
+
+  dealii::PETScWrappers::MPI::SparseMatrix system_matrix_;
+  dealii::PETScWrappers::MPI::Vector system_rhs_, newton_update_;
+  dealii::PETScWrappers::MPI::Vector solution_;       // accepted displacement (owned)
+  dealii::PETScWrappers::MPI::Vector trial_;          // Newton iterate (owned)
+  dealii::PETScWrappers::MPI::Vector trial_ghosted_;  // Newton iterate (relevant, read-only)
+  dealii::PETScWrappers::MPI::Vector solution_ghosted_;
+
+  dealii::CellDataStorage<typename dealii::Triangulation<3>::cell_iterator, QuadraturePointData>
+      quadrature_point_history_;
+
+  std::vector<dealii::XDMFEntry> xdmf_entries_;  // one per field output so far
+  unsigned output_index_ = 0;
+};
+
+}  // namespace rockcreep::fem

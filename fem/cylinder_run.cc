@@ -1,0 +1,177 @@
+// Cylinder problem, part 5: the time loop over the protocol's stages (adaptive steps, exact landing on
+// stage ends, cut-back on non-convergence, failure detection), and the run_cylinder entry.
+#include <deal.II/base/mpi.h>
+#include <deal.II/base/timer.h>
+
+#include <petscsys.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <memory>
+
+#include "fem/cylinder.h"
+#include "fem/cylinder_problem.h"
+#include "fem/history_stats.h"
+#include "fem/protocol.h"
+
+namespace rockcreep::fem {
+
+using namespace dealii;
+
+void CylinderProblem::emit_sample(std::int64_t step, double time, int stage, const Loads &loads,
+                                  const Measurements &m) {
+  HistorySample s;
+  s.step = step;
+  s.time = time;
+  s.stage = stage;
+  s.axial_stress = m.axial_stress;
+  s.confining_stress = loads.sigma3;
+  s.axial_strain = m.axial_strain;
+  s.lateral_strain = m.lateral_strain;
+  s.volumetric_strain = m.axial_strain + 2 * m.lateral_strain;
+  s.max_damage = m.max_damage;
+  s.mean_damage = m.mean_damage;
+  observer_.on_sample(s);
+}
+
+Result CylinderProblem::run() {
+  const auto wall_start = std::chrono::steady_clock::now();
+  const Solver &sv = config_.solver;
+  make_grid();
+  setup_system();
+  setup_quadrature_point_history();
+
+  Result result;
+  result.dofs = dof_handler_.n_dofs();
+  const std::string stem = observer_.field_output_stem();
+
+  // Initial state: unloaded, everything zero.
+  Loads loads;
+  AssemblyStats stats;
+  solve_step(loads, 0, stats);
+  accept_step();
+  Measurements m = measure(stats);
+  std::int64_t step = 0;
+  double t = 0;
+  emit_sample(step, t, 0, loads, m);
+
+  double dt = sv.initial_timestep;
+  bool stop = false;
+  for (std::size_t si = 0; si < config_.protocol.size() && !stop; ++si) {
+    const Stage &stage = config_.protocol[si];
+    const StagePlan plan = plan_stage(stage, loads.sigma1, loads.sigma3, m.axial_strain);
+    const double t0 = t, platen0 = m.platen_displacement;
+    if (stage.kind == StageKind::Hold || plan.ramp) dt = sv.initial_timestep;
+    double peak = 0;
+    std::vector<double> hold_t{t}, hold_a{m.axial_strain}, hold_l{m.lateral_strain};
+    observer_.on_message("fem: stage " + std::to_string(si) + " (" + stage.name + ")");
+
+    while (t - t0 < plan.duration * (1 - 1e-12)) {
+      double h = std::min({dt, sv.max_timestep, t0 + plan.duration - t});
+      if (plan.ramp) h = std::min(h, plan.duration / sv.min_steps_per_ramp);
+      bool at_time_limit = false;
+      if (t + h >= sv.max_time) h = sv.max_time - t, at_time_limit = true;
+      const double tau = t + h - t0;
+      Loads next;
+      next.sigma1 = plan.sigma1(tau);
+      next.sigma3 = plan.sigma3(tau);
+      next.strain_control = plan.strain_control;
+      next.platen_displacement = platen0 - plan.axial_strain_rate * config_.mesh.height * tau;
+
+      const bool converged = solve_step(next, h, stats);
+      const double ratio = std::max(stats.max_inelastic_increment / sv.max_inelastic_increment,
+                                    stats.max_damage_increment / sv.max_damage_increment);
+      if (!converged || (ratio > 2 && h > sv.min_timestep)) {
+        dt = converged ? h * std::max(0.1, 0.9 / ratio) : h / 4;
+        if (dt < sv.min_timestep) {
+          // No equilibrium even with the smallest step: the specimen has failed (loss of stability).
+          result.status = RunStatus::Failed;
+          if (stage.kind == StageKind::Hold) result.time_to_failure = t - t0;
+          observer_.on_message("fem: no equilibrium at t = " + std::to_string(t) + " s: failure");
+          stop = true;
+          break;
+        }
+        continue;
+      }
+
+      accept_step();
+      t += h;
+      ++step;
+      m = measure(stats);
+      loads = next;
+      if (plan.strain_control) loads.sigma1 = m.axial_stress;
+      emit_sample(step, t, static_cast<int>(si), loads, m);
+      hold_t.push_back(t), hold_a.push_back(m.axial_strain), hold_l.push_back(m.lateral_strain);
+      if (!stem.empty() && sv.field_output_every > 0 && step % sv.field_output_every == 0)
+        output_results(stem, output_index_++, t);
+
+      if (stats.failed) {
+        result.status = RunStatus::Failed;
+        if (stage.kind == StageKind::Hold) result.time_to_failure = t - t0;
+        observer_.on_message("fem: critical damage reached at t = " + std::to_string(t) + " s");
+        stop = true;
+        break;
+      }
+      if (plan.strain_control) {
+        peak = std::max(peak, m.axial_stress);
+        result.peak_axial_stress = std::max(result.peak_axial_stress, m.axial_stress);
+        if (peak > 0 && m.axial_stress < stage.post_peak_fraction * peak) break;
+      }
+      if (stage.kind == StageKind::Hold && !std::isfinite(plan.duration) && stats.max_damage_increment == 0) {
+        const double n = hold_t.size();
+        const double rate = std::abs(hold_a[n - 1] - hold_a[n - 2]) / h;
+        if (rate < sv.stable_strain_rate && stats.max_inelastic_increment / h < sv.stable_strain_rate) {
+          result.status = RunStatus::Stable;
+          break;
+        }
+      }
+      if (observer_.stop_requested()) {
+        result.status = RunStatus::Stopped;
+        stop = true;
+        break;
+      }
+      if (at_time_limit) {
+        result.status = RunStatus::TimeLimit;
+        stop = true;
+        break;
+      }
+      dt = h * std::min(2.0, 0.9 / std::max(ratio, 0.45));
+    }
+    if (stage.kind == StageKind::Hold) {
+      const CreepRates r = creep_rates(hold_t, hold_a, hold_l);
+      result.min_axial_strain_rate = r.min_axial;
+      result.secondary_axial_strain_rate = r.secondary_axial;
+      result.min_lateral_strain_rate = r.min_lateral;
+      result.secondary_lateral_strain_rate = r.secondary_lateral;
+    }
+    if (!stem.empty()) output_results(stem, output_index_++, t);
+  }
+  result.steps = step;
+  result.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  return result;
+}
+
+Result run_cylinder(const Config &config, Observer &observer, MPI_Comm communicator) {
+  CylinderProblem problem(config, observer, communicator);
+  return problem.run();
+}
+
+void ensure_mpi_and_petsc() {
+  static std::unique_ptr<Utilities::MPI::MPI_InitFinalize> guard;
+  int mpi_initialized = 0;
+  MPI_Initialized(&mpi_initialized);
+  if (!mpi_initialized) {
+    static int argc = 1;
+    static char name[] = "rockcreep";
+    static char *args[] = {name, nullptr};
+    static char **argv = args;
+    guard = std::make_unique<Utilities::MPI::MPI_InitFinalize>(argc, argv, 1);
+    return;
+  }
+  PetscBool petsc_initialized = PETSC_FALSE;
+  PetscInitialized(&petsc_initialized);
+  if (!petsc_initialized) PetscInitializeNoArguments();
+}
+
+}  // namespace rockcreep::fem

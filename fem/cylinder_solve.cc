@@ -1,0 +1,72 @@
+// Cylinder problem, part 3: Krylov solve of the linearised system and the global Newton iteration.
+#include <deal.II/lac/petsc_precondition.h>
+#include <deal.II/lac/petsc_solver.h>
+#include <deal.II/lac/solver_control.h>
+
+#include <cmath>
+
+#include "fem/cylinder_problem.h"
+
+namespace rockcreep::fem {
+
+using namespace dealii;
+
+// CG where the tangent is symmetric (elastic, Kelvin-only points), GMRES otherwise; BoomerAMG in both.
+bool CylinderProblem::solve_linear(bool symmetric, unsigned &iterations) {
+  const double rhs_norm = system_rhs_.l2_norm();
+  newton_update_ = 0;
+  if (rhs_norm == 0) {
+    iterations = 0;
+    return true;
+  }
+  SolverControl control(5000, config_.solver.linear_tolerance * rhs_norm);
+  PETScWrappers::PreconditionBoomerAMG::AdditionalData amg_data;
+  amg_data.symmetric_operator = symmetric;
+  amg_data.strong_threshold = 0.5;  // 3D elasticity
+  PETScWrappers::PreconditionBoomerAMG amg(system_matrix_, amg_data);
+  try {
+    if (symmetric) {
+      PETScWrappers::SolverCG solver(control, comm_);
+      solver.solve(system_matrix_, newton_update_, system_rhs_, amg);
+    } else {
+      PETScWrappers::SolverGMRES::AdditionalData gmres_data(200);
+      PETScWrappers::SolverGMRES solver(control, comm_, gmres_data);
+      solver.solve(system_matrix_, newton_update_, system_rhs_, amg);
+    }
+  } catch (const std::exception &) {
+    iterations = control.last_step();
+    return false;
+  }
+  iterations = control.last_step();
+  return true;
+}
+
+// One time step: Newton from the accepted solution to equilibrium at `loads` over `dt`. The first iterate
+// takes the change of the prescribed displacements; the residual is measured against the internal force.
+bool CylinderProblem::solve_step(const Loads &loads, double dt, AssemblyStats &stats) {
+  const AffineConstraints<double> first = make_constraints(loads, false);
+  const AffineConstraints<double> later = make_constraints(loads, true);
+  trial_ = solution_;
+  double previous = std::numeric_limits<double>::infinity();
+  for (int it = 0; it <= config_.solver.max_newton_iterations; ++it) {
+    trial_ghosted_ = trial_;
+    const AffineConstraints<double> &constraints = it == 0 ? first : later;
+    stats = assemble_system(loads, dt, constraints);
+    if (!stats.law_converged) return false;
+    const double residual = system_rhs_.l2_norm();
+    if (!std::isfinite(residual)) return false;
+    if (it > 0) {
+      if (residual <= config_.solver.newton_tolerance * stats.internal_force_scale) return true;
+      if (it > 3 && residual > 10 * previous) return false;  // diverging
+    }
+    previous = it > 0 ? residual : previous;
+    if (it == config_.solver.max_newton_iterations) break;
+    unsigned iterations = 0;
+    if (!solve_linear(stats.symmetric, iterations)) return false;
+    constraints.distribute(newton_update_);
+    trial_ += newton_update_;
+  }
+  return false;
+}
+
+}  // namespace rockcreep::fem
