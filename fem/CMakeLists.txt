@@ -31,7 +31,13 @@ add_library(rockcreep_fem
   cylinder_solve.cc
   cylinder_output.cc
   cylinder_run.cc
+  material_point.cc
 )
 target_include_directories(rockcreep_fem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(rockcreep_fem PUBLIC rockcreep_dealii)
 rockcreep_target_defaults(rockcreep_fem)
+
+# The material-point driver calls ARKODE directly; use the SUNDIALS that deal.II links (Debian's one).
+find_library(ROCKCREEP_SUNDIALS_ARKODE sundials_arkode REQUIRED)
+find_library(ROCKCREEP_SUNDIALS_NVECSERIAL sundials_nvecserial REQUIRED)
+target_link_libraries(rockcreep_fem PUBLIC ${ROCKCREEP_SUNDIALS_ARKODE} ${ROCKCREEP_SUNDIALS_NVECSERIAL})

@@ -1,0 +1,234 @@
+// 0-D material-point driver with SUNDIALS ARKODE (see material_point.h).
+#include "fem/material_point.h"
+
+#include <arkode/arkode_arkstep.h>
+#include <nvector/nvector_serial.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "fem/history_stats.h"
+#include "fem/law.h"
+#include "fem/protocol.h"
+#include "fem/run.h"
+
+namespace rockcreep::fem {
+
+namespace {
+
+// State vector layout: viscoplastic strain (6), primary strain (6), damage, accumulated multiplier,
+// sigma1, sigma3 (Pa, compression positive).
+constexpr int n_state = 16;
+constexpr int i_vp = 0, i_k = 6, i_D = 12, i_gamma = 13, i_s1 = 14, i_s3 = 15;
+constexpr unsigned comp[6][2] = {{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}};
+
+Strain unpack(const double *y) {
+  Strain e;
+  for (int c = 0; c < 6; ++c) e[comp[c][0]][comp[c][1]] = y[c];
+  return e;
+}
+void pack(const Strain &e, double *y) {
+  for (int c = 0; c < 6; ++c) y[c] = e[comp[c][0]][comp[c][1]];
+}
+
+struct Context {
+  const ViscoplasticDamageLaw *law;
+  StagePlan plan;
+};
+
+LawState state_of(const double *y) {
+  LawState s;
+  s.viscoplastic_strain = unpack(y + i_vp);
+  s.primary_strain = unpack(y + i_k);
+  s.damage = y[i_D];
+  s.accumulated_viscoplastic_strain = y[i_gamma];
+  return s;
+}
+
+Stress effective_stress(const double *y) {
+  Stress s;
+  const double D = std::min(y[i_D], 1 - 1e-12);
+  s[0][0] = -y[i_s1] / (1 - D);
+  s[1][1] = s[2][2] = -y[i_s3] / (1 - D);
+  return s;
+}
+
+int rhs(sunrealtype, N_Vector yv, N_Vector ydotv, void *user) {
+  const auto &ctx = *static_cast<Context *>(user);
+  const double *y = N_VGetArrayPointer(yv);
+  double *yd = N_VGetArrayPointer(ydotv);
+  const LawState state = state_of(y);
+  const LawRates r = ctx.law->rates(effective_stress(y), state);
+  pack(r.viscoplastic_strain, yd + i_vp);
+  pack(r.primary_strain, yd + i_k);
+  yd[i_D] = r.damage;
+  yd[i_gamma] = r.accumulated_viscoplastic_strain;
+  if (ctx.plan.strain_control) {
+    const Material &m = ctx.law->material();
+    const double D = std::min(y[i_D], 1 - 1e-12);
+    yd[i_s3] = 0;
+    yd[i_s1] = (1 - D) * m.youngs_modulus *
+                   (ctx.plan.axial_strain_rate + r.viscoplastic_strain[0][0] + r.primary_strain[0][0]) -
+               (y[i_s1] - 2 * m.poisson_ratio * y[i_s3]) * r.damage / (1 - D);
+  } else {
+    yd[i_s1] = ctx.plan.sigma1_rate();
+    yd[i_s3] = ctx.plan.sigma3_rate();
+  }
+  return std::isfinite(yd[i_D]) && std::isfinite(yd[i_s1]) ? 0 : 1;
+}
+
+// Root at critical damage.
+int failure_root(sunrealtype, N_Vector yv, sunrealtype *g, void *user) {
+  const auto &ctx = *static_cast<Context *>(user);
+  g[0] = N_VGetArrayPointer(yv)[i_D] - ctx.law->material().critical_damage;
+  return 0;
+}
+
+HistorySample sample_of(const ViscoplasticDamageLaw &law, const double *y, double t, int stage,
+                        std::int64_t step) {
+  const Strain eps = law.elastic_strain(effective_stress(y)) + unpack(y + i_vp) + unpack(y + i_k);
+  HistorySample s;
+  s.step = step;
+  s.time = t;
+  s.stage = stage;
+  s.axial_stress = y[i_s1];
+  s.confining_stress = y[i_s3];
+  s.axial_strain = -eps[0][0];
+  s.lateral_strain = -eps[1][1];
+  s.volumetric_strain = s.axial_strain + 2 * s.lateral_strain;
+  s.max_damage = s.mean_damage = y[i_D];
+  return s;
+}
+
+void check(int flag, const char *what) {
+  if (flag < 0)
+    throw std::runtime_error(std::string("fem material point: ") + what + " failed, flag " +
+                             std::to_string(flag));
+}
+
+}  // namespace
+
+Result run_material_point(const Config &config, Observer &observer, const MaterialPointOptions &options) {
+  validate(config);
+  const auto wall_start = std::chrono::steady_clock::now();
+  const ViscoplasticDamageLaw law(config.material);
+  const Solver &sv = config.solver;
+  Result result;
+  result.dofs = n_state;
+
+  SUNContext sun = nullptr;
+  check(SUNContext_Create(nullptr, &sun), "SUNContext_Create");
+  N_Vector y = N_VNew_Serial(n_state, sun), atol = N_VNew_Serial(n_state, sun);
+  N_VConst(0, y);
+  double *a = N_VGetArrayPointer(atol);
+  for (int i = 0; i < n_state; ++i) a[i] = 1e-13;
+  a[i_D] = 1e-11;
+  a[i_s1] = a[i_s3] = 1e-3;  // Pa
+  SUNMatrix A = SUNDenseMatrix(n_state, n_state, sun);
+  SUNLinearSolver LS = SUNLinSol_Dense(y, A, sun);
+
+  double t = 0;
+  std::int64_t step = 0;
+  observer.on_sample(sample_of(law, N_VGetArrayPointer(y), t, 0, step));
+  bool stop = false;
+  for (std::size_t si = 0; si < config.protocol.size() && !stop; ++si) {
+    const Stage &stage = config.protocol[si];
+    double *yp = N_VGetArrayPointer(y);
+    const double strain_now = sample_of(law, yp, t, 0, 0).axial_strain;
+    Context ctx{&law, plan_stage(stage, yp[i_s1], yp[i_s3], strain_now)};
+    yp[i_s1] = ctx.plan.sigma1_start;  // a hold or a change of confinement applies its load at once
+    yp[i_s3] = ctx.plan.sigma3_start;
+    const double t0 = t;
+    const double t_end = std::min(t0 + ctx.plan.duration, sv.max_time);
+    if (!(t_end > t)) continue;
+    double max_step = options.max_step > 0 ? options.max_step : sv.max_timestep;
+    if (ctx.plan.ramp) max_step = std::min(max_step, ctx.plan.duration / sv.min_steps_per_ramp);
+
+    void *mem = ARKStepCreate(nullptr, rhs, t, y, sun);
+    if (!mem) throw std::runtime_error("fem material point: ARKStepCreate failed");
+    check(ARKStepSVtolerances(mem, options.relative_tolerance, atol), "ARKStepSVtolerances");
+    check(ARKStepSetUserData(mem, &ctx), "ARKStepSetUserData");
+    check(ARKStepSetLinearSolver(mem, LS, A), "ARKStepSetLinearSolver");
+    check(ARKStepSetMaxNumSteps(mem, 1000000), "ARKStepSetMaxNumSteps");
+    check(ARKStepSetMaxStep(mem, max_step), "ARKStepSetMaxStep");
+    check(ARKStepSetInitStep(mem, std::min(sv.initial_timestep, (t_end - t) / 10)), "ARKStepSetInitStep");
+    check(ARKStepSetStopTime(mem, t_end), "ARKStepSetStopTime");
+    if (config.material.damage_enabled) check(ARKStepRootInit(mem, 1, failure_root), "ARKStepRootInit");
+
+    double peak = 0;
+    std::vector<double> ht{t}, ha{strain_now}, hl{sample_of(law, yp, t, 0, 0).lateral_strain};
+    while (true) {
+      sunrealtype tr = t;
+      const int flag = ARKStepEvolve(mem, t_end, y, &tr, ARK_ONE_STEP);
+      if (flag < 0) {
+        // The integrator cannot follow the acceleration any further: report as failure.
+        result.status = RunStatus::Failed;
+        if (stage.kind == StageKind::Hold) result.time_to_failure = t - t0;
+        stop = true;
+        break;
+      }
+      const double h = tr - t;
+      t = tr;
+      ++step;
+      yp = N_VGetArrayPointer(y);
+      const HistorySample s = sample_of(law, yp, t, static_cast<int>(si), step);
+      observer.on_sample(s);
+      ht.push_back(t), ha.push_back(s.axial_strain), hl.push_back(s.lateral_strain);
+      if (flag == ARK_ROOT_RETURN) {
+        result.status = RunStatus::Failed;
+        if (stage.kind == StageKind::Hold) result.time_to_failure = t - t0;
+        stop = true;
+        break;
+      }
+      if (ctx.plan.strain_control) {
+        peak = std::max(peak, s.axial_stress);
+        result.peak_axial_stress = std::max(result.peak_axial_stress, s.axial_stress);
+        if (peak > 0 && s.axial_stress < stage.post_peak_fraction * peak) break;
+      }
+      if (stage.kind == StageKind::Hold && !std::isfinite(ctx.plan.duration) && h > 0) {
+        const std::size_t n = ha.size();
+        LawRates r = law.rates(effective_stress(yp), state_of(yp));
+        if (std::abs(ha[n - 1] - ha[n - 2]) / h < sv.stable_strain_rate && r.damage == 0 &&
+            r.accumulated_viscoplastic_strain < sv.stable_strain_rate) {
+          result.status = RunStatus::Stable;
+          break;
+        }
+      }
+      if (observer.stop_requested()) {
+        result.status = RunStatus::Stopped;
+        stop = true;
+        break;
+      }
+      if (t >= t_end) {
+        if (t_end >= sv.max_time && t0 + ctx.plan.duration > sv.max_time) {
+          result.status = RunStatus::TimeLimit;
+          stop = true;
+        }
+        break;
+      }
+    }
+    if (stage.kind == StageKind::Hold) {
+      const CreepRates r = creep_rates(ht, ha, hl);
+      result.min_axial_strain_rate = r.min_axial;
+      result.secondary_axial_strain_rate = r.secondary_axial;
+      result.min_lateral_strain_rate = r.min_lateral;
+      result.secondary_lateral_strain_rate = r.secondary_lateral;
+    }
+    ARKStepFree(&mem);
+  }
+  SUNLinSolFree(LS);
+  SUNMatDestroy(A);
+  N_VDestroy(y);
+  N_VDestroy(atol);
+  SUNContext_Free(&sun);
+  result.steps = step;
+  result.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  return result;
+}
+
+}  // namespace rockcreep::fem
