@@ -36,10 +36,10 @@ Engine::Engine(const Material &material, const Solver &solver) : mat_(material),
   bond_.shear_strength = mat_.bond_shear_strength;
   skin_ = solver_.skin_factor * mat_.radius_min;
   density_scale_ = solver_.density_scale;
-#ifdef _OPENMP
-  if (solver_.threads > 0) omp_set_num_threads(solver_.threads);
-#endif
+  set_threads(solver_.threads);
 }
+
+void Engine::set_threads(int n) { threads_ = thread_count(n); }
 
 // ---------------------------------------------------------------------------------------------------
 // Parameters
@@ -281,7 +281,7 @@ void Engine::rebuild_neighbours() {
       }
     }
   };
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) num_threads(threads_)
   for (std::size_t i = 0; i < n; ++i) {
     std::int32_t count = 0;
     scan(i, [&](std::int32_t) { ++count; });
@@ -289,7 +289,7 @@ void Engine::rebuild_neighbours() {
   }
   for (std::size_t i = 0; i < n; ++i) cand_offset[i + 1] += cand_offset[i];
   cand.resize(cand_offset[n]);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) num_threads(threads_)
   for (std::size_t i = 0; i < n; ++i) {
     auto out = cand_offset[i];
     scan(i, [&](std::int32_t j) { cand[out++] = j; });
@@ -355,15 +355,16 @@ void Engine::build_ball_index() {
 // ---------------------------------------------------------------------------------------------------
 // Forces
 // ---------------------------------------------------------------------------------------------------
-void Engine::interaction_forces() {
+void Engine::interaction_forces(double dt) {
   const std::size_t m = inter_.size();
-  const double dt = dt_;
   const double ebar = mat_.bond_modulus, kbar_ratio = mat_.bond_kratio;
   const double estar = mat_.contact_modulus, kratio = mat_.contact_kratio, mu = mat_.friction;
   const Vec3 *x = balls_.x.data(), *v = balls_.v.data(), *w = balls_.w.data();
   const double *rad = balls_.radius.data();
-  std::vector<std::vector<PendingBreak>> local(thread_count(solver_.threads));
-#pragma omp parallel
+  std::vector<std::vector<PendingBreak>> &local = local_breaks_;
+  local.resize(threads_);
+  for (auto &l : local) l.clear();
+#pragma omp parallel num_threads(threads_)
   {
 #ifdef _OPENMP
     auto &mine = local[omp_get_thread_num()];
@@ -447,12 +448,11 @@ void Engine::interaction_forces() {
   std::sort(breaks_.begin(), breaks_.end(), [](const auto &a, const auto &b) { return a.k < b.k; });
 }
 
-void Engine::ball_forces() {
+void Engine::ball_forces(double dt) {
   const std::size_t n = balls_.size();
-  const double dt = dt_;
   const double estar = mat_.contact_modulus, kratio = mat_.contact_kratio;
   const Walls &W = walls_;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) num_threads(threads_)
   for (std::size_t b = 0; b < n; ++b) {
     Vec3 f{}, t{};
     for (auto e = ball_offset_[b]; e < ball_offset_[b + 1]; ++e) {
@@ -534,11 +534,13 @@ void Engine::ball_forces() {
     walls_.lateral.force = walls_.lateral.stiffness = 0, walls_.lateral.contacts = 0;
 }
 
-void Engine::compute_forces() {
+void Engine::compute_forces() { evaluate_forces(0.0); }
+
+void Engine::evaluate_forces(double dt) {
   if (need_rebuild_) rebuild_neighbours();
   forces_valid_ = true;
-  interaction_forces();
-  ball_forces();
+  interaction_forces(dt);
+  ball_forces(dt);
   if (!breaks_.empty()) {
     for (const auto &b : breaks_) {
       if (!on_crack) continue;
@@ -568,7 +570,7 @@ void Engine::compute_forces() {
 void Engine::half_kick() {
   const std::size_t n = balls_.size();
   const double h = 0.5 * dt_, a = solver_.local_damping;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) num_threads(threads_)
   for (std::size_t b = 0; b < n; ++b) {
     Vec3 &v = balls_.v[b], &w = balls_.w[b];
     const Vec3 &f = balls_.force[b], &t = balls_.torque[b];
@@ -587,7 +589,7 @@ void Engine::drift() {
   const double dt = dt_;
   double max_d2 = 0.0;
   const bool have_ref = x_at_build_.size() == n;
-#pragma omp parallel for schedule(static) reduction(max : max_d2)
+#pragma omp parallel for schedule(static) reduction(max : max_d2) num_threads(threads_)
   for (std::size_t b = 0; b < n; ++b) {
     balls_.x[b] += dt * balls_.v[b];
     if (have_ref) max_d2 = std::max(max_d2, norm2(balls_.x[b] - x_at_build_[b]));
@@ -634,7 +636,7 @@ void Engine::step() {
   drift();
   time_ += dt_;
   ++steps_;
-  compute_forces();
+  evaluate_forces(dt_);  // incremental laws advance by the motion of this step
   half_kick();
 }
 

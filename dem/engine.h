@@ -102,11 +102,15 @@ class Engine {
   double choose_timestep();          // safety x critical (or the fixed one); sets and returns it
   void set_density_scale(double s);
   void set_friction(double ball, double platen, double lateral_wall);
+  void set_threads(int n);  // 0: all cores (OpenMP default)
+  int threads() const { return threads_; }
 
   // --- stepping ---
   void step();
   void cycle(std::int64_t n);
-  void compute_forces();  // also refreshes wall measurements
+  // Evaluates forces at the current positions without advancing the incremental (shear, bond) springs;
+  // also refreshes the wall measurements. step() advances them by the motion of the step.
+  void compute_forces();
   // Cycles until unbalanced_ratio() <= ratio (checked every `chunk` steps after `first` steps).
   // Returns false if max_steps pass first.
   bool equilibrate(double ratio, std::int64_t max_steps, std::int64_t chunk = 500, std::int64_t first = 10);
@@ -147,8 +151,9 @@ class Engine {
  private:
   void rebuild_neighbours();
   void build_ball_index();
-  void interaction_forces();
-  void ball_forces();
+  void evaluate_forces(double increment_dt);  // increments use relative velocity x increment_dt
+  void interaction_forces(double increment_dt);
+  void ball_forces(double increment_dt);
   void half_kick();
   void drift();
 
@@ -178,6 +183,8 @@ class Engine {
     BondState state;
   };
   std::vector<PendingBreak> breaks_;
+  std::vector<std::vector<PendingBreak>> local_breaks_;  // per thread, reused
+  int threads_ = 1;
 };
 
 }  // namespace rockcreep::dem

@@ -1,0 +1,278 @@
+// Engine-level physics: contact stiffness, bond loading against seed Eq. 1, pair-swap symmetry, energy
+// conservation, servo control and the modulus of a simple-cubic lattice.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "dem/engine.h"
+
+using namespace rockcreep::dem;
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+Solver no_damping() {
+  Solver s;
+  s.local_damping = 0.0;
+  s.threads = 1;
+  return s;
+}
+
+void no_walls(Engine &e) {
+  e.walls().bottom.active = e.walls().top.active = e.walls().lateral.active = false;
+}
+
+// Two balls along x, touching, with "prescribed" velocities: masses are scaled by 1e20 so forces do not
+// change the motion within round-off.
+struct Pair {
+  Engine e;
+  double r;
+  Pair(const Material &m, double radius, double gap = 0.0) : e(m, no_damping()), r(radius) {
+    no_walls(e);
+    e.add_ball({0, 0, 0}, r, 0);
+    e.add_ball({2 * r + gap, 0, 0}, r, 1);
+    e.set_density_scale(1e20);
+    e.set_timestep(1e-7);
+  }
+};
+}  // namespace
+
+TEST(TwoBallContact, NormalStiffnessIsAEoverL) {
+  Material m;
+  Engine e(m, no_damping());
+  no_walls(e);
+  const double r1 = 2e-3, r2 = 2.5e-3, overlap = 1e-6;
+  e.add_ball({0, 0, 0}, r1, 0);
+  e.add_ball({r1 + r2 - overlap, 0, 0}, r2, 1);
+  e.set_timestep(1e-7);
+  e.compute_forces();
+  const double kn = kPi * r1 * r1 * m.contact_modulus / (r1 + r2);
+  EXPECT_NEAR(e.balls().force[1].x, kn * overlap, 1e-9 * kn * overlap);
+  EXPECT_NEAR(e.balls().force[0].x, -kn * overlap, 1e-9 * kn * overlap);
+}
+
+TEST(TwoBallContact, ShearSpringThenSlipAtMuFn) {
+  Material m;
+  Pair p(m, 2e-3, -1e-6);  // overlap 1 um
+  const double kn = kPi * p.r * p.r * m.contact_modulus / (2 * p.r), ks = kn / m.contact_kratio;
+  const double u = 1e-3;  // m/s tangential (y) on ball 1
+  p.e.balls().v[1] = {0, u, 0};
+  p.e.step();
+  const double fn = p.e.interactions().normal_force[0];
+  // Normal force from the overlap at the new position (tangential motion does not change it to first order).
+  EXPECT_NEAR(fn, kn * 1e-6, 1e-6 * kn * 1e-6);
+  EXPECT_NEAR(p.e.interactions().shear_force[0].y, -ks * u * 1e-7, 1e-8 * ks * u * 1e-7);
+  for (int s = 0; s < 10000; ++s) p.e.step();  // slip needs mu Fn/ks = 6.6e-7 m = 6600 steps
+  const double fs = norm(p.e.interactions().shear_force[0]);
+  EXPECT_NEAR(fs, m.friction * p.e.interactions().normal_force[0], 1e-9 * fs);
+}
+
+namespace {
+// Runs a bonded pair with the given prescribed velocities for n steps and returns the bond state.
+BondState drive_bond(Pair &p, Vec3 v0, Vec3 v1, Vec3 w0, Vec3 w1, int n,
+                     std::vector<Crack> *cracks = nullptr) {
+  p.e.install_bonds(1e-12);
+  if (cracks) p.e.on_crack = [cracks](const Crack &c) { cracks->push_back(c); };
+  p.e.balls().v[0] = v0, p.e.balls().v[1] = v1, p.e.balls().w[0] = w0, p.e.balls().w[1] = w1;
+  for (int s = 0; s < n; ++s) p.e.step();
+  return p.e.interactions().bond[0];
+}
+}  // namespace
+
+TEST(BondedPair, PureTensionFollowsEq1AndBreaksAtSigmaC) {
+  Material m;
+  Pair p(m, 2e-3);
+  const double u = 1e-2, dt = 1e-7;
+  const double kbn = m.bond_modulus / (4e-3), area = kPi * 4e-6;
+  std::vector<Crack> cracks;
+  const BondState s = drive_bond(p, {}, {u, 0, 0}, {}, {}, 100, &cracks);
+  const double expected = kbn * area * u * dt * 100;
+  EXPECT_NEAR(s.normal_force, expected, 1e-10 * expected);
+  EXPECT_NEAR(p.e.balls().force[1].x, -expected, 1e-10 * expected);  // tension pulls ball 1 back
+  EXPECT_NEAR(p.e.balls().force[0].x, expected, 1e-10 * expected);
+  EXPECT_TRUE(cracks.empty());
+  // Continue to failure: sigma = kbn u dt n reaches 55 MPa at n = ceil(55e6/(kbn u dt)).
+  const int n_break = static_cast<int>(std::ceil(m.bond_tensile_strength / (kbn * u * dt)));
+  int n = 100;
+  while (cracks.empty() && n < 10 * n_break) p.e.step(), ++n;
+  ASSERT_EQ(cracks.size(), 1u);
+  EXPECT_EQ(n, n_break);
+  EXPECT_EQ(cracks[0].mode, CrackMode::Tensile);
+  EXPECT_NEAR(cracks[0].position.x, p.e.balls().x[0].x + 0.5 * (p.e.balls().x[1].x - p.e.balls().x[0].x),
+              1e-12);
+  EXPECT_EQ(p.e.bond_count(), 0);
+}
+
+TEST(BondedPair, PureShearFollowsEq1AndBreaksInShear) {
+  Material m;
+  Pair p(m, 2e-3);
+  const double u = 1e-3, dt = 1e-7;
+  const double kbs = m.bond_modulus / (4e-3) / m.bond_kratio, area = kPi * 4e-6;
+  const BondState s = drive_bond(p, {}, {0, u, 0}, {}, {}, 10);
+  const double expected = kbs * area * u * dt * 10;  // |Fs| on ball 1, opposing its motion (-y)
+  EXPECT_NEAR(-s.shear_force.y, expected, 1e-10 * expected);
+  EXPECT_NEAR(p.e.balls().force[1].y, -expected, 1e-10 * expected);
+  std::vector<Crack> cracks;
+  p.e.on_crack = [&](const Crack &c) { cracks.push_back(c); };
+  p.e.balls().v[1] = {0, 100 * u, 0};  // shear strength needs ~2.9e-5 m of slip: 2900 steps at 0.1 m/s
+  for (int n = 0; n < 10000 && cracks.empty(); ++n) p.e.step();
+  ASSERT_EQ(cracks.size(), 1u);
+  EXPECT_EQ(cracks[0].mode, CrackMode::Shear);
+}
+
+TEST(BondedPair, PureTwistFollowsEq1) {
+  Material m;
+  Pair p(m, 2e-3);
+  const double w = 0.5, dt = 1e-7;  // rad/s, opposite spins about the bond axis
+  const double kbs = m.bond_modulus / (4e-3) / m.bond_kratio, polar = 0.5 * kPi * std::pow(2e-3, 4);
+  const BondState s = drive_bond(p, {}, {}, {-w, 0, 0}, {w, 0, 0}, 50);
+  const double expected = -kbs * polar * 2 * w * dt * 50;
+  EXPECT_NEAR(s.twist_moment, expected, 1e-10 * std::fabs(expected));
+  EXPECT_NEAR(p.e.balls().torque[1].x, expected, 1e-10 * std::fabs(expected));
+  EXPECT_NEAR(p.e.balls().torque[0].x, -expected, 1e-10 * std::fabs(expected));
+  EXPECT_NEAR(norm(s.shear_force), 0.0, 1e-20);
+}
+
+TEST(BondedPair, PureBendingFollowsEq1) {
+  Material m;
+  Pair p(m, 2e-3);
+  const double w = 0.5, dt = 1e-7;  // opposite spins about z: no shear at the contact, pure bending
+  const double kbn = m.bond_modulus / (4e-3), inertia = 0.25 * kPi * std::pow(2e-3, 4);
+  const BondState s = drive_bond(p, {}, {}, {0, 0, -w}, {0, 0, w}, 50);
+  const double expected = -kbn * inertia * 2 * w * dt * 50;
+  EXPECT_NEAR(s.bend_moment.z, expected, 1e-10 * std::fabs(expected));
+  EXPECT_NEAR(p.e.balls().torque[1].z, expected, 1e-10 * std::fabs(expected));
+  EXPECT_LT(norm(s.shear_force), 1e-10 * std::fabs(s.bend_moment.z) / 2e-3);
+}
+
+TEST(BondedPair, SwappingTheBallsChangesNothing) {
+  // The same physical pair, stored once as (A, B) and once as (B, A), under a general motion with real
+  // masses: forces, torques and trajectories of each physical ball agree to round-off.
+  Material m;
+  const double ra = 2.0e-3, rb = 2.4e-3;
+  const Vec3 xa{0, 0, 0}, xb{ra + rb - 2e-7, 3e-5, -1e-5};
+  const Vec3 va{0.01, -0.02, 0.005}, vb{-0.013, 0.007, 0.02}, wa{3, -1, 2}, wb{-2, 4, 1};
+  auto build = [&](bool swap) {
+    Engine e(m, no_damping());
+    no_walls(e);
+    if (!swap)
+      e.add_ball(xa, ra, 0), e.add_ball(xb, rb, 1);
+    else
+      e.add_ball(xb, rb, 1), e.add_ball(xa, ra, 0);
+    e.install_bonds(1e-9);
+    const int a = swap ? 1 : 0, b = 1 - a;
+    e.balls().v[a] = va, e.balls().v[b] = vb, e.balls().w[a] = wa, e.balls().w[b] = wb;
+    e.set_timestep(0.2 * e.critical_timestep());
+    return e;
+  };
+  Engine e1 = build(false), e2 = build(true);
+  for (int s = 0; s < 500; ++s) e1.step(), e2.step();
+  auto close = [](const Vec3 &p, const Vec3 &q, double scale) { return norm(p - q) <= 1e-9 * scale; };
+  for (int ball = 0; ball < 2; ++ball) {
+    const int o = 1 - ball;
+    const double fscale = norm(e1.balls().force[ball]) + 1e-30,
+                 tscale = norm(e1.balls().torque[ball]) + 1e-30;
+    EXPECT_TRUE(close(e1.balls().force[ball], e2.balls().force[o], fscale)) << "force, ball " << ball;
+    EXPECT_TRUE(close(e1.balls().torque[ball], e2.balls().torque[o], tscale)) << "torque, ball " << ball;
+    EXPECT_TRUE(close(e1.balls().x[ball], e2.balls().x[o], 1e-3));
+  }
+  EXPECT_EQ(e1.bond_count(), 1);
+  EXPECT_GT(norm(e1.balls().force[0]), 0.0);
+}
+
+TEST(Energy, UndampedBondedClusterConservesEnergy) {
+  // A 3x3x3 cubic cluster of bonded balls with a small gap (so the frictional part never engages),
+  // random initial velocities, no damping: total energy drifts by < 1e-6 relative.
+  Material m;
+  m.bond_tensile_strength = m.bond_shear_strength = 1e12;
+  Engine e(m, no_damping());
+  no_walls(e);
+  const double r = 2e-3, gap = 2e-5;
+  int id = 0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < 3; ++k)
+        e.add_ball({i * (2 * r + gap), j * (2 * r + gap), k * (2 * r + gap)}, r, id++);
+  ASSERT_EQ(e.install_bonds(1.5 * gap), 54);
+  std::uint64_t z = 12345;
+  auto rnd = [&]() {
+    z = z * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<double>(z >> 11) * 0x1.0p-53 - 0.5;
+  };
+  for (std::size_t b = 0; b < e.balls().size(); ++b) {
+    e.balls().v[b] = {1e-3 * rnd(), 1e-3 * rnd(), 1e-3 * rnd()};
+    e.balls().w[b] = {0.5 * rnd(), 0.5 * rnd(), 0.5 * rnd()};
+  }
+  e.set_timestep(0.05 * e.critical_timestep());
+  e.compute_forces();
+  const double e0 = e.kinetic_energy() + e.strain_energy();
+  // Velocity Verlet conserves a shadow energy: compare window means so the O(dt^2) wobble averages out.
+  auto window = [&](int steps) {
+    double sum = 0;
+    for (int s = 0; s < steps; ++s) e.step(), sum += e.kinetic_energy() + e.strain_energy();
+    return sum / steps;
+  };
+  const double first = window(2000);
+  for (int s = 0; s < 20000; ++s) e.step();
+  const double last = window(2000);
+  EXPECT_LT(std::fabs(last - first) / e0, 1e-6) << "first " << first << " last " << last << " e0 " << e0;
+  EXPECT_GT(e.strain_energy(), 0.0);
+  EXPECT_EQ(e.bond_count(), 54);
+}
+
+namespace {
+// A simple-cubic lattice nx x ny x nz of equal balls, bonded to its 6 neighbours, between platens.
+Engine cubic_lattice(const Material &m, int nx, int ny, int nz, double r) {
+  Solver s;
+  s.threads = 1;
+  s.local_damping = 0.7;
+  Engine e(m, s);
+  int id = 0;
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) e.add_ball({(2 * i + 1) * r, (2 * j + 1) * r, (2 * k + 1) * r}, r, id++);
+  e.walls().lateral.active = false;
+  e.walls().bottom.z = 0;
+  e.walls().top.z = 2 * r * nz;
+  e.platen_area = 4 * r * r * nx * ny;
+  e.install_bonds(1e-12);
+  e.set_timestep(0.5 * e.critical_timestep());
+  return e;
+}
+}  // namespace
+
+TEST(Lattice, SimpleCubicAxialModulusMatchesSprings) {
+  Material m;
+  const double r = 2e-3;
+  const int nx = 3, ny = 3, nz = 6;
+  Engine e = cubic_lattice(m, nx, ny, nz, r);
+  // Move both platens in by a small displacement, then equilibrate.
+  const double delta = 1e-7;
+  e.walls().bottom.z += delta;
+  e.walls().top.z -= delta;
+  ASSERT_TRUE(e.equilibrate(1e-9, 400000, 1000));
+  const double kn = kPi * r * r * m.contact_modulus / (2 * r);
+  const double kbond = m.bond_modulus / (2 * r) * kPi * r * r;
+  const double kwall = kPi * r * m.contact_modulus;
+  const double kcol = 1.0 / ((nz - 1) / (kn + kbond) + 2.0 / kwall);
+  const double height = 2 * r * nz;
+  const double expected = kcol * height / (4 * r * r);  // E of the lattice with its platen springs
+  const double stress = 0.5 * (e.walls().top.force + e.walls().bottom.force) / e.platen_area;
+  const double strain = 2 * delta / height;
+  EXPECT_NEAR(stress / strain, expected, 0.01 * expected);
+}
+
+TEST(Servo, PlatensHoldTheirTarget) {
+  // The lattice again, with both platens on servo: the measured stresses settle within 1% of the target.
+  Material m;
+  const double r = 2e-3;
+  Engine e = cubic_lattice(m, 3, 3, 6, r);
+  Walls &w = e.walls();
+  w.bottom_servo = {true, 2e6};
+  w.top_servo = {true, 2e6};
+  for (int s = 0; s < 20000; ++s) e.step();
+  const double sb = w.bottom.force / e.platen_area, st = w.top.force / e.platen_area;
+  EXPECT_NEAR(sb, 2e6, 0.01 * 2e6);
+  EXPECT_NEAR(st, 2e6, 0.01 * 2e6);
+}

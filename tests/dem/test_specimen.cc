@@ -1,0 +1,185 @@
+// Genesis, determinism (seed, threads), servo-confined specimens, configuration errors, a small UCS run.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "dem/genesis.h"
+#include "dem/run.h"
+
+using namespace rockcreep::dem;
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+Config small_config(std::uint64_t seed = 7) {
+  Config c;
+  c.specimen.diameter = 0.02;
+  c.specimen.height = 0.04;
+  c.specimen.seed = seed;
+  c.solver.threads = 1;
+  c.output.snapshot_count = 0;
+  return c;
+}
+
+struct Recorder : Observer {
+  std::vector<HistorySample> samples;
+  std::vector<Crack> cracks;
+  void on_sample(const HistorySample &h) override { samples.push_back(h); }
+  void on_crack(const Crack &c) override { cracks.push_back(c); }
+};
+
+Stage ucs_stage(double rate = 0.5) {
+  Stage s;
+  s.kind = StageKind::LoadStrain;
+  s.axial_strain_rate = rate;
+  return s;
+}
+}  // namespace
+
+TEST(Genesis, SameSeedSameSpecimenOtherSeedOtherSpecimen) {
+  Observer quiet;
+  const Packing a = generate_packing(small_config(7), quiet);
+  const Packing b = generate_packing(small_config(7), quiet);
+  const Packing c = generate_packing(small_config(8), quiet);
+  ASSERT_EQ(a.centers.size(), b.centers.size());
+  for (std::size_t i = 0; i < a.centers.size(); ++i) {
+    ASSERT_EQ(a.centers[i].x, b.centers[i].x);
+    ASSERT_EQ(a.centers[i].y, b.centers[i].y);
+    ASSERT_EQ(a.centers[i].z, b.centers[i].z);
+    ASSERT_EQ(a.radii[i], b.radii[i]);
+  }
+  bool differs = a.centers.size() != c.centers.size();
+  for (std::size_t i = 0; !differs && i < a.centers.size(); ++i) differs = a.centers[i].x != c.centers[i].x;
+  EXPECT_TRUE(differs);
+}
+
+TEST(Genesis, PackingIsDenseInsideTheVesselAndReportsItself) {
+  const Config cfg = small_config();
+  Engine e(cfg.material, cfg.solver);
+  std::vector<std::string> log;
+  const GenesisReport r = build_specimen(e, cfg, [&](const std::string &m) { log.push_back(m); });
+  EXPECT_GT(r.balls_placed, 100);
+  EXPECT_GT(r.porosity, 0.33);
+  EXPECT_LT(r.porosity, 0.5);
+  EXPECT_GT(r.coordination, 4.0);
+  EXPECT_GT(r.bonds, r.balls_placed);  // more than one bond per ball: a connected, bonded solid
+  EXPECT_NEAR(r.isotropic_stress, cfg.genesis.isotropic_stress,
+              cfg.genesis.isotropic_tolerance * cfg.genesis.isotropic_stress);
+  const auto c = e.contacts_per_ball(true);
+  for (int k : c) EXPECT_GE(k, cfg.genesis.min_contacts);  // floaters removed
+  for (std::size_t b = 0; b < e.balls().size(); ++b) {
+    const auto &x = e.balls().x[b];
+    EXPECT_LT(std::hypot(x.x, x.y), 0.5 * cfg.specimen.diameter);
+    EXPECT_GT(x.z, 0.0);
+    EXPECT_LT(x.z, cfg.specimen.height);
+  }
+  EXPECT_FALSE(log.empty());
+}
+
+TEST(Determinism, OneAndTwoThreadsGiveIdenticalStates) {
+  // One bonded specimen, copied; each copy is crushed fast enough to break bonds, on 1 and on 2 threads.
+  const Config cfg = small_config();
+  Engine base(cfg.material, cfg.solver);
+  build_specimen(base, cfg, [](const std::string &) {});
+  base.choose_timestep();
+  std::vector<Crack> c1, c2;
+  Engine e1 = base, e2 = base;
+  e1.set_threads(1);
+  e2.set_threads(2);
+  e1.on_crack = [&](const Crack &c) { c1.push_back(c); };
+  e2.on_crack = [&](const Crack &c) { c2.push_back(c); };
+  for (Engine *e : {&e1, &e2}) {
+    e->walls().lateral.active = false;
+    e->walls().bottom.velocity = 0.1;  // 2 x 0.1 m/s on 40 mm: 5/s
+    e->walls().top.velocity = -0.1;
+  }
+  for (int s = 0; s < 6000; ++s) e1.step(), e2.step();
+  ASSERT_GT(c1.size(), 0u);  // the parallel crack path was exercised
+  ASSERT_EQ(c1.size(), c2.size());
+  for (std::size_t k = 0; k < c1.size(); ++k) {
+    ASSERT_EQ(c1[k].ball_i, c2[k].ball_i);
+    ASSERT_EQ(c1[k].time, c2[k].time);
+  }
+  for (std::size_t b = 0; b < e1.balls().size(); ++b) {
+    ASSERT_EQ(e1.balls().x[b].x, e2.balls().x[b].x);
+    ASSERT_EQ(e1.balls().x[b].z, e2.balls().x[b].z);
+    ASSERT_EQ(e1.balls().w[b].y, e2.balls().w[b].y);
+  }
+  EXPECT_EQ(e1.walls().top.force, e2.walls().top.force);
+}
+
+TEST(Servo, ConfiningWallAndPlatensHoldTheConfiningStress) {
+  Config c = small_config();
+  Stage s;
+  s.kind = StageKind::Confine;
+  s.confining_pressure = 5e6;
+  c.protocol = {s};
+  Recorder r;
+  run(c, r);
+  ASSERT_FALSE(r.samples.empty());
+  const auto &h = r.samples.back();
+  EXPECT_NEAR(h.confining_stress, 5e6, 0.01 * 5e6);
+  EXPECT_NEAR(h.axial_stress, 5e6, 0.01 * 5e6);
+}
+
+TEST(Compression, SmallUniaxialTestPeaksCracksAndSoftens) {
+  Config c = small_config();
+  c.protocol = {ucs_stage()};
+  Recorder r;
+  const Result res = run(c, r);
+  EXPECT_GT(res.peak_axial_stress, 10e6);
+  EXPECT_LT(res.peak_axial_stress, 100e6);
+  EXPECT_GT(res.youngs_modulus, 2e9);
+  EXPECT_LT(res.youngs_modulus, 30e9);
+  EXPECT_GT(res.poisson_ratio, 0.0);
+  EXPECT_LT(res.poisson_ratio, 0.5);
+  EXPECT_GT(res.cracks_tensile + res.cracks_shear, 10);
+  EXPECT_EQ(static_cast<std::size_t>(res.cracks_tensile + res.cracks_shear), r.cracks.size());
+  // The run stopped after the post-peak drop.
+  EXPECT_LT(r.samples.back().axial_stress, 0.75 * res.peak_axial_stress);
+  // Cracks sit inside the specimen and carry unit normals.
+  for (const auto &cr : r.cracks) {
+    EXPECT_NEAR(norm(cr.normal), 1.0, 1e-12);
+    EXPECT_LT(std::hypot(cr.position.x, cr.position.y), 0.5 * c.specimen.diameter + 1e-3);
+  }
+  // Dilatancy: the lateral strain turns negative (expansion) as the specimen fails.
+  EXPECT_LT(r.samples.back().lateral_strain, 0.0);
+}
+
+TEST(Config, BadValuesNameTheField) {
+  auto expect_error = [](Config c, const std::string &field) {
+    try {
+      validate(c);
+      ADD_FAILURE() << "no error for " << field;
+    } catch (const ConfigError &e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
+  Config c = small_config();
+  c.material.radius_min = -1e-3;
+  expect_error(c, "material.dem.radius_min");
+  c = small_config();
+  c.specimen.diameter = 0.005;  // smaller than six balls
+  expect_error(c, "specimen.diameter");
+  c = small_config();
+  c.genesis.target_porosity = 0.1;  // impossible packing
+  expect_error(c, "dem.genesis.target_porosity");
+  c = small_config();
+  c.solver.local_damping = 1.5;
+  expect_error(c, "dem.solver.local_damping");
+  c = small_config();
+  c.specimen.packing = Packing{{{0, 0, 0.01}}, {-1e-3}};
+  expect_error(c, "specimen.packing");
+  EXPECT_NO_THROW(validate(small_config()));
+}
+
+TEST(Genesis, ImportedPackingIsUsedAsGiven) {
+  Observer quiet;
+  const Packing p = generate_packing(small_config(3), quiet);
+  Config c = small_config(99);  // the seed no longer matters
+  c.specimen.packing = p;
+  Engine e(c.material, c.solver);
+  const GenesisReport r = build_specimen(e, c, [](const std::string &) {});
+  EXPECT_EQ(r.balls_placed, static_cast<int>(p.centers.size()));
+  EXPECT_GT(r.bonds, r.balls_placed);
+}
