@@ -1,1 +1,14 @@
-# benchmarks
+# Benchmarks (Google Benchmark). Not run by ctest; scripts/bench.sh runs them and prints the figures.
+add_executable(bench_dem dem_benchmark.cc)
+target_link_libraries(bench_dem PRIVATE rockcreep_dem benchmark::benchmark)
+rockcreep_target_defaults(bench_dem)
+
+# FEM benchmarks live beside it when the FEM is built.
+file(GLOB fem_benchmarks CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fem_*.cc)
+if(ROCKCREEP_WITH_FEM AND fem_benchmarks)
+  foreach(src ${fem_benchmarks})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(bench_${name} ${src})
+    target_link_libraries(bench_${name} PRIVATE rockcreep_fem benchmark::benchmark)
+  endforeach()
+endif()

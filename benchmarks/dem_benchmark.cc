@@ -1,0 +1,78 @@
+// DEM throughput on the default specimen (50 x 100 mm, seed Table 2): particle-steps per second on 1 and
+// 2 threads while the platens crush the bonded specimen, and the wall time of a full UCS test.
+//   build/benchmarks/bench_dem                       all of it
+//   build/benchmarks/bench_dem --benchmark_filter=Step  throughput only
+// Figures: "items_per_second" is particle-steps per second (balls x steps / wall second).
+#include <benchmark/benchmark.h>
+
+#include <memory>
+
+#include "dem/engine.h"
+#include "dem/genesis.h"
+#include "dem/run.h"
+
+using namespace rockcreep::dem;
+
+namespace {
+
+Config default_config() {
+  Config c;  // defaults are the seed's Table 2 micro-parameters and the 50 x 100 mm specimen
+  c.output.snapshot_count = 0;
+  c.solver.threads = 1;
+  return c;
+}
+
+// Genesis once per process; each benchmark crushes a copy.
+const Engine &bonded_specimen() {
+  static std::unique_ptr<Engine> engine;
+  if (!engine) {
+    const Config c = default_config();
+    engine = std::make_unique<Engine>(c.material, c.solver);
+    build_specimen(*engine, c, [](const std::string &) {});
+    engine->choose_timestep();
+    engine->walls().lateral.active = false;
+  }
+  return *engine;
+}
+
+void BM_DemStep(benchmark::State &state) {
+  Engine e = bonded_specimen();
+  e.set_threads(static_cast<int>(state.range(0)));
+  e.walls().bottom.velocity = 0.025;  // 0.5/s on 100 mm
+  e.walls().top.velocity = -0.025;
+  for (int s = 0; s < 200; ++s) e.step();  // warm up the neighbour list and caches
+  std::int64_t steps = 0;
+  for (auto _ : state) {
+    e.cycle(100);
+    steps += 100;
+  }
+  state.SetItemsProcessed(steps * static_cast<std::int64_t>(e.balls().size()));
+  state.counters["balls"] = static_cast<double>(e.balls().size());
+  state.counters["interactions"] = static_cast<double>(e.interactions().size());
+  state.counters["bonds"] = static_cast<double>(e.bond_count());
+}
+BENCHMARK(BM_DemStep)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(3.0);
+
+void BM_DemUcsFull(benchmark::State &state) {
+  Config c = default_config();
+  c.solver.threads = static_cast<int>(state.range(0));
+  Stage s;
+  s.kind = StageKind::LoadStrain;
+  s.axial_strain_rate = 0.5;
+  c.protocol = {s};
+  Result r;
+  for (auto _ : state) {
+    Observer quiet;
+    r = run(c, quiet);
+  }
+  state.counters["ucs_MPa"] = r.peak_axial_stress / 1e6;
+  state.counters["E_GPa"] = r.youngs_modulus / 1e9;
+  state.counters["nu"] = r.poisson_ratio;
+  state.counters["steps"] = static_cast<double>(r.steps);
+  state.counters["balls"] = r.balls;
+}
+BENCHMARK(BM_DemUcsFull)->Arg(1)->Arg(2)->Iterations(1)->UseRealTime()->Unit(benchmark::kSecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
