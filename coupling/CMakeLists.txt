@@ -1,0 +1,36 @@
+# rockcreep_coupling: case files and units, run folders (HDF5, XDMF, JSON), packings, the CLI.
+# deal.II reaches this library only through rockcreep_fem, and only when the FEM is built.
+add_library(rockcreep_coupling
+  atomic_file.cc
+  case.cc
+  cli.cc
+  hdf5_table.cc
+  json.cc
+  packing.cc
+  run_folder.cc
+  runner.cc
+  schema.cc
+  snapshots.cc
+  units.cc
+  version.cc
+)
+target_include_directories(rockcreep_coupling PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(rockcreep_coupling PUBLIC rockcreep_dem yaml-cpp HDF5::HDF5)
+# The OpenMPI build of HDF5 (the one deal.II links) includes mpi.h from its headers.
+if(HDF5_IS_PARALLEL)
+  find_package(MPI REQUIRED COMPONENTS C)
+  target_link_libraries(rockcreep_coupling PUBLIC MPI::MPI_C)
+endif()
+target_compile_definitions(rockcreep_coupling PRIVATE ROCKCREEP_VERSION="${PROJECT_VERSION}")
+if(ROCKCREEP_WITH_FEM AND TARGET rockcreep_fem AND EXISTS ${PROJECT_SOURCE_DIR}/fem/run.h)
+  target_link_libraries(rockcreep_coupling PUBLIC rockcreep_fem)
+  target_compile_definitions(rockcreep_coupling PRIVATE ROCKCREEP_HAVE_FEM)
+elseif(ROCKCREEP_WITH_FEM)
+  message(STATUS "rockcreep_coupling: fem/run.h or target rockcreep_fem missing; building without the FEM")
+endif()
+rockcreep_target_defaults(rockcreep_coupling)
+
+add_executable(rockcreep main.cc)
+target_link_libraries(rockcreep PRIVATE rockcreep_coupling)
+rockcreep_target_defaults(rockcreep)
+set_target_properties(rockcreep PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -1,0 +1,537 @@
+#include "coupling/case.h"
+
+#include <fstream>
+#include <sstream>
+
+#include "coupling/packing.h"
+
+namespace rockcreep::coupling {
+
+const char *to_string(Engine e) {
+  switch (e) {
+    case Engine::Dem:
+      return "dem";
+    case Engine::Fem:
+      return "fem";
+    case Engine::Both:
+      return "both";
+  }
+  return "?";
+}
+bool runs_dem(Engine e) { return e == Engine::Dem || e == Engine::Both; }
+bool runs_fem(Engine e) { return e == Engine::Fem || e == Engine::Both; }
+
+const char *yaml_name(StageType t) {
+  switch (t) {
+    case StageType::Confine:
+      return "confine";
+    case StageType::RampStrain:
+    case StageType::RampStress:
+      return "ramp";
+    case StageType::HoldDuration:
+    case StageType::HoldUntilFailure:
+      return "hold";
+    case StageType::Unload:
+      return "unload";
+  }
+  return "?";
+}
+
+namespace {
+
+using D = Dimension;
+
+// ---- Bindings to the engines' structs ------------------------------------------------------------
+
+template <class F>
+Binding<Case> dem_material(F dem::Material::*m) {
+  return field(&Case::dem, &dem::Config::material, m);
+}
+template <class F>
+Binding<Case> dem_specimen(F dem::Specimen::*m) {
+  return field(&Case::dem, &dem::Config::specimen, m);
+}
+template <class F>
+Binding<Case> dem_genesis(F dem::Genesis::*m) {
+  return field(&Case::dem, &dem::Config::genesis, m);
+}
+template <class F>
+Binding<Case> dem_solver(F dem::Solver::*m) {
+  return field(&Case::dem, &dem::Config::solver, m);
+}
+template <class F>
+Binding<Case> fem_material(F fem::Material::*m) {
+  return field(&Case::fem, &fem::Config::material, m);
+}
+template <class F>
+Binding<Case> fem_mesh(F fem::Mesh::*m) {
+  return field(&Case::fem, &fem::Config::mesh, m);
+}
+template <class F>
+Binding<Case> fem_solver(F fem::Solver::*m) {
+  return field(&Case::fem, &fem::Config::solver, m);
+}
+// A stage field that both engines have.
+template <class F, class G>
+Binding<StageSpec> stage(F dem::Stage::*d, G fem::Stage::*f) {
+  return field(&StageSpec::dem, d) + field(&StageSpec::fem, f);
+}
+
+// specimen.packing: the file is read (and checked) as soon as the case names it.
+Binding<Case> packing_binding() {
+  Binding<Case> b;
+  b.set = [](Case &c, const Value &v) {
+    try {
+      c.dem.specimen.packing = read_packing(v.text);
+    } catch (const PackingError &e) {
+      throw ValueError(e.what());
+    }
+    c.packing_file = v.text;
+  };
+  b.get = [](const Case &c) -> std::optional<Value> {
+    if (c.packing_file.empty()) return std::nullopt;
+    Value v;
+    v.text = c.packing_file.string();
+    return v;
+  };
+  return b;
+}
+
+// hold.until: the only value is "failure".
+Binding<StageSpec> until_binding() {
+  Binding<StageSpec> b;
+  b.set = [](StageSpec &s, const Value &) { s.dem.until_failure = s.fem.until_failure = true; };
+  b.get = [](const StageSpec &s) -> std::optional<Value> {
+    if (!s.dem.until_failure) return std::nullopt;
+    Value v;
+    v.text = "failure";
+    return v;
+  };
+  return b;
+}
+
+// ---- The tables ----------------------------------------------------------------------------------
+// Default kEngine keeps the engine struct's default (shown by `rockcreep case-keys`).
+
+// clang-format off
+const Table<Case> &case_table() {
+  static const Table<Case> t("Case file", {
+    text<Case>("name", kEngine, "case name (default: the case file's name without extension)", field(&Case::name)),
+    choice<Case>("engine", {"dem", "fem", "both"}, "dem", "engine(s) that `rockcreep run` runs", field(&Case::engine)),
+    choice<Case>("specimen.shape", {"cylinder"}, "cylinder", "specimen shape: a right circular cylinder, axis z, bottom face at z = 0", field(&Case::shape)),
+    quantity<Case>("specimen.diameter", D::Length, Range::positive(), kEngine, "cylinder diameter (DEM specimen and FEM mesh)", dem_specimen(&dem::Specimen::diameter) + fem_mesh(&fem::Mesh::diameter)),
+    quantity<Case>("specimen.height", D::Length, Range::positive(), kEngine, "cylinder height (DEM specimen and FEM mesh)", dem_specimen(&dem::Specimen::height) + fem_mesh(&fem::Mesh::height)),
+    number<Case>("specimen.resolution", Range::left_open(0, 1), kEngine, "radius scale: < 1 shrinks the balls (more balls) without editing the material", dem_specimen(&dem::Specimen::resolution_scale)),
+    integer<Case>("specimen.seed", Range::at_least(0), kEngine, "random seed; one seed fixes a specimen", dem_specimen(&dem::Specimen::seed)),
+    file_path<Case>("specimen.packing", kNone, "CSV or HDF5 packing (ball centres and radii) to use instead of genesis placement; relative to the case file", packing_binding()),
+    section<Case>("material", "a mapping of material keys, or the path of a material file", kRequired, "the material (see Material file); a path is relative to the case file"),
+    section<Case>("protocol", "a list of stages", kRequired, "loading programme, in order (see Protocol stages)"),
+    number<Case>("dem.genesis.target_porosity", Range::open(0, 1), kEngine, "porosity that sets the ball count", dem_genesis(&dem::Genesis::target_porosity)),
+    number<Case>("dem.genesis.initial_radius_factor", Range::left_open(0, 1), kEngine, "balls are placed at this fraction of their size, then grown", dem_genesis(&dem::Genesis::initial_radius_factor)),
+    quantity<Case>("dem.genesis.isotropic_stress", D::Stress, Range::at_least(0), kEngine, "locked-in isotropic stress installed by radius scaling", dem_genesis(&dem::Genesis::isotropic_stress)),
+    number<Case>("dem.genesis.isotropic_tolerance", Range::positive(), kEngine, "relative tolerance on the installed isotropic stress", dem_genesis(&dem::Genesis::isotropic_tolerance)),
+    number<Case>("dem.genesis.bond_gap_tolerance", Range::at_least(0), kEngine, "bond contacts whose surface gap <= this x Rmin", dem_genesis(&dem::Genesis::bond_gap_tolerance)),
+    integer<Case>("dem.genesis.min_contacts", Range::at_least(0), kEngine, "balls with fewer contacts are floaters (removed)", dem_genesis(&dem::Genesis::min_contacts)),
+    integer<Case>("dem.genesis.max_steps", Range::at_least(1), kEngine, "cap on the genesis cycling", dem_genesis(&dem::Genesis::max_steps)),
+    number<Case>("dem.solver.timestep_safety", Range::left_open(0, 1), kEngine, "time step = safety x critical estimate", dem_solver(&dem::Solver::timestep_safety)),
+    quantity<Case>("dem.solver.fixed_timestep", D::Time, Range::at_least(0), kEngine, "> 0 overrides the estimate (must stay below it)", dem_solver(&dem::Solver::fixed_timestep)),
+    number<Case>("dem.solver.local_damping", Range::right_open(0, 1), kEngine, "Cundall local damping alpha", dem_solver(&dem::Solver::local_damping)),
+    number<Case>("dem.solver.density_scale", Range::at_least(1), kEngine, "multiplies every mass and inertia (logged)", dem_solver(&dem::Solver::density_scale)),
+    number<Case>("dem.solver.skin_factor", Range::positive(), kEngine, "Verlet skin = skin_factor x Rmin", dem_solver(&dem::Solver::skin_factor)),
+    integer<Case>("dem.solver.threads", Range::at_least(0), kEngine, "OpenMP threads, 0 = default (`--threads` overrides)", dem_solver(&dem::Solver::threads)),
+    integer<Case>("dem.solver.sample_interval", Range::at_least(1), kEngine, "mechanical steps between history samples", dem_solver(&dem::Solver::sample_interval)),
+    number<Case>("dem.solver.equilibrium_ratio", Range::positive(), kEngine, "unbalanced-force ratio that counts as equilibrium", dem_solver(&dem::Solver::equilibrium_ratio)),
+    boolean<Case>("dem.solver.average_ratio", kEngine, "false: max|Fu|/max|Fc| (PFC's maximum form); true: mean/mean", dem_solver(&dem::Solver::average_ratio)),
+    number<Case>("dem.solver.servo_gain", Range::left_open(0, 1), kEngine, "servo alpha of G = alpha/(Kc dt)", dem_solver(&dem::Solver::servo_gain)),
+    quantity<Case>("dem.solver.servo_max_velocity", D::Velocity, Range::positive(), kEngine, "cap on any servo wall speed", dem_solver(&dem::Solver::servo_max_velocity)),
+    integer<Case>("fem.mesh.refinements", Range::at_least(0), kEngine, "global refinements of the cylinder mesh", fem_mesh(&fem::Mesh::refinements)),
+    integer<Case>("fem.mesh.degree", Range::closed(1, 2), kEngine, "finite-element degree (Q1 or Q2)", fem_mesh(&fem::Mesh::degree)),
+    boolean<Case>("fem.mesh.bonded_ends", kEngine, "false: frictionless ends; true: ends fixed radially too", fem_mesh(&fem::Mesh::bonded_ends)),
+    quantity<Case>("fem.solver.initial_timestep", D::Time, Range::positive(), kEngine, "first time step", fem_solver(&fem::Solver::initial_timestep)),
+    quantity<Case>("fem.solver.max_timestep", D::Time, Range::positive(), kEngine, "largest time step", fem_solver(&fem::Solver::max_timestep)),
+    number<Case>("fem.solver.max_inelastic_increment", Range::positive(), kEngine, "cap on the equivalent inelastic strain per step", fem_solver(&fem::Solver::max_inelastic_increment)),
+    number<Case>("fem.solver.max_damage_increment", Range::positive(), kEngine, "cap on the damage increment per step", fem_solver(&fem::Solver::max_damage_increment)),
+    number<Case>("fem.solver.newton_tolerance", Range::positive(), kEngine, "relative Newton residual", fem_solver(&fem::Solver::newton_tolerance)),
+    integer<Case>("fem.solver.max_newton_iterations", Range::at_least(1), kEngine, "Newton iterations before a step is cut back", fem_solver(&fem::Solver::max_newton_iterations)),
+    quantity<Case>("fem.solver.max_time", D::Time, Range::positive(), kEngine, "time limit of an FEM run", fem_solver(&fem::Solver::max_time)),
+    integer<Case>("output.snapshots", Range::at_least(0), kEngine, "DEM snapshots (balls, bonds, cracks) spread over the run; 0: none", field(&Case::dem, &dem::Config::output, &dem::Output::snapshot_count)),
+  });
+  return t;
+}
+
+const Table<Case> &material_table() {
+  static const Table<Case> t("Material file (or inline `material:` mapping)", {
+    text<Case>("name", kEngine, "material name (default: the material file's name)", field(&Case::material_name)),
+    quantity<Case>("reference_ucs", D::Stress, Range::positive(), kRequired, "the strength that '0.7 UCS' in a protocol refers to", dem_material(&dem::Material::reference_ucs) + fem_material(&fem::Material::reference_ucs)),
+    quantity<Case>("density", D::Density, Range::positive(), kEngine, "grain density of the balls", dem_material(&dem::Material::density)),
+    quantity<Case>("dem.radius_min", D::Length, Range::positive(), kEngine, "smallest ball radius Rmin", dem_material(&dem::Material::radius_min)),
+    number<Case>("dem.radius_ratio", Range::at_least(1), kEngine, "Rmax/Rmin (radii uniform in [Rmin, Rmax])", dem_material(&dem::Material::radius_ratio)),
+    quantity<Case>("dem.contact_modulus", D::Stress, Range::positive(), kEngine, "E* of the linear contact: kn = A E*/L", dem_material(&dem::Material::contact_modulus)),
+    number<Case>("dem.contact_kratio", Range::positive(), kEngine, "kappa* = kn/ks", dem_material(&dem::Material::contact_kratio)),
+    number<Case>("dem.friction", Range::at_least(0), kEngine, "ball-ball Coulomb coefficient", dem_material(&dem::Material::friction)),
+    number<Case>("dem.platen_friction", Range::at_least(0), kEngine, "ball-platen Coulomb coefficient", dem_material(&dem::Material::platen_friction)),
+    number<Case>("dem.lateral_wall_friction", Range::at_least(0), kEngine, "ball-confining-wall Coulomb coefficient", dem_material(&dem::Material::lateral_wall_friction)),
+    quantity<Case>("dem.bond_modulus", D::Stress, Range::positive(), kEngine, "parallel-bond modulus Ebar*: kbar_n = Ebar*/(R1+R2)", dem_material(&dem::Material::bond_modulus)),
+    number<Case>("dem.bond_kratio", Range::positive(), kEngine, "kappabar* = kbar_n/kbar_s", dem_material(&dem::Material::bond_kratio)),
+    number<Case>("dem.bond_radius_multiplier", Range::positive(), kEngine, "lambdabar: Rbar = lambdabar min(R1, R2)", dem_material(&dem::Material::bond_radius_multiplier)),
+    quantity<Case>("dem.bond_tensile_strength", D::Stress, Range::positive(), kEngine, "sigmabar_c", dem_material(&dem::Material::bond_tensile_strength)),
+    quantity<Case>("dem.bond_shear_strength", D::Stress, Range::positive(), kEngine, "taubar_c", dem_material(&dem::Material::bond_shear_strength)),
+    quantity<Case>("psc.beta1", D::Velocity, Range::at_least(0), kEngine, "PSC rate constant beta1 of dD/dt = -beta1 exp(beta2 sigma/sigma_c)", dem_material(&dem::Material::psc_beta1)),
+    number<Case>("psc.beta2", Range::at_least(0), kEngine, "PSC stress sensitivity beta2", dem_material(&dem::Material::psc_beta2)),
+    quantity<Case>("psc.activation_stress", D::Stress, Range::at_least(0), kEngine, "sigma_a: no corrosion below it", dem_material(&dem::Material::psc_activation_stress)),
+    quantity<Case>("fem.youngs_modulus", D::Stress, Range::positive(), kEngine, "Young's modulus", fem_material(&fem::Material::youngs_modulus)),
+    number<Case>("fem.poisson_ratio", Range::open(-1, 0.5), kEngine, "Poisson's ratio", fem_material(&fem::Material::poisson_ratio)),
+    choice<Case>("fem.stress_law", {"exponential", "power"}, kEngine, "stress dependence of the secondary creep rate", fem_material(&fem::Material::stress_law)),
+    quantity<Case>("fem.creep_rate", D::StrainRate, Range::at_least(0), kEngine, "secondary creep rate constant", fem_material(&fem::Material::creep_rate)),
+    number<Case>("fem.stress_sensitivity", Range::at_least(0), kEngine, "exponential law: rate ~ exp(sensitivity (s - threshold)/UCS)", fem_material(&fem::Material::stress_sensitivity)),
+    number<Case>("fem.creep_exponent", Range::positive(), kEngine, "power law: rate ~ ((s - threshold)/UCS)^exponent", fem_material(&fem::Material::creep_exponent)),
+    quantity<Case>("fem.creep_threshold", D::Stress, Range::at_least(0), kEngine, "no creep below this equivalent stress", fem_material(&fem::Material::creep_threshold)),
+    number<Case>("fem.pressure_sensitivity", Range::at_least(0), kEngine, "Drucker-Prager pressure factor (confinement slows creep)", fem_material(&fem::Material::pressure_sensitivity)),
+    number<Case>("fem.dilatancy", Range::any(), kEngine, "plastic potential slope: volumetric/deviatoric flow ratio", fem_material(&fem::Material::dilatancy)),
+    quantity<Case>("fem.primary_modulus", D::Stress, Range::positive(), kEngine, "Kelvin element modulus (primary creep)", fem_material(&fem::Material::primary_modulus)),
+    quantity<Case>("fem.primary_viscosity", D::Viscosity, Range::positive(), kEngine, "Kelvin element viscosity (primary creep)", fem_material(&fem::Material::primary_viscosity)),
+    quantity<Case>("fem.damage_rate", D::StrainRate, Range::at_least(0), kEngine, "Kachanov-Rabotnov damage rate constant", fem_material(&fem::Material::damage_rate)),
+    number<Case>("fem.damage_exponent", Range::at_least(0), kEngine, "damage stress exponent", fem_material(&fem::Material::damage_exponent)),
+    number<Case>("fem.damage_power", Range::at_least(0), kEngine, "damage acceleration power on 1/(1-D)", fem_material(&fem::Material::damage_power)),
+    number<Case>("fem.critical_damage", Range::open(0, 1), kEngine, "damage at which a point has failed", fem_material(&fem::Material::critical_damage)),
+    boolean<Case>("fem.damage_enabled", kEngine, "switch the damage law on or off", fem_material(&fem::Material::damage_enabled)),
+  });
+  return t;
+}
+
+Key<StageSpec> stage_name() { return text<StageSpec>("name", kEngine, "stage name (default: <kind>_<index>)", stage(&dem::Stage::name, &fem::Stage::name)); }
+
+const Table<StageSpec> &confine_table() {
+  static const Table<StageSpec> t("`- confine:` isotropic confinement; the pressure persists into later stages", {
+    quantity<StageSpec>("pressure", D::Stress, Range::at_least(0), kRequired, "confining pressure (lateral wall, and platens while confining)", stage(&dem::Stage::confining_pressure, &fem::Stage::confining_pressure)),
+    stage_name(),
+  });
+  return t;
+}
+
+const Table<StageSpec> &ramp_strain_table() {
+  static const Table<StageSpec> t("`- ramp:` strain-controlled (platens close at a constant rate)", {
+    quantity<StageSpec>("axial_strain_rate", D::StrainRate, Range::positive(), kRequired, "axial strain rate of the platens", stage(&dem::Stage::axial_strain_rate, &fem::Stage::axial_strain_rate)),
+    number<StageSpec>("post_peak_fraction", Range::open(0, 1), "0.7", "stop when the stress falls below this fraction of the peak", stage(&dem::Stage::post_peak_fraction, &fem::Stage::post_peak_fraction)),
+    number<StageSpec>("max_axial_strain", Range::left_open(0, 1), "0.02", "stop at this axial strain anyway", stage(&dem::Stage::max_axial_strain, &fem::Stage::max_axial_strain)),
+    stage_name(),
+  });
+  return t;
+}
+
+const Table<StageSpec> &ramp_stress_table() {
+  static const Table<StageSpec> t("`- ramp:` stress-controlled (servo platens ramp the axial stress)", {
+    quantity<StageSpec>("axial_stress", D::StressOrUcs, Range::at_least(0), kRequired, "target axial stress sigma_1", stage(&dem::Stage::target_axial_stress, &fem::Stage::target_axial_stress)),
+    quantity<StageSpec>("rate", D::StressRate, Range::positive(), "1 MPa/s", "loading rate", stage(&dem::Stage::stress_rate, &fem::Stage::stress_rate)),
+    stage_name(),
+  });
+  return t;
+}
+
+const Table<StageSpec> &hold_duration_table() {
+  static const Table<StageSpec> t("`- hold:` for a duration (creep at constant axial stress)", {
+    quantity<StageSpec>("duration", D::Time, Range::positive(), kRequired, "creep time to hold", stage(&dem::Stage::duration, &fem::Stage::duration)),
+    quantity<StageSpec>("axial_stress", D::StressOrUcs, Range::at_least(0), kNone, "stress to hold (default: the stress the previous stage ended at)", stage(&dem::Stage::target_axial_stress, &fem::Stage::target_axial_stress)),
+    stage_name(),
+  });
+  return t;
+}
+
+const Table<StageSpec> &hold_until_table() {
+  static const Table<StageSpec> t("`- hold:` until failure (creep at constant axial stress)", {
+    choice<StageSpec>("until", {"failure"}, kRequired, "hold until the specimen fails", until_binding()),
+    quantity<StageSpec>("max_duration", D::Time, Range::positive(), kNone, "creep time limit (default: none)", stage(&dem::Stage::duration, &fem::Stage::duration)),
+    quantity<StageSpec>("axial_stress", D::StressOrUcs, Range::at_least(0), kNone, "stress to hold (default: the stress the previous stage ended at)", stage(&dem::Stage::target_axial_stress, &fem::Stage::target_axial_stress)),
+    stage_name(),
+  });
+  return t;
+}
+
+const Table<StageSpec> &unload_table() {
+  static const Table<StageSpec> t("`- unload:` servo platens ramp the axial stress down", {
+    quantity<StageSpec>("axial_stress", D::StressOrUcs, Range::at_least(0), kRequired, "target axial stress sigma_1", stage(&dem::Stage::target_axial_stress, &fem::Stage::target_axial_stress)),
+    quantity<StageSpec>("rate", D::StressRate, Range::positive(), "1 MPa/s", "unloading rate", stage(&dem::Stage::stress_rate, &fem::Stage::stress_rate)),
+    stage_name(),
+  });
+  return t;
+}
+// clang-format on
+
+const Table<StageSpec> &stage_table(StageType t) {
+  switch (t) {
+    case StageType::Confine:
+      return confine_table();
+    case StageType::RampStrain:
+      return ramp_strain_table();
+    case StageType::RampStress:
+      return ramp_stress_table();
+    case StageType::HoldDuration:
+      return hold_duration_table();
+    case StageType::HoldUntilFailure:
+      return hold_until_table();
+    case StageType::Unload:
+      return unload_table();
+  }
+  return confine_table();
+}
+
+dem::StageKind dem_kind(StageType t) {
+  switch (t) {
+    case StageType::Confine:
+      return dem::StageKind::Confine;
+    case StageType::RampStrain:
+      return dem::StageKind::LoadStrain;
+    case StageType::RampStress:
+      return dem::StageKind::LoadStress;
+    case StageType::HoldDuration:
+    case StageType::HoldUntilFailure:
+      return dem::StageKind::Hold;
+    case StageType::Unload:
+      return dem::StageKind::Unload;
+  }
+  return dem::StageKind::Hold;
+}
+
+fem::StageKind fem_kind(StageType t) {
+  switch (t) {
+    case StageType::Confine:
+      return fem::StageKind::Confine;
+    case StageType::RampStrain:
+      return fem::StageKind::LoadStrain;
+    case StageType::RampStress:
+      return fem::StageKind::LoadStress;
+    case StageType::HoldDuration:
+    case StageType::HoldUntilFailure:
+      return fem::StageKind::Hold;
+    case StageType::Unload:
+      return fem::StageKind::Unload;
+  }
+  return fem::StageKind::Hold;
+}
+
+// ---- Reading -------------------------------------------------------------------------------------
+
+YAML::Node load_yaml(const std::string &text, const std::string &file) {
+  try {
+    return YAML::Load(text);
+  } catch (const YAML::Exception &e) {
+    throw CaseError(file, e.mark.line >= 0 ? e.mark.line + 1 : 1, "(syntax)", "malformed YAML: " + e.msg);
+  }
+}
+
+std::string read_text(const std::filesystem::path &path, const std::string &file, int line,
+                      const std::string &key, const std::string &what) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in || std::filesystem::is_directory(path)) {
+    throw CaseError(file, line, key, "cannot read " + what + " '" + path.string() + "'");
+  }
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void read_material(const YAML::Node &node, const ReadContext &case_ctx, int key_line, Case &c) {
+  ReadContext ctx = case_ctx;
+  ctx.prefix = "material";
+  YAML::Node material = node;
+  if (node.IsScalar()) {
+    std::filesystem::path p(node.Scalar());
+    if (p.is_relative() && !case_ctx.base_dir.empty()) p = std::filesystem::path(case_ctx.base_dir) / p;
+    p = p.lexically_normal();
+    const std::string text = read_text(p, case_ctx.file, line_of(node), "material", "material file");
+    ctx.file = p.string();
+    ctx.base_dir = p.parent_path().string();
+    material = load_yaml(text, ctx.file);
+    c.material_file = p;
+    c.material_name = p.stem().string();
+    if (material.IsNull()) throw CaseError(ctx.file, 1, "material", "the material file is empty");
+  } else if (!node.IsMap()) {
+    throw CaseError(case_ctx.file, node.IsNull() ? key_line : line_of(node), "material",
+                    "expected a mapping of material keys or the path of a material file");
+  }
+  material_table().read(material, ctx, c);
+}
+
+void read_protocol(const YAML::Node &node, const ReadContext &case_ctx, int key_line, Case &c) {
+  const std::string &file = case_ctx.file;
+  if (!node.IsSequence() || node.size() == 0) {
+    throw CaseError(file, node.IsNull() ? key_line : line_of(node), "protocol",
+                    "expected a non-empty list of stages, e.g. '- ramp: {axial_strain_rate: 0.05 1/s}'");
+  }
+  const std::vector<std::string> kinds = {"confine", "ramp", "hold", "unload"};
+  double pressure = 0;
+  double axial_stress = 0;   // the axial stress the previous stage ended at ...
+  bool stress_known = true;  // ... unknown after a strain-controlled ramp
+  for (std::size_t i = 0; i < node.size(); ++i) {
+    const YAML::Node item = node[i];
+    const std::string where = "protocol[" + std::to_string(i) + "]";
+    if (!item.IsMap() || item.size() != 1) {
+      throw CaseError(
+          file, line_of(item), where,
+          "each stage is a one-key mapping: confine, ramp, hold or unload, e.g. '- hold: {duration: 4 h}'");
+    }
+    const YAML::Node key = item.begin()->first;
+    const YAML::Node body = item.begin()->second;
+    const std::string kind = key.Scalar();
+    const std::string prefix = where + "." + kind;
+    if (std::find(kinds.begin(), kinds.end(), kind) == kinds.end()) {
+      const std::string near = nearest(kind, kinds);
+      throw CaseError(file, line_of(key), prefix,
+                      "unknown stage '" + kind + "'" +
+                          (near.empty() ? "" : " (did you mean '" + near + "'?)") +
+                          "; one of: confine, ramp, hold, unload");
+    }
+    if (!body.IsNull() && !body.IsMap()) {
+      throw CaseError(file, line_of(body), prefix, "expected a mapping of stage keys");
+    }
+    auto has = [&](const char *k) { return body.IsMap() && body[k].IsDefined(); };
+    auto conflict = [&](const char *a, const char *b, const std::string &why) {
+      if (has(a) && has(b)) throw CaseError(file, line_of(body[b]), prefix + "." + b, why);
+    };
+
+    StageSpec s;
+    if (kind == "confine") {
+      s.type = StageType::Confine;
+    } else if (kind == "ramp") {
+      s.type = has("axial_stress") ? StageType::RampStress : StageType::RampStrain;
+      for (const char *k : {"axial_strain_rate", "post_peak_fraction", "max_axial_strain"}) {
+        conflict("axial_stress", k,
+                 "a ramp is strain-controlled (axial_strain_rate, post_peak_fraction, max_axial_strain) or "
+                 "stress-controlled (axial_stress, rate), not both");
+      }
+    } else if (kind == "hold") {
+      s.type = has("until") ? StageType::HoldUntilFailure : StageType::HoldDuration;
+      conflict("until", "duration", "give either duration, or until: failure with an optional max_duration");
+    } else {
+      s.type = StageType::Unload;
+    }
+    s.dem.kind = dem_kind(s.type);
+    s.fem.kind = fem_kind(s.type);
+
+    ReadContext ctx = case_ctx;
+    ctx.prefix = prefix;
+    stage_table(s.type).read(body, ctx, s);
+
+    // What the stage leaves behind: the confining pressure persists; the axial stress is known after
+    // everything but a strain-controlled ramp.
+    const int line = body.IsMap() ? line_of(body) : line_of(key);
+    switch (s.type) {
+      case StageType::Confine:
+        pressure = s.dem.confining_pressure;
+        s.dem.target_axial_stress = s.fem.target_axial_stress = pressure;
+        axial_stress = pressure;
+        break;
+      case StageType::RampStrain:
+        stress_known = false;
+        break;
+      case StageType::RampStress:
+        axial_stress = s.dem.target_axial_stress;
+        stress_known = true;
+        break;
+      case StageType::HoldDuration:
+      case StageType::HoldUntilFailure:
+        if (!has("axial_stress")) {
+          if (!stress_known) {
+            throw CaseError(file, line, prefix + ".axial_stress",
+                            "is required here: the stage before is a strain-controlled ramp, so there is no "
+                            "stress to hold");
+          }
+          s.dem.target_axial_stress = s.fem.target_axial_stress = axial_stress;
+        }
+        axial_stress = s.dem.target_axial_stress;
+        stress_known = true;
+        break;
+      case StageType::Unload:
+        if (stress_known && s.dem.target_axial_stress > axial_stress) {
+          throw CaseError(file, line_of(body["axial_stress"]), prefix + ".axial_stress",
+                          format_quantity(s.dem.target_axial_stress, D::Stress) +
+                              " is above the current axial stress " +
+                              format_quantity(axial_stress, D::Stress) + "; use ramp to load");
+        }
+        axial_stress = s.dem.target_axial_stress;
+        stress_known = true;
+        break;
+    }
+    s.dem.confining_pressure = s.fem.confining_pressure = pressure;
+    if (s.dem.name.empty()) s.dem.name = s.fem.name = kind + "_" + std::to_string(i);
+    c.stages.push_back(s);
+    c.dem.protocol.push_back(s.dem);
+    c.fem.protocol.push_back(s.fem);
+  }
+}
+
+}  // namespace
+
+Case parse_case(const std::string &yaml, const std::filesystem::path &file) {
+  const std::string file_name = file.string();
+  const YAML::Node root = load_yaml(yaml, file_name);
+  if (root.IsNull()) {
+    throw CaseError(file_name, 1, "(document)",
+                    "the case file is empty; expected keys name, specimen, material, protocol, ...");
+  }
+  Case c;
+  c.file = file;
+  c.name = file.stem().string();
+  ReadContext ctx;
+  ctx.file = file_name;
+  ctx.base_dir = file.parent_path().string();
+  ctx.notes = &c.notes;
+  case_table().read(root, ctx, c);
+  // Keep the FEM mesh on the specimen even when the keys take their defaults.
+  c.fem.mesh.diameter = c.dem.specimen.diameter;
+  c.fem.mesh.height = c.dem.specimen.height;
+
+  const YAML::Node material = root["material"];
+  read_material(material, ctx, line_of(root), c);
+  ctx.reference_ucs = c.dem.material.reference_ucs;
+  read_protocol(root["protocol"], ctx, line_of(root), c);
+  return c;
+}
+
+Case load_case(const std::filesystem::path &file) {
+  const std::string text = read_text(file, file.string(), 1, "(file)", "case file");
+  return parse_case(text, file);
+}
+
+std::string resolved_yaml(const Case &c) {
+  YAML::Emitter out;
+  out << YAML::Comment("resolved by rockcreep: every default filled in, SI units");
+  out << YAML::BeginMap;
+  case_table().write(out, c, "", c.notes, [&](const std::string &key, YAML::Emitter &e) {
+    if (key == "material") {
+      if (!c.material_file.empty()) e << YAML::Comment("from " + c.material_file.string());
+      e << YAML::BeginMap;
+      material_table().write(e, c, "material", c.notes);
+      e << YAML::EndMap;
+    } else if (key == "protocol") {
+      e << YAML::BeginSeq;
+      for (std::size_t i = 0; i < c.stages.size(); ++i) {
+        const StageSpec &s = c.stages[i];
+        const std::string kind = yaml_name(s.type);
+        e << YAML::BeginMap << YAML::Key << kind << YAML::Value << YAML::BeginMap;
+        stage_table(s.type).write(e, s, "protocol[" + std::to_string(i) + "]." + kind, c.notes);
+        e << YAML::EndMap << YAML::EndMap;
+      }
+      e << YAML::EndSeq;
+    }
+  });
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+void print_case_keys(std::ostream &os) {
+  os << "# rockcreep case keys\n\n"
+        "Quantities take a unit (`50 mm`, `4 h`, `10 MPa`); stresses in a protocol may be a fraction of the "
+        "material's reference_ucs (`0.7 UCS`). Everything is converted to SI once, when the case is "
+        "read.\n\n";
+  const Case defaults;
+  print_key_docs(os, case_table().title(), case_table().docs(defaults));
+  print_key_docs(os, material_table().title(), material_table().docs(defaults, "material"));
+  const StageSpec stage_defaults;
+  for (StageType t : {StageType::Confine, StageType::RampStrain, StageType::RampStress,
+                      StageType::HoldDuration, StageType::HoldUntilFailure, StageType::Unload}) {
+    print_key_docs(os, stage_table(t).title(), stage_table(t).docs(stage_defaults, yaml_name(t)));
+  }
+}
+
+}  // namespace rockcreep::coupling

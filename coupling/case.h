@@ -1,0 +1,77 @@
+// The case file: one YAML schema shared by the DEM and the FEM.
+//
+//   name: ucs
+//   engine: dem                       # dem | fem | both
+//   specimen: {shape: cylinder, diameter: 50 mm, height: 100 mm, resolution: 1, seed: 1}
+//   material: ../materials/xu2024_sandstone.yaml   # or an inline mapping
+//   protocol:
+//     - confine: {pressure: 10 MPa}
+//     - ramp: {axial_strain_rate: 0.05 1/s, post_peak_fraction: 0.7}
+//     - ramp: {axial_stress: 0.7 UCS, rate: 1 MPa/s}
+//     - hold: {duration: 4 h}         # or {until: failure, max_duration: 10 d}
+//     - unload: {axial_stress: 0.5 UCS, rate: 1 MPa/s}
+//   dem: {genesis: {...}, solver: {...}}   # dem::Genesis, dem::Solver fields by name
+//   fem: {mesh: {...}, solver: {...}}      # fem::Mesh, fem::Solver fields by name
+//   output: {snapshots: 5}
+//
+// Every key is declared once in case.cc's tables; `rockcreep case-keys` prints them (type, unit, range,
+// default, meaning).
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "coupling/schema.h"
+#include "dem/config.h"
+#include "fem/config.h"
+
+namespace rockcreep::coupling {
+
+enum class Engine { Dem, Fem, Both };
+const char *to_string(Engine e);
+bool runs_dem(Engine e);
+bool runs_fem(Engine e);
+
+enum class StageType { Confine, RampStrain, RampStress, HoldDuration, HoldUntilFailure, Unload };
+const char *yaml_name(StageType t);  // "confine", "ramp", "hold", "unload"
+
+// One protocol stage as both engines see it.
+struct StageSpec {
+  StageType type = StageType::RampStrain;
+  dem::Stage dem;
+  fem::Stage fem;
+};
+
+// A resolved case: every default filled in, every value in SI.
+struct Case {
+  std::string name;
+  Engine engine = Engine::Dem;
+  std::filesystem::path file;  // the case file, as given
+  std::string shape = "cylinder";
+  std::filesystem::path packing_file;  // empty: genesis makes the specimen
+  std::string material_name;
+  std::filesystem::path material_file;  // empty when the material is inline
+  std::vector<StageSpec> stages;
+  dem::Config dem;
+  fem::Config fem;
+  // "<key.path>" -> text as written, for values given as UCS fractions (kept as comments in the resolved
+  // file).
+  std::map<std::string, std::string> notes;
+};
+
+// Reads and checks a case file; throws CaseError ("<file>:<line>: <key>: <what>") on any bad input.
+Case load_case(const std::filesystem::path &file);
+// Reads a case from text; `file` names it in errors and anchors relative paths.
+Case parse_case(const std::string &yaml, const std::filesystem::path &file);
+
+// The resolved case as YAML (material inlined, paths absolute, SI values with units). Reading it back
+// gives the same configuration.
+std::string resolved_yaml(const Case &c);
+
+// Markdown documentation of every key (case file, material file, protocol stages).
+void print_case_keys(std::ostream &os);
+
+}  // namespace rockcreep::coupling

@@ -1,0 +1,282 @@
+#include "coupling/cli.h"
+
+#include <csignal>
+#include <map>
+#include <optional>
+
+#include "coupling/case.h"
+#include "coupling/packing.h"
+#include "coupling/version.h"
+#include "dem/run.h"
+
+namespace rockcreep::coupling {
+
+std::atomic<bool> &stop_flag() {
+  static std::atomic<bool> flag{false};
+  return flag;
+}
+
+namespace {
+
+static_assert(std::atomic<bool>::is_always_lock_free, "the stop flag is set from a signal handler");
+
+extern "C" void on_stop_signal(int sig) {
+  stop_flag().store(true);
+  std::signal(sig, SIG_DFL);  // a second signal ends the process at once
+}
+
+const char *const kMainHelp =
+    "usage: rockcreep <command> [options]\n"
+    "\n"
+    "Brittle creep of rock: bonded-particle DEM (PSC) and viscoplastic-damage FEM, driven by one case file.\n"
+    "\n"
+    "commands:\n"
+    "  run <case.yaml> --out DIR    run the case, write a run folder\n"
+    "  check <case.yaml>            validate the case, print it resolved (every default, SI units)\n"
+    "  pack <case.yaml> --out FILE  export the DEM packing (.csv or .h5)\n"
+    "  case-keys                    print every case and material key (Markdown)\n"
+    "\n"
+    "options:\n"
+    "  -h, --help                   this help; `rockcreep <command> --help` for one command\n"
+    "  --version                    print the version\n"
+    "\n"
+    "exit status: 0 success, 2 bad input (nothing written), 1 runtime failure or stopped\n";
+
+const char *const kRunHelp =
+    "usage: rockcreep run <case.yaml> --out DIR [--engine dem|fem|both] [--threads N] [--force]\n"
+    "\n"
+    "Runs the case and writes DIR/: case.yaml (resolved), histories.h5, cracks.h5, snapshots.h5 +\n"
+    "snapshots.xmf (ParaView), summary.json, run.log. Files appear under their final names only when\n"
+    "complete. SIGINT/SIGTERM stop the run cleanly (a second signal kills it).\n"
+    "\n"
+    "options:\n"
+    "  --out DIR        output folder (created; must not exist or be empty)\n"
+    "  --engine E       dem, fem or both (default: the case's `engine`)\n"
+    "  --threads N      DEM threads (overrides dem.solver.threads; 0 = OpenMP default)\n"
+    "  --force          write into a non-empty DIR\n";
+
+const char *const kCheckHelp =
+    "usage: rockcreep check <case.yaml> [--engine dem|fem|both]\n"
+    "\n"
+    "Reads and validates the case (and asks the engines to validate their part), then prints the\n"
+    "resolved case: material inlined, every default filled in, SI values with units. Writes nothing.\n";
+
+const char *const kPackHelp =
+    "usage: rockcreep pack <case.yaml> --out FILE.csv|FILE.h5\n"
+    "\n"
+    "Generates the case's specimen with the DEM genesis and exports the packing (ball centres and radii,\n"
+    "m): CSV with header x_m,y_m,z_m,radius_m, or HDF5 with datasets centers (N x 3) and radii (N).\n";
+
+const char *const kCaseKeysHelp =
+    "usage: rockcreep case-keys\n"
+    "\n"
+    "Prints every key of the case file, the material file and the protocol stages as Markdown tables:\n"
+    "type and units, allowed range, default, meaning.\n";
+
+struct Command {
+  const char *help;
+  std::vector<std::string> value_options;  // take a value
+  std::vector<std::string> flag_options;
+  std::size_t positionals;
+};
+
+const std::map<std::string, Command> &commands() {
+  static const std::map<std::string, Command> c = {
+      {"run", {kRunHelp, {"--out", "--engine", "--threads"}, {"--force"}, 1}},
+      {"check", {kCheckHelp, {"--engine"}, {}, 1}},
+      {"pack", {kPackHelp, {"--out"}, {}, 1}},
+      {"case-keys", {kCaseKeysHelp, {}, {}, 0}},
+  };
+  return c;
+}
+
+struct Parsed {
+  std::vector<std::string> positionals;
+  std::map<std::string, std::string> values;
+  std::map<std::string, bool> flags;
+  bool help = false;
+};
+
+Parsed parse_args(const std::string &name, const Command &cmd, const std::vector<std::string> &args) {
+  Parsed p;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string &a = args[i];
+    if (a == "-h" || a == "--help") {
+      p.help = true;
+      continue;
+    }
+    if (a.size() > 1 && a[0] == '-') {
+      std::string opt = a, value;
+      const bool inline_value = a.find('=') != std::string::npos;
+      if (inline_value) {
+        opt = a.substr(0, a.find('='));
+        value = a.substr(a.find('=') + 1);
+      }
+      const auto &vo = cmd.value_options;
+      const auto &fo = cmd.flag_options;
+      if (std::find(vo.begin(), vo.end(), opt) != vo.end()) {
+        if (!inline_value) {
+          if (i + 1 >= args.size())
+            throw UsageError(opt + ": needs a value (see rockcreep " + name + " --help)");
+          value = args[++i];
+        }
+        p.values[opt] = value;
+      } else if (std::find(fo.begin(), fo.end(), opt) != fo.end() && !inline_value) {
+        p.flags[opt] = true;
+      } else {
+        std::vector<std::string> all = vo;
+        all.insert(all.end(), fo.begin(), fo.end());
+        const std::string near = nearest(opt, all);
+        throw UsageError("unknown option '" + opt + "' for '" + name + "'" +
+                         (near.empty() ? "" : " (did you mean '" + near + "'?)") + "; see rockcreep " + name +
+                         " --help");
+      }
+      continue;
+    }
+    p.positionals.push_back(a);
+  }
+  if (!p.help && p.positionals.size() != cmd.positionals) {
+    throw UsageError(name + ": expected " + std::to_string(cmd.positionals) + " argument" +
+                     (cmd.positionals == 1 ? " (the case file)" : "s") + ", got " +
+                     std::to_string(p.positionals.size()) + "; see rockcreep " + name + " --help");
+  }
+  return p;
+}
+
+Engine parse_engine(const std::string &s) {
+  if (s == "dem") return Engine::Dem;
+  if (s == "fem") return Engine::Fem;
+  if (s == "both") return Engine::Both;
+  throw UsageError("--engine: '" + s + "' is not an engine; one of: dem, fem, both");
+}
+
+int parse_threads(const std::string &s) {
+  std::size_t used = 0;
+  int n = -1;
+  try {
+    n = std::stoi(s, &used);
+  } catch (const std::exception &) {
+    used = 0;
+  }
+  if (used != s.size() || s.empty() || n < 0)
+    throw UsageError("--threads: expected an integer >= 0, got '" + s + "'");
+  return n;
+}
+
+Case load_with_overrides(const Parsed &p) {
+  Case c = load_case(p.positionals.at(0));
+  if (p.values.count("--engine")) c.engine = parse_engine(p.values.at("--engine"));
+  if (p.values.count("--threads")) c.dem.solver.threads = parse_threads(p.values.at("--threads"));
+  return c;
+}
+
+int cmd_check(const Parsed &p, std::ostream &out, std::ostream &err, const CliEnvironment &env) {
+  Case c = load_with_overrides(p);
+  Engines engines = env.engines;
+  if (runs_fem(c.engine) && !engines.fem_validate) {
+    err << "rockcreep: note: built without the FEM; the fem part was checked against the schema only\n";
+    engines.fem_validate = [](const fem::Config &) {};
+    engines.fem_run = [](const fem::Config &, fem::Observer &) { return fem::Result{}; };
+  }
+  validate_case(c, engines);
+  out << resolved_yaml(c);
+  err << "rockcreep: " << c.file.string() << ": ok (" << c.stages.size() << " stages, engine "
+      << to_string(c.engine) << ")\n";
+  return 0;
+}
+
+int cmd_run(const Parsed &p, std::ostream &err, const CliEnvironment &env) {
+  Case c = load_with_overrides(p);
+  if (!p.values.count("--out")) throw UsageError("run: --out DIR is required (see rockcreep run --help)");
+  RunOptions opts;
+  opts.out = p.values.at("--out");
+  opts.overwrite = p.flags.count("--force") > 0;
+  opts.progress = [&err](const std::string &m) { err << "rockcreep: " << m << "\n" << std::flush; };
+  opts.stop = &stop_flag();
+  stop_flag().store(false);
+  if (env.install_signal_handlers) {
+    std::signal(SIGINT, on_stop_signal);
+    std::signal(SIGTERM, on_stop_signal);
+  }
+  const RunOutcome outcome = run_case(c, env.engines, opts);
+  if (env.install_signal_handlers) {
+    std::signal(SIGINT, SIG_DFL);
+    std::signal(SIGTERM, SIG_DFL);
+  }
+  if (outcome.exit_status != 0) {
+    err << "rockcreep: run " << outcome.summary.status
+        << (outcome.summary.error.empty() ? "" : ": " + outcome.summary.error) << " (see "
+        << opts.out.string() << "/run.log)\n";
+  }
+  return outcome.exit_status;
+}
+
+int cmd_pack(const Parsed &p, std::ostream &err, const CliEnvironment &env) {
+  Case c = load_with_overrides(p);
+  if (!p.values.count("--out")) throw UsageError("pack: --out FILE is required (see rockcreep pack --help)");
+  export_packing(c, env.engines, p.values.at("--out"), [&err](const std::string &m) {
+    err << "rockcreep: " << m << "\n" << std::flush;
+  });
+  return 0;
+}
+
+}  // namespace
+
+int run_cli(const std::vector<std::string> &args, std::ostream &out, std::ostream &err,
+            const CliEnvironment &env) {
+  std::string case_file;
+  try {
+    if (args.size() < 2) {
+      err << kMainHelp;
+      return 2;
+    }
+    const std::string name = args[1];
+    if (name == "-h" || name == "--help" || name == "help") {
+      out << kMainHelp;
+      return 0;
+    }
+    if (name == "--version" || name == "version") {
+      out << "rockcreep " << version() << "\n";
+      return 0;
+    }
+    auto it = commands().find(name);
+    if (it == commands().end()) {
+      std::vector<std::string> names;
+      for (const auto &[n, c] : commands()) names.push_back(n);
+      const std::string near = nearest(name, names);
+      throw UsageError("unknown command '" + name + "'" +
+                       (near.empty() ? "" : " (did you mean '" + near + "'?)") + "; see rockcreep --help");
+    }
+    const Parsed p = parse_args(name, it->second, std::vector<std::string>(args.begin() + 2, args.end()));
+    if (p.help) {
+      out << it->second.help;
+      return 0;
+    }
+    if (!p.positionals.empty()) case_file = p.positionals.front();
+    if (name == "check") return cmd_check(p, out, err, env);
+    if (name == "run") return cmd_run(p, err, env);
+    if (name == "pack") return cmd_pack(p, err, env);
+    print_case_keys(out);
+    return 0;
+  } catch (const CaseError &e) {
+    err << "rockcreep: error: " << e.what() << "\n";
+    return 2;
+  } catch (const UsageError &e) {
+    err << "rockcreep: error: " << e.what() << "\n";
+    return 2;
+  } catch (const EngineConfigError &e) {
+    err << "rockcreep: error: " << case_file << ": " << e.what() << "\n";
+    return 2;
+  } catch (const dem::ConfigError &e) {
+    err << "rockcreep: error: " << case_file << ": dem: " << e.what() << "\n";
+    return 2;
+  } catch (const PackingError &e) {
+    err << "rockcreep: error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception &e) {
+    err << "rockcreep: error: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+}  // namespace rockcreep::coupling

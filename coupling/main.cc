@@ -1,0 +1,16 @@
+// rockcreep: the command line (coupling/cli.h).
+//
+// Sample runs (STYLE.md 13; tests/coupling runs the `check` and `case-keys` lines):
+//   rockcreep check validation/cases/ucs.yaml
+//   rockcreep run validation/cases/ucs.yaml --out runs/ucs
+//   rockcreep run validation/cases/triaxial_10.yaml --out runs/triaxial_10 --threads 4
+//   rockcreep pack validation/cases/ucs.yaml --out runs/ucs_packing.csv
+//   rockcreep case-keys > case-keys.md
+#include <iostream>
+
+#include "coupling/cli.h"
+
+int main(int argc, char **argv) {
+  std::vector<std::string> args(argv, argv + argc);
+  return rockcreep::coupling::run_cli(args, std::cout, std::cerr);
+}

@@ -1,0 +1,232 @@
+#include "coupling/run_folder.h"
+
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <system_error>
+
+#include "coupling/atomic_file.h"
+#include "coupling/json.h"
+
+namespace rockcreep::coupling {
+
+void check_out_dir(const std::filesystem::path &dir, bool overwrite) {
+  std::error_code ec;
+  if (dir.empty()) throw UsageError("--out: an output folder is required");
+  if (std::filesystem::exists(dir, ec)) {
+    if (!std::filesystem::is_directory(dir, ec))
+      throw UsageError("--out: '" + dir.string() + "' exists and is not a folder");
+    if (!overwrite && !std::filesystem::is_empty(dir, ec)) {
+      throw UsageError("--out: '" + dir.string() +
+                       "' exists and is not empty (use --force to write into it)");
+    }
+  }
+}
+
+RunFolder::RunFolder(std::filesystem::path dir) : dir_(std::move(dir)) {
+  std::error_code ec;
+  created_ = std::filesystem::create_directories(dir_, ec);
+  if (ec)
+    throw std::runtime_error("cannot create the output folder '" + dir_.string() + "': " + ec.message());
+}
+
+void RunFolder::discard(const std::vector<std::string> &names) {
+  std::error_code ec;
+  for (const std::string &n : names) {
+    std::filesystem::remove(file(n), ec);
+    std::filesystem::remove(part_path(file(n)), ec);
+  }
+  if (created_) std::filesystem::remove(dir_, ec);  // only if empty
+}
+
+// ---- run.log ---------------------------------------------------------------------------------------
+
+namespace {
+double wall_now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+std::string utc_timestamp() {
+  const auto now = std::chrono::system_clock::now();
+  const std::time_t t = std::chrono::system_clock::to_time_t(now);
+  const auto ms =
+      std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[80];
+  std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900, tm.tm_mon + 1,
+                tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec, static_cast<int>(ms));
+  return buf;
+}
+}  // namespace
+
+RunLog::RunLog(std::filesystem::path path, std::function<void(const std::string &)> echo)
+    : path_(std::move(path)), out_(part_path(path_)), echo_(std::move(echo)), start_(wall_now()) {
+  if (!out_) throw std::runtime_error("cannot create " + part_path(path_).string());
+}
+
+RunLog::~RunLog() {
+  if (out_.is_open()) out_.close();
+}
+
+void RunLog::write(const std::string &message) {
+  char elapsed[32];
+  std::snprintf(elapsed, sizeof elapsed, "+%.3fs", wall_now() - start_);
+  out_ << utc_timestamp() << ' ' << elapsed << ' ' << message << '\n';
+  out_.flush();
+  if (echo_) echo_(message);
+}
+
+void RunLog::commit() {
+  if (committed_) return;
+  out_.close();
+  if (!out_) throw std::runtime_error("cannot write " + part_path(path_).string());
+  commit_part(path_);
+  committed_ = true;
+}
+
+// ---- History columns -------------------------------------------------------------------------------
+
+// clang-format off
+const std::vector<HistoryColumn<dem::HistorySample>> &dem_history_columns() {
+  using S = dem::HistorySample;
+  static const std::vector<HistoryColumn<S>> c = {
+    {"step", "1", [](const S &s) { return static_cast<double>(s.step); }},
+    {"time", "s", [](const S &s) { return s.time; }},
+    {"creep_time", "s", [](const S &s) { return s.creep_time; }},
+    {"stage", "1", [](const S &s) { return static_cast<double>(s.stage); }},
+    {"axial_stress", "Pa", [](const S &s) { return s.axial_stress; }},
+    {"confining_stress", "Pa", [](const S &s) { return s.confining_stress; }},
+    {"axial_strain", "1", [](const S &s) { return s.axial_strain; }},
+    {"lateral_strain", "1", [](const S &s) { return s.lateral_strain; }},
+    {"volumetric_strain", "1", [](const S &s) { return s.volumetric_strain; }},
+    {"cracks_tensile", "1", [](const S &s) { return static_cast<double>(s.cracks_tensile); }},
+    {"cracks_shear", "1", [](const S &s) { return static_cast<double>(s.cracks_shear); }},
+    {"unbalanced_ratio", "1", [](const S &s) { return s.unbalanced_ratio; }},
+    {"kinetic_energy", "J", [](const S &s) { return s.kinetic_energy; }},
+    {"strain_energy", "J", [](const S &s) { return s.strain_energy; }},
+  };
+  return c;
+}
+
+const std::vector<HistoryColumn<fem::HistorySample>> &fem_history_columns() {
+  using S = fem::HistorySample;
+  static const std::vector<HistoryColumn<S>> c = {
+    {"step", "1", [](const S &s) { return static_cast<double>(s.step); }},
+    {"time", "s", [](const S &s) { return s.time; }},
+    {"stage", "1", [](const S &s) { return static_cast<double>(s.stage); }},
+    {"axial_stress", "Pa", [](const S &s) { return s.axial_stress; }},
+    {"confining_stress", "Pa", [](const S &s) { return s.confining_stress; }},
+    {"axial_strain", "1", [](const S &s) { return s.axial_strain; }},
+    {"lateral_strain", "1", [](const S &s) { return s.lateral_strain; }},
+    {"volumetric_strain", "1", [](const S &s) { return s.volumetric_strain; }},
+    {"max_damage", "1", [](const S &s) { return s.max_damage; }},
+    {"mean_damage", "1", [](const S &s) { return s.mean_damage; }},
+  };
+  return c;
+}
+
+const std::vector<HistoryColumn<dem::Crack>> &crack_columns() {
+  using C = dem::Crack;
+  static const std::vector<HistoryColumn<C>> c = {
+    {"time_s", "s", [](const C &k) { return k.time; }},
+    {"creep_time_s", "s", [](const C &k) { return k.creep_time; }},
+    {"x", "m", [](const C &k) { return k.position.x; }},
+    {"y", "m", [](const C &k) { return k.position.y; }},
+    {"z", "m", [](const C &k) { return k.position.z; }},
+    {"nx", "1", [](const C &k) { return k.normal.x; }},
+    {"ny", "1", [](const C &k) { return k.normal.y; }},
+    {"nz", "1", [](const C &k) { return k.normal.z; }},
+    {"mode", "0 tensile, 1 shear", [](const C &k) { return static_cast<double>(static_cast<int>(k.mode)); }},
+    {"bond_radius_m", "m", [](const C &k) { return k.bond_radius; }},
+    {"stage", "1", [](const C &k) { return static_cast<double>(k.stage); }},
+    {"ball_i", "1", [](const C &k) { return static_cast<double>(k.ball_i); }},
+    {"ball_j", "1", [](const C &k) { return static_cast<double>(k.ball_j); }},
+  };
+  return c;
+}
+// clang-format on
+
+// ---- summary.json ----------------------------------------------------------------------------------
+
+const char *fem_status_name(fem::RunStatus s) {
+  switch (s) {
+    case fem::RunStatus::Completed:
+      return "completed";
+    case fem::RunStatus::Failed:
+      return "failed";
+    case fem::RunStatus::Stable:
+      return "stable";
+    case fem::RunStatus::TimeLimit:
+      return "time_limit";
+    case fem::RunStatus::Stopped:
+      return "stopped";
+  }
+  return "unknown";
+}
+
+std::string summary_json(const RunSummary &s) {
+  JsonWriter j;
+  j.begin_object();
+  j.field("case", s.case_name).field("engine", s.engine).field("status", s.status);
+  if (!s.error.empty()) j.field("error", s.error);
+  j.field("wall_time_s", s.wall_time);
+  if (s.dem) {
+    const dem::Result &r = *s.dem;
+    j.field("dem_status", dem::to_string(r.status));
+    j.key("ucs_pa");
+    if (r.confining_stress == 0) {
+      j.value(r.peak_axial_stress);
+    } else {
+      j.null();  // a confined test has a peak stress, not a UCS
+    }
+    j.field("peak_axial_stress_pa", r.peak_axial_stress);
+    j.field("axial_strain_at_peak", r.axial_strain_at_peak);
+    j.field("confining_stress_pa", r.confining_stress);
+    j.field("youngs_modulus_pa", r.youngs_modulus);
+    j.field("poisson_ratio", r.poisson_ratio);
+    j.field("porosity", r.porosity);
+    j.field("balls", r.balls);
+    j.field("bonds", r.bonds_installed);
+    j.field("floaters_removed", r.floaters_removed);
+    j.field("coordination", r.coordination);
+    j.field("timestep_s", r.timestep);
+    j.field("cracks_tensile", r.cracks_tensile);
+    j.field("cracks_shear", r.cracks_shear);
+    j.field("cracks_total", r.cracks_tensile + r.cracks_shear);
+    j.key("time_to_failure_s");
+    if (s.dem_time_to_failure >= 0) {
+      j.value(s.dem_time_to_failure);
+    } else {
+      j.null();
+    }
+    j.field("steps", r.steps);
+    j.field("mechanical_time_s", r.mechanical_time);
+    j.field("dem_wall_time_s", r.wall_time);
+    j.field("history_samples", s.dem_samples);
+    j.field("snapshots", s.dem_snapshots);
+  }
+  if (s.fem) {
+    const fem::Result &r = *s.fem;
+    j.field("fem_status", fem_status_name(r.status));
+    j.key("fem_time_to_failure_s");
+    if (r.time_to_failure >= 0) {
+      j.value(r.time_to_failure);
+    } else {
+      j.null();
+    }
+    j.field("fem_peak_axial_stress_pa", r.peak_axial_stress);
+    j.field("fem_min_axial_strain_rate_per_s", r.min_axial_strain_rate);
+    j.field("fem_secondary_axial_strain_rate_per_s", r.secondary_axial_strain_rate);
+    j.field("fem_min_lateral_strain_rate_per_s", r.min_lateral_strain_rate);
+    j.field("fem_secondary_lateral_strain_rate_per_s", r.secondary_lateral_strain_rate);
+    j.field("fem_dofs", r.dofs);
+    j.field("fem_steps", r.steps);
+    j.field("fem_wall_time_s", r.wall_time);
+    j.field("fem_history_samples", s.fem_samples);
+  }
+  j.end_object();
+  return j.str();
+}
+
+}  // namespace rockcreep::coupling

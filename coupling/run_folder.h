@@ -1,0 +1,111 @@
+// The output folder of one run (DESIGN.md "Every run writes one output folder"):
+//   case.yaml       the resolved case (every default filled in, SI with units)
+//   histories.h5    one group per engine (/dem, /fem), one 1-D double dataset per column (+ `units`),
+//                   a `columns` attribute giving the order
+//   cracks.h5       /cracks: every DEM microcrack
+//   snapshots.h5    balls, bonds and cracks at a few times; snapshots.xmf indexes them for ParaView
+//   summary.json    headline numbers, units in the key names
+//   run.log         every engine message, timestamped
+// Every file is written under "<name>.part" and renamed when complete; streams are flushed periodically
+// so a killed run loses little but never leaves a file that looks whole.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "coupling/hdf5_table.h"
+#include "dem/records.h"
+#include "fem/records.h"
+
+namespace rockcreep::coupling {
+
+// Bad use of the command line or of an output folder (exit status 2).
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Throws UsageError if `dir` exists and is not an empty folder (unless overwrite), or if its parent
+// cannot be created. Creates nothing.
+void check_out_dir(const std::filesystem::path &dir, bool overwrite);
+
+// Creates the folder; remembers whether it was new so that discard() can remove exactly what it made.
+class RunFolder {
+ public:
+  explicit RunFolder(std::filesystem::path dir);
+  const std::filesystem::path &dir() const { return dir_; }
+  std::filesystem::path file(const std::string &name) const { return dir_ / name; }
+  // Removes the files this run wrote (names given) and the folder if this run created it.
+  void discard(const std::vector<std::string> &names);
+
+ private:
+  std::filesystem::path dir_;
+  bool created_ = false;
+};
+
+// run.log: one timestamped line per message ("2024-05-01T10:00:00.123Z +1.250s message"), flushed per
+// line, renamed from run.log.part by commit(). `echo` (may be empty) also receives each message.
+class RunLog {
+ public:
+  RunLog(std::filesystem::path path, std::function<void(const std::string &)> echo);
+  ~RunLog();
+  void write(const std::string &message);
+  void commit();
+
+ private:
+  std::filesystem::path path_;
+  std::ofstream out_;
+  std::function<void(const std::string &)> echo_;
+  double start_;
+  bool committed_ = false;
+};
+
+// ---- History columns, declared once --------------------------------------------------------------
+
+template <class Sample>
+struct HistoryColumn {
+  const char *name;
+  const char *units;  // "1" for dimensionless
+  double (*get)(const Sample &);
+};
+const std::vector<HistoryColumn<dem::HistorySample>> &dem_history_columns();
+const std::vector<HistoryColumn<fem::HistorySample>> &fem_history_columns();
+const std::vector<HistoryColumn<dem::Crack>> &crack_columns();
+
+template <class Sample>
+std::vector<Column> table_columns(const std::vector<HistoryColumn<Sample>> &cols) {
+  std::vector<Column> out;
+  for (const auto &c : cols) out.push_back({c.name, c.units, ColumnType::Double});
+  return out;
+}
+template <class Sample>
+std::vector<double> table_row(const std::vector<HistoryColumn<Sample>> &cols, const Sample &s) {
+  std::vector<double> row;
+  row.reserve(cols.size());
+  for (const auto &c : cols) row.push_back(c.get(s));
+  return row;
+}
+
+// ---- summary.json --------------------------------------------------------------------------------
+
+struct RunSummary {
+  std::string case_name;
+  std::string engine;
+  std::string status;  // overall: completed, failed, stable, time_limit, stopped, error
+  std::string error;   // set when status is "error"
+  double wall_time = 0;
+  std::optional<dem::Result> dem;
+  double dem_time_to_failure = -1;  // s of creep time, -1 if the specimen did not fail in creep
+  std::int64_t dem_samples = 0, dem_cracks = 0, dem_snapshots = 0;
+  std::optional<fem::Result> fem;
+  std::int64_t fem_samples = 0;
+};
+std::string summary_json(const RunSummary &s);
+const char *fem_status_name(fem::RunStatus s);  // "completed", "failed", ... as dem::to_string
+
+}  // namespace rockcreep::coupling

@@ -1,0 +1,285 @@
+#include "coupling/runner.h"
+
+#include <chrono>
+#include <map>
+#include <memory>
+
+#include "coupling/atomic_file.h"
+#include "coupling/packing.h"
+#include "coupling/snapshots.h"
+#include "coupling/version.h"
+#include "dem/run.h"
+#ifdef ROCKCREEP_HAVE_FEM
+#include "fem/run.h"
+#endif
+
+namespace rockcreep::coupling {
+
+// ---- Engines -----------------------------------------------------------------------------------------
+
+namespace {
+
+template <class F>
+auto dem_guard(F f) {
+  return [f](auto &&...args) {
+    try {
+      return f(std::forward<decltype(args)>(args)...);
+    } catch (const dem::ConfigError &e) {
+      throw EngineConfigError(std::string("dem: ") + e.what());
+    }
+  };
+}
+
+#ifdef ROCKCREEP_HAVE_FEM
+template <class F>
+auto fem_guard(F f) {
+  return [f](auto &&...args) {
+    try {
+      return f(std::forward<decltype(args)>(args)...);
+    } catch (const fem::ConfigError &e) {
+      throw EngineConfigError(std::string("fem: ") + e.what());
+    }
+  };
+}
+#endif
+
+}  // namespace
+
+Engines Engines::builtin() {
+  Engines e;
+  e.dem_validate = dem_guard([](const dem::Config &c) { dem::validate(c); });
+  e.dem_generate_packing =
+      dem_guard([](const dem::Config &c, dem::Observer &o) { return dem::generate_packing(c, o); });
+  e.dem_run = dem_guard([](const dem::Config &c, dem::Observer &o) { return dem::run(c, o); });
+#ifdef ROCKCREEP_HAVE_FEM
+  e.fem_validate = fem_guard([](const fem::Config &c) { fem::validate(c); });
+  e.fem_run = fem_guard([](const fem::Config &c, fem::Observer &o) { return fem::run(c, o); });
+#endif
+  return e;
+}
+
+bool Engines::fem_built() {
+#ifdef ROCKCREEP_HAVE_FEM
+  return true;
+#else
+  return false;
+#endif
+}
+
+void validate_case(const Case &c, const Engines &engines) {
+  if (runs_dem(c.engine)) {
+    if (!engines.dem_validate || !engines.dem_run) throw UsageError("this rockcreep has no DEM engine");
+    engines.dem_validate(c.dem);
+  }
+  if (runs_fem(c.engine)) {
+    if (!engines.fem_validate || !engines.fem_run) {
+      throw UsageError(std::string("engine '") + to_string(c.engine) +
+                       "' needs the FEM, but this rockcreep was built without it (configure with "
+                       "-DROCKCREEP_WITH_FEM=ON)");
+    }
+    engines.fem_validate(c.fem);
+  }
+}
+
+// ---- Observers that write the run folder ---------------------------------------------------------------
+
+namespace {
+
+double wall_now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+class DemRecorder : public dem::Observer {
+ public:
+  DemRecorder(const dem::Config &config, Hdf5StreamFile &histories, Hdf5StreamFile &cracks,
+              SnapshotWriter *snapshots, RunLog &log, const std::atomic<bool> *stop)
+      : config_(config),
+        histories_(histories),
+        history_(histories.add_table("dem", table_columns(dem_history_columns()))),
+        cracks_(cracks),
+        crack_table_(cracks.add_table("cracks", table_columns(crack_columns()))),
+        snapshots_(snapshots),
+        log_(log),
+        stop_(stop) {}
+
+  void on_sample(const dem::HistorySample &s) override {
+    history_.append(table_row(dem_history_columns(), s));
+    histories_.flush_if_due();
+    stage_start_creep_.emplace(s.stage, s.creep_time);
+    last_ = s;
+    ++samples_;
+  }
+  void on_crack(const dem::Crack &c) override {
+    crack_table_.append(table_row(crack_columns(), c));
+    cracks_.flush_if_due();
+    ++cracks_count_;
+  }
+  void on_snapshot(const dem::Snapshot &s) override {
+    if (snapshots_) snapshots_->write(s);
+  }
+  void on_message(const std::string &m) override { log_.write("dem: " + m); }
+  bool stop_requested() override { return stop_ && stop_->load(); }
+
+  std::int64_t samples() const { return samples_; }
+  std::int64_t cracks() const { return cracks_count_; }
+
+  // Creep time from the start of the hold stage the specimen failed in; -1 if it did not fail in a hold.
+  double time_to_failure(const dem::Result &r) const {
+    if (r.status != dem::RunStatus::Failed || samples_ == 0) return -1;
+    if (last_.stage < 0 || static_cast<std::size_t>(last_.stage) >= config_.protocol.size()) return -1;
+    if (config_.protocol[last_.stage].kind != dem::StageKind::Hold) return -1;
+    return last_.creep_time - stage_start_creep_.at(last_.stage);
+  }
+
+ private:
+  const dem::Config &config_;
+  Hdf5StreamFile &histories_;
+  Hdf5TableWriter &history_;
+  Hdf5StreamFile &cracks_;
+  Hdf5TableWriter &crack_table_;
+  SnapshotWriter *snapshots_;
+  RunLog &log_;
+  const std::atomic<bool> *stop_;
+  std::map<int, double> stage_start_creep_;
+  dem::HistorySample last_;
+  std::int64_t samples_ = 0, cracks_count_ = 0;
+};
+
+class FemRecorder : public fem::Observer {
+ public:
+  FemRecorder(Hdf5StreamFile &histories, std::string field_stem, RunLog &log, const std::atomic<bool> *stop)
+      : histories_(histories),
+        history_(histories.add_table("fem", table_columns(fem_history_columns()))),
+        field_stem_(std::move(field_stem)),
+        log_(log),
+        stop_(stop) {}
+  void on_sample(const fem::HistorySample &s) override {
+    history_.append(table_row(fem_history_columns(), s));
+    histories_.flush_if_due();
+    ++samples_;
+  }
+  void on_message(const std::string &m) override { log_.write("fem: " + m); }
+  std::string field_output_stem() override { return field_stem_; }
+  bool stop_requested() override { return stop_ && stop_->load(); }
+  std::int64_t samples() const { return samples_; }
+
+ private:
+  Hdf5StreamFile &histories_;
+  Hdf5TableWriter &history_;
+  std::string field_stem_;
+  RunLog &log_;
+  const std::atomic<bool> *stop_;
+  std::int64_t samples_ = 0;
+};
+
+}  // namespace
+
+// ---- run ---------------------------------------------------------------------------------------------
+
+RunOutcome run_case(const Case &c, const Engines &engines, const RunOptions &opts) {
+  check_out_dir(opts.out, opts.overwrite);
+  validate_case(c, engines);
+
+  const double start = wall_now();
+  RunFolder folder(opts.out);
+  const std::vector<std::string> names = {"case.yaml",    "run.log",       "histories.h5", "cracks.h5",
+                                          "snapshots.h5", "snapshots.xmf", "summary.json"};
+  RunOutcome outcome;
+  RunSummary &summary = outcome.summary;
+  summary.case_name = c.name;
+  summary.engine = to_string(c.engine);
+
+  write_file_atomically(folder.file("case.yaml"), resolved_yaml(c));
+  auto log = std::make_unique<RunLog>(folder.file("run.log"), opts.progress);
+  log->write(std::string("rockcreep ") + version() + ": case " + c.file.string() + ", engine " +
+             to_string(c.engine) + ", output " + opts.out.string());
+  auto histories = std::make_unique<Hdf5StreamFile>(folder.file("histories.h5"), opts.flush_interval_s);
+  std::unique_ptr<Hdf5StreamFile> cracks;
+  std::unique_ptr<SnapshotWriter> snapshots;
+
+  try {
+    if (runs_dem(c.engine)) {
+      cracks = std::make_unique<Hdf5StreamFile>(folder.file("cracks.h5"), opts.flush_interval_s);
+      if (c.dem.output.snapshot_count > 0)
+        snapshots = std::make_unique<SnapshotWriter>(folder.file("snapshots.h5"));
+      DemRecorder recorder(c.dem, *histories, *cracks, snapshots.get(), *log, opts.stop);
+      const dem::Result r = engines.dem_run(c.dem, recorder);
+      summary.dem = r;
+      summary.dem_time_to_failure = recorder.time_to_failure(r);
+      summary.dem_samples = recorder.samples();
+      summary.dem_cracks = recorder.cracks();
+      summary.dem_snapshots = snapshots ? static_cast<std::int64_t>(snapshots->count()) : 0;
+      log->write(std::string("dem: finished: ") + dem::to_string(r.status) + ", " + std::to_string(r.steps) +
+                 " steps, " + std::to_string(recorder.samples()) + " samples, " +
+                 std::to_string(recorder.cracks()) + " cracks");
+    }
+    const bool stopped_in_dem = summary.dem && summary.dem->status == dem::RunStatus::Stopped;
+    if (runs_fem(c.engine) && !stopped_in_dem) {
+      FemRecorder recorder(*histories, folder.file("fem_fields").string(), *log, opts.stop);
+      const fem::Result r = engines.fem_run(c.fem, recorder);
+      summary.fem = r;
+      summary.fem_samples = recorder.samples();
+      log->write("fem: finished after " + std::to_string(r.steps) + " steps");
+    }
+    histories->commit();
+    if (cracks) cracks->commit();
+    if (snapshots) snapshots->commit(folder.file("snapshots.xmf"));
+    const bool stopped = stopped_in_dem || (summary.fem && summary.fem->status == fem::RunStatus::Stopped) ||
+                         (opts.stop && opts.stop->load());
+    if (stopped) {
+      summary.status = "stopped";
+    } else if (summary.dem) {
+      summary.status = dem::to_string(summary.dem->status);
+    } else if (summary.fem) {
+      summary.status = fem_status_name(summary.fem->status);
+    }
+    outcome.exit_status = stopped ? 1 : 0;
+  } catch (const EngineConfigError &) {
+    // The engine rejected its input after validation passed: still bad input, so nothing stays.
+    snapshots.reset();
+    cracks.reset();
+    histories.reset();
+    log.reset();
+    folder.discard(names);
+    throw;
+  } catch (const std::exception &e) {
+    log->write(std::string("error: ") + e.what());
+    summary.status = "error";
+    summary.error = e.what();
+    outcome.exit_status = 1;
+    // Streams stay under their .part names: they are not complete.
+    if (snapshots) snapshots->close();
+    if (cracks) cracks->close();
+    histories->close();
+  }
+  summary.wall_time = wall_now() - start;
+  write_file_atomically(folder.file("summary.json"), summary_json(summary));
+  log->write("status: " + summary.status + ", wall time " + format_number(summary.wall_time) + " s");
+  log->commit();
+  return outcome;
+}
+
+// ---- pack --------------------------------------------------------------------------------------------
+
+void export_packing(const Case &c, const Engines &engines, const std::filesystem::path &out,
+                    const std::function<void(const std::string &)> &progress) {
+  if (!is_packing_extension(out)) {
+    throw UsageError("--out: '" + out.string() + "' must end in .csv, .h5 or .hdf5");
+  }
+  if (!engines.dem_validate || !engines.dem_generate_packing)
+    throw UsageError("this rockcreep has no DEM engine");
+  engines.dem_validate(c.dem);
+  struct Echo : dem::Observer {
+    const std::function<void(const std::string &)> &progress;
+    explicit Echo(const std::function<void(const std::string &)> &p) : progress(p) {}
+    void on_message(const std::string &m) override {
+      if (progress) progress("dem: " + m);
+    }
+  } echo(progress);
+  const dem::Packing p = engines.dem_generate_packing(c.dem, echo);
+  if (!out.parent_path().empty()) std::filesystem::create_directories(out.parent_path());
+  write_packing(out, p);
+  if (progress) progress("wrote " + std::to_string(p.radii.size()) + " balls to " + out.string());
+}
+
+}  // namespace rockcreep::coupling

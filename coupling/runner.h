@@ -1,0 +1,64 @@
+// Runs a case's engines into a run folder (run_folder.h), and exports packings.
+#pragma once
+
+#include <atomic>
+#include <filesystem>
+#include <functional>
+#include <stdexcept>
+#include <string>
+
+#include "coupling/case.h"
+#include "coupling/run_folder.h"
+#include "dem/config.h"
+#include "dem/records.h"
+#include "fem/config.h"
+#include "fem/records.h"
+
+namespace rockcreep::coupling {
+
+// An engine rejected its configuration (dem::ConfigError or fem::ConfigError): bad input, exit status 2.
+struct EngineConfigError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// The engine entry points, replaceable so that tests can drive the writers with synthetic data.
+// Validators and runners signal a configuration they reject by throwing EngineConfigError (builtin()
+// converts dem::ConfigError and fem::ConfigError). The FEM members are empty when the FEM is not built.
+struct Engines {
+  std::function<void(const dem::Config &)> dem_validate;
+  std::function<dem::Packing(const dem::Config &, dem::Observer &)> dem_generate_packing;
+  std::function<dem::Result(const dem::Config &, dem::Observer &)> dem_run;
+  std::function<void(const fem::Config &)> fem_validate;
+  std::function<fem::Result(const fem::Config &, fem::Observer &)> fem_run;
+
+  static Engines builtin();  // dem/run.h and (with ROCKCREEP_HAVE_FEM) fem/run.h
+  static bool fem_built();
+};
+
+struct RunOptions {
+  std::filesystem::path out;
+  bool overwrite = false;                             // write into a non-empty folder
+  std::function<void(const std::string &)> progress;  // each log message (the CLI prints it to stderr)
+  const std::atomic<bool> *stop = nullptr;            // set by SIGINT/SIGTERM; polled by the engines
+  double flush_interval_s = 2.0;                      // histories and cracks reach the disk this often
+};
+
+struct RunOutcome {
+  RunSummary summary;
+  int exit_status = 0;  // 0 done (whatever the specimen did), 1 stopped or a runtime failure
+};
+
+// Checks what the case's engine(s) will get; throws EngineConfigError or UsageError. Writes nothing.
+void validate_case(const Case &c, const Engines &engines);
+
+// Validates, then runs into opts.out. Bad input (CaseError, UsageError, EngineConfigError) is thrown
+// before anything is written (an EngineConfigError thrown by a running engine removes what was
+// written). Runtime failures are caught: run.log and summary.json say what happened, streams stay as
+// .part files, exit_status is 1.
+RunOutcome run_case(const Case &c, const Engines &engines, const RunOptions &opts);
+
+// Generates the case's packing with the DEM and writes it to `out` (.csv, .h5 or .hdf5).
+void export_packing(const Case &c, const Engines &engines, const std::filesystem::path &out,
+                    const std::function<void(const std::string &)> &progress);
+
+}  // namespace rockcreep::coupling

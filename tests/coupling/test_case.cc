@@ -1,0 +1,533 @@
+// The case schema: the shipped cases and material, the mapping to dem::Config and fem::Config, the
+// protocol rules, and one test per class of input error (file, line and key named).
+#include <gtest/gtest.h>
+
+#include <map>
+#include <sstream>
+
+#include "coupling/case.h"
+#include "test_util.h"
+
+namespace rockcreep::coupling {
+namespace {
+
+using testing::minimal_case;
+using testing::ScratchDir;
+using testing::source_dir;
+using testing::write_text;
+
+CaseError case_error(const std::string &yaml, const std::filesystem::path &file = "bad.yaml") {
+  try {
+    parse_case(yaml, file);
+  } catch (const CaseError &e) {
+    return e;
+  }
+  ADD_FAILURE() << "no CaseError for:\n" << yaml;
+  return CaseError("", 0, "", "");
+}
+
+bool contains(const std::string &s, const std::string &part) { return s.find(part) != std::string::npos; }
+
+// ---- The shipped material and cases ------------------------------------------------------------------
+
+// Seed Table 2 (validation/data/seed/table2_micro_parameters.csv) as parameter -> value in SI.
+std::map<std::string, double> seed_table2() {
+  std::ifstream in(source_dir() / "validation/data/seed/table2_micro_parameters.csv");
+  std::map<std::string, double> t;
+  const std::map<std::string, double> to_si = {
+      {"mm", 1e-3}, {"GPa", 1e9}, {"MPa", 1e6}, {"m/s", 1}, {"-", 1}};
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#' || line.rfind("parameter,", 0) == 0) continue;
+    std::stringstream ss(line);
+    std::string name, value, unit;
+    std::getline(ss, name, ',');
+    std::getline(ss, value, ',');
+    std::getline(ss, unit, ',');
+    t[name] = std::stod(value) * to_si.at(unit);
+  }
+  return t;
+}
+
+TEST(coupling_CaseFiles, MaterialMatchesSeedTable2) {
+  const std::map<std::string, double> t = seed_table2();
+  ASSERT_GE(t.size(), 11u);
+  const Case c = load_case(source_dir() / "validation/cases/ucs.yaml");
+  const dem::Material &m = c.dem.material;
+  EXPECT_EQ(c.material_name, "xu2024_sandstone");
+  EXPECT_DOUBLE_EQ(m.radius_min, t.at("min_particle_radius"));
+  EXPECT_DOUBLE_EQ(m.radius_ratio, t.at("max_to_min_radius_ratio"));
+  EXPECT_DOUBLE_EQ(m.contact_modulus, t.at("particle_effective_modulus_Ec"));
+  EXPECT_DOUBLE_EQ(m.contact_kratio, t.at("normal_to_shear_stiffness_ratio"));
+  EXPECT_DOUBLE_EQ(m.friction, t.at("particle_friction_coefficient"));
+  EXPECT_DOUBLE_EQ(m.platen_friction, t.at("wall_friction_coefficient"));
+  EXPECT_DOUBLE_EQ(m.bond_tensile_strength, t.at("parallel_bond_tensile_strength"));
+  EXPECT_DOUBLE_EQ(m.bond_shear_strength, t.at("parallel_bond_shear_strength"));
+  EXPECT_DOUBLE_EQ(m.psc_beta1, t.at("psc_beta1"));
+  EXPECT_DOUBLE_EQ(m.psc_beta2, t.at("psc_beta2"));
+  EXPECT_DOUBLE_EQ(m.psc_activation_stress, t.at("psc_activation_stress_sigma_a"));
+  EXPECT_DOUBLE_EQ(c.dem.specimen.diameter, t.at("specimen_diameter"));
+  EXPECT_DOUBLE_EQ(c.dem.specimen.height, t.at("specimen_height"));
+  EXPECT_DOUBLE_EQ(m.reference_ucs, 47.27e6);
+  EXPECT_DOUBLE_EQ(c.fem.material.reference_ucs, 47.27e6);
+  EXPECT_DOUBLE_EQ(m.density, 2650);
+  EXPECT_DOUBLE_EQ(c.fem.material.youngs_modulus, 12.4e9);
+  EXPECT_DOUBLE_EQ(c.fem.material.poisson_ratio, 0.29);
+  EXPECT_EQ(c.fem.material.stress_law, fem::CreepStressLaw::Exponential);
+  EXPECT_DOUBLE_EQ(c.fem.material.primary_viscosity, 1e15);
+}
+
+TEST(coupling_CaseFiles, UcsIsAStrainControlledRampToPostPeak) {
+  const Case c = load_case(source_dir() / "validation/cases/ucs.yaml");
+  EXPECT_EQ(c.name, "ucs");
+  EXPECT_EQ(c.engine, Engine::Dem);
+  ASSERT_EQ(c.dem.protocol.size(), 1u);
+  const dem::Stage &s = c.dem.protocol[0];
+  EXPECT_EQ(s.kind, dem::StageKind::LoadStrain);
+  EXPECT_DOUBLE_EQ(s.axial_strain_rate, 0.05);
+  EXPECT_DOUBLE_EQ(s.post_peak_fraction, 0.7);
+  EXPECT_DOUBLE_EQ(s.confining_pressure, 0);
+  EXPECT_EQ(c.fem.protocol.at(0).kind, fem::StageKind::LoadStrain);
+  EXPECT_DOUBLE_EQ(c.fem.protocol.at(0).axial_strain_rate, 0.05);
+}
+
+TEST(coupling_CaseFiles, TriaxialCasesConfineThenRampWithPressureKept) {
+  for (int p : {5, 10, 20}) {
+    const Case c = load_case(source_dir() / ("validation/cases/triaxial_" + std::to_string(p) + ".yaml"));
+    ASSERT_EQ(c.dem.protocol.size(), 2u) << p;
+    EXPECT_EQ(c.dem.protocol[0].kind, dem::StageKind::Confine);
+    EXPECT_EQ(c.dem.protocol[1].kind, dem::StageKind::LoadStrain);
+    EXPECT_DOUBLE_EQ(c.dem.protocol[0].confining_pressure, p * 1e6);
+    EXPECT_DOUBLE_EQ(c.dem.protocol[1].confining_pressure, p * 1e6) << "confine persists";
+    EXPECT_DOUBLE_EQ(c.fem.protocol[1].confining_pressure, p * 1e6);
+  }
+}
+
+TEST(coupling_CaseFiles, SmallTestCaseIsSmall) {
+  const Case c = load_case(testing::data_dir() / "small_ucs.yaml");
+  EXPECT_DOUBLE_EQ(c.dem.specimen.diameter, 0.02);
+  EXPECT_DOUBLE_EQ(c.dem.specimen.height, 0.04);
+  EXPECT_DOUBLE_EQ(c.fem.mesh.diameter, 0.02) << "the FEM mesh follows the specimen";
+  EXPECT_EQ(c.dem.specimen.seed, 7u);
+}
+
+// ---- Mapping and defaults --------------------------------------------------------------------------------
+
+TEST(coupling_Case, DefaultsAreTheEngineDefaults) {
+  const Case c = parse_case(minimal_case(), "some/dir/my_case.yaml");
+  EXPECT_EQ(c.name, "tiny");
+  EXPECT_EQ(c.engine, Engine::Dem);
+  const dem::Config d;
+  EXPECT_EQ(c.dem.genesis.target_porosity, d.genesis.target_porosity);
+  EXPECT_EQ(c.dem.genesis.max_steps, d.genesis.max_steps);
+  EXPECT_EQ(c.dem.solver.local_damping, d.solver.local_damping);
+  EXPECT_EQ(c.dem.solver.servo_max_velocity, d.solver.servo_max_velocity);
+  EXPECT_EQ(c.dem.material.contact_modulus, d.material.contact_modulus);
+  EXPECT_EQ(c.dem.output.snapshot_count, d.output.snapshot_count);
+  EXPECT_EQ(c.dem.specimen.resolution_scale, 1.0);
+  EXPECT_DOUBLE_EQ(c.dem.material.reference_ucs, 40e6);
+  EXPECT_DOUBLE_EQ(c.fem.material.reference_ucs, 40e6);
+  const fem::Config f;
+  EXPECT_EQ(c.fem.solver.max_timestep, f.solver.max_timestep);
+  EXPECT_EQ(c.fem.mesh.refinements, f.mesh.refinements);
+  EXPECT_DOUBLE_EQ(c.dem.protocol.at(0).max_axial_strain, 0.02);
+}
+
+TEST(coupling_Case, NameDefaultsToTheFileStem) {
+  std::string yaml = minimal_case();
+  yaml.erase(0, yaml.find('\n') + 1);  // drop "name:"
+  EXPECT_EQ(parse_case(yaml, "cases/creep_70.yaml").name, "creep_70");
+}
+
+TEST(coupling_Case, EngineSectionsMapOneToOne) {
+  const Case c = parse_case(
+      minimal_case("engine: both\n"
+                   "dem:\n"
+                   "  genesis: {target_porosity: 0.4, min_contacts: 4, isotropic_stress: 0.2 MPa}\n"
+                   "  solver: {local_damping: 0.5, threads: 3, average_ratio: true,\n"
+                   "           fixed_timestep: 1e-7 s, servo_max_velocity: 0.1 m/s}\n"
+                   "fem:\n"
+                   "  mesh: {refinements: 2, degree: 2, bonded_ends: true}\n"
+                   "  solver: {max_timestep: 1 h, max_newton_iterations: 30}\n"
+                   "output: {snapshots: 0}\n"),
+      "x.yaml");
+  EXPECT_EQ(c.engine, Engine::Both);
+  EXPECT_DOUBLE_EQ(c.dem.genesis.target_porosity, 0.4);
+  EXPECT_EQ(c.dem.genesis.min_contacts, 4);
+  EXPECT_DOUBLE_EQ(c.dem.genesis.isotropic_stress, 0.2e6);
+  EXPECT_DOUBLE_EQ(c.dem.solver.local_damping, 0.5);
+  EXPECT_EQ(c.dem.solver.threads, 3);
+  EXPECT_TRUE(c.dem.solver.average_ratio);
+  EXPECT_DOUBLE_EQ(c.dem.solver.fixed_timestep, 1e-7);
+  EXPECT_DOUBLE_EQ(c.dem.solver.servo_max_velocity, 0.1);
+  EXPECT_EQ(c.fem.mesh.refinements, 2);
+  EXPECT_EQ(c.fem.mesh.degree, 2);
+  EXPECT_TRUE(c.fem.mesh.bonded_ends);
+  EXPECT_DOUBLE_EQ(c.fem.solver.max_timestep, 3600);
+  EXPECT_EQ(c.fem.solver.max_newton_iterations, 30);
+  EXPECT_EQ(c.dem.output.snapshot_count, 0);
+}
+
+TEST(coupling_Case, EveryMaterialKeyReachesItsField) {
+  const Case c = parse_case(
+      "specimen: {diameter: 50 mm}\n"
+      "material:\n"
+      "  name: m\n  reference_ucs: 50 MPa\n  density: 2.5 g/cm^3\n"
+      "  dem: {radius_min: 1.5 mm, radius_ratio: 1.5, contact_modulus: 8 GPa, contact_kratio: 2.5, friction: "
+      "0.4,\n"
+      "        platen_friction: 0.2, lateral_wall_friction: 0.1, bond_modulus: 7 GPa, bond_kratio: 2.6,\n"
+      "        bond_radius_multiplier: 0.9, bond_tensile_strength: 60 MPa, bond_shear_strength: 35 MPa}\n"
+      "  psc: {beta1: 9e-15 m/s, beta2: 19, activation_stress: 11 MPa}\n"
+      "  fem: {youngs_modulus: 13 GPa, poisson_ratio: 0.25, stress_law: power, creep_rate: 2e-12 1/s,\n"
+      "        stress_sensitivity: 21, creep_exponent: 4, creep_threshold: 21 MPa, pressure_sensitivity: "
+      "0.5,\n"
+      "        dilatancy: 0.2, primary_modulus: 50 GPa, primary_viscosity: 2e15 Pa s, damage_rate: 2e-7 "
+      "1/s,\n"
+      "        damage_exponent: 5, damage_power: 3, critical_damage: 0.8, damage_enabled: false}\n"
+      "protocol: [{ramp: {axial_strain_rate: 0.05 1/s}}]\n",
+      "m.yaml");
+  const dem::Material &d = c.dem.material;
+  EXPECT_EQ(c.material_name, "m");
+  EXPECT_DOUBLE_EQ(d.reference_ucs, 50e6);
+  EXPECT_DOUBLE_EQ(d.density, 2500);
+  EXPECT_DOUBLE_EQ(d.radius_min, 1.5e-3);
+  EXPECT_DOUBLE_EQ(d.radius_ratio, 1.5);
+  EXPECT_DOUBLE_EQ(d.contact_modulus, 8e9);
+  EXPECT_DOUBLE_EQ(d.contact_kratio, 2.5);
+  EXPECT_DOUBLE_EQ(d.friction, 0.4);
+  EXPECT_DOUBLE_EQ(d.platen_friction, 0.2);
+  EXPECT_DOUBLE_EQ(d.lateral_wall_friction, 0.1);
+  EXPECT_DOUBLE_EQ(d.bond_modulus, 7e9);
+  EXPECT_DOUBLE_EQ(d.bond_kratio, 2.6);
+  EXPECT_DOUBLE_EQ(d.bond_radius_multiplier, 0.9);
+  EXPECT_DOUBLE_EQ(d.bond_tensile_strength, 60e6);
+  EXPECT_DOUBLE_EQ(d.bond_shear_strength, 35e6);
+  EXPECT_DOUBLE_EQ(d.psc_beta1, 9e-15);
+  EXPECT_DOUBLE_EQ(d.psc_beta2, 19);
+  EXPECT_DOUBLE_EQ(d.psc_activation_stress, 11e6);
+  const fem::Material &f = c.fem.material;
+  EXPECT_DOUBLE_EQ(f.reference_ucs, 50e6);
+  EXPECT_DOUBLE_EQ(f.youngs_modulus, 13e9);
+  EXPECT_DOUBLE_EQ(f.poisson_ratio, 0.25);
+  EXPECT_EQ(f.stress_law, fem::CreepStressLaw::Power);
+  EXPECT_DOUBLE_EQ(f.creep_rate, 2e-12);
+  EXPECT_DOUBLE_EQ(f.stress_sensitivity, 21);
+  EXPECT_DOUBLE_EQ(f.creep_exponent, 4);
+  EXPECT_DOUBLE_EQ(f.creep_threshold, 21e6);
+  EXPECT_DOUBLE_EQ(f.pressure_sensitivity, 0.5);
+  EXPECT_DOUBLE_EQ(f.dilatancy, 0.2);
+  EXPECT_DOUBLE_EQ(f.primary_modulus, 50e9);
+  EXPECT_DOUBLE_EQ(f.primary_viscosity, 2e15);
+  EXPECT_DOUBLE_EQ(f.damage_rate, 2e-7);
+  EXPECT_DOUBLE_EQ(f.damage_exponent, 5);
+  EXPECT_DOUBLE_EQ(f.damage_power, 3);
+  EXPECT_DOUBLE_EQ(f.critical_damage, 0.8);
+  EXPECT_FALSE(f.damage_enabled);
+}
+
+TEST(coupling_Case, ProtocolOfCreepStagesWithUcsFractions) {
+  const Case c = parse_case(
+      "material: {reference_ucs: 50 MPa}\n"
+      "protocol:\n"
+      "  - confine: {pressure: 5 MPa}\n"
+      "  - ramp: {axial_stress: 0.7 UCS, rate: 0.5 MPa/s}\n"
+      "  - hold: {duration: 4 h, name: creep_70}\n"
+      "  - unload: {axial_stress: 0.5 UCS}\n"
+      "  - hold: {duration: 1 h}\n"
+      "  - ramp: {axial_stress: 45 MPa}\n"
+      "  - hold: {until: failure, max_duration: 2 d}\n",
+      "creep.yaml");
+  const auto &p = c.dem.protocol;
+  ASSERT_EQ(p.size(), 7u);
+  EXPECT_EQ(p[1].kind, dem::StageKind::LoadStress);
+  EXPECT_DOUBLE_EQ(p[1].target_axial_stress, 35e6);
+  EXPECT_DOUBLE_EQ(p[1].stress_rate, 0.5e6);
+  EXPECT_EQ(p[2].kind, dem::StageKind::Hold);
+  EXPECT_EQ(p[2].name, "creep_70");
+  EXPECT_DOUBLE_EQ(p[2].duration, 14400);
+  EXPECT_FALSE(p[2].until_failure);
+  EXPECT_DOUBLE_EQ(p[2].target_axial_stress, 35e6) << "a hold keeps the stress of the stage before";
+  EXPECT_EQ(p[3].kind, dem::StageKind::Unload);
+  EXPECT_DOUBLE_EQ(p[3].target_axial_stress, 25e6);
+  EXPECT_DOUBLE_EQ(p[3].stress_rate, 1e6) << "default rate 1 MPa/s";
+  EXPECT_DOUBLE_EQ(p[4].target_axial_stress, 25e6);
+  EXPECT_TRUE(p[6].until_failure);
+  EXPECT_DOUBLE_EQ(p[6].duration, 2 * 86400);
+  EXPECT_DOUBLE_EQ(p[6].target_axial_stress, 45e6);
+  for (const dem::Stage &s : p) EXPECT_DOUBLE_EQ(s.confining_pressure, 5e6) << s.name;
+  EXPECT_EQ(p[0].name, "confine_0");
+  EXPECT_EQ(p[5].name, "ramp_5");
+  // The FEM sees the same programme.
+  ASSERT_EQ(c.fem.protocol.size(), 7u);
+  EXPECT_EQ(c.fem.protocol[6].kind, fem::StageKind::Hold);
+  EXPECT_TRUE(c.fem.protocol[6].until_failure);
+  EXPECT_DOUBLE_EQ(c.fem.protocol[1].target_axial_stress, 35e6);
+  EXPECT_DOUBLE_EQ(c.fem.protocol[3].confining_pressure, 5e6);
+  EXPECT_EQ(c.notes.at("protocol[1].ramp.axial_stress"), "0.7 UCS");
+}
+
+TEST(coupling_Case, HoldUntilFailureWithoutLimitIsUnbounded) {
+  const Case c = parse_case(
+      "material: {reference_ucs: 50 MPa}\nprotocol:\n  - ramp: {axial_stress: 40 MPa}\n  - hold: {until: "
+      "failure}\n",
+      "x.yaml");
+  EXPECT_TRUE(std::isinf(c.dem.protocol[1].duration));
+  EXPECT_TRUE(c.dem.protocol[1].until_failure);
+}
+
+TEST(coupling_Case, HoldAfterStrainRampNeedsItsStress) {
+  const CaseError e = case_error(minimal_case("  - hold: {duration: 1 h}\n"));
+  EXPECT_EQ(e.key(), "protocol[1].hold.axial_stress");
+  EXPECT_EQ(e.line(), 6);
+  EXPECT_TRUE(contains(e.message(), "strain-controlled")) << e.what();
+  // Given explicitly, it is fine.
+  EXPECT_NO_THROW(parse_case(minimal_case("  - hold: {duration: 1 h, axial_stress: 0.5 UCS}\n"), "x.yaml"));
+}
+
+TEST(coupling_Case, RampIsStrainOrStressControlledNotBoth) {
+  const CaseError e = case_error(
+      "material: {reference_ucs: 50 MPa}\nprotocol:\n  - ramp: {axial_stress: 40 MPa, axial_strain_rate: 1 "
+      "1/s}\n");
+  EXPECT_EQ(e.key(), "protocol[0].ramp.axial_strain_rate");
+  EXPECT_TRUE(contains(e.message(), "not both"));
+}
+
+TEST(coupling_Case, HoldIsDurationOrUntilFailureNotBoth) {
+  const CaseError e = case_error(
+      "material: {reference_ucs: 50 MPa}\nprotocol:\n  - ramp: {axial_stress: 40 MPa}\n  - hold: {until: "
+      "failure, duration: 1 h}\n");
+  EXPECT_EQ(e.key(), "protocol[1].hold.duration");
+  EXPECT_EQ(case_error("material: {reference_ucs: 50 MPa}\nprotocol:\n  - ramp: {axial_stress: 40 MPa}\n  - "
+                       "hold: {until: collapse}\n")
+                .key(),
+            "protocol[1].hold.until");
+}
+
+TEST(coupling_Case, UnloadMustGoDown) {
+  const CaseError e = case_error(
+      "material: {reference_ucs: 50 MPa}\nprotocol:\n  - ramp: {axial_stress: 20 MPa}\n  - unload: "
+      "{axial_stress: 30 MPa}\n");
+  EXPECT_EQ(e.key(), "protocol[1].unload.axial_stress");
+  EXPECT_TRUE(contains(e.message(), "above the current axial stress"));
+}
+
+TEST(coupling_Case, UnknownStageSuggestsTheNearest) {
+  const CaseError e = case_error("material: {reference_ucs: 50 MPa}\nprotocol:\n  - hodl: {duration: 1 h}\n");
+  EXPECT_EQ(e.key(), "protocol[0].hodl");
+  EXPECT_EQ(e.line(), 3);
+  EXPECT_TRUE(contains(e.message(), "did you mean 'hold'"));
+}
+
+TEST(coupling_Case, StageMustBeAOneKeyMapping) {
+  EXPECT_EQ(case_error("material: {reference_ucs: 50 MPa}\nprotocol:\n  - ramp\n").key(), "protocol[0]");
+  EXPECT_EQ(case_error("material: {reference_ucs: 50 MPa}\nprotocol: []\n").key(), "protocol");
+  EXPECT_EQ(
+      case_error("material: {reference_ucs: 50 MPa}\nprotocol:\n  - {confine: {pressure: 1 MPa}, hold: {}}\n")
+          .key(),
+      "protocol[0]");
+}
+
+TEST(coupling_Case, UnknownKeyInsideAStage) {
+  const CaseError e = case_error(minimal_case("  - confine: {presure: 5 MPa}\n"));
+  EXPECT_EQ(e.key(), "protocol[1].confine.presure");
+  EXPECT_TRUE(contains(e.message(), "did you mean 'pressure'"));
+}
+
+// ---- One test per class of input error ----------------------------------------------------------------
+
+TEST(coupling_CaseErrors, UnknownKeyMisspeltDiameter) {
+  const CaseError e = case_error(
+      "name: x\nspecimen:\n  diamter: 50 mm\nmaterial: {reference_ucs: 40 MPa}\n"
+      "protocol: [{ramp: {axial_strain_rate: 1 1/s}}]\n",
+      "cases/x.yaml");
+  EXPECT_EQ(
+      std::string(e.what()).rfind("cases/x.yaml:3: specimen.diamter: unknown key 'diamter' (did you mean "
+                                  "'diameter'?)",
+                                  0),
+      0u)
+      << e.what();
+}
+
+TEST(coupling_CaseErrors, WrongType) {
+  const CaseError e = case_error(minimal_case("output: {snapshots: [1, 2]}\n"));
+  EXPECT_EQ(e.key(), "output.snapshots");
+  EXPECT_EQ(e.line(), 6);
+  EXPECT_TRUE(contains(e.message(), "got a list; expected an integer")) << e.what();
+  EXPECT_EQ(case_error(minimal_case("specimen: 5\n")).key(), "specimen");
+  EXPECT_EQ(case_error(minimal_case("output: {snapshots: many}\n")).key(), "output.snapshots");
+}
+
+TEST(coupling_CaseErrors, MissingRequiredValue) {
+  const CaseError no_protocol = case_error("name: x\nmaterial: {reference_ucs: 40 MPa}\n");
+  EXPECT_EQ(no_protocol.key(), "protocol");
+  EXPECT_TRUE(contains(no_protocol.message(), "required"));
+  const CaseError no_ucs =
+      case_error("material: {density: 2600 kg/m^3}\nprotocol: [{ramp: {axial_strain_rate: 1 1/s}}]\n");
+  EXPECT_EQ(no_ucs.key(), "material.reference_ucs");
+  EXPECT_EQ(no_ucs.line(), 1);
+  const CaseError no_rate = case_error("material: {reference_ucs: 40 MPa}\nprotocol:\n  - ramp: {}\n");
+  EXPECT_EQ(no_rate.key(), "protocol[0].ramp.axial_strain_rate");
+  EXPECT_EQ(no_rate.line(), 3);
+}
+
+TEST(coupling_CaseErrors, OutOfRange) {
+  const CaseError e = case_error(minimal_case("dem: {genesis: {target_porosity: 1.2}}\n"));
+  EXPECT_EQ(e.key(), "dem.genesis.target_porosity");
+  EXPECT_TRUE(contains(e.message(), "must be in (0, 1)")) << e.what();
+  EXPECT_TRUE(contains(case_error(minimal_case("", "resolution: 1.5")).message(), "in (0, 1]"));
+  EXPECT_TRUE(contains(case_error(minimal_case("", "seed: -1")).message(), ">= 0"));
+  EXPECT_TRUE(contains(case_error(minimal_case("fem: {mesh: {degree: 3}}\n")).message(), "in [1, 2]"));
+}
+
+TEST(coupling_CaseErrors, WrongUnitAndBareNumber) {
+  const CaseError unit = case_error(
+      "specimen: {diameter: 10 MPa}\nmaterial: {reference_ucs: 40 MPa}\nprotocol: [{ramp: "
+      "{axial_strain_rate: 1 1/s}}]\n");
+  EXPECT_EQ(unit.key(), "specimen.diameter");
+  EXPECT_TRUE(contains(unit.message(), "m, mm, cm, um, km"));
+  const CaseError bare = case_error(
+      "specimen: {diameter: 50}\nmaterial: {reference_ucs: 40 MPa}\nprotocol: [{ramp: {axial_strain_rate: 1 "
+      "1/s}}]\n");
+  EXPECT_TRUE(contains(bare.message(), "needs a unit")) << bare.what();
+  // A UCS fraction where only a stress is allowed.
+  EXPECT_TRUE(contains(case_error(minimal_case("  - confine: {pressure: 0.2 UCS}\n")).message(), "Pa, kPa"));
+}
+
+TEST(coupling_CaseErrors, MalformedYaml) {
+  const CaseError e = case_error("name: x\nspecimen: {diameter: 50 mm\nmaterial: x\n");
+  EXPECT_EQ(e.key(), "(syntax)");
+  EXPECT_GE(e.line(), 2);
+  EXPECT_TRUE(contains(e.message(), "malformed YAML"));
+  EXPECT_EQ(case_error("", "empty.yaml").key(), "(document)");
+}
+
+TEST(coupling_CaseErrors, MissingMaterialFile) {
+  ScratchDir dir;
+  const CaseError e = case_error(
+      "name: x\nmaterial: ../materials/nope.yaml\nprotocol: [{ramp: {axial_strain_rate: 1 1/s}}]\n",
+      dir / "cases/x.yaml");
+  EXPECT_EQ(e.file(), (dir / "cases/x.yaml").string());
+  EXPECT_EQ(e.line(), 2);
+  EXPECT_EQ(e.key(), "material");
+  EXPECT_TRUE(contains(e.message(), "cannot read material file")) << e.what();
+  EXPECT_TRUE(contains(e.message(), (dir / "materials/nope.yaml").string())) << e.what();
+}
+
+TEST(coupling_CaseErrors, ErrorInsideMaterialFileNamesThatFile) {
+  ScratchDir dir;
+  write_text(dir / "materials/m.yaml", "reference_ucs: 40 MPa\ndem:\n  friction: -0.3\n");
+  const CaseError e =
+      case_error("material: ../materials/m.yaml\nprotocol: [{ramp: {axial_strain_rate: 1 1/s}}]\n",
+                 dir / "cases/x.yaml");
+  EXPECT_EQ(e.file(), (dir / "materials/m.yaml").string());
+  EXPECT_EQ(e.line(), 3);
+  EXPECT_EQ(e.key(), "material.dem.friction");
+}
+
+TEST(coupling_CaseErrors, BadPackingNamesTheFileAndRow) {
+  ScratchDir dir;
+  write_text(dir / "cases/pack.csv", "x_m,y_m,z_m,radius_m\n0,0,0.01,0.002\n0,0,0.02,-0.002\n");
+  const CaseError e = case_error(minimal_case("", "packing: pack.csv"), dir / "cases/x.yaml");
+  EXPECT_EQ(e.key(), "specimen.packing");
+  EXPECT_TRUE(contains(e.message(), (dir / "cases/pack.csv").string() + ":3: radius_m must be > 0"))
+      << e.what();
+}
+
+TEST(coupling_CaseErrors, DuplicateKey) {
+  const CaseError e = case_error(minimal_case("engine: dem\nengine: fem\n"));
+  EXPECT_EQ(e.key(), "engine");
+  EXPECT_TRUE(contains(e.message(), "duplicate"));
+}
+
+TEST(coupling_CaseErrors, BadChoice) {
+  const CaseError e = case_error(minimal_case("engine: DEM\n"));
+  EXPECT_TRUE(contains(e.message(), "did you mean 'dem'")) << e.what();
+  EXPECT_TRUE(contains(e.message(), "one of: dem, fem, both"));
+}
+
+// ---- Packing named by the case ---------------------------------------------------------------------------
+
+TEST(coupling_Case, PackingIsReadRelativeToTheCaseFile) {
+  ScratchDir dir;
+  write_text(dir / "cases/pack.csv", "x_m,y_m,z_m,radius_m\n0,0,0.01,0.002\n0.001,0,0.02,0.0025\n");
+  const Case c = parse_case(minimal_case("", "packing: pack.csv"), dir / "cases/x.yaml");
+  ASSERT_TRUE(c.dem.specimen.packing);
+  ASSERT_EQ(c.dem.specimen.packing->radii.size(), 2u);
+  EXPECT_DOUBLE_EQ(c.dem.specimen.packing->radii[1], 0.0025);
+  EXPECT_DOUBLE_EQ(c.dem.specimen.packing->centers[1].x, 0.001);
+  EXPECT_EQ(c.packing_file, dir / "cases/pack.csv");
+}
+
+// The YAML without "  # ..." comments (the resolved file notes where values came from).
+std::string without_comments(const std::string &yaml) {
+  std::istringstream in(yaml);
+  std::string out;
+  for (std::string line; std::getline(in, line);) {
+    const auto hash = line.find("  #");
+    out += (hash == std::string::npos ? line : line.substr(0, hash)) + "\n";
+  }
+  return out;
+}
+
+// ---- The resolved case
+// -------------------------------------------------------------------------------------
+
+TEST(coupling_ResolvedCase, ReadsBackToTheSameConfiguration) {
+  ScratchDir dir;
+  const Case a = parse_case(
+      "material: ../../../validation/materials/xu2024_sandstone.yaml\n"
+      "engine: both\n"
+      "protocol:\n"
+      "  - confine: {pressure: 5 MPa}\n"
+      "  - ramp: {axial_stress: 0.7 UCS}\n"
+      "  - hold: {until: failure, max_duration: 1 d}\n"
+      "dem: {solver: {threads: 2}}\n",
+      source_dir() / "tests/coupling/data/creep.yaml");
+  const std::string text = resolved_yaml(a);
+  EXPECT_TRUE(contains(text, "axial_stress: 33089000 Pa  # 0.7 UCS") || contains(text, "# 0.7 UCS")) << text;
+  EXPECT_TRUE(contains(text, "diameter: 0.05 m"));
+  EXPECT_TRUE(contains(text, "beta1: 8e-15 m/s"));
+  write_text(dir / "case.yaml", text);
+  const Case b = load_case(dir / "case.yaml");
+  EXPECT_EQ(without_comments(resolved_yaml(b)), without_comments(text)) << "resolving is idempotent";
+  EXPECT_EQ(b.engine, Engine::Both);
+  EXPECT_EQ(b.dem.solver.threads, 2);
+  EXPECT_EQ(b.material_name, "xu2024_sandstone");
+  ASSERT_EQ(b.dem.protocol.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(b.dem.protocol[i].kind, a.dem.protocol[i].kind);
+    EXPECT_EQ(b.dem.protocol[i].target_axial_stress, a.dem.protocol[i].target_axial_stress);
+    EXPECT_EQ(b.dem.protocol[i].confining_pressure, a.dem.protocol[i].confining_pressure);
+    EXPECT_EQ(b.dem.protocol[i].duration, a.dem.protocol[i].duration);
+    EXPECT_EQ(b.dem.protocol[i].until_failure, a.dem.protocol[i].until_failure);
+    EXPECT_EQ(b.fem.protocol[i].stress_rate, a.fem.protocol[i].stress_rate);
+  }
+  EXPECT_EQ(b.dem.material.psc_beta1, a.dem.material.psc_beta1);
+  EXPECT_EQ(b.fem.material.primary_viscosity, a.fem.material.primary_viscosity);
+}
+
+TEST(coupling_ResolvedCase, PackingPathIsAbsolute) {
+  ScratchDir dir;
+  write_text(dir / "cases/pack.csv", "x_m,y_m,z_m,radius_m\n0,0,0.01,0.002\n");
+  const Case a = parse_case(minimal_case("", "packing: pack.csv"), dir / "cases/x.yaml");
+  write_text(dir / "elsewhere/case.yaml", resolved_yaml(a));
+  const Case b = load_case(dir / "elsewhere/case.yaml");
+  ASSERT_TRUE(b.dem.specimen.packing);
+  EXPECT_EQ(b.packing_file, a.packing_file);
+}
+
+TEST(coupling_CaseKeys, DocumentEveryKeyOnce) {
+  std::ostringstream os;
+  print_case_keys(os);
+  const std::string doc = os.str();
+  for (const char *key :
+       {"`specimen.diameter`", "`dem.solver.servo_gain`", "`fem.mesh.refinements`", "`material.psc.beta1`",
+        "`material.fem.stress_law`", "`confine.pressure`", "`ramp.axial_strain_rate`", "`ramp.axial_stress`",
+        "`hold.until`", "`unload.rate`", "`output.snapshots`"}) {
+    EXPECT_TRUE(contains(doc, key)) << key;
+  }
+  EXPECT_EQ(doc.find("`specimen.diameter`"), doc.rfind("`specimen.diameter`"));
+  EXPECT_TRUE(contains(doc, "| 0.05 m |")) << "engine defaults are shown";
+}
+
+}  // namespace
+}  // namespace rockcreep::coupling

@@ -1,0 +1,258 @@
+// The command line: help, version, exit codes, bad input through the real executable (exit 2, one
+// error line, no --out folder), every shipped case passes `rockcreep check`, signals stop a run.
+#include <gtest/gtest.h>
+
+#include <csignal>
+#include <sstream>
+
+#include "coupling/cli.h"
+#include "coupling/version.h"
+#include "dem/run.h"
+#include "test_util.h"
+
+namespace rockcreep::coupling {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::quoted;
+using testing::rockcreep_exe;
+using testing::run_command;
+using testing::ScratchDir;
+using testing::source_dir;
+
+struct CliResult {
+  int status;
+  std::string out, err;
+};
+
+CliResult cli(std::vector<std::string> args, const CliEnvironment &env = CliEnvironment()) {
+  args.insert(args.begin(), "rockcreep");
+  std::ostringstream out, err;
+  const int status = run_cli(args, out, err, env);
+  return {status, out.str(), err.str()};
+}
+
+// An environment whose DEM reports a few samples; `hook` runs inside the engine.
+CliEnvironment fake_env(std::function<void(dem::Observer &)> hook = {}) {
+  CliEnvironment env;
+  env.install_signal_handlers = false;
+  env.engines.dem_validate = [](const dem::Config &) {};
+  env.engines.dem_run = [hook](const dem::Config &c, dem::Observer &o) {
+    dem::Result r;
+    for (int i = 0; i < 5; ++i) {
+      dem::HistorySample s;
+      s.step = i;
+      s.axial_stress = i * 1e6;
+      o.on_sample(s);
+    }
+    if (hook) hook(o);
+    r.status = o.stop_requested() ? dem::RunStatus::Stopped : dem::RunStatus::Completed;
+    r.balls = static_cast<int>(c.solver.threads);  // lets a test see --threads
+    return r;
+  };
+  env.engines.dem_generate_packing = [](const dem::Config &, dem::Observer &) {
+    dem::Packing p;
+    p.centers = {{0, 0, 0.01}};
+    p.radii = {0.002};
+    return p;
+  };
+  return env;
+}
+
+fs::path small_case() { return testing::data_dir() / "small_ucs.yaml"; }
+
+TEST(coupling_Cli, HelpAndVersion) {
+  const CliResult help = cli({"--help"});
+  EXPECT_EQ(help.status, 0);
+  EXPECT_NE(help.out.find("usage: rockcreep <command>"), std::string::npos);
+  for (const char *cmd : {"run", "check", "pack", "case-keys"}) {
+    const CliResult r = cli({cmd, "--help"});
+    EXPECT_EQ(r.status, 0) << cmd;
+    EXPECT_EQ(r.out.rfind(std::string("usage: rockcreep ") + cmd, 0), 0u) << r.out;
+  }
+  const CliResult v = cli({"--version"});
+  EXPECT_EQ(v.status, 0);
+  EXPECT_EQ(v.out, std::string("rockcreep ") + version() + "\n");
+}
+
+TEST(coupling_Cli, VersionIsTheProjectVersion) {
+  // The top-level CMakeLists.txt's project(... VERSION x.y.z) is the one source.
+  const std::string cmake = testing::read_text(source_dir() / "CMakeLists.txt");
+  EXPECT_NE(cmake.find(std::string("VERSION ") + version() + " "), std::string::npos) << version();
+}
+
+TEST(coupling_Cli, UsageErrorsAreExitTwo) {
+  EXPECT_EQ(cli({}).status, 2);
+  const CliResult unknown = cli({"runn"});
+  EXPECT_EQ(unknown.status, 2);
+  EXPECT_NE(unknown.err.find("did you mean 'run'"), std::string::npos) << unknown.err;
+  EXPECT_EQ(cli({"check"}).status, 2);
+  EXPECT_EQ(cli({"check", "a.yaml", "b.yaml"}).status, 2);
+  const CliResult opt = cli({"run", small_case().string(), "--ot", "x"});
+  EXPECT_EQ(opt.status, 2);
+  EXPECT_NE(opt.err.find("did you mean '--out'"), std::string::npos) << opt.err;
+  EXPECT_EQ(cli({"run", small_case().string()}, fake_env()).status, 2) << "--out is required";
+  EXPECT_EQ(cli({"run", small_case().string(), "--out"}, fake_env()).status, 2);
+  EXPECT_EQ(cli({"check", small_case().string(), "--engine", "abaqus"}).status, 2);
+  ScratchDir dir;
+  EXPECT_EQ(cli({"run", small_case().string(), "--out", (dir / "r").string(), "--threads", "-2"}, fake_env())
+                .status,
+            2);
+  EXPECT_FALSE(fs::exists(dir / "r"));
+}
+
+TEST(coupling_Cli, CheckPrintsTheResolvedCase) {
+  const CliResult r = cli({"check", small_case().string()}, fake_env());
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("diameter: 0.02 m"), std::string::npos);
+  EXPECT_NE(r.err.find(": ok (1 stages, engine dem)"), std::string::npos) << r.err;
+}
+
+TEST(coupling_Cli, CaseKeysPrintsTheTables) {
+  const CliResult r = cli({"case-keys"});
+  EXPECT_EQ(r.status, 0);
+  EXPECT_NE(r.out.find("`specimen.diameter`"), std::string::npos);
+}
+
+TEST(coupling_Cli, RunWritesTheFolderAndHonoursOverrides) {
+  ScratchDir dir;
+  const CliResult r =
+      cli({"run", small_case().string(), "--out", (dir / "r").string(), "--threads", "3"}, fake_env());
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(fs::exists(dir / "r/summary.json"));
+  EXPECT_NE(testing::read_text(dir / "r/summary.json").find("\"balls\": 3"), std::string::npos);
+  EXPECT_NE(testing::read_text(dir / "r/case.yaml").find("threads: 3"), std::string::npos);
+  // Progress goes to stderr.
+  EXPECT_NE(r.err.find("rockcreep: dem: finished"), std::string::npos) << r.err;
+}
+
+TEST(coupling_Cli, EngineConfigErrorFromValidateIsExitTwo) {
+  ScratchDir dir;
+  CliEnvironment env = fake_env();
+  env.engines.dem_validate = [](const dem::Config &) { throw dem::ConfigError("solver.threads: too many"); };
+  const CliResult r = cli({"run", small_case().string(), "--out", (dir / "r").string()}, env);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("rockcreep: error: " + small_case().string() + ": dem: solver.threads: too many"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(dir / "r"));
+  // The builtin engines convert dem::ConfigError the same way.
+  Engines builtin = Engines::builtin();
+  dem::Config bad;
+  bad.material.radius_min = -1;
+  try {
+    builtin.dem_validate(bad);
+  } catch (const EngineConfigError &e) {
+    EXPECT_EQ(std::string(e.what()).rfind("dem: ", 0), 0u) << e.what();
+  } catch (const std::exception &e) {
+    ADD_FAILURE() << "not an EngineConfigError: " << e.what();
+  }
+}
+
+TEST(coupling_Cli, RuntimeFailureIsExitOne) {
+  ScratchDir dir;
+  const CliResult r = cli({"run", small_case().string(), "--out", (dir / "r").string()},
+                          fake_env([](dem::Observer &) { throw std::runtime_error("out of memory"); }));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.err.find("out of memory"), std::string::npos);
+}
+
+TEST(coupling_Cli, SigintSetsTheStopFlagTheObserverPolls) {
+  ScratchDir dir;
+  CliEnvironment env = fake_env([](dem::Observer &o) {
+    EXPECT_FALSE(o.stop_requested());
+    std::raise(SIGINT);  // with the handler installed this only sets the flag
+    EXPECT_TRUE(o.stop_requested());
+  });
+  env.install_signal_handlers = true;
+  const CliResult r = cli({"run", small_case().string(), "--out", (dir / "r").string()}, env);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(testing::read_text(dir / "r/summary.json").find("\"status\": \"stopped\""), std::string::npos);
+  EXPECT_TRUE(fs::exists(dir / "r/histories.h5"));
+  // The handlers are removed after the run.
+  struct sigaction now {};
+  sigaction(SIGINT, nullptr, &now);
+  EXPECT_EQ(now.sa_handler, SIG_DFL);
+}
+
+TEST(coupling_Cli, PackExportsCsvAndHdf5) {
+  ScratchDir dir;
+  EXPECT_EQ(cli({"pack", small_case().string(), "--out", (dir / "p.csv").string()}, fake_env()).status, 0);
+  EXPECT_EQ(testing::read_text(dir / "p.csv"), "x_m,y_m,z_m,radius_m\n0,0,0.01,0.002\n");
+  EXPECT_EQ(cli({"pack", small_case().string(), "--out", (dir / "p.h5").string()}, fake_env()).status, 0);
+  EXPECT_TRUE(fs::exists(dir / "p.h5"));
+  EXPECT_EQ(cli({"pack", small_case().string(), "--out", (dir / "p.vtk").string()}, fake_env()).status, 2);
+}
+
+TEST(coupling_Cli, FemEngineWithoutFemBuildIsExitTwo) {
+  if (Engines::fem_built()) GTEST_SKIP() << "built with the FEM";
+  ScratchDir dir;
+  const CliResult r =
+      cli({"run", small_case().string(), "--engine", "fem", "--out", (dir / "r").string()}, fake_env());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("ROCKCREEP_WITH_FEM"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "r"));
+}
+
+// ---- The real executable ------------------------------------------------------------------------------
+
+TEST(coupling_Executable, EveryValidationCasePassesCheck) {
+  int checked = 0;
+  for (const auto &e : fs::directory_iterator(source_dir() / "validation/cases")) {
+    if (e.path().extension() != ".yaml") continue;
+    const auto r = run_command(quoted(rockcreep_exe()) + " check " + quoted(e.path()) + " >/dev/null");
+    EXPECT_EQ(r.status, 0) << e.path() << "\n" << r.output;
+    ++checked;
+  }
+  EXPECT_GE(checked, 4);
+}
+
+TEST(coupling_Executable, SampleCommandsInMainRun) {
+  // The `check` and `case-keys` sample lines at the top of coupling/main.cc (STYLE.md 13).
+  const std::string main_cc = testing::read_text(source_dir() / "coupling/main.cc");
+  int ran = 0;
+  std::istringstream lines(main_cc);
+  for (std::string line; std::getline(lines, line);) {
+    const auto at = line.find("//   rockcreep ");
+    if (at == std::string::npos) continue;
+    std::string args = line.substr(at + 15);
+    if (args.rfind("check ", 0) != 0 && args.rfind("case-keys", 0) != 0) continue;
+    args = args.substr(0, args.find('>'));
+    const auto r = run_command("cd " + quoted(source_dir()) + " && " + quoted(rockcreep_exe()) + " " + args +
+                               " >/dev/null");
+    EXPECT_EQ(r.status, 0) << line << "\n" << r.output;
+    ++ran;
+  }
+  EXPECT_GE(ran, 2);
+}
+
+TEST(coupling_Executable, BadCaseIsOneErrorLineExitTwoAndNoOutFolder) {
+  ScratchDir dir;
+  testing::write_text(dir / "bad.yaml",
+                      "name: bad\nspecimen:\n  diamter: 50 mm\nmaterial: {reference_ucs: 40 MPa}\n"
+                      "protocol: [{ramp: {axial_strain_rate: 1 1/s}}]\n");
+  const auto r = run_command(quoted(rockcreep_exe()) + " run " + quoted(dir / "bad.yaml") + " --out " +
+                             quoted(dir / "out"));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_EQ(r.output,
+            "rockcreep: error: " + (dir / "bad.yaml").string() +
+                ":3: specimen.diamter: unknown key 'diamter' (did you mean 'diameter'?); allowed here: "
+                "shape, diameter, height, resolution, seed, packing\n");
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+TEST(coupling_Executable, MalformedYamlAndMissingFileAreExitTwo) {
+  ScratchDir dir;
+  testing::write_text(dir / "broken.yaml", "name: [unclosed\n");
+  auto r = run_command(quoted(rockcreep_exe()) + " run " + quoted(dir / "broken.yaml") + " --out " +
+                       quoted(dir / "o"));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("(syntax): malformed YAML"), std::string::npos) << r.output;
+  r = run_command(quoted(rockcreep_exe()) + " check " + quoted(dir / "nope.yaml"));
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.output.find("cannot read case file"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "o"));
+}
+
+}  // namespace
+}  // namespace rockcreep::coupling

@@ -1,0 +1,429 @@
+// Run folders, driven by fake engines that report synthetic samples, cracks, snapshots and messages:
+// every file's content, the .part discipline while a run is going or after it fails, stop requests,
+// and that bad input leaves nothing behind.
+#include <gtest/gtest.h>
+
+#include <regex>
+
+#include "coupling/runner.h"
+#include "test_util.h"
+
+namespace rockcreep::coupling {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::minimal_case;
+using testing::quoted;
+using testing::run_command;
+using testing::ScratchDir;
+using testing::system_python;
+
+// What the fake DEM does.
+struct FakeDem {
+  int samples = 20;
+  dem::RunStatus status = dem::RunStatus::Completed;
+  int hold_stage =
+      -1;  // samples from the middle on belong to this stage, with creep time 100 s + 50 s/sample
+  std::function<void(int, dem::Observer &)> at_sample;  // called after each sample
+};
+
+dem::Result fake_dem_run(const FakeDem &spec, dem::Observer &o) {
+  o.on_message("genesis: 321 balls");
+  dem::Result r;
+  r.status = spec.status;
+  std::int64_t tensile = 0, shear = 0;
+  for (int i = 0; i < spec.samples; ++i) {
+    dem::HistorySample s;
+    s.step = 100 * i;
+    s.time = 1e-3 * i;
+    const bool in_hold = spec.hold_stage >= 0 && i >= spec.samples / 2;
+    s.stage = in_hold ? spec.hold_stage : 0;
+    s.creep_time = in_hold ? 100.0 + 50.0 * (i - spec.samples / 2) : 0;
+    s.axial_stress = 1e6 * i;
+    s.axial_strain = 1e-4 * i;
+    s.lateral_strain = -0.3e-4 * i;
+    s.volumetric_strain = s.axial_strain + 2 * s.lateral_strain;
+    if (i % 4 == 3) {
+      dem::Crack c;
+      c.time = s.time;
+      c.position = {0.001 * i, 0.002, 0.003};
+      c.normal = {0, 0, 1};
+      c.mode = i % 8 == 3 ? dem::CrackMode::Tensile : dem::CrackMode::Shear;
+      (c.mode == dem::CrackMode::Tensile ? tensile : shear)++;
+      c.bond_radius = 0.0019;
+      c.ball_i = i;
+      c.ball_j = i + 1;
+      o.on_crack(c);
+    }
+    s.cracks_tensile = tensile;
+    s.cracks_shear = shear;
+    o.on_sample(s);
+    if (i == 0 || i == spec.samples - 1) {
+      dem::Snapshot snap;
+      snap.time = s.time;
+      snap.centers = {{0, 0, 0.002}, {0, 0, 0.006}};
+      snap.velocities = {{0, 0, 0}, {0, 0, -0.01}};
+      snap.radii = {0.002, 0.002};
+      snap.bonds = {{0, 1}};
+      snap.bond_radii = {0.002};
+      o.on_snapshot(snap);
+    }
+    if (spec.at_sample) spec.at_sample(i, o);
+    if (o.stop_requested()) {
+      r.status = dem::RunStatus::Stopped;
+      break;
+    }
+  }
+  r.balls = 321;
+  r.bonds_installed = 1234;
+  r.porosity = 0.36;
+  r.coordination = 5.5;
+  r.peak_axial_stress = 47e6;
+  r.youngs_modulus = 12e9;
+  r.poisson_ratio = 0.25;
+  r.cracks_tensile = tensile;
+  r.cracks_shear = shear;
+  r.steps = 100 * spec.samples;
+  o.on_message("done");
+  return r;
+}
+
+Engines fake_engines(FakeDem spec = {}) {
+  Engines e;
+  e.dem_validate = [](const dem::Config &) {};
+  e.dem_run = [spec](const dem::Config &, dem::Observer &o) { return fake_dem_run(spec, o); };
+  e.dem_generate_packing = [](const dem::Config &, dem::Observer &) { return dem::Packing{}; };
+  return e;
+}
+
+Case test_case(const fs::path &dir, const std::string &extra = "") {
+  return parse_case(minimal_case(extra), dir / "case_source.yaml");
+}
+
+RunOptions options(const fs::path &out) {
+  RunOptions o;
+  o.out = out;
+  o.flush_interval_s = 0;  // flush at every row
+  return o;
+}
+
+std::vector<std::string> files_in(const fs::path &dir) {
+  std::vector<std::string> names;
+  for (const auto &e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+int python(const fs::path &dir, const std::string &script, const std::vector<std::string> &args,
+           std::string *out) {
+  testing::write_text(dir / "check.py", script);
+  std::string cmd = std::string(system_python()) + " " + quoted(dir / "check.py");
+  for (const std::string &a : args) cmd += " '" + a + "'";
+  const auto r = run_command(cmd);
+  if (out) *out = r.output;
+  return r.status;
+}
+
+TEST(coupling_RunFolder, WritesEveryFileAndNoPartFiles) {
+  ScratchDir dir;
+  const RunOutcome r = run_case(test_case(dir.path()), fake_engines(), options(dir / "run"));
+  EXPECT_EQ(r.exit_status, 0);
+  EXPECT_EQ(r.summary.status, "completed");
+  EXPECT_EQ(files_in(dir / "run"),
+            (std::vector<std::string>{"case.yaml", "cracks.h5", "histories.h5", "run.log", "snapshots.h5",
+                                      "snapshots.xmf", "summary.json"}));
+}
+
+std::string without_comments(const std::string &yaml) {
+  std::istringstream in(yaml);
+  std::string out;
+  for (std::string line; std::getline(in, line);) {
+    const auto hash = line.find("  #");
+    out += (hash == std::string::npos ? line : line.substr(0, hash)) + "\n";
+  }
+  return out;
+}
+
+TEST(coupling_RunFolder, CaseYamlIsTheResolvedCase) {
+  ScratchDir dir;
+  const Case c = test_case(dir.path());
+  run_case(c, fake_engines(), options(dir / "run"));
+  const std::string text = testing::read_text(dir / "run/case.yaml");
+  EXPECT_EQ(text, resolved_yaml(c));
+  EXPECT_NE(text.find("diameter: 0.02 m"), std::string::npos);
+  EXPECT_NE(text.find("target_porosity: 0.36"), std::string::npos) << "defaults are written out";
+  const Case back = load_case(dir / "run/case.yaml");
+  EXPECT_EQ(without_comments(resolved_yaml(back)), without_comments(text));
+}
+
+TEST(coupling_RunFolder, HistoriesHaveColumnsUnitsAndValues) {
+  ScratchDir dir;
+  run_case(test_case(dir.path()), fake_engines(), options(dir / "run"));
+  const Hdf5Table t = read_hdf5_table(dir / "run/histories.h5", "dem");
+  std::vector<std::string> expected;
+  for (const auto &c : dem_history_columns()) expected.push_back(c.name);
+  EXPECT_EQ(t.columns, expected);
+  EXPECT_EQ(t.units.at("axial_stress"), "Pa");
+  EXPECT_EQ(t.units.at("time"), "s");
+  EXPECT_EQ(t.units.at("axial_strain"), "1");
+  EXPECT_EQ(t.units.at("kinetic_energy"), "J");
+  ASSERT_EQ(t.data.at("axial_stress").size(), 20u);
+  for (int i = 0; i < 20; ++i) {
+    EXPECT_EQ(t.data.at("axial_stress")[i], 1e6 * i);
+    EXPECT_EQ(t.data.at("step")[i], 100.0 * i);
+  }
+  EXPECT_EQ(t.data.at("cracks_tensile").back() + t.data.at("cracks_shear").back(), 5);
+}
+
+TEST(coupling_RunFolder, HistoriesReadWithH5py) {
+  ScratchDir dir;
+  run_case(test_case(dir.path()), fake_engines(), options(dir / "run"));
+  const char *script =
+      "import h5py, sys\n"
+      "s = lambda v: v.decode() if isinstance(v, bytes) else v\n"
+      "with h5py.File(sys.argv[1], 'r') as f:\n"
+      "    g = f['dem']\n"
+      "    cols = [s(c) for c in g.attrs['columns']]\n"
+      "    assert cols[:5] == ['step', 'time', 'creep_time', 'stage', 'axial_stress'], cols\n"
+      "    for c in cols: assert g[c].dtype == 'float64' and g[c].ndim == 1, c\n"
+      "    assert s(g['axial_stress'].attrs['units']) == 'Pa'\n"
+      "    assert s(g['lateral_strain'].attrs['units']) == '1'\n"
+      "    a = g['axial_stress'][:]\n"
+      "    assert len(a) == 20 and a[7] == 7e6, a\n"
+      "    v = g['volumetric_strain'][:]; e = g['axial_strain'][:]; l = g['lateral_strain'][:]\n"
+      "    assert abs(v[10] - (e[10] + 2 * l[10])) < 1e-15\n"
+      "print('ok')\n";
+  std::string out;
+  EXPECT_EQ(python(dir.path(), script, {(dir / "run/histories.h5").string()}, &out), 0) << out;
+}
+
+TEST(coupling_RunFolder, CracksFileListsEveryCrack) {
+  ScratchDir dir;
+  run_case(test_case(dir.path()), fake_engines(), options(dir / "run"));
+  const Hdf5Table t = read_hdf5_table(dir / "run/cracks.h5", "cracks");
+  EXPECT_EQ(t.columns, (std::vector<std::string>{"time_s", "creep_time_s", "x", "y", "z", "nx", "ny", "nz",
+                                                 "mode", "bond_radius_m", "stage", "ball_i", "ball_j"}));
+  ASSERT_EQ(t.data.at("x").size(), 5u);
+  EXPECT_EQ(t.data.at("x")[0], 0.003);
+  EXPECT_EQ(t.data.at("mode")[0], 0);  // i = 3: tensile
+  EXPECT_EQ(t.data.at("mode")[1], 1);  // i = 7: shear
+  EXPECT_EQ(t.data.at("ball_j")[1], 8);
+  EXPECT_EQ(t.units.at("x"), "m");
+}
+
+TEST(coupling_RunFolder, SummaryJsonHasHeadlineNumbersWithUnits) {
+  ScratchDir dir;
+  run_case(test_case(dir.path()), fake_engines(), options(dir / "run"));
+  const char *script =
+      "import json, sys\n"
+      "d = json.load(open(sys.argv[1]))\n"
+      "assert d['status'] == 'completed' and d['case'] == 'tiny' and d['engine'] == 'dem', d\n"
+      "assert d['ucs_pa'] == 47e6 and d['youngs_modulus_pa'] == 12e9 and d['poisson_ratio'] == 0.25\n"
+      "assert d['balls'] == 321 and d['bonds'] == 1234 and d['porosity'] == 0.36 and d['coordination'] == "
+      "5.5\n"
+      "assert d['cracks_tensile'] + d['cracks_shear'] == 5 == d['cracks_total']\n"
+      "assert d['time_to_failure_s'] is None and d['steps'] == 2000 and d['wall_time_s'] >= 0\n"
+      "assert d['history_samples'] == 20 and d['snapshots'] == 2\n"
+      "print('ok')\n";
+  std::string out;
+  EXPECT_EQ(python(dir.path(), script, {(dir / "run/summary.json").string()}, &out), 0) << out;
+}
+
+TEST(coupling_RunFolder, RunLogHasEveryMessageTimestamped) {
+  ScratchDir dir;
+  std::vector<std::string> echoed;
+  RunOptions opts = options(dir / "run");
+  opts.progress = [&](const std::string &m) { echoed.push_back(m); };
+  run_case(test_case(dir.path()), fake_engines(), opts);
+  const std::string log = testing::read_text(dir / "run/run.log");
+  const std::regex line(R"(\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d\.\d{3}Z \+\d+\.\d{3}s dem: genesis: 321 balls)");
+  EXPECT_TRUE(std::regex_search(log, line)) << log;
+  EXPECT_NE(log.find("dem: done"), std::string::npos);
+  EXPECT_NE(log.find("status: completed"), std::string::npos);
+  EXPECT_NE(std::find(echoed.begin(), echoed.end(), "dem: genesis: 321 balls"), echoed.end());
+}
+
+TEST(coupling_RunFolder, SnapshotsIndexBothTimes) {
+  ScratchDir dir;
+  run_case(test_case(dir.path()), fake_engines(), options(dir / "run"));
+  const std::string xmf = testing::read_text(dir / "run/snapshots.xmf");
+  EXPECT_NE(xmf.find("<Time Value=\"0\"/>"), std::string::npos);
+  EXPECT_NE(xmf.find("<Time Value=\"0.019\"/>"), std::string::npos) << xmf;
+  EXPECT_NE(xmf.find("snapshots.h5:/snapshot_000001/ball_centers"), std::string::npos);
+}
+
+TEST(coupling_RunFolder, NoSnapshotsWhenNoneAsked) {
+  ScratchDir dir;
+  run_case(test_case(dir.path(), "output: {snapshots: 0}\n"), fake_engines(), options(dir / "run"));
+  EXPECT_FALSE(fs::exists(dir / "run/snapshots.h5"));
+  EXPECT_FALSE(fs::exists(dir / "run/snapshots.xmf"));
+}
+
+TEST(coupling_RunFolder, WhileRunningOnlyPartFilesExistAndTheyAreReadable) {
+  ScratchDir dir;
+  const fs::path run = dir / "run";
+  FakeDem spec;
+  std::string seen;
+  spec.at_sample = [&](int i, dem::Observer &) {
+    if (i != 10) return;
+    EXPECT_TRUE(fs::exists(run / "histories.h5.part"));
+    EXPECT_FALSE(fs::exists(run / "histories.h5"));
+    EXPECT_TRUE(fs::exists(run / "cracks.h5.part"));
+    EXPECT_TRUE(fs::exists(run / "run.log.part"));
+    EXPECT_FALSE(fs::exists(run / "summary.json"));
+    EXPECT_TRUE(fs::exists(run / "case.yaml")) << "case.yaml is complete before the engine starts";
+    // What has been flushed so far can be read by another process.
+    const char *script =
+        "import h5py, sys\n"
+        "with h5py.File(sys.argv[1], 'r') as f: print('rows', len(f['dem']['axial_stress']))\n";
+    python(dir.path(), script, {(run / "histories.h5.part").string()}, &seen);
+  };
+  run_case(test_case(dir.path()), fake_engines(spec), options(run));
+  EXPECT_NE(seen.find("rows 11"), std::string::npos) << seen;
+  EXPECT_TRUE(fs::exists(run / "histories.h5"));
+  EXPECT_FALSE(fs::exists(run / "histories.h5.part"));
+}
+
+TEST(coupling_RunFolder, RuntimeFailureIsExitOneAndLeavesPartFiles) {
+  ScratchDir dir;
+  FakeDem spec;
+  spec.at_sample = [](int i, dem::Observer &) {
+    if (i == 5) throw std::runtime_error("disk on fire");
+  };
+  const RunOutcome r = run_case(test_case(dir.path()), fake_engines(spec), options(dir / "run"));
+  EXPECT_EQ(r.exit_status, 1);
+  EXPECT_EQ(r.summary.status, "error");
+  EXPECT_FALSE(fs::exists(dir / "run/histories.h5"));
+  EXPECT_TRUE(fs::exists(dir / "run/histories.h5.part"));
+  EXPECT_TRUE(fs::exists(dir / "run/run.log"));
+  EXPECT_NE(testing::read_text(dir / "run/run.log").find("error: disk on fire"), std::string::npos);
+  const std::string summary = testing::read_text(dir / "run/summary.json");
+  EXPECT_NE(summary.find("\"status\": \"error\""), std::string::npos) << summary;
+  EXPECT_NE(summary.find("disk on fire"), std::string::npos);
+  EXPECT_EQ(read_hdf5_table(dir / "run/histories.h5.part", "dem").data.at("step").size(), 6u);
+}
+
+TEST(coupling_RunFolder, StopRequestEndsTheRunWithCompleteFiles) {
+  ScratchDir dir;
+  std::atomic<bool> stop{false};
+  FakeDem spec;
+  spec.at_sample = [&](int i, dem::Observer &) {
+    if (i == 7) stop = true;  // what the SIGINT handler does
+  };
+  RunOptions opts = options(dir / "run");
+  opts.stop = &stop;
+  const RunOutcome r = run_case(test_case(dir.path()), fake_engines(spec), opts);
+  EXPECT_EQ(r.exit_status, 1);
+  EXPECT_EQ(r.summary.status, "stopped");
+  EXPECT_EQ(read_hdf5_table(dir / "run/histories.h5", "dem").data.at("step").size(), 8u);
+  EXPECT_TRUE(fs::exists(dir / "run/summary.json"));
+}
+
+TEST(coupling_RunFolder, BadInputWritesNothing) {
+  ScratchDir dir;
+  Engines e = fake_engines();
+  e.dem_validate = [](const dem::Config &) {
+    throw EngineConfigError("dem: solver.local_damping must be < 1");
+  };
+  EXPECT_THROW(run_case(test_case(dir.path()), e, options(dir / "run")), EngineConfigError);
+  EXPECT_FALSE(fs::exists(dir / "run"));
+}
+
+TEST(coupling_RunFolder, EngineRejectingInputWhileRunningRemovesWhatWasWritten) {
+  ScratchDir dir;
+  FakeDem spec;
+  spec.at_sample = [](int i, dem::Observer &) {
+    if (i == 2) throw EngineConfigError("dem: no room for the balls");
+  };
+  EXPECT_THROW(run_case(test_case(dir.path()), fake_engines(spec), options(dir / "run")), EngineConfigError);
+  EXPECT_FALSE(fs::exists(dir / "run"));
+}
+
+TEST(coupling_RunFolder, RefusesANonEmptyFolderUnlessForced) {
+  ScratchDir dir;
+  testing::write_text(dir / "run/old.txt", "keep me");
+  EXPECT_THROW(run_case(test_case(dir.path()), fake_engines(), options(dir / "run")), UsageError);
+  EXPECT_EQ(files_in(dir / "run"), std::vector<std::string>{"old.txt"});
+  RunOptions opts = options(dir / "run");
+  opts.overwrite = true;
+  EXPECT_EQ(run_case(test_case(dir.path()), fake_engines(), opts).exit_status, 0);
+  EXPECT_TRUE(fs::exists(dir / "run/old.txt"));
+  EXPECT_TRUE(fs::exists(dir / "run/summary.json"));
+}
+
+TEST(coupling_RunFolder, TimeToFailureIsMeasuredFromTheFailedHold) {
+  ScratchDir dir;
+  const Case c = parse_case(
+      "material: {reference_ucs: 40 MPa}\n"
+      "protocol:\n  - ramp: {axial_stress: 0.8 UCS}\n  - hold: {until: failure}\n",
+      dir / "creep.yaml");
+  FakeDem spec;
+  spec.status = dem::RunStatus::Failed;
+  spec.hold_stage = 1;  // samples 10..19 in the hold, creep time 100 .. 550 s
+  const RunOutcome r = run_case(c, fake_engines(spec), options(dir / "run"));
+  EXPECT_EQ(r.exit_status, 0) << "a specimen that fails is a successful run";
+  EXPECT_EQ(r.summary.status, "failed");
+  EXPECT_DOUBLE_EQ(r.summary.dem_time_to_failure, 450.0);
+  EXPECT_NE(testing::read_text(dir / "run/summary.json").find("\"time_to_failure_s\": 450"),
+            std::string::npos);
+}
+
+TEST(coupling_RunFolder, FemHistoriesGoToTheirOwnGroup) {
+  ScratchDir dir;
+  Engines e = fake_engines();
+  e.fem_validate = [](const fem::Config &) {};
+  e.fem_run = [](const fem::Config &config, fem::Observer &o) {
+    EXPECT_FALSE(o.field_output_stem().empty());
+    for (int i = 0; i < 3; ++i) {
+      fem::HistorySample s;
+      s.step = i;
+      s.time = 10.0 * i;
+      s.axial_stress = config.material.reference_ucs * 0.1 * i;
+      s.max_damage = 0.1 * i;
+      o.on_sample(s);
+    }
+    o.on_message("converged");
+    fem::Result r;
+    r.time_to_failure = 1234;
+    r.steps = 3;
+    return r;
+  };
+  const RunOutcome r = run_case(test_case(dir.path(), "engine: both\n"), e, options(dir / "run"));
+  EXPECT_EQ(r.exit_status, 0);
+  const Hdf5Table f = read_hdf5_table(dir / "run/histories.h5", "fem");
+  EXPECT_EQ(f.data.at("axial_stress"), (std::vector<double>{0, 4e6, 8e6}));
+  EXPECT_EQ(f.units.at("max_damage"), "1");
+  EXPECT_EQ(read_hdf5_table(dir / "run/histories.h5", "dem").data.at("step").size(), 20u);
+  const std::string summary = testing::read_text(dir / "run/summary.json");
+  EXPECT_NE(summary.find("\"fem_time_to_failure_s\": 1234"), std::string::npos) << summary;
+  EXPECT_NE(testing::read_text(dir / "run/run.log").find("fem: converged"), std::string::npos);
+}
+
+TEST(coupling_RunFolder, FemWithoutTheFemEngineIsBadInput) {
+  ScratchDir dir;
+  EXPECT_THROW(run_case(test_case(dir.path(), "engine: fem\n"), fake_engines(), options(dir / "run")),
+               UsageError);
+  EXPECT_FALSE(fs::exists(dir / "run"));
+}
+
+TEST(coupling_Pack, ExportsWhatTheGenesisMakes) {
+  ScratchDir dir;
+  Engines e = fake_engines();
+  e.dem_generate_packing = [](const dem::Config &c, dem::Observer &o) {
+    o.on_message("placing");
+    dem::Packing p;
+    p.centers = {{0, 0, c.specimen.height / 2}};
+    p.radii = {c.material.radius_min};
+    return p;
+  };
+  std::vector<std::string> messages;
+  const Case c = test_case(dir.path());
+  export_packing(c, e, dir / "out/p.csv", [&](const std::string &m) { messages.push_back(m); });
+  export_packing(c, e, dir / "out/p.h5", {});
+  EXPECT_EQ(testing::read_text(dir / "out/p.csv"), "x_m,y_m,z_m,radius_m\n0,0,0.02,0.002\n");
+  EXPECT_EQ(messages.front(), "dem: placing");
+  EXPECT_THROW(export_packing(c, e, dir / "out/p.txt", {}), UsageError);
+}
+
+}  // namespace
+}  // namespace rockcreep::coupling

@@ -1,0 +1,104 @@
+// Helpers shared by the coupling tests: scratch folders, files, running commands.
+#pragma once
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace rockcreep::coupling::testing {
+
+namespace fs = std::filesystem;
+
+inline fs::path source_dir() {
+  const char *env = std::getenv("ROCKCREEP_SOURCE_DIR");
+  return env ? fs::path(env) : fs::path(ROCKCREEP_TEST_SOURCE_DIR);
+}
+inline fs::path binary_dir() {
+  const char *env = std::getenv("ROCKCREEP_BINARY_DIR");
+  return env ? fs::path(env) : fs::path(ROCKCREEP_TEST_BINARY_DIR);
+}
+inline fs::path rockcreep_exe() { return binary_dir() / "rockcreep"; }
+inline fs::path data_dir() { return source_dir() / "tests" / "coupling" / "data"; }
+
+// A fresh, empty folder for one test, removed afterwards.
+class ScratchDir {
+ public:
+  ScratchDir() {
+    const auto *info = ::testing::UnitTest::GetInstance()->current_test_info();
+    std::string name = std::string(info->test_suite_name()) + "." + info->name();
+    for (char &c : name) {
+      if (c == '/') c = '_';
+    }
+    path_ = binary_dir() / "test_scratch" / (name + "." + std::to_string(::getpid()));
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~ScratchDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  const fs::path &path() const { return path_; }
+  fs::path operator/(const std::string &name) const { return path_ / name; }
+
+ private:
+  fs::path path_;
+};
+
+inline void write_text(const fs::path &p, const std::string &text) {
+  fs::create_directories(p.parent_path());
+  std::ofstream out(p);
+  out << text;
+}
+
+inline std::string read_text(const fs::path &p) {
+  std::ifstream in(p);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+struct CommandResult {
+  int status = -1;     // exit status
+  std::string output;  // stdout and stderr together
+};
+
+// Runs a shell command, capturing stdout and stderr.
+inline CommandResult run_command(const std::string &command) {
+  CommandResult r;
+  FILE *pipe = ::popen((command + " 2>&1").c_str(), "r");
+  if (!pipe) return r;
+  std::array<char, 4096> buf;
+  std::size_t n;
+  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
+  const int raw = ::pclose(pipe);
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return r;
+}
+
+inline std::string quoted(const fs::path &p) { return "'" + p.string() + "'"; }
+
+// Debian's python3 (sees python3-h5py); the pyenv python3 on PATH does not.
+inline const char *system_python() { return "/usr/bin/python3"; }
+
+// A minimal valid case (inline material) that tests extend.
+// `specimen_extra` adds keys to the specimen mapping ("seed: 3, resolution: 0.8").
+inline std::string minimal_case(const std::string &extra = "", const std::string &specimen_extra = "") {
+  return "name: tiny\n"
+         "specimen: {diameter: 20 mm, height: 40 mm" +
+         (specimen_extra.empty() ? std::string() : ", " + specimen_extra) +
+         "}\n"
+         "material: {reference_ucs: 40 MPa}\n"
+         "protocol:\n"
+         "  - ramp: {axial_strain_rate: 0.05 1/s}\n" +
+         extra;
+}
+
+}  // namespace rockcreep::coupling::testing

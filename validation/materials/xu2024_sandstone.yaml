@@ -1,0 +1,43 @@
+# Dry sandstone of the reference study (Xu et al. 2024, ../../shared/seed): seed Table 2 micro-parameters
+# (validation/data/seed/table2_micro_parameters.csv), PSC values of seed section 3.3, lab UCS/E/nu.
+# `rockcreep case-keys` documents every key.
+name: xu2024_sandstone
+reference_ucs: 47.27 MPa          # lab UCS, dry 50 x 100 mm (seed section 3.2)
+density: 2650 kg/m^3
+
+dem:
+  radius_min: 2.0 mm              # Table 2 "d_min" (read as a radius)
+  radius_ratio: 1.25              # Table 2 d_max/d_min
+  contact_modulus: 9.0 GPa        # Table 2 particle modulus E_c
+  contact_kratio: 2.2             # Table 2 k_ratio
+  friction: 0.3                   # Table 2 particle friction
+  platen_friction: 0.15           # Table 2 wall friction
+  lateral_wall_friction: 0        # confining wall kept frictionless (not in Table 2)
+  bond_modulus: 9.0 GPa           # parallel-bond modulus taken equal to E_c (PFC practice)
+  bond_kratio: 2.2
+  bond_radius_multiplier: 1
+  bond_tensile_strength: 55 MPa   # Table 2
+  bond_shear_strength: 30 MPa     # Table 2
+
+psc:                              # seed Eq. 5, calibrated in seed section 3.3
+  beta1: 8e-15 m/s
+  beta2: 18.5
+  activation_stress: 10 MPa
+
+fem:                              # elastic part from the lab test; the creep law awaits calibration to DEM
+  youngs_modulus: 12.4 GPa
+  poisson_ratio: 0.29
+  stress_law: exponential
+  creep_rate: 1e-12 1/s
+  stress_sensitivity: 20
+  creep_exponent: 3
+  creep_threshold: 20 MPa
+  pressure_sensitivity: 0.6
+  dilatancy: 0.3
+  primary_modulus: 60 GPa
+  primary_viscosity: 1e15 Pa s
+  damage_rate: 1e-7 1/s
+  damage_exponent: 6
+  damage_power: 2
+  critical_damage: 0.9
+  damage_enabled: true
