@@ -137,11 +137,11 @@ const std::vector<HistoryColumn<dem::Crack>> &crack_columns() {
     {"nx", "1", [](const C &k) { return k.normal.x; }},
     {"ny", "1", [](const C &k) { return k.normal.y; }},
     {"nz", "1", [](const C &k) { return k.normal.z; }},
-    {"mode", "0 tensile, 1 shear", [](const C &k) { return static_cast<double>(static_cast<int>(k.mode)); }},
+    {"mode", "0 tensile, 1 shear", [](const C &k) { return static_cast<double>(static_cast<int>(k.mode)); }, ColumnType::Int64},
     {"bond_radius_m", "m", [](const C &k) { return k.bond_radius; }},
-    {"stage", "1", [](const C &k) { return static_cast<double>(k.stage); }},
-    {"ball_i", "1", [](const C &k) { return static_cast<double>(k.ball_i); }},
-    {"ball_j", "1", [](const C &k) { return static_cast<double>(k.ball_j); }},
+    {"stage", "1", [](const C &k) { return static_cast<double>(k.stage); }, ColumnType::Int64},
+    {"ball_i", "1", [](const C &k) { return static_cast<double>(k.ball_i); }, ColumnType::Int64},
+    {"ball_j", "1", [](const C &k) { return static_cast<double>(k.ball_j); }, ColumnType::Int64},
   };
   return c;
 }

@@ -72,6 +72,7 @@ struct HistoryColumn {
   const char *name;
   const char *units;  // "1" for dimensionless
   double (*get)(const Sample &);
+  ColumnType type = ColumnType::Double;  // counts and indices may be stored as integers
 };
 const std::vector<HistoryColumn<dem::HistorySample>> &dem_history_columns();
 const std::vector<HistoryColumn<fem::HistorySample>> &fem_history_columns();
@@ -80,7 +81,7 @@ const std::vector<HistoryColumn<dem::Crack>> &crack_columns();
 template <class Sample>
 std::vector<Column> table_columns(const std::vector<HistoryColumn<Sample>> &cols) {
   std::vector<Column> out;
-  for (const auto &c : cols) out.push_back({c.name, c.units, ColumnType::Double});
+  for (const auto &c : cols) out.push_back({c.name, c.units, c.type});
   return out;
 }
 template <class Sample>

@@ -1,6 +1,7 @@
 #include "coupling/runner.h"
 
 #include <chrono>
+#include <cstdio>
 #include <map>
 #include <memory>
 
@@ -254,7 +255,9 @@ RunOutcome run_case(const Case &c, const Engines &engines, const RunOptions &opt
   }
   summary.wall_time = wall_now() - start;
   write_file_atomically(folder.file("summary.json"), summary_json(summary));
-  log->write("status: " + summary.status + ", wall time " + format_number(summary.wall_time) + " s");
+  char wall[32];
+  std::snprintf(wall, sizeof wall, "%.3f", summary.wall_time);
+  log->write("status: " + summary.status + ", wall time " + wall + " s");
   log->commit();
   return outcome;
 }

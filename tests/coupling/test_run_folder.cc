@@ -209,6 +209,14 @@ TEST(coupling_RunFolder, CracksFileListsEveryCrack) {
   EXPECT_EQ(t.data.at("mode")[1], 1);  // i = 7: shear
   EXPECT_EQ(t.data.at("ball_j")[1], 8);
   EXPECT_EQ(t.units.at("x"), "m");
+  const char *script =
+      "import h5py, sys\n"
+      "g = h5py.File(sys.argv[1], 'r')['cracks']\n"
+      "for c in ('mode', 'stage', 'ball_i', 'ball_j'): assert g[c].dtype.kind == 'i', c\n"
+      "assert g['x'].dtype == 'float64' and list(g['mode'][:]) == [0, 1, 0, 1, 0]\n"
+      "print('ok')\n";
+  std::string out;
+  EXPECT_EQ(python(dir.path(), script, {(dir / "run/cracks.h5").string()}, &out), 0) << out;
 }
 
 TEST(coupling_RunFolder, SummaryJsonHasHeadlineNumbersWithUnits) {
