@@ -254,5 +254,50 @@ TEST(coupling_Executable, MalformedYamlAndMissingFileAreExitTwo) {
   EXPECT_FALSE(fs::exists(dir / "o"));
 }
 
+// ---- The real DEM engine, end to end ----------------------------------------------------------------
+
+TEST(coupling_Executable, RealDemRunWritesACompleteFolder) {
+  ScratchDir dir;
+  const auto r =
+      run_command(quoted(rockcreep_exe()) + " run " + quoted(testing::data_dir() / "tiny_real.yaml") +
+                  " --out " + quoted(dir / "run") + " --threads 1");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("rockcreep: dem: "), std::string::npos) << "engine messages reach stderr";
+  for (const char *f : {"case.yaml", "histories.h5", "cracks.h5", "snapshots.h5", "snapshots.xmf",
+                        "summary.json", "run.log"}) {
+    EXPECT_TRUE(fs::exists(dir / "run" / f)) << f;
+  }
+  const char *script =
+      "import h5py, json, sys\n"
+      "d = json.load(open(sys.argv[1] + '/summary.json'))\n"
+      "assert d['status'] == 'completed' and d['balls'] > 50 and d['bonds'] > 0, d\n"
+      "assert 0.2 < d['porosity'] < 0.6 and d['ucs_pa'] > 0, d\n"
+      "g = h5py.File(sys.argv[1] + '/histories.h5', 'r')['dem']\n"
+      "a = g['axial_strain'][:]\n"
+      "assert len(a) == d['history_samples'] > 2 and a[-1] > 0.0009, a[-1]\n"
+      "assert max(g['axial_stress'][:]) == d['peak_axial_stress_pa']\n"
+      "print('ok')\n";
+  testing::write_text(dir / "check.py", script);
+  const auto py = run_command(std::string(testing::system_python()) + " " + quoted(dir / "check.py") + " " +
+                              quoted(dir / "run"));
+  EXPECT_EQ(py.status, 0) << py.output;
+}
+
+TEST(coupling_Executable, RealDemConfigErrorIsExitTwo) {
+  ScratchDir dir;
+  std::string text = testing::read_text(testing::data_dir() / "tiny_real.yaml");
+  text.replace(text.find("diameter: 16 mm"), 15, "diameter: 10 mm");  // too narrow for the balls
+  const std::string rel = "../../../validation/materials/";
+  text.replace(text.find(rel), rel.size(), (source_dir() / "validation/materials").string() + "/");
+  testing::write_text(dir / "narrow.yaml", text);
+  const auto r = run_command(quoted(rockcreep_exe()) + " run " + quoted(dir / "narrow.yaml") + " --out " +
+                             quoted(dir / "run"));
+  EXPECT_EQ(r.status, 2) << r.output;
+  // The schema accepts it; dem::validate rejects it (a dem::ConfigError), named after the case file.
+  EXPECT_EQ(r.output.rfind("rockcreep: error: " + (dir / "narrow.yaml").string() + ": dem: ", 0), 0u)
+      << r.output;
+  EXPECT_FALSE(fs::exists(dir / "run"));
+}
+
 }  // namespace
 }  // namespace rockcreep::coupling
