@@ -1,5 +1,4 @@
 add_library(rockcreep_dem
-  contact_law.cc
   engine.cc
   genesis.cc
   records.cc

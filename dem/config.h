@@ -55,7 +55,7 @@ struct Specimen {
 struct Genesis {
   double target_porosity = 0.36;       // sets the ball count: N = (1-n) V / mean ball volume
   double initial_radius_factor = 0.6;  // balls are placed at this fraction of their size, then grown
-  double isotropic_stress = 0.1e6;     // Pa, locked-in stress installed by radius scaling
+  double isotropic_stress = 0.5e6;     // Pa, locked-in stress installed by radius scaling (~1% UCS)
   double isotropic_tolerance = 0.1;    // relative tolerance on the installed isotropic stress
   double bond_gap_tolerance = 0.02;    // install a bond where the surface gap <= this x Rmin
   int min_contacts = 3;                // balls with fewer contacts are floaters (removed)
@@ -64,7 +64,7 @@ struct Genesis {
 
 // Time stepping, damping and neighbour search.
 struct Solver {
-  double timestep_safety = 0.5;     // dt = safety x critical dt estimate
+  double timestep_safety = 0.8;     // dt = safety x critical dt estimate
   double fixed_timestep = 0;        // s; > 0 overrides the estimate (must stay below the estimate)
   double local_damping = 0.7;       // Cundall alpha
   double density_scale = 1.0;       // >= 1 multiplies every mass and inertia (logged, never silent)

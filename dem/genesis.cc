@@ -150,19 +150,22 @@ GenesisReport build_specimen(Engine &engine, const Config &cfg,
   } else {
     const double f = g.initial_radius_factor;
     place_balls(engine, cfg, f, log);
-    // Grow to full size over grow_steps, then settle.
+    // Grow to full size over grow_steps, then settle. (Stopping the growth where the wall stress first
+    // passes the target is fooled by impacts on the walls: the packing is not yet jammed then.)
     std::vector<double> target(engine.balls().size());
     for (std::size_t b = 0; b < target.size(); ++b) target[b] = engine.balls().radius[b] / f;
     engine.set_timestep(genesis_timestep(engine, target, cfg.solver.timestep_safety));
     const int grow_steps = 2000;
     const double per_step = std::pow(1.0 / f, 1.0 / grow_steps);
+    double size = f;
     for (int s = 0; s < grow_steps; ++s) {
       engine.scale_radii(per_step);
+      size *= per_step;
       engine.step();
     }
-    for (std::size_t b = 0; b < target.size(); ++b) engine.set_radius(b, target[b]);
+    rep.radius_scale = size;
     engine.equilibrate(1e-2, std::min<std::int64_t>(20000, budget_left()), 500, 100);
-    log(fmt("genesis: grown to full size, mean wall stress %.3g MPa after %.0f steps",
+    log(fmt("genesis: grown to %.4f of full size, mean wall stress %.3g MPa after %.0f steps", size,
             mean_wall_stress(engine) / 1e6, static_cast<double>(engine.steps() - start_steps)));
   }
   rep.balls_placed = static_cast<int>(engine.balls().size());
@@ -174,28 +177,29 @@ GenesisReport build_specimen(Engine &engine, const Config &cfg,
   double p = mean_wall_stress(engine);
   int iterations = 0;
   for (; iterations < 200 && budget_left() > 0; ++iterations) {
-    const bool stress_ok = std::fabs(p - sigma0) <= g.isotropic_tolerance * sigma0;
-    if (stress_ok) break;
-    {
-      const auto &in = engine.interactions();
-      const auto &b = engine.balls();
-      double k = 0.0;
-      for (std::size_t q = 0; q < in.size(); ++q) {
-        if (in.normal_force[q] <= 0.0) continue;
-        const double ri = b.radius[in.i[q]], rj = b.radius[in.j[q]];
-        k += engine.ball_contact_params(ri, rj).kn * (ri + rj) * (ri + rj);
-      }
-      k /= 3.0 * vessel;
-      double c = k > 0.0 ? 1.5 * (sigma0 - p) / k : 1e-3;  // K overestimates: lost contacts
-      c = std::clamp(c, -0.02, 1e-3);
-      engine.scale_radii(1.0 + c);
-      rep.radius_scale *= 1.0 + c;
-    }
-    engine.equilibrate(5e-3, std::min<std::int64_t>(2000, budget_left()), 200, 100);
+    // Far from the target only the trend matters; near it the packing must be in equilibrium.
+    const bool near = std::fabs(p - sigma0) < 2.0 * sigma0;
+    const bool settled =
+        engine.equilibrate(near ? 1e-3 : 1e-2, std::min<std::int64_t>(4000, budget_left()), 200, 100);
     p = mean_wall_stress(engine);
     if (std::getenv("ROCKCREEP_DEBUG_GENESIS"))
       log(fmt("  iso %.0f: p %.5g MPa ratio %.3g steps %.0f", iterations, p / 1e6, engine.unbalanced_ratio(),
               static_cast<double>(engine.steps())));
+    if (settled && std::fabs(p - sigma0) <= g.isotropic_tolerance * sigma0) break;
+    const auto &in = engine.interactions();
+    const auto &b = engine.balls();
+    double k = 0.0;
+    for (std::size_t q = 0; q < in.size(); ++q) {
+      if (in.normal_force[q] <= 0.0) continue;
+      const double ri = b.radius[in.i[q]], rj = b.radius[in.j[q]];
+      k += engine.ball_contact_params(ri, rj).kn * (ri + rj) * (ri + rj);
+    }
+    k /= 3.0 * vessel;
+    // K overestimates the response (contacts open as the balls shrink), so the step is damped only on
+    // the way up; shrinking is limited to 1% per update so the packing is never left loose.
+    const double c = std::clamp(k > 0.0 ? (sigma0 - p) / k : 1e-3, -0.01, 1e-3);
+    engine.scale_radii(1.0 + c);
+    rep.radius_scale *= 1.0 + c;
   }
   rep.isotropic_stress = p;
   log(fmt("genesis: isotropic stress %.4g MPa (target %.4g) after %.0f radius updates, radius scale %.5f",
