@@ -77,6 +77,7 @@ struct Solver {
   double linear_tolerance = 1e-10;    // relative residual of the Krylov solver
   double stable_strain_rate = 1e-14;  // 1/s, a hold creeping slower than this with no active flow is stable
   int field_output_every = 0;         // write fields every N steps (0: at the end of each stage only)
+  double failure_strain_rate = 1e-3;  // 1/s, viscoplastic rate at which a point runs away (tertiary failure)
 };
 
 struct Config {

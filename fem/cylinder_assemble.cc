@@ -51,6 +51,8 @@ AssemblyStats CylinderProblem::assemble_system(const Loads &loads, double dt,
       stats.max_inelastic_increment =
           std::max(stats.max_inelastic_increment, up.viscoplastic_increment + up.primary_increment);
       stats.max_damage_increment = std::max(stats.max_damage_increment, up.damage_increment);
+      stats.max_viscoplastic_increment =
+          std::max(stats.max_viscoplastic_increment, up.viscoplastic_increment);
       stats.max_damage = std::max(stats.max_damage, up.state.damage);
 
       const double JxW = fe_values.JxW(q);
@@ -98,6 +100,7 @@ AssemblyStats CylinderProblem::assemble_system(const Loads &loads, double dt,
   stats.internal_force_scale = std::sqrt(Utilities::MPI::sum(force_scale_sq, comm_));
   stats.max_inelastic_increment = Utilities::MPI::max(stats.max_inelastic_increment, comm_);
   stats.max_damage_increment = Utilities::MPI::max(stats.max_damage_increment, comm_);
+  stats.max_viscoplastic_increment = Utilities::MPI::max(stats.max_viscoplastic_increment, comm_);
   stats.max_damage = Utilities::MPI::max(stats.max_damage, comm_);
   stats.integral_sigma_xx = Utilities::MPI::sum(stats.integral_sigma_xx, comm_);
   stats.integral_damage = Utilities::MPI::sum(stats.integral_damage, comm_);

@@ -54,6 +54,7 @@ struct AssemblyStats {
   double internal_force_scale = 0;  // sqrt(sum over cells |f_int,cell|^2), N
   double max_inelastic_increment = 0;
   double max_damage_increment = 0;
+  double max_viscoplastic_increment = 0;
   double max_damage = 0;
   double integral_sigma_xx = 0;  // Pa m^3 (continuum sign)
   double integral_damage = 0;    // m^3
@@ -119,6 +120,7 @@ class CylinderProblem {
 
   std::vector<dealii::XDMFEntry> xdmf_entries_;  // one per field output so far
   unsigned output_index_ = 0;
+  std::string failure_reason_;  // why the last solve_step returned false
 };
 
 }  // namespace rockcreep::fem

@@ -84,6 +84,9 @@ Result CylinderProblem::run() {
                                     stats.max_damage_increment / sv.max_damage_increment);
       if (!converged || (ratio > 2 && h > sv.min_timestep)) {
         dt = converged ? h * std::max(0.1, 0.9 / ratio) : h / 4;
+        if (!converged)
+          observer_.on_message("fem: step " + std::to_string(h) + " s not converged (" + failure_reason_ +
+                               ")");
         if (dt < sv.min_timestep) {
           // No equilibrium even with the smallest step: the specimen has failed (loss of stability).
           result.status = RunStatus::Failed;
@@ -106,10 +109,10 @@ Result CylinderProblem::run() {
       if (!stem.empty() && sv.field_output_every > 0 && step % sv.field_output_every == 0)
         output_results(stem, output_index_++, t);
 
-      if (stats.failed) {
+      if (stats.failed || stats.max_viscoplastic_increment > sv.failure_strain_rate * h) {
         result.status = RunStatus::Failed;
         if (stage.kind == StageKind::Hold) result.time_to_failure = t - t0;
-        observer_.on_message("fem: critical damage reached at t = " + std::to_string(t) + " s");
+        observer_.on_message("fem: critical damage or runaway creep at t = " + std::to_string(t) + " s");
         stop = true;
         break;
       }

@@ -52,20 +52,21 @@ bool CylinderProblem::solve_step(const Loads &loads, double dt, AssemblyStats &s
     trial_ghosted_ = trial_;
     const AffineConstraints<double> &constraints = it == 0 ? first : later;
     stats = assemble_system(loads, dt, constraints);
-    if (!stats.law_converged) return false;
+    if (!stats.law_converged) return failure_reason_ = "local return map", false;
     const double residual = system_rhs_.l2_norm();
-    if (!std::isfinite(residual)) return false;
+    if (!std::isfinite(residual)) return failure_reason_ = "non-finite residual", false;
     if (it > 0) {
       if (residual <= config_.solver.newton_tolerance * stats.internal_force_scale) return true;
-      if (it > 3 && residual > 10 * previous) return false;  // diverging
+      if (it > 3 && residual > 10 * previous) return failure_reason_ = "diverging", false;
     }
     previous = it > 0 ? residual : previous;
     if (it == config_.solver.max_newton_iterations) break;
     unsigned iterations = 0;
-    if (!solve_linear(stats.symmetric, iterations)) return false;
+    if (!solve_linear(stats.symmetric, iterations)) return failure_reason_ = "linear solver", false;
     constraints.distribute(newton_update_);
     trial_ += newton_update_;
   }
+  failure_reason_ = "too many iterations";
   return false;
 }
 

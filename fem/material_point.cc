@@ -39,6 +39,7 @@ void pack(const Strain &e, double *y) {
 struct Context {
   const ViscoplasticDamageLaw *law;
   StagePlan plan;
+  double failure_rate;  // 1/s, runaway viscoplastic rate (solver.failure_strain_rate)
 };
 
 LawState state_of(const double *y) {
@@ -82,10 +83,12 @@ int rhs(sunrealtype, N_Vector yv, N_Vector ydotv, void *user) {
   return std::isfinite(yd[i_D]) && std::isfinite(yd[i_s1]) ? 0 : 1;
 }
 
-// Root at critical damage.
+// Roots: critical damage, and the viscoplastic rate reaching solver.failure_strain_rate (runaway).
 int failure_root(sunrealtype, N_Vector yv, sunrealtype *g, void *user) {
   const auto &ctx = *static_cast<Context *>(user);
-  g[0] = N_VGetArrayPointer(yv)[i_D] - ctx.law->material().critical_damage;
+  const double *y = N_VGetArrayPointer(yv);
+  g[0] = y[i_D] - ctx.law->material().critical_damage;
+  g[1] = ctx.law->rates(effective_stress(y), state_of(y)).accumulated_viscoplastic_strain - ctx.failure_rate;
   return 0;
 }
 
@@ -140,7 +143,7 @@ Result run_material_point(const Config &config, Observer &observer, const Materi
     const Stage &stage = config.protocol[si];
     double *yp = N_VGetArrayPointer(y);
     const double strain_now = sample_of(law, yp, t, 0, 0).axial_strain;
-    Context ctx{&law, plan_stage(stage, yp[i_s1], yp[i_s3], strain_now)};
+    Context ctx{&law, plan_stage(stage, yp[i_s1], yp[i_s3], strain_now), sv.failure_strain_rate};
     yp[i_s1] = ctx.plan.sigma1_start;  // a hold or a change of confinement applies its load at once
     yp[i_s3] = ctx.plan.sigma3_start;
     const double t0 = t;
@@ -158,7 +161,7 @@ Result run_material_point(const Config &config, Observer &observer, const Materi
     check(ARKStepSetMaxStep(mem, max_step), "ARKStepSetMaxStep");
     check(ARKStepSetInitStep(mem, std::min(sv.initial_timestep, (t_end - t) / 10)), "ARKStepSetInitStep");
     check(ARKStepSetStopTime(mem, t_end), "ARKStepSetStopTime");
-    if (config.material.damage_enabled) check(ARKStepRootInit(mem, 1, failure_root), "ARKStepRootInit");
+    check(ARKStepRootInit(mem, 2, failure_root), "ARKStepRootInit");
 
     double peak = 0;
     std::vector<double> ht{t}, ha{strain_now}, hl{sample_of(law, yp, t, 0, 0).lateral_strain};

@@ -78,6 +78,7 @@ void check_solver(const Solver &s) {
   require(s.linear_tolerance > 0 && s.linear_tolerance < 1, "solver.linear_tolerance", s.linear_tolerance,
           "(0, 1)");
   require(s.stable_strain_rate >= 0, "solver.stable_strain_rate", s.stable_strain_rate, ">= 0 1/s");
+  require(s.failure_strain_rate > 0, "solver.failure_strain_rate", s.failure_strain_rate, "> 0 1/s");
   require(s.field_output_every >= 0, "solver.field_output_every", s.field_output_every, ">= 0");
 }
 
