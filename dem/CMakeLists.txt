@@ -1,6 +1,8 @@
 add_library(rockcreep_dem
   engine.cc
+  creep.cc
   genesis.cc
+  psc.cc
   records.cc
   run.cc
 )

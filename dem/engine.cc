@@ -514,6 +514,7 @@ void Engine::ball_forces(double dt) {
     balls_.force[b] = f;
     balls_.torque[b] = t;
   }
+  for (const auto &[b, f] : external_forces) balls_.force[b] += f;
   // Wall reactions, summed in ball order (deterministic).
   auto sum = [&](int which, double &force, double &stiffness, int &contacts) {
     force = stiffness = 0;
@@ -541,27 +542,37 @@ void Engine::evaluate_forces(double dt) {
   forces_valid_ = true;
   interaction_forces(dt);
   ball_forces(dt);
-  if (!breaks_.empty()) {
-    for (const auto &b : breaks_) {
-      if (!on_crack) continue;
-      const auto i = inter_.i[b.k], j = inter_.j[b.k];
-      const Vec3 dx = balls_.x[j] - balls_.x[i];
-      const double d = norm(dx);
-      const Vec3 n = (1.0 / d) * dx;
-      const double ri = balls_.radius[i], rj = balls_.radius[j];
-      Crack c;
-      c.time = time_;
-      c.creep_time = creep_time;
-      c.normal = n;
-      c.position = balls_.x[i] + (ri + 0.5 * (d - ri - rj)) * n;
-      c.mode = b.mode == BondBreak::Tensile ? CrackMode::Tensile : CrackMode::Shear;
-      c.bond_radius = b.state.radius;
-      c.stage = stage;
-      c.ball_i = balls_.id[i];
-      c.ball_j = balls_.id[j];
-      on_crack(c);
-    }
-  }
+  for (const auto &b : breaks_) record_crack(b.k, b.mode, b.state);
+}
+
+void Engine::record_crack(std::size_t k, BondBreak mode, const BondState &state) {
+  ++cracks_;
+  if (!on_crack) return;
+  const auto i = inter_.i[k], j = inter_.j[k];
+  const Vec3 dx = balls_.x[j] - balls_.x[i];
+  const double d = norm(dx);
+  const Vec3 n = (1.0 / d) * dx;
+  const double ri = balls_.radius[i], rj = balls_.radius[j];
+  Crack c;
+  c.time = time_;
+  c.creep_time = creep_time;
+  c.normal = n;
+  c.position = balls_.x[i] + (ri + 0.5 * (d - ri - rj)) * n;
+  c.mode = mode == BondBreak::Tensile ? CrackMode::Tensile : CrackMode::Shear;
+  c.bond_radius = state.radius;
+  c.stage = stage;
+  c.ball_i = balls_.id[i];
+  c.ball_j = balls_.id[j];
+  on_crack(c);
+}
+
+void Engine::break_bond(std::size_t k, BondBreak mode) {
+  if (!inter_.bonded[k]) return;
+  const BondState state = inter_.bond[k];
+  inter_.bonded[k] = 0;
+  inter_.bond[k] = BondState{};
+  forces_valid_ = false;
+  record_crack(k, mode, state);
 }
 
 // ---------------------------------------------------------------------------------------------------
@@ -669,7 +680,8 @@ double Engine::unbalanced_ratio() const {
     for (std::size_t k = 0; k < m; ++k) fc = std::max(fc, norm2(inter_.force[k]));
     for (int w = 0; w < 3; ++w)
       for (std::size_t b = 0; b < n; ++b) fc = std::max(fc, wall_normal_[w][b] * wall_normal_[w][b]);
-    return fc > 0.0 ? std::sqrt(fu / fc) : 0.0;
+    if (fc > 0.0) return std::sqrt(fu / fc);
+    return fu > 0.0 ? std::numeric_limits<double>::infinity() : 0.0;  // loads but nothing carries them
   }
   double su = 0.0, sc = 0.0;
   std::size_t nc = 0;
@@ -678,7 +690,7 @@ double Engine::unbalanced_ratio() const {
     const double f = norm(inter_.force[k]);
     if (f > 0.0) sc += f, ++nc;
   }
-  if (nc == 0) return 0.0;
+  if (nc == 0) return su > 0.0 ? std::numeric_limits<double>::infinity() : 0.0;
   return (su / n) / (sc / nc);
 }
 

@@ -137,6 +137,13 @@ class Engine {
   std::int64_t steps() const { return steps_; }
   double max_radius() const;
 
+  // Breaks intact bond k now (PSC, or a user's choice) and records the crack. The frictional contact stays.
+  void break_bond(std::size_t k, BondBreak mode);
+  std::int64_t crack_count() const { return cracks_; }  // bonds broken so far (any cause)
+
+  // Constant external forces (N) on chosen balls, added in every force evaluation (e.g. a pulled pair).
+  std::vector<std::pair<std::int32_t, Vec3>> external_forces;
+
   // Called once per broken bond, in interaction order, after the force evaluation that broke it.
   std::function<void(const Crack &)> on_crack;
   double creep_time = 0;   // stamped on crack records
@@ -151,6 +158,7 @@ class Engine {
  private:
   void rebuild_neighbours();
   void build_ball_index();
+  void record_crack(std::size_t k, BondBreak mode, const BondState &state);
   void evaluate_forces(double increment_dt);  // increments use relative velocity x increment_dt
   void interaction_forces(double increment_dt);
   void ball_forces(double increment_dt);
@@ -185,6 +193,7 @@ class Engine {
   std::vector<PendingBreak> breaks_;
   std::vector<std::vector<PendingBreak>> local_breaks_;  // per thread, reused
   int threads_ = 1;
+  std::int64_t cracks_ = 0;
 };
 
 }  // namespace rockcreep::dem

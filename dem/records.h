@@ -70,6 +70,10 @@ struct Result {
   double confining_stress = 0;  // Pa at the peak
   double youngs_modulus = 0;    // Pa, tangent at 50% of peak
   double poisson_ratio = 0;     // -, at 50% of peak
+  // Creep (hold stages)
+  double time_to_failure = -1;   // s of creep time in the hold stage that failed; -1 if none failed
+  std::int64_t creep_steps = 0;  // creep (corrosion) steps over all hold stages
+  std::int64_t creep_mechanical_steps = 0;  // mechanical steps spent in hold stages
   // Cracks
   std::int64_t cracks_tensile = 0, cracks_shear = 0;
   // Cost

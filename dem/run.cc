@@ -6,6 +6,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "dem/creep.h"
 #include "dem/engine.h"
 #include "dem/genesis.h"
 
@@ -342,6 +343,49 @@ class Simulation {
     log(format("axial stress %.4g MPa (target %.4g MPa)", axial_stress() / 1e6, to / 1e6));
   }
 
+  // --- hold: PSC creep at constant boundary stresses (dem/creep.h) ---
+  void hold(const Stage &st) {
+    Walls &w = engine_.walls();
+    if (!w.top_servo.enabled || !w.bottom_servo.enabled) {
+      const double s = axial_stress();
+      w.bottom_servo = {true, s};
+      w.top_servo = {true, s};
+      w.bottom.velocity = w.top.velocity = 0;
+    }
+    w.lateral_servo = {w.lateral.active, sigma3_};
+    CreepControl control;
+    control.scheme = creep_scheme(cfg_.solver.creep_scheme);
+    control.equilibrium_ratio = cfg_.solver.equilibrium_ratio;
+    control.max_equilibrium_steps = cfg_.solver.creep_max_equilibrium_steps;
+    control.duration = st.duration;
+    control.until_failure = st.until_failure;
+    control.fixed_step = cfg_.solver.creep_fixed_step;
+    log(format("hold at axial stress %.4g MPa (confining %.4g MPa), creep scheme '",
+               w.top_servo.target_stress / 1e6, sigma3_ / 1e6) +
+        control.scheme.name + "'");
+    auto wall_clock = std::chrono::steady_clock::now();
+    CreepHooks hooks;
+    hooks.log = [this](const std::string &m) { log(m); };
+    hooks.stop_requested = [this]() { return stopped_; };
+    hooks.after_equilibrium = [&]() {
+      const HistorySample h = sample();
+      const auto now = std::chrono::steady_clock::now();
+      if (std::chrono::duration<double>(now - wall_clock).count() < 5.0) return;
+      wall_clock = now;
+      log(format("creep: t = %.6g s, axial strain %.5f%%, lateral %.5f%%, cracks %.0f, step %.0f",
+                 h.creep_time, 100 * h.axial_strain, 100 * h.lateral_strain,
+                 static_cast<double>(h.cracks_tensile + h.cracks_shear), static_cast<double>(h.step)));
+    };
+    const CreepOutcome out = run_hold(engine_, psc_params(cfg_.material), control, hooks);
+    result_.creep_steps += out.creep_steps;
+    result_.creep_mechanical_steps += out.mechanical_steps;
+    if (out.status == RunStatus::Failed) result_.time_to_failure = out.elapsed;
+    if (out.status != RunStatus::Completed) result_.status = out.status;
+    log(std::string("hold done (") + to_string(out.status) +
+        format("): creep time %.6g s, %.0f creep steps, %.0f mechanical steps", out.elapsed,
+               static_cast<double>(out.creep_steps), static_cast<double>(out.mechanical_steps)));
+  }
+
   void report() {
     log(format("cracks: %.0f tensile, %.0f shear", static_cast<double>(result_.cracks_tensile),
                static_cast<double>(result_.cracks_shear)));
@@ -440,6 +484,16 @@ void validate(const Config &c) {
           v.equilibrium_ratio);
   require(v.servo_gain > 0 && v.servo_gain <= 1, "dem.solver.servo_gain", "in (0, 1]", v.servo_gain);
   require(v.servo_max_velocity > 0, "dem.solver.servo_max_velocity", "> 0 m/s", v.servo_max_velocity);
+  require(v.creep_max_equilibrium_steps >= 100, "dem.solver.creep_max_equilibrium_steps", ">= 100",
+          v.creep_max_equilibrium_steps);
+  {
+    const auto names = creep_scheme_names();
+    if (std::find(names.begin(), names.end(), v.creep_scheme) == names.end()) {
+      std::string allowed;
+      for (const auto &n : names) allowed += (allowed.empty() ? "" : " | ") + n;
+      throw ConfigError("dem.solver.creep_scheme = '" + v.creep_scheme + "': must be one of " + allowed);
+    }
+  }
   for (std::size_t k = 0; k < c.protocol.size(); ++k) {
     const Stage &st = c.protocol[k];
     const std::string at = "protocol[" + std::to_string(k) + "]";

@@ -1,0 +1,86 @@
+// Creep (hold) stages: PSC corrosion interleaved with mechanical equilibration.
+//
+// One creep step of every scheme:
+//   1. equilibrate at the current boundary conditions (servo platens keep the axial stress) until the
+//      unbalanced-force ratio <= Solver::equilibrium_ratio, checked every `check_interval` steps after
+//      `forced_steps`; not regained within Solver::creep_max_equilibrium_steps -> macroscopic failure;
+//   2. no corroding bond (none with sigma_a <= sigma < sigma_c) -> long-term stable;
+//   3. choose the creep step dt: `first_fraction` x t_min at the start and after any break (t_min: the
+//      smallest estimated time to failure over the corroding bonds, psc_time_to_failure); after
+//      `quiet_steps_to_grow` steps without a break dt grows by `growth`;
+//   4. corrode every active bond over dt (psc_corrode), breaking those under 1% of their radius;
+//   5. creep time += dt.
+// Schemes are registered by name (Solver::creep_scheme):
+//   "reference" — Itasca's PSC loop as DESIGN.md states it: t_min/4, doubling after 4 quiet steps,
+//                 equilibrium checked every 500 steps after 10;
+//   "fast"      — the same physics with larger, event-sized steps (t_min, growing after 2 quiet steps)
+//                 and equilibrium checked every 25 steps, so no step is wasted past equilibrium.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "dem/engine.h"
+#include "dem/psc.h"
+#include "dem/records.h"
+
+namespace rockcreep::dem {
+
+struct CreepScheme {
+  std::string name;
+  double first_fraction = 0.25;
+  int quiet_steps_to_grow = 4;
+  double growth = 2.0;
+  int check_interval = 500;
+  int forced_steps = 10;
+};
+
+// The scheme registered under `name`; throws std::out_of_range for an unknown name.
+const CreepScheme &creep_scheme(const std::string &name);
+std::vector<std::string> creep_scheme_names();
+
+struct CorrosionSurvey {
+  int active = 0;               // bonds with sigma_a <= sigma < sigma_c
+  double t_min = 0;             // s, smallest estimated time to failure over them (inf if none)
+  double max_stress_ratio = 0;  // largest sigma/sigma_c over all bonds
+};
+CorrosionSurvey survey_corrosion(const Engine &engine, const PscParams &p);
+
+// Corrodes every active bond of the engine over dt; breaks (and records) those under the radius floor.
+// Returns the number broken.
+int corrode_bonds(Engine &engine, const PscParams &p, double dt);
+
+PscParams psc_params(const Material &m);
+
+struct CreepControl {
+  CreepScheme scheme;
+  double equilibrium_ratio = 1e-4;
+  std::int64_t max_equilibrium_steps = 50000;
+  double duration = 0;  // s of creep time (infinite allowed with until_failure)
+  bool until_failure = false;
+  double fixed_step = 0;  // s; > 0 replaces the scheme's step choice by a fixed creep step
+};
+
+struct CreepHooks {
+  std::function<void()> after_equilibrium;  // e.g. take a history sample
+  std::function<bool()> stop_requested;     // polled once per creep step
+  std::function<void(const std::string &)> log;
+};
+
+struct CreepOutcome {
+  RunStatus status =
+      RunStatus::Completed;     // Completed (duration reached), Failed, Stable, TimeLimit, Stopped
+  double elapsed = 0;           // s of creep time in this hold
+  double time_to_failure = -1;  // s, creep time at which equilibrium was lost (Failed only)
+  std::int64_t creep_steps = 0;
+  std::int64_t mechanical_steps = 0;
+};
+
+// Runs one hold stage on the engine as it stands (its walls and servos are the caller's), advancing
+// engine.creep_time. The loop of this header's comment.
+CreepOutcome run_hold(Engine &engine, const PscParams &p, const CreepControl &control,
+                      const CreepHooks &hooks);
+
+}  // namespace rockcreep::dem

@@ -1,0 +1,57 @@
+// Parallel-bonded stress corrosion (PSC; Potyondy 2007, seed Section 2.2 and Eq. 5).
+//
+// Each parallel bond loses diameter at a rate set by the largest tensile stress on its periphery:
+//     dD/dt = -beta1 exp(beta2 sigma/sigma_c)   for sigma_a <= sigma < sigma_c,
+//     dD/dt = 0                                 for sigma < sigma_a,
+// and sigma >= sigma_c breaks it (the ordinary strength check). With the radius Rbar = D/2 the radius
+// rate is half of that. Over a creep step dt the bond's stress is held fixed, so the new radius is
+//     Rbar' = Rbar - 1/2 beta1 exp(beta2 sigma/sigma_c) dt,
+// and the stored forces are scaled by (Rbar'/Rbar)^2 and the moments by (Rbar'/Rbar)^4 (the force part
+// of the stress stays as it was; the section and its stiffness shrink, so load moves to the neighbours at
+// the next equilibration). A bond whose radius falls below min_radius_fraction of its original breaks
+// in tension. This component only changes bond radii and stored forces; it never runs the force loop.
+#pragma once
+
+#include "dem/contact_law.h"
+
+namespace rockcreep::dem {
+
+struct PscParams {
+  double beta1 = 8e-15;             // m/s, rate constant of diameter loss
+  double beta2 = 18.5;              // -, stress sensitivity
+  double activation_stress = 10e6;  // Pa, sigma_a: no corrosion below
+  double tensile_strength = 55e6;   // Pa, sigma_c
+  double shear_strength = 30e6;     // Pa, tau_c
+  double min_radius_fraction = 0.01;
+};
+
+// Radius loss rate (m/s, >= 0) of a bond at peripheral tensile stress sigma.
+inline double psc_radius_rate(const PscParams &p, double sigma) {
+  if (sigma < p.activation_stress || sigma >= p.tensile_strength) return 0.0;
+  return 0.5 * p.beta1 * std::exp(p.beta2 * sigma / p.tensile_strength);
+}
+
+// Is the bond corroding (sigma_a <= sigma < sigma_c)?
+inline bool psc_active(const PscParams &p, const BondState &s) {
+  const double sigma = bond_stress(s).sigma;
+  return sigma >= p.activation_stress && sigma < p.tensile_strength;
+}
+
+// Estimated time to failure of one bond: its radius shrinks at the current rate, with its forces and
+// moments held fixed, until its peripheral stresses meet sigma_c or tau_c (or the radius reaches the
+// minimum fraction). Infinite for an inactive bond.
+double psc_time_to_failure(const PscParams &p, const BondState &s);
+
+enum class PscOutcome { Intact, Broken };
+
+// Corrodes one bond over dt at its present stress (held fixed), scaling its forces and moments.
+// Returns Broken when the radius falls below the minimum fraction of its original.
+PscOutcome psc_corrode(const PscParams &p, BondState &s, double dt);
+
+// Time for a bond at constant stress sigma to corrode from radius r0 to r1 (exact under fixed stress).
+inline double psc_time_between(const PscParams &p, double sigma, double r0, double r1) {
+  const double rate = psc_radius_rate(p, sigma);
+  return rate > 0.0 ? (r0 - r1) / rate : 1e300;
+}
+
+}  // namespace rockcreep::dem

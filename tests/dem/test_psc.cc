@@ -1,0 +1,129 @@
+// Parallel-bonded stress corrosion: the law (seed Eq. 5), force/moment scaling, and a bonded pair under
+// constant tension breaking at the time the integral of Eq. 5 gives.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "dem/creep.h"
+#include "dem/engine.h"
+#include "dem/psc.h"
+
+using namespace rockcreep::dem;
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+BondState loaded_bond(double radius, double fn, Vec3 fs = {}, double mt = 0, Vec3 mb = {}) {
+  BondState s;
+  s.radius = s.radius0 = radius;
+  s.normal_force = fn;
+  s.shear_force = fs;
+  s.twist_moment = mt;
+  s.bend_moment = mb;
+  return s;
+}
+}  // namespace
+
+TEST(PscLaw, RateFollowsEq5AndVanishesBelowActivation) {
+  PscParams p;
+  EXPECT_EQ(psc_radius_rate(p, 0.99 * p.activation_stress), 0.0);
+  EXPECT_EQ(psc_radius_rate(p, -50e6), 0.0);
+  const double sigma = 0.7 * p.tensile_strength;
+  EXPECT_DOUBLE_EQ(psc_radius_rate(p, sigma), 0.5 * p.beta1 * std::exp(p.beta2 * 0.7));
+}
+
+TEST(PscLaw, BondBelowActivationNeverCorrodes) {
+  PscParams p;
+  const double r = 2e-3, area = kPi * r * r;
+  BondState s = loaded_bond(r, 0.9 * p.activation_stress * area);
+  for (int i = 0; i < 100; ++i) EXPECT_EQ(psc_corrode(p, s, 1e9), PscOutcome::Intact);
+  EXPECT_EQ(s.radius, r);
+  EXPECT_EQ(s.normal_force, 0.9 * p.activation_stress * area);
+  EXPECT_TRUE(std::isinf(psc_time_to_failure(p, s)));
+}
+
+TEST(PscLaw, ForcesScaleWithSquareAndMomentsWithFourthPowerOfRadius) {
+  PscParams p;
+  const double r = 2e-3, area = kPi * r * r;
+  BondState s = loaded_bond(r, 0.6 * p.tensile_strength * area, {1.0, -2.0, 0.0}, 3e-4, {0.0, 0.0, 2e-4});
+  const BondState before = s;
+  const double sigma = bond_stress(s).sigma;
+  const double dt = 1e5;
+  ASSERT_EQ(psc_corrode(p, s, dt), PscOutcome::Intact);
+  const double r_new = r - psc_radius_rate(p, sigma) * dt;
+  EXPECT_NEAR(s.radius, r_new, 1e-15);
+  const double q = r_new / r;
+  EXPECT_NEAR(s.normal_force, before.normal_force * q * q, 1e-12 * before.normal_force);
+  EXPECT_NEAR(s.shear_force.y, before.shear_force.y * q * q, 1e-12);
+  EXPECT_NEAR(s.twist_moment, before.twist_moment * std::pow(q, 4), 1e-16);
+  EXPECT_NEAR(s.bend_moment.z, before.bend_moment.z * std::pow(q, 4), 1e-16);
+  EXPECT_LT(q, 1.0);
+}
+
+TEST(PscLaw, BreaksBelowOnePercentOfItsRadius) {
+  PscParams p;
+  const double r = 2e-3, area = kPi * r * r;
+  BondState s = loaded_bond(r, 0.5 * p.tensile_strength * area);
+  const double rate = psc_radius_rate(p, 0.5 * p.tensile_strength);
+  EXPECT_EQ(psc_corrode(p, s, 0.98 * r / rate), PscOutcome::Intact);
+  EXPECT_EQ(psc_corrode(p, s, 0.02 * r / rate), PscOutcome::Broken);
+}
+
+TEST(PscLaw, TimeToFailureWithForcesHeldFixed) {
+  // Pure tension F: sigma(R) = F/(pi R^2) meets sigma_c at R* = sqrt(F/(pi sigma_c)); at the current rate
+  // the radius gets there after (R - R*)/rate.
+  PscParams p;
+  const double r = 2e-3, f = 0.7 * p.tensile_strength * kPi * r * r;
+  const BondState s = loaded_bond(r, f);
+  const double rstar = std::sqrt(f / (kPi * p.tensile_strength));
+  const double expected = (r - rstar) / psc_radius_rate(p, 0.7 * p.tensile_strength);
+  EXPECT_NEAR(psc_time_to_failure(p, s), expected, 1e-9 * expected);
+}
+
+TEST(PscCreep, PairUnderConstantTensionBreaksAtTheIntegralOfEq5) {
+  // Two bonded balls pulled apart by a constant force F. As the bond thins, its stress F/(pi R^2) rises;
+  // Eq. 5 integrated with that stress gives t_f = int_{R*}^{R0} dR / (beta1/2 exp(beta2 F/(pi R^2 sigma_c))).
+  Material m;
+  Solver sol;
+  sol.threads = 1;
+  Engine e(m, sol);
+  e.walls().bottom.active = e.walls().top.active = e.walls().lateral.active = false;
+  const double r = 2e-3;
+  e.add_ball({0, 0, 0}, r, 0);
+  e.add_ball({2 * r, 0, 0}, r, 1);
+  ASSERT_EQ(e.install_bonds(1e-12), 1);
+  const PscParams p = psc_params(m);
+  const double f = 0.7 * p.tensile_strength * kPi * r * r;
+  e.external_forces = {{0, {-f, 0, 0}}, {1, {f, 0, 0}}};
+  e.choose_timestep();
+  double crack_time = -1;
+  CrackMode mode = CrackMode::Shear;
+  e.on_crack = [&](const Crack &c) {
+    if (crack_time < 0) crack_time = c.creep_time, mode = c.mode;
+  };
+  // The integral, by Simpson's rule on R.
+  const double rstar = std::sqrt(f / (kPi * p.tensile_strength));
+  auto inv_rate = [&](double R) { return 1.0 / psc_radius_rate(p, f / (kPi * R * R)); };
+  const int n = 20000;
+  double integral = 0;
+  for (int i = 0; i <= n; ++i) {
+    const double R = rstar + (r - rstar) * i / n;
+    integral += (i == 0 || i == n ? 1 : (i % 2 ? 4 : 2)) * inv_rate(R);
+  }
+  const double tf = integral * (r - rstar) / (3.0 * n);
+  CreepControl c;
+  c.scheme = creep_scheme("fast");  // equilibrium checked often: a pair settles in a few hundred steps
+  c.equilibrium_ratio = 1e-6;
+  c.max_equilibrium_steps = 5000;
+  c.duration = 10 * tf;
+  c.fixed_step = tf / 1000;  // explicit in the stress: the error is first order in the step
+  const CreepOutcome out = run_hold(e, p, c, {});
+  ASSERT_GT(crack_time, 0.0);
+  EXPECT_EQ(mode, CrackMode::Tensile);
+  EXPECT_NEAR(crack_time, tf, 0.01 * tf) << "t_f from Eq. 5: " << tf << " s";
+  RecordProperty("relative_error", std::to_string(crack_time / tf - 1));
+  std::printf("pair under constant tension: t_f %.6g s (Eq. 5 integral %.6g s), %lld creep steps\n",
+              crack_time, tf, static_cast<long long>(out.creep_steps));
+  EXPECT_EQ(out.status, RunStatus::Failed);  // the pair flies apart: equilibrium is never regained
+}
