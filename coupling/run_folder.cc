@@ -200,6 +200,8 @@ std::string summary_json(const RunSummary &s) {
     } else {
       j.null();
     }
+    j.field("creep_steps", r.creep_steps);
+    j.field("creep_mechanical_steps", r.creep_mechanical_steps);
     j.field("steps", r.steps);
     j.field("mechanical_time_s", r.mechanical_time);
     j.field("dem_wall_time_s", r.wall_time);

@@ -86,6 +86,12 @@ void validate_case(const Case &c, const Engines &engines) {
 
 namespace {
 
+// "dem: <message>", unless the engine already said which engine it is.
+std::string tagged(const char *engine, const std::string &m) {
+  const std::string tag = std::string(engine) + ": ";
+  return m.rfind(tag, 0) == 0 ? m : tag + m;
+}
+
 double wall_now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
@@ -118,14 +124,16 @@ class DemRecorder : public dem::Observer {
   void on_snapshot(const dem::Snapshot &s) override {
     if (snapshots_) snapshots_->write(s);
   }
-  void on_message(const std::string &m) override { log_.write("dem: " + m); }
+  void on_message(const std::string &m) override { log_.write(tagged("dem", m)); }
   bool stop_requested() override { return stop_ && stop_->load(); }
 
   std::int64_t samples() const { return samples_; }
   std::int64_t cracks() const { return cracks_count_; }
 
-  // Creep time from the start of the hold stage the specimen failed in; -1 if it did not fail in a hold.
+  // The engine's time to failure, or else the creep time from the start of the hold stage the specimen
+  // failed in (from the samples); -1 if it did not fail in a hold.
   double time_to_failure(const dem::Result &r) const {
+    if (r.time_to_failure >= 0) return r.time_to_failure;
     if (r.status != dem::RunStatus::Failed || samples_ == 0) return -1;
     if (last_.stage < 0 || static_cast<std::size_t>(last_.stage) >= config_.protocol.size()) return -1;
     if (config_.protocol[last_.stage].kind != dem::StageKind::Hold) return -1;
@@ -159,7 +167,7 @@ class FemRecorder : public fem::Observer {
     histories_.flush_if_due();
     ++samples_;
   }
-  void on_message(const std::string &m) override { log_.write("fem: " + m); }
+  void on_message(const std::string &m) override { log_.write(tagged("fem", m)); }
   std::string field_output_stem() override { return field_stem_; }
   bool stop_requested() override { return stop_ && stop_->load(); }
   std::int64_t samples() const { return samples_; }
@@ -276,7 +284,7 @@ void export_packing(const Case &c, const Engines &engines, const std::filesystem
     const std::function<void(const std::string &)> &progress;
     explicit Echo(const std::function<void(const std::string &)> &p) : progress(p) {}
     void on_message(const std::string &m) override {
-      if (progress) progress("dem: " + m);
+      if (progress) progress(tagged("dem", m));
     }
   } echo(progress);
   const dem::Packing p = engines.dem_generate_packing(c.dem, echo);

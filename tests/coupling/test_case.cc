@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <map>
+#include <regex>
+#include <set>
 #include <sstream>
 
 #include "coupling/case.h"
@@ -527,6 +529,66 @@ TEST(coupling_CaseKeys, DocumentEveryKeyOnce) {
   }
   EXPECT_EQ(doc.find("`specimen.diameter`"), doc.rfind("`specimen.diameter`"));
   EXPECT_TRUE(contains(doc, "| 0.05 m |")) << "engine defaults are shown";
+}
+
+// Guards against drift: every field the engines' configuration structs declare (now or after an engine
+// adds one) is reachable from a case key, or is listed here as filled by the coupling itself.
+TEST(coupling_CaseKeys, EveryEngineFieldHasAKey) {
+  std::ostringstream os;
+  print_case_keys(os);
+  const std::string doc = os.str();
+  // Fields whose key does not follow "<section>.<field>".
+  const std::map<std::string, std::string> renamed = {
+      {"dem::Material::density", "material.density"},
+      {"dem::Material::reference_ucs", "material.reference_ucs"},
+      {"dem::Material::psc_beta1", "material.psc.beta1"},
+      {"dem::Material::psc_beta2", "material.psc.beta2"},
+      {"dem::Material::psc_activation_stress", "material.psc.activation_stress"},
+      {"dem::Specimen::resolution_scale", "specimen.resolution"},
+      {"dem::Output::snapshot_count", "output.snapshots"},
+      {"fem::Material::reference_ucs", "material.reference_ucs"},
+      {"fem::Mesh::diameter", "specimen.diameter"},
+      {"fem::Mesh::height", "specimen.height"},
+      {"dem::Stage::confining_pressure", "confine.pressure"},
+      {"dem::Stage::axial_strain_rate", "ramp.axial_strain_rate"},
+      {"dem::Stage::target_axial_stress", "ramp.axial_stress"},
+      {"dem::Stage::stress_rate", "ramp.rate"},
+      {"dem::Stage::duration", "hold.duration"},
+      {"dem::Stage::until_failure", "hold.until"},
+      {"dem::Stage::post_peak_fraction", "ramp.post_peak_fraction"},
+      {"dem::Stage::max_axial_strain", "ramp.max_axial_strain"},
+      {"dem::Stage::name", "ramp.name"},
+  };
+  const std::set<std::string> set_by_coupling = {"dem::Stage::kind", "fem::Stage::kind"};
+  struct Source {
+    std::string ns, header, name, section;
+  };
+  const std::vector<Source> sources = {
+      {"dem", "dem/config.h", "Material", "material.dem"}, {"dem", "dem/config.h", "Specimen", "specimen"},
+      {"dem", "dem/config.h", "Genesis", "dem.genesis"},   {"dem", "dem/config.h", "Solver", "dem.solver"},
+      {"dem", "dem/config.h", "Output", "output"},         {"dem", "dem/config.h", "Stage", ""},
+      {"fem", "fem/config.h", "Material", "material.fem"}, {"fem", "fem/config.h", "Mesh", "fem.mesh"},
+      {"fem", "fem/config.h", "Solver", "fem.solver"},     {"fem", "fem/config.h", "Stage", ""},
+  };
+  int checked = 0;
+  for (const Source &src : sources) {
+    for (const std::string &f : testing::struct_fields(src.header, src.name)) {
+      const std::string id = src.ns + "::" + src.name + "::" + f;
+      if (set_by_coupling.count(id)) continue;
+      std::string key;
+      if (renamed.count(id)) {
+        key = renamed.at(id);
+      } else if (src.name == "Stage" && renamed.count("dem::Stage::" + f)) {
+        key = renamed.at("dem::Stage::" + f);  // the FEM stage mirrors the DEM stage
+      } else {
+        key = src.section + "." + f;
+      }
+      EXPECT_NE(doc.find("`" + key + "`"), std::string::npos)
+          << id << " has no case key (expected `" << key << "`)";
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 70);
 }
 
 }  // namespace

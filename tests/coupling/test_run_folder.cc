@@ -197,6 +197,19 @@ TEST(coupling_RunFolder, HistoriesReadWithH5py) {
   EXPECT_EQ(python(dir.path(), script, {(dir / "run/histories.h5").string()}, &out), 0) << out;
 }
 
+// Every field of the engines' HistorySample is a column, in declaration order (catches added fields).
+TEST(coupling_RunFolder, HistoryColumnsAreTheSampleFields) {
+  std::vector<std::string> dem_names, fem_names;
+  for (const auto &c : dem_history_columns()) dem_names.push_back(c.name);
+  for (const auto &c : fem_history_columns()) fem_names.push_back(c.name);
+  EXPECT_EQ(dem_names, testing::struct_fields("dem/records.h", "HistorySample"));
+  EXPECT_EQ(fem_names, testing::struct_fields("fem/records.h", "HistorySample"));
+  std::vector<std::string> crack_fields = testing::struct_fields("dem/records.h", "Crack");
+  EXPECT_EQ(crack_fields, (std::vector<std::string>{"time", "creep_time", "position", "normal", "mode",
+                                                    "bond_radius", "stage", "ball_i", "ball_j"}))
+      << "dem::Crack changed: update crack_columns()";
+}
+
 TEST(coupling_RunFolder, CracksFileListsEveryCrack) {
   ScratchDir dir;
   run_case(test_case(dir.path()), fake_engines(), options(dir / "run"));
@@ -374,6 +387,19 @@ TEST(coupling_RunFolder, TimeToFailureIsMeasuredFromTheFailedHold) {
   EXPECT_DOUBLE_EQ(r.summary.dem_time_to_failure, 450.0);
   EXPECT_NE(testing::read_text(dir / "run/summary.json").find("\"time_to_failure_s\": 450"),
             std::string::npos);
+}
+
+TEST(coupling_RunFolder, EngineTimeToFailureWins) {
+  ScratchDir dir;
+  Engines e = fake_engines();
+  e.dem_run = [](const dem::Config &, dem::Observer &) {
+    dem::Result r;
+    r.status = dem::RunStatus::Failed;
+    r.time_to_failure = 1234.5;
+    return r;
+  };
+  const RunOutcome r = run_case(test_case(dir.path()), e, options(dir / "run"));
+  EXPECT_DOUBLE_EQ(r.summary.dem_time_to_failure, 1234.5);
 }
 
 TEST(coupling_RunFolder, FemHistoriesGoToTheirOwnGroup) {

@@ -10,8 +10,10 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace rockcreep::coupling::testing {
 
@@ -99,6 +101,33 @@ inline std::string minimal_case(const std::string &extra = "", const std::string
          "protocol:\n"
          "  - ramp: {axial_strain_rate: 0.05 1/s}\n" +
          extra;
+}
+
+// The data members of `struct <name> { ... };` in a source header, in order: every declaration line
+// "type a = 1, b = 2;  // comment" gives a and b. Used to catch fields an engine adds later.
+inline std::vector<std::string> struct_fields(const std::string &header, const std::string &name) {
+  const std::string text = read_text(source_dir() / header);
+  const std::size_t begin = text.find("struct " + name + " {");
+  EXPECT_NE(begin, std::string::npos) << name << " in " << header;
+  if (begin == std::string::npos) return {};
+  std::istringstream body(text.substr(begin, text.find("\n};", begin) - begin));
+  const std::regex declaration(
+      R"(^\s*(?:double|int|bool|std::u?int\d+_t|std::string|Vec3|[A-Z]\w+)\s+(\w.*);\s*$)");
+  std::vector<std::string> out;
+  std::string line;
+  std::getline(body, line);  // "struct X {"
+  while (std::getline(body, line)) {
+    line = line.substr(0, line.find("//"));
+    std::smatch m;
+    if (!std::regex_match(line, m, declaration)) continue;
+    std::stringstream names(m[1].str());
+    for (std::string item; std::getline(names, item, ',');) {
+      const std::size_t b = item.find_first_not_of(' ');
+      const std::size_t e = item.find_first_of(" ={", b);
+      out.push_back(item.substr(b, e - b));
+    }
+  }
+  return out;
 }
 
 }  // namespace rockcreep::coupling::testing
