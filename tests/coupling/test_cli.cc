@@ -283,6 +283,28 @@ TEST(coupling_Executable, RealDemRunWritesACompleteFolder) {
   EXPECT_EQ(py.status, 0) << py.output;
 }
 
+TEST(coupling_Executable, RealFemRunWritesHistories) {
+  if (!Engines::fem_built()) GTEST_SKIP() << "built without the FEM (ROCKCREEP_WITH_FEM=OFF)";
+  ScratchDir dir;
+  const auto r = run_command(quoted(rockcreep_exe()) + " run " +
+                             quoted(testing::data_dir() / "tiny_fem.yaml") + " --out " + quoted(dir / "run"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const char *script =
+      "import h5py, json, sys\n"
+      "d = json.load(open(sys.argv[1] + '/summary.json'))\n"
+      "assert d['engine'] == 'fem' and d['fem_status'] == 'completed', d\n"
+      "assert 'ucs_pa' not in d, 'DEM keys only when the DEM ran'\n"
+      "g = h5py.File(sys.argv[1] + '/histories.h5', 'r')['fem']\n"
+      "s = g['axial_stress'][:]\n"
+      "assert len(s) == d['fem_history_samples'] > 2 and abs(s[-1] - 0.7 * 47.27e6) < 1e3, s[-1]\n"
+      "assert g['axial_strain'][-1] > 0 and g['lateral_strain'][-1] < 0\n"
+      "print('ok')\n";
+  testing::write_text(dir / "check.py", script);
+  const auto py = run_command(std::string(testing::system_python()) + " " + quoted(dir / "check.py") + " " +
+                              quoted(dir / "run"));
+  EXPECT_EQ(py.status, 0) << py.output;
+}
+
 TEST(coupling_Executable, RealDemConfigErrorIsExitTwo) {
   ScratchDir dir;
   std::string text = testing::read_text(testing::data_dir() / "tiny_real.yaml");
