@@ -25,6 +25,7 @@ function(rockcreep_add_test)
   endif()
   include(GoogleTest)
   gtest_discover_tests(${T_NAME}
+    TEST_PREFIX "${T_NAME}."
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
     PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT}
                ENVIRONMENT "ROCKCREEP_SOURCE_DIR=${PROJECT_SOURCE_DIR};ROCKCREEP_BINARY_DIR=${PROJECT_BINARY_DIR}"

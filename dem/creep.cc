@@ -10,9 +10,9 @@ namespace {
 const std::vector<CreepScheme> &registry() {
   // clang-format off
   static const std::vector<CreepScheme> schemes = {
-      //  name         first  quiet growth check forced
+      //  name         first  quiet growth check forced radius-cap
       {"reference",    0.25,  4,    2.0,   500,  10},
-      {"fast",         1.0,   2,    2.0,   25,   10},
+      {"fast",         1.0,   1,    1.0,   25,   10,    0.1},
   };
   // clang-format on
   return schemes;
@@ -41,9 +41,9 @@ PscParams psc_params(const Material &m) {
   return p;
 }
 
-CorrosionSurvey survey_corrosion(const Engine &engine, const PscParams &p) {
+CorrosionSurvey survey_corrosion(const Engine &engine, const PscParams &p, double cap) {
   CorrosionSurvey s;
-  s.t_min = std::numeric_limits<double>::infinity();
+  s.t_min = s.t_floor = s.t_cap = std::numeric_limits<double>::infinity();
   const auto &in = engine.interactions();
   for (std::size_t k = 0; k < in.size(); ++k) {
     if (!in.bonded[k]) continue;
@@ -51,7 +51,11 @@ CorrosionSurvey survey_corrosion(const Engine &engine, const PscParams &p) {
     s.max_stress_ratio = std::max(s.max_stress_ratio, sigma / p.tensile_strength);
     if (sigma < p.activation_stress || sigma >= p.tensile_strength) continue;
     ++s.active;
-    s.t_min = std::min(s.t_min, psc_time_to_failure(p, in.bond[k]));
+    const BondState &b = in.bond[k];
+    s.t_min = std::min(s.t_min, psc_time_to_failure(p, b));
+    const double rate = psc_radius_rate(p, sigma);
+    s.t_floor = std::min(s.t_floor, (b.radius - p.min_radius_fraction * b.radius0) / rate);
+    s.t_cap = std::min(s.t_cap, cap * b.radius / rate);
   }
   return s;
 }
@@ -101,7 +105,7 @@ CreepOutcome run_hold(Engine &engine, const PscParams &p, const CreepControl &c,
       out.status = c.until_failure ? RunStatus::TimeLimit : RunStatus::Completed;
       break;
     }
-    const CorrosionSurvey sv = survey_corrosion(engine, p);
+    const CorrosionSurvey sv = survey_corrosion(engine, p, c.scheme.max_radius_loss);
     if (sv.active == 0) {
       out.status = RunStatus::Stable;
       std::snprintf(buf, sizeof buf, "stable: no bond above the activation stress at creep time %.6g s",
@@ -112,6 +116,9 @@ CreepOutcome run_hold(Engine &engine, const PscParams &p, const CreepControl &c,
     const std::int64_t cracks_now = engine.crack_count();
     if (c.fixed_step > 0.0) {
       dt = c.fixed_step;
+    } else if (c.scheme.max_radius_loss > 0.0) {
+      // Accuracy-capped, landing on the next floor event (+ a hair, so that bond does break).
+      dt = std::min(sv.t_cap, sv.t_floor * (1.0 + 1e-9));
     } else if (first || cracks_now > cracks_seen) {
       dt = c.scheme.first_fraction * sv.t_min;
       quiet = 0;

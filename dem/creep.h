@@ -13,8 +13,11 @@
 // Schemes are registered by name (Solver::creep_scheme):
 //   "reference" — Itasca's PSC loop as DESIGN.md states it: t_min/4, doubling after 4 quiet steps,
 //                 equilibrium checked every 500 steps after 10;
-//   "fast"      — the same physics with larger, event-sized steps (t_min, growing after 2 quiet steps)
-//                 and equilibrium checked every 25 steps, so no step is wasted past equilibrium.
+//   "fast"      — the same physics, stepped by accuracy instead of by t_min: each step is as long as
+//                 lets no corroding bond lose more than max_radius_loss of its radius (so its stiffness,
+//                 and the load it sheds to its neighbours, changes by a bounded amount between two
+//                 equilibrations), and ends exactly when the next bond reaches its radius floor; equilibrium
+//                 is checked every 25 steps, so no mechanical step is wasted past equilibrium.
 #pragma once
 
 #include <cstdint>
@@ -35,6 +38,7 @@ struct CreepScheme {
   double growth = 2.0;
   int check_interval = 500;
   int forced_steps = 10;
+  double max_radius_loss = 0;  // > 0: accuracy-capped steps (see "fast") instead of t_min fractions
 };
 
 // The scheme registered under `name`; throws std::out_of_range for an unknown name.
@@ -45,8 +49,10 @@ struct CorrosionSurvey {
   int active = 0;               // bonds with sigma_a <= sigma < sigma_c
   double t_min = 0;             // s, smallest estimated time to failure over them (inf if none)
   double max_stress_ratio = 0;  // largest sigma/sigma_c over all bonds
+  double t_floor = 0;  // s, at fixed stress: the first time a corroding bond reaches its radius floor
+  double t_cap = 0;    // s, the longest step in which no corroding bond loses more than `cap` of its radius
 };
-CorrosionSurvey survey_corrosion(const Engine &engine, const PscParams &p);
+CorrosionSurvey survey_corrosion(const Engine &engine, const PscParams &p, double cap = 0.1);
 
 // Corrodes every active bond of the engine over dt; breaks (and records) those under the radius floor.
 // Returns the number broken.

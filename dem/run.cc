@@ -89,7 +89,12 @@ class Simulation {
           load_stress(st);
           break;
         case StageKind::Hold:
-          throw ConfigError("protocol: hold stages need the PSC creep solver");
+          hold(st);
+          break;
+      }
+      if (result_.status == RunStatus::Failed) {
+        log("macroscopic failure: the protocol ends here");
+        break;
       }
       sample();
       snapshot();
@@ -508,9 +513,11 @@ void validate(const Config &c) {
     }
     if (st.kind == StageKind::LoadStress || st.kind == StageKind::Unload || st.kind == StageKind::Hold)
       require(st.target_axial_stress >= 0, at + ".axial_stress", ">= 0 Pa", st.target_axial_stress);
-    if (st.kind == StageKind::Hold)
-      throw ConfigError(at +
-                        ".hold: creep stages need the PSC creep solver, which this build does not have yet");
+    if (st.kind == StageKind::Hold) {
+      require(st.duration > 0, at + ".duration", "> 0 s", st.duration);
+      require(std::isfinite(st.duration) || st.until_failure, at + ".duration",
+              "finite unless 'until: failure'", st.duration);
+    }
     if (st.kind == StageKind::Confine && k > 0 && st.confining_pressure > 0 &&
         c.protocol.front().kind != StageKind::Confine)
       throw ConfigError(

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "dem/genesis.h"
 #include "dem/run.h"
@@ -182,4 +183,47 @@ TEST(Genesis, ImportedPackingIsUsedAsGiven) {
   const GenesisReport r = build_specimen(e, c, [](const std::string &) {});
   EXPECT_EQ(r.balls_placed, static_cast<int>(p.centers.size()));
   EXPECT_GT(r.bonds, r.balls_placed);
+}
+
+TEST(Creep, HoldAtHighStressCreepsAndCracksInCreepTime) {
+  // Ramp a small specimen to ~80% of its strength (about 20 MPa, see the compression test) and hold:
+  // strain grows with creep time and bonds break by corrosion, stamped with their creep time.
+  double tf[2] = {-1, -1};
+  int which = 0;
+  for (const char *scheme : {"reference", "fast"}) {
+    Config c = small_config();
+    c.solver.creep_scheme = scheme;
+    Stage ramp;
+    ramp.kind = StageKind::LoadStress;
+    ramp.target_axial_stress = 16e6;
+    ramp.axial_strain_rate = 0.5;
+    Stage hold;
+    hold.kind = StageKind::Hold;
+    hold.duration = 1e12;
+    hold.until_failure = true;
+    c.protocol = {ramp, hold};
+    Recorder r;
+    const Result res = run(c, r);
+    std::vector<HistorySample> in_hold;
+    for (const auto &h : r.samples)
+      if (h.stage == 1) in_hold.push_back(h);
+    ASSERT_GT(in_hold.size(), 3u) << scheme;
+    for (std::size_t i = 1; i < in_hold.size(); ++i)
+      EXPECT_GE(in_hold[i].creep_time, in_hold[i - 1].creep_time);
+    EXPECT_GT(in_hold.back().axial_strain, in_hold.front().axial_strain) << scheme;
+    EXPECT_GT(res.creep_steps, 2) << scheme;
+    int creep_cracks = 0;
+    for (const auto &cr : r.cracks) creep_cracks += cr.creep_time > 0.0;
+    std::printf("%s: %s, t_f %.4g s, %lld creep steps, %d cracks in creep\n", scheme, to_string(res.status),
+                res.time_to_failure, static_cast<long long>(res.creep_steps), creep_cracks);
+    EXPECT_TRUE(res.status == RunStatus::Failed || res.status == RunStatus::Stable) << scheme;
+    if (res.status == RunStatus::Failed) {
+      EXPECT_GT(creep_cracks, 0) << scheme;
+      EXPECT_GT(res.time_to_failure, 0.0) << scheme;
+    }
+    tf[which++] = res.time_to_failure;
+    EXPECT_NEAR(in_hold.front().axial_stress, 16e6, 0.02 * 16e6) << scheme;
+  }
+  // The two schemes integrate the same law: same outcome, times to failure within 10%.
+  EXPECT_NEAR(tf[1], tf[0], 0.1 * std::fabs(tf[0]));
 }
