@@ -5,3 +5,8 @@ if(ROCKCREEP_WITH_FEM)
 endif()
 add_subdirectory(coupling)
 add_subdirectory(validation)
+
+# The README's example commands (quick-start run included) must keep working.
+add_test(NAME readme_examples
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/readme_examples.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+set_tests_properties(readme_examples PROPERTIES LABELS integration TIMEOUT 900)

@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Runs every command of the README's "Examples" block (lines starting with ./build/rockcreep), with the
+# build folder and the output folders replaced by this test's own, and fails if any of them fails.
+#   tests/readme_examples.sh <source dir> <build dir>
+set -euo pipefail
+src=$1
+build=$2
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cd "$src"
+mapfile -t cmds < <(awk '/^## Examples/{on=1; next} /^## /{on=0} on && /^\.\/build\/rockcreep/' README.md)
+if ((${#cmds[@]} == 0)); then echo "readme_examples: no example commands found in README.md"; exit 1; fi
+n=0
+for cmd in "${cmds[@]}"; do
+  run=${cmd//.\/build\//$build/}
+  run=${run//runs\//$work/}
+  echo "readme_examples: $cmd"
+  if ! bash -c "$run" > "$work/out.txt" 2>&1; then
+    tail -20 "$work/out.txt"
+    echo "readme_examples: FAILED: $cmd"
+    exit 1
+  fi
+  n=$((n + 1))
+done
+# The run examples produced complete run folders.
+for d in "$work"/*/; do
+  [[ -f "$d/summary.json" && -f "$d/histories.h5" && -f "$d/case.yaml" ]] || { echo "readme_examples: incomplete run folder $d"; exit 1; }
+done
+echo "readme_examples: $n of ${#cmds[@]} commands passed"
