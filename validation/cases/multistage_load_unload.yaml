@@ -1,0 +1,24 @@
+# Multistage loading-unloading creep (seed section 4): 4 h at 60, 70, 80, 90% of UCS with 1 h at 50%
+# between the levels.
+#   rockcreep run validation/cases/multistage_load_unload.yaml --out runs/multistage_load_unload
+name: multistage_load_unload
+engine: dem
+specimen: {diameter: 50 mm, height: 100 mm, seed: 1}
+material: ../materials/xu2024_sandstone.yaml
+protocol:
+  - ramp: {axial_stress: 0.6 UCS}
+  - hold: {duration: 4 h}
+  - unload: {axial_stress: 0.5 UCS}
+  - hold: {duration: 1 h}
+  - ramp: {axial_stress: 0.7 UCS}
+  - hold: {duration: 4 h}
+  - unload: {axial_stress: 0.5 UCS}
+  - hold: {duration: 1 h}
+  - ramp: {axial_stress: 0.8 UCS}
+  - hold: {duration: 4 h}
+  - unload: {axial_stress: 0.5 UCS}
+  - hold: {duration: 1 h}
+  - ramp: {axial_stress: 0.9 UCS}
+  - hold: {until: failure, max_duration: 4 h}
+output:
+  snapshots: 8
