@@ -1,6 +1,7 @@
 add_library(rockcreep_dem
   engine.cc
   creep.cc
+  creep_rates.cc
   genesis.cc
   psc.cc
   records.cc

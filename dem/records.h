@@ -74,6 +74,9 @@ struct Result {
   double time_to_failure = -1;   // s of creep time in the hold stage that failed; -1 if none failed
   std::int64_t creep_steps = 0;  // creep (corrosion) steps over all hold stages
   std::int64_t creep_mechanical_steps = 0;  // mechanical steps spent in hold stages
+  // Strain rates of the last hold stage (dem/creep_rates.h), 1/s; lateral of |lateral strain|
+  double min_axial_strain_rate = 0, secondary_axial_strain_rate = 0;
+  double min_lateral_strain_rate = 0, secondary_lateral_strain_rate = 0;
   // Cracks
   std::int64_t cracks_tensile = 0, cracks_shear = 0;
   // Cost

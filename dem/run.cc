@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "dem/creep.h"
+#include "dem/creep_rates.h"
 #include "dem/engine.h"
 #include "dem/genesis.h"
 
@@ -224,6 +225,9 @@ class Simulation {
     h.kinetic_energy = engine_.kinetic_energy();
     h.strain_energy = engine_.strain_energy();
     obs_.on_sample(h);
+    if (engine_.stage == stage_ && cfg_.protocol.size() > static_cast<std::size_t>(stage_) &&
+        cfg_.protocol[stage_].kind == StageKind::Hold)
+      samples_.push_back(h);
     if (obs_.stop_requested()) stopped_ = true;
     return h;
   }
@@ -381,7 +385,17 @@ class Simulation {
                  h.creep_time, 100 * h.axial_strain, 100 * h.lateral_strain,
                  static_cast<double>(h.cracks_tensile + h.cracks_shear), static_cast<double>(h.step)));
     };
+    const std::size_t first_sample = samples_.size();
     const CreepOutcome out = run_hold(engine_, psc_params(cfg_.material), control, hooks);
+    const CreepRates rates =
+        creep_rates(std::vector<HistorySample>(samples_.begin() + first_sample, samples_.end()), stage_);
+    result_.min_axial_strain_rate = rates.min_axial;
+    result_.secondary_axial_strain_rate = rates.secondary_axial;
+    result_.min_lateral_strain_rate = rates.min_lateral;
+    result_.secondary_lateral_strain_rate = rates.secondary_lateral;
+    log(format(
+        "creep rates: axial min %.4g 1/s, secondary %.4g 1/s; lateral min %.4g 1/s, secondary %.4g 1/s",
+        rates.min_axial, rates.secondary_axial, rates.min_lateral, rates.secondary_lateral));
     result_.creep_steps += out.creep_steps;
     result_.creep_mechanical_steps += out.mechanical_steps;
     if (out.status == RunStatus::Failed) result_.time_to_failure = out.elapsed;
@@ -401,6 +415,7 @@ class Simulation {
   Engine engine_;
   Result result_;
   std::vector<Crack> cracks_;
+  std::vector<HistorySample> samples_;  // samples of hold stages (for their strain rates)
   int stage_ = 0;
   bool stopped_ = false;
   double sigma3_ = 0;

@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "dem/creep.h"
+#include "dem/creep_rates.h"
 #include "dem/engine.h"
 #include "dem/psc.h"
 
@@ -126,4 +127,34 @@ TEST(PscCreep, PairUnderConstantTensionBreaksAtTheIntegralOfEq5) {
   std::printf("pair under constant tension: t_f %.6g s (Eq. 5 integral %.6g s), %lld creep steps\n",
               crack_time, tf, static_cast<long long>(out.creep_steps));
   EXPECT_EQ(out.status, RunStatus::Failed);  // the pair flies apart: equilibrium is never regained
+}
+
+TEST(CreepRates, LinearAndParabolicStrainHistories) {
+  // eps = k t (+ c (t - T/2)^2): the secondary rate (fit over [T/3, 2T/3]) is k in both cases by symmetry
+  // (to the unevenness of the sampling);
+  // the minimum of the windowed derivative is k, resp. about k - 0.8 c T (at t = 0.1 T).
+  const double k = 3e-9, T = 1e6;
+  for (double c : {0.0, 1e-15}) {
+    std::vector<HistorySample> s;
+    for (int i = 0; i <= 400; ++i) {
+      const double t = T * std::pow(i / 400.0, 1.3);  // uneven spacing, like creep steps
+      HistorySample h;
+      h.stage = 2;
+      h.creep_time = 5e5 + t;  // the hold starts at some creep time
+      h.axial_strain = 0.004 + k * t + c * (t - T / 2) * (t - T / 2);
+      h.lateral_strain = -0.5 * h.axial_strain;
+      s.push_back(h);
+    }
+    HistorySample other;
+    other.stage = 1;
+    s.insert(s.begin(), other);  // samples of other stages are ignored
+    const CreepRates r = creep_rates(s, 2);
+    EXPECT_EQ(r.samples, 401);
+    // Exact for a straight line; uneven sampling tilts the parabola's fit slightly.
+    const double tol = c == 0.0 ? 1e-9 : 0.01;
+    EXPECT_NEAR(r.secondary_axial, k, tol * k);
+    EXPECT_NEAR(r.secondary_lateral, 0.5 * k, tol * k);
+    const double expected_min = k - 2 * c * 0.4 * T;
+    EXPECT_NEAR(r.min_axial, expected_min, 0.05 * k);
+  }
 }
