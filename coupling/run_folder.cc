@@ -26,16 +26,20 @@ void check_out_dir(const std::filesystem::path &dir, bool overwrite) {
 RunFolder::RunFolder(std::filesystem::path dir) : dir_(std::move(dir)) {
   std::error_code ec;
   created_ = std::filesystem::create_directories(dir_, ec);
-  if (ec)
-    throw std::runtime_error("cannot create the output folder '" + dir_.string() + "': " + ec.message());
+  if (ec) throw UsageError("--out: cannot create the folder '" + dir_.string() + "': " + ec.message());
 }
 
-void RunFolder::discard(const std::vector<std::string> &names) {
+void RunFolder::remove(const std::vector<std::string> &names) {
   std::error_code ec;
   for (const std::string &n : names) {
     std::filesystem::remove(file(n), ec);
     std::filesystem::remove(part_path(file(n)), ec);
   }
+}
+
+void RunFolder::discard(const std::vector<std::string> &names) {
+  remove(names);
+  std::error_code ec;
   if (created_) std::filesystem::remove(dir_, ec);  // only if empty
 }
 

@@ -34,13 +34,16 @@ struct UsageError : std::runtime_error {
 // cannot be created. Creates nothing.
 void check_out_dir(const std::filesystem::path &dir, bool overwrite);
 
-// Creates the folder; remembers whether it was new so that discard() can remove exactly what it made.
+// Creates the folder (UsageError if it cannot); remembers whether it was new so that discard() can remove
+// exactly what it made.
 class RunFolder {
  public:
   explicit RunFolder(std::filesystem::path dir);
   const std::filesystem::path &dir() const { return dir_; }
   std::filesystem::path file(const std::string &name) const { return dir_ / name; }
-  // Removes the files this run wrote (names given) and the folder if this run created it.
+  // Removes these files (and their .part files) if they exist.
+  void remove(const std::vector<std::string> &names);
+  // remove(names), then the folder itself if this RunFolder created it.
   void discard(const std::vector<std::string> &names);
 
  private:

@@ -186,13 +186,15 @@ class FemRecorder : public fem::Observer {
 // ---- run ---------------------------------------------------------------------------------------------
 
 RunOutcome run_case(const Case &c, const Engines &engines, const RunOptions &opts) {
-  check_out_dir(opts.out, opts.overwrite);
   validate_case(c, engines);
+  check_out_dir(opts.out, opts.overwrite);
 
   const double start = wall_now();
   RunFolder folder(opts.out);
   const std::vector<std::string> names = {"case.yaml",    "run.log",       "histories.h5", "cracks.h5",
                                           "snapshots.h5", "snapshots.xmf", "summary.json"};
+  // Writing into a used folder (--force): no file of an earlier run may pass for one of this run.
+  if (opts.overwrite) folder.remove(names);
   RunOutcome outcome;
   RunSummary &summary = outcome.summary;
   summary.case_name = c.name;

@@ -370,6 +370,17 @@ TEST(coupling_RunFolder, RefusesANonEmptyFolderUnlessForced) {
   EXPECT_EQ(run_case(test_case(dir.path()), fake_engines(), opts).exit_status, 0);
   EXPECT_TRUE(fs::exists(dir / "run/old.txt"));
   EXPECT_TRUE(fs::exists(dir / "run/summary.json"));
+  // A forced run without snapshots leaves none of the earlier run's behind.
+  EXPECT_TRUE(fs::exists(dir / "run/snapshots.xmf"));
+  run_case(test_case(dir.path(), "output: {snapshots: 0}\n"), fake_engines(), opts);
+  EXPECT_FALSE(fs::exists(dir / "run/snapshots.xmf"));
+  EXPECT_FALSE(fs::exists(dir / "run/snapshots.h5"));
+}
+
+TEST(coupling_RunFolder, UncreatableFolderIsBadInput) {
+  ScratchDir dir;
+  testing::write_text(dir / "file", "x");
+  EXPECT_THROW(run_case(test_case(dir.path()), fake_engines(), options(dir / "file/run")), UsageError);
 }
 
 TEST(coupling_RunFolder, TimeToFailureIsMeasuredFromTheFailedHold) {
