@@ -10,9 +10,9 @@ namespace {
 const std::vector<CreepScheme> &registry() {
   // clang-format off
   static const std::vector<CreepScheme> schemes = {
-      //  name         first  quiet growth check forced radius-cap
+      //  name         first  quiet growth check forced radius-cap warm-start failure-steps
       {"reference",    0.25,  4,    2.0,   500,  10},
-      {"fast",         1.0,   1,    1.0,   25,   10,    0.1},
+      {"fast",         1.0,   1,    1.0,   25,   10,    0.3,       true,      10000},
   };
   // clang-format on
   return schemes;
@@ -84,20 +84,31 @@ CreepOutcome run_hold(Engine &engine, const PscParams &p, const CreepControl &c,
     if (hooks.log) hooks.log(m);
   };
   char buf[256];
+  // Warm start: the equilibrium positions after the previous two creep steps, and that step's length.
+  std::vector<Vec3> x_prev;
+  double walls_prev[3] = {0, 0, 0}, dt_prev = 0.0;
+  auto wall_state = [&](double *w) {
+    w[0] = engine.walls().bottom.z, w[1] = engine.walls().top.z, w[2] = engine.walls().lateral.radius;
+  };
   while (true) {
     if (hooks.stop_requested && hooks.stop_requested()) {
       out.status = RunStatus::Stopped;
       break;
     }
-    const bool eq = engine.equilibrate(c.equilibrium_ratio, c.max_equilibrium_steps, c.scheme.check_interval,
-                                       c.scheme.forced_steps);
+    const std::int64_t before = engine.steps();
+    const std::int64_t limit = c.scheme.failure_steps > 0
+                                   ? std::min<std::int64_t>(c.scheme.failure_steps, c.max_equilibrium_steps)
+                                   : c.max_equilibrium_steps;
+    const bool eq =
+        engine.equilibrate(c.equilibrium_ratio, limit, c.scheme.check_interval, c.scheme.forced_steps);
+    if (eq) out.longest_equilibration = std::max(out.longest_equilibration, engine.steps() - before);
     if (hooks.after_equilibrium) hooks.after_equilibrium();
     out.elapsed = engine.creep_time - t0;
     if (!eq) {
       out.status = RunStatus::Failed;
       out.time_to_failure = out.elapsed;
       std::snprintf(buf, sizeof buf, "failure: equilibrium not regained in %lld steps at creep time %.6g s",
-                    static_cast<long long>(c.max_equilibrium_steps), out.elapsed);
+                    static_cast<long long>(limit), out.elapsed);
       log(buf);
       break;
     }
@@ -129,7 +140,24 @@ CreepOutcome run_hold(Engine &engine, const PscParams &p, const CreepControl &c,
     }
     cracks_seen = cracks_now;
     const double step = std::min(dt, c.duration - out.elapsed);
+    std::vector<Vec3> x_now;
+    double walls_now[3] = {0, 0, 0};
+    if (c.scheme.warm_start) x_now = engine.balls().x, wall_state(walls_now);
     corrode_bonds(engine, p, step);
+    if (c.scheme.warm_start && !x_prev.empty() && x_prev.size() == x_now.size() && dt_prev > 0.0) {
+      // Move everything by the last step's equilibrium displacement, scaled to this step's length, in one
+      // kinematic step (so the incremental springs see the motion), then let equilibration correct it.
+      const double f = std::min(step / dt_prev, 4.0);
+      std::vector<Vec3> dx(x_now.size());
+      for (std::size_t b = 0; b < dx.size(); ++b) dx[b] = f * (x_now[b] - x_prev[b]);
+      engine.displace(dx, f * (walls_now[0] - walls_prev[0]), f * (walls_now[1] - walls_prev[1]),
+                      f * (walls_now[2] - walls_prev[2]));
+    }
+    if (c.scheme.warm_start) {
+      x_prev = std::move(x_now);
+      std::copy(walls_now, walls_now + 3, walls_prev);
+      dt_prev = step;
+    }
     engine.creep_time += step;
     ++out.creep_steps;
   }

@@ -12,12 +12,15 @@
 //   5. creep time += dt.
 // Schemes are registered by name (Solver::creep_scheme):
 //   "reference" — Itasca's PSC loop as DESIGN.md states it: t_min/4, doubling after 4 quiet steps,
-//                 equilibrium checked every 500 steps after 10;
+//                 equilibrium checked every 500 steps after 10; failure after 50,000 steps out of it;
 //   "fast"      — the same physics, stepped by accuracy instead of by t_min: each step is as long as
 //                 lets no corroding bond lose more than max_radius_loss of its radius (so its stiffness,
 //                 and the load it sheds to its neighbours, changes by a bounded amount between two
 //                 equilibrations), and ends exactly when the next bond reaches its radius floor; equilibrium
-//                 is checked every 25 steps, so no mechanical step is wasted past equilibrium.
+//                 is checked every 25 steps, so no mechanical step is wasted past equilibrium; each
+//                 equilibration starts from a prediction (the last step's displacement field, scaled to
+//                 the new step: a warm start); failure after 10,000 steps out of equilibrium (the longest
+//                 equilibration that recovers is ~1,000 steps on the test specimens: it is logged).
 #pragma once
 
 #include <cstdint>
@@ -39,6 +42,8 @@ struct CreepScheme {
   int check_interval = 500;
   int forced_steps = 10;
   double max_radius_loss = 0;  // > 0: accuracy-capped steps (see "fast") instead of t_min fractions
+  bool warm_start = false;     // predict the next equilibrium from the last creep step's displacements
+  int failure_steps = 0;       // > 0: equilibrium lost after this many steps (else the solver's limit)
 };
 
 // The scheme registered under `name`; throws std::out_of_range for an unknown name.
@@ -82,6 +87,7 @@ struct CreepOutcome {
   double time_to_failure = -1;  // s, creep time at which equilibrium was lost (Failed only)
   std::int64_t creep_steps = 0;
   std::int64_t mechanical_steps = 0;
+  std::int64_t longest_equilibration = 0;  // mechanical steps of the longest equilibration that succeeded
 };
 
 // Runs one hold stage on the engine as it stands (its walls and servos are the caller's), advancing

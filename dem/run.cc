@@ -401,8 +401,10 @@ class Simulation {
     if (out.status == RunStatus::Failed) result_.time_to_failure = out.elapsed;
     if (out.status != RunStatus::Completed) result_.status = out.status;
     log(std::string("hold done (") + to_string(out.status) +
-        format("): creep time %.6g s, %.0f creep steps, %.0f mechanical steps", out.elapsed,
-               static_cast<double>(out.creep_steps), static_cast<double>(out.mechanical_steps)));
+        format(
+            "): creep time %.6g s, %.0f creep steps, %.0f mechanical steps, longest equilibration %.0f steps",
+            out.elapsed, static_cast<double>(out.creep_steps), static_cast<double>(out.mechanical_steps),
+            static_cast<double>(out.longest_equilibration)));
   }
 
   void report() {
