@@ -2,9 +2,12 @@
 // 2 threads while the platens crush the bonded specimen, and the wall time of a full UCS test.
 //   build/benchmarks/bench_dem                       all of it
 //   build/benchmarks/bench_dem --benchmark_filter=Step  throughput only
+//   build/benchmarks/bench_dem --benchmark_filter='Creep/20'  both creep schemes, 20 x 40 mm specimen
+//   build/benchmarks/bench_dem --benchmark_filter='Creep/50'  both creep schemes, default specimen (slow)
 // Figures: "items_per_second" is particle-steps per second (balls x steps / wall second).
 #include <benchmark/benchmark.h>
 
+#include <map>
 #include <memory>
 
 #include "dem/engine.h"
@@ -72,6 +75,56 @@ void BM_DemUcsFull(benchmark::State &state) {
   state.counters["balls"] = r.balls;
 }
 BENCHMARK(BM_DemUcsFull)->Arg(1)->Arg(2)->Iterations(1)->UseRealTime()->Unit(benchmark::kSecond);
+
+// Creep to failure at 80% of the specimen's strength with both PSC schemes (the benchmark of the creep
+// issue): wall time, mechanical steps in the hold, creep steps, time to failure. Arguments: specimen
+// diameter in mm (height twice that), scheme (0 reference, 1 fast). The specimen's UCS is measured first.
+void BM_DemCreep(benchmark::State &state) {
+  Config c = default_config();
+  c.solver.threads = 2;
+  c.specimen.diameter = state.range(0) * 1e-3;
+  c.specimen.height = 2 * c.specimen.diameter;
+  c.specimen.seed = 7;
+  static std::map<std::int64_t, double> ucs;
+  if (!ucs.count(state.range(0))) {
+    Stage s;
+    s.kind = StageKind::LoadStrain;
+    s.axial_strain_rate = 0.5;
+    c.protocol = {s};
+    Observer quiet;
+    ucs[state.range(0)] = run(c, quiet).peak_axial_stress;
+  }
+  c.solver.creep_scheme = state.range(1) == 0 ? "reference" : "fast";
+  Stage ramp;
+  ramp.kind = StageKind::LoadStress;
+  ramp.target_axial_stress = 0.8 * ucs[state.range(0)];
+  ramp.axial_strain_rate = 0.5;
+  Stage hold;
+  hold.kind = StageKind::Hold;
+  hold.until_failure = true;
+  hold.duration = 1e13;
+  c.protocol = {ramp, hold};
+  Result r;
+  for (auto _ : state) {
+    Observer quiet;
+    r = run(c, quiet);
+  }
+  state.SetLabel(c.solver.creep_scheme);
+  state.counters["ucs_MPa"] = ucs[state.range(0)] / 1e6;
+  state.counters["time_to_failure_s"] = r.time_to_failure;
+  state.counters["creep_steps"] = static_cast<double>(r.creep_steps);
+  state.counters["hold_mech_steps"] = static_cast<double>(r.creep_mechanical_steps);
+  state.counters["cracks"] = static_cast<double>(r.cracks_tensile + r.cracks_shear);
+  state.counters["balls"] = r.balls;
+}
+BENCHMARK(BM_DemCreep)
+    ->Args({20, 0})
+    ->Args({20, 1})
+    ->Args({50, 0})
+    ->Args({50, 1})
+    ->Iterations(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kSecond);
 
 }  // namespace
 
