@@ -258,10 +258,14 @@ RunOutcome run_case(const Case &c, const Engines &engines, const RunOptions &opt
     summary.status = "error";
     summary.error = e.what();
     outcome.exit_status = 1;
-    // Streams stay under their .part names: they are not complete.
-    if (snapshots) snapshots->close();
-    if (cracks) cracks->close();
-    histories->close();
+    // Streams stay under their .part names: they are not complete. Closing may fail as well (a full
+    // disk); the first error is the one reported.
+    try {
+      if (snapshots) snapshots->close();
+      if (cracks) cracks->close();
+      histories->close();
+    } catch (const std::exception &) {
+    }
   }
   summary.wall_time = wall_now() - start;
   write_file_atomically(folder.file("summary.json"), summary_json(summary));

@@ -3,8 +3,6 @@
 // and that bad input leaves nothing behind.
 #include <gtest/gtest.h>
 
-#include <regex>
-
 #include "coupling/runner.h"
 #include "test_util.h"
 
@@ -257,8 +255,23 @@ TEST(coupling_RunFolder, RunLogHasEveryMessageTimestamped) {
   opts.progress = [&](const std::string &m) { echoed.push_back(m); };
   run_case(test_case(dir.path()), fake_engines(), opts);
   const std::string log = testing::read_text(dir / "run/run.log");
-  const std::regex line(R"(\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d\.\d{3}Z \+\d+\.\d{3}s dem: genesis: 321 balls)");
-  EXPECT_TRUE(std::regex_search(log, line)) << log;
+  // "2024-05-01T10:00:00.123Z +1.250s dem: genesis: 321 balls"
+  const std::string message = "dem: genesis: 321 balls";
+  const std::size_t at = log.find(message);
+  ASSERT_NE(at, std::string::npos) << log;
+  const std::size_t line_start = log.rfind('\n', at) == std::string::npos ? 0 : log.rfind('\n', at) + 1;
+  const std::string stamp = log.substr(line_start, at - line_start);
+  const std::string pattern = "dddd-dd-ddTdd:dd:dd.dddZ +";
+  ASSERT_GT(stamp.size(), pattern.size() + 6) << stamp;
+  for (std::size_t k = 0; k < pattern.size(); ++k) {
+    if (pattern[k] == 'd') {
+      EXPECT_TRUE(std::isdigit(static_cast<unsigned char>(stamp[k]))) << stamp;
+    } else {
+      EXPECT_EQ(stamp[k], pattern[k]) << stamp;
+    }
+  }
+  EXPECT_EQ(stamp.substr(stamp.size() - 2), "s ") << stamp;
+  EXPECT_EQ(stamp[stamp.size() - 6], '.') << "elapsed seconds with 3 decimals: " << stamp;
   EXPECT_NE(log.find("dem: done"), std::string::npos);
   EXPECT_NE(log.find("status: completed"), std::string::npos);
   EXPECT_NE(std::find(echoed.begin(), echoed.end(), "dem: genesis: 321 balls"), echoed.end());

@@ -6,11 +6,11 @@
 #include <unistd.h>
 
 #include <array>
+#include <cctype>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -104,27 +104,38 @@ inline std::string minimal_case(const std::string &extra = "", const std::string
 }
 
 // The data members of `struct <name> { ... };` in a source header, in order: every declaration line
-// "type a = 1, b = 2;  // comment" gives a and b. Used to catch fields an engine adds later.
+// "type a = 1, b = 2;  // comment" gives a and b (types: double, int, bool, std::string, std::[u]intN_t,
+// or a capitalised name such as Vec3 or an enum). Used to catch fields an engine adds later.
 inline std::vector<std::string> struct_fields(const std::string &header, const std::string &name) {
   const std::string text = read_text(source_dir() / header);
   const std::size_t begin = text.find("struct " + name + " {");
   EXPECT_NE(begin, std::string::npos) << name << " in " << header;
   if (begin == std::string::npos) return {};
   std::istringstream body(text.substr(begin, text.find("\n};", begin) - begin));
-  const std::regex declaration(
-      R"(^\s*(?:double|int|bool|std::u?int\d+_t|std::string|Vec3|[A-Z]\w+)\s+(\w.*);\s*$)");
+  auto is_type = [](const std::string &t) {
+    if (t == "double" || t == "int" || t == "bool" || t == "std::string") return true;
+    if (t.rfind("std::int", 0) == 0 || t.rfind("std::uint", 0) == 0)
+      return t.size() > 2 && t.substr(t.size() - 2) == "_t";
+    return !t.empty() && std::isupper(static_cast<unsigned char>(t[0])) &&
+           t.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_") ==
+               std::string::npos;
+  };
   std::vector<std::string> out;
   std::string line;
   std::getline(body, line);  // "struct X {"
   while (std::getline(body, line)) {
     line = line.substr(0, line.find("//"));
-    std::smatch m;
-    if (!std::regex_match(line, m, declaration)) continue;
-    std::stringstream names(m[1].str());
+    const std::size_t b = line.find_first_not_of(" \t");
+    const std::size_t e = line.find_last_not_of(" \t");
+    if (b == std::string::npos || line[e] != ';') continue;
+    line = line.substr(b, e - b);  // without the ';'
+    const std::size_t space = line.find(' ');
+    if (space == std::string::npos || !is_type(line.substr(0, space))) continue;
+    std::stringstream names(line.substr(space + 1));
     for (std::string item; std::getline(names, item, ',');) {
-      const std::size_t b = item.find_first_not_of(' ');
-      const std::size_t e = item.find_first_of(" ={", b);
-      out.push_back(item.substr(b, e - b));
+      const std::size_t nb = item.find_first_not_of(' ');
+      const std::size_t ne = item.find_first_of(" ={", nb);
+      out.push_back(item.substr(nb, ne == std::string::npos ? std::string::npos : ne - nb));
     }
   }
   return out;
