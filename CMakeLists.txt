@@ -6,6 +6,7 @@ option(ROCKCREEP_WITH_FEM "Build the deal.II FEM engine (fem/) and what links it
 option(ROCKCREEP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(ROCKCREEP_OPENMP "Parallel DEM force loop with OpenMP" ON)
 option(ROCKCREEP_BENCHMARKS "Build the Google Benchmark executables" ON)
+option(ROCKCREEP_NATIVE "Compile the DEM engine for this machine's CPU (-march=native; ~1.6x faster)" ON)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -204,6 +204,11 @@ std::string summary_json(const RunSummary &s) {
     } else {
       j.null();
     }
+    j.field("peak_deviatoric_stress_pa", r.peak_axial_stress - r.confining_stress);
+    j.field("min_axial_strain_rate_per_s", r.min_axial_strain_rate);
+    j.field("secondary_axial_strain_rate_per_s", r.secondary_axial_strain_rate);
+    j.field("min_lateral_strain_rate_per_s", r.min_lateral_strain_rate);
+    j.field("secondary_lateral_strain_rate_per_s", r.secondary_lateral_strain_rate);
     j.field("creep_steps", r.creep_steps);
     j.field("creep_mechanical_steps", r.creep_mechanical_steps);
     j.field("steps", r.steps);

@@ -12,3 +12,8 @@ rockcreep_target_defaults(rockcreep_dem)
 if(ROCKCREEP_OPENMP)
   target_link_libraries(rockcreep_dem PUBLIC OpenMP::OpenMP_CXX)
 endif()
+# The force loop gains ~60% from FMA/AVX2 (bench_dem). Only the DEM's own sources get it: deal.II's
+# headers must be compiled with the instruction set its library was built for.
+if(ROCKCREEP_NATIVE)
+  target_compile_options(rockcreep_dem PRIVATE -march=native)
+endif()

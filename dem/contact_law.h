@@ -133,9 +133,13 @@ inline BondBreak bond_update(const BondParams &p, BondState &s, const ContactKin
   s.shear_force -= (p.ks_per_area * c.area) * k.dus;
   s.twist_moment -= p.ks_per_area * c.polar * k.dtheta_twist;
   s.bend_moment -= (p.kn_per_area * c.inertia) * k.dtheta_bend;
-  const BondStress st = bond_stress(s);
-  if (st.sigma >= p.tensile_strength) return BondBreak::Tensile;
-  if (st.tau >= p.shear_strength) return BondBreak::Shear;
+  // Strength checks of Eq. 2 without square roots: sigma >= sigma_c <=> |Mb| R/I >= sigma_c - Fn/A, and
+  // tau >= tau_c <=> |Fs|/A >= tau_c - |Mt| R/J; both sides squared where the right one is positive.
+  const double rem_t = p.tensile_strength - s.normal_force / c.area;
+  const double mb = s.radius / c.inertia;
+  if (rem_t <= 0.0 || norm2(s.bend_moment) * mb * mb >= rem_t * rem_t) return BondBreak::Tensile;
+  const double rem_s = p.shear_strength - std::fabs(s.twist_moment) * s.radius / c.polar;
+  if (rem_s <= 0.0 || norm2(s.shear_force) >= rem_s * rem_s * c.area * c.area) return BondBreak::Shear;
   return BondBreak::None;
 }
 
@@ -150,15 +154,16 @@ inline double bond_energy(const BondParams &p, const BondState &s) {
 // Carries a vector stored in the contact plane along with the plane: removes the component along the new
 // normal n, restores the old magnitude, then turns it by the pair's mean spin about n (angle dphi).
 inline Vec3 rotate_into_plane(const Vec3 &v, const Vec3 &n, double dphi) {
+  // Projection p = v - (v.n) n, turn q = p + dphi n x p (|q|^2 = |p|^2 (1 + dphi^2) since n x p is
+  // orthogonal to p with the same length), then the magnitude restored: q |v|/|q|. Per step (v.n)/|v| and
+  // dphi are O(1e-4) or less, so the factor |v|/|q| = (1 - (v.n)^2/|v|^2)^(-1/2) (1 + dphi^2)^(-1/2) is
+  // taken to second order, 1 + (v.n)^2/(2|v|^2) - dphi^2/2, with an error O(1e-16): no square root.
   const double m2 = norm2(v);
   if (m2 == 0.0) return v;
-  Vec3 p = v - dot(v, n) * n;
-  const double p2 = norm2(p);
-  if (p2 > 0.0) p *= std::sqrt(m2 / p2);
-  if (dphi != 0.0) p += dphi * cross(n, p);  // small turn about n; magnitude restored below
-  const double q2 = norm2(p);
-  if (dphi != 0.0 && q2 > 0.0) p *= std::sqrt(m2 / q2);
-  return p;
+  const double vn = dot(v, n);
+  const Vec3 p = v - vn * n;
+  const double scale = 1.0 + 0.5 * (vn * vn / m2 - dphi * dphi);
+  return scale * (p + dphi * cross(n, p));
 }
 
 }  // namespace rockcreep::dem

@@ -12,7 +12,8 @@ const std::vector<CreepScheme> &registry() {
   static const std::vector<CreepScheme> schemes = {
       //  name         first  quiet growth check forced radius-cap warm-start failure-steps
       {"reference",    0.25,  4,    2.0,   500,  10},
-      {"fast",         1.0,   1,    1.0,   25,   10,    0.3,       true,      10000},
+      {"fast",         1.0,   1,    1.0,   25,   10,    0.2,       false,     10000},
+      {"fast-warm",    1.0,   1,    1.0,   25,   10,    0.2,       true,      10000},
   };
   // clang-format on
   return schemes;

@@ -14,13 +14,18 @@
 //   "reference" — Itasca's PSC loop as DESIGN.md states it: t_min/4, doubling after 4 quiet steps,
 //                 equilibrium checked every 500 steps after 10; failure after 50,000 steps out of it;
 //   "fast"      — the same physics, stepped by accuracy instead of by t_min: each step is as long as
-//                 lets no corroding bond lose more than max_radius_loss of its radius (so its stiffness,
-//                 and the load it sheds to its neighbours, changes by a bounded amount between two
-//                 equilibrations), and ends exactly when the next bond reaches its radius floor; equilibrium
-//                 is checked every 25 steps, so no mechanical step is wasted past equilibrium; each
-//                 equilibration starts from a prediction (the last step's displacement field, scaled to
-//                 the new step: a warm start); failure after 10,000 steps out of equilibrium (the longest
-//                 equilibration that recovers is ~1,000 steps on the test specimens: it is logged).
+//                 lets no corroding bond lose more than max_radius_loss (20%) of its radius (so its
+//                 stiffness, and the load it sheds to its neighbours, changes by a bounded amount between
+//                 two equilibrations), and ends exactly when the next bond reaches its radius floor;
+//                 equilibrium is checked every 25 steps, so no mechanical step is wasted past equilibrium;
+//                 failure after 10,000 steps out of equilibrium (the longest equilibration that recovers
+//                 is ~1,000 steps on the test specimens; run_hold reports it).
+//   "fast-warm" — "fast" plus a warm start: each equilibration starts from the last creep step's
+//                 displacement field scaled to the new step. Halves the steps per equilibration but moved
+//                 t_f by -7% on the default specimen (the predicted jump breaks bonds of its own), so it is
+//                 not the default.
+// Default specimen, 80% UCS, seed 1: reference t_f 3.228e8 s, 963,520 mechanical steps in the hold;
+// fast t_f 3.208e8 s (-0.6%), 154,545 steps (6.2x fewer), crack count +4%.
 #pragma once
 
 #include <cstdint>

@@ -452,87 +452,89 @@ void Engine::ball_forces(double dt) {
   const std::size_t n = balls_.size();
   const double estar = mat_.contact_modulus, kratio = mat_.contact_kratio;
   const Walls &W = walls_;
+  // Balls in a fixed number of blocks: the wall reactions are summed per block, then over the blocks,
+  // in an order that does not depend on the thread count.
+  constexpr std::size_t kBlocks = 64;
+  std::array<std::array<double, 9>, kBlocks> block{};
 #pragma omp parallel for schedule(static) num_threads(threads_)
-  for (std::size_t b = 0; b < n; ++b) {
-    Vec3 f{}, t{};
-    for (auto e = ball_offset_[b]; e < ball_offset_[b + 1]; ++e) {
-      const auto entry = ball_entries_[e];
-      const auto k = entry >> 1;
-      if (entry & 1) {
-        f += inter_.force[k];
-        t += inter_.torque_j[k];
-      } else {
-        f -= inter_.force[k];
-        t += inter_.torque_i[k];
+  for (std::size_t blk = 0; blk < kBlocks; ++blk) {
+    auto &acc = block[blk];
+    for (std::size_t b = blk * n / kBlocks; b < (blk + 1) * n / kBlocks; ++b) {
+      Vec3 f{}, t{};
+      for (auto e = ball_offset_[b]; e < ball_offset_[b + 1]; ++e) {
+        const auto entry = ball_entries_[e];
+        const auto k = entry >> 1;
+        if (entry & 1) {
+          f += inter_.force[k];
+          t += inter_.torque_j[k];
+        } else {
+          f -= inter_.force[k];
+          t += inter_.torque_i[k];
+        }
       }
+      // Ball-wall contacts: the wall plays "i", the ball "j"; n points from the wall into the specimen.
+      const Vec3 xb = balls_.x[b], vb = balls_.v[b], wb = balls_.w[b];
+      const double r = balls_.radius[b];
+      auto wall_contact = [&](int which, const Vec3 &n, double overlap, const Vec3 &v_wall, double friction) {
+        if (overlap <= 0.0) {  // also for an inactive wall (overlap -1): nothing stale is left
+          wall_shear_[which][b] = {};
+          wall_normal_[which][b] = 0;
+          wall_kn_[which][b] = 0;
+          return;
+        }
+        LinearContactParams p;
+        p.kn = kPi * r * estar;
+        p.ks = p.kn / kratio;
+        p.friction = friction;
+        const double l = r - 0.5 * overlap;
+        const Vec3 vrel = (vb - l * cross(wb, n)) - v_wall;
+        const double vn = dot(vrel, n);
+        ContactKinematics kin;
+        kin.normal = n;
+        kin.overlap = overlap;
+        kin.dun = vn * dt;
+        kin.dus = dt * (vrel - vn * n);
+        LinearContactState s{rotate_into_plane(wall_shear_[which][b], n, dot(wb, n) * dt)};
+        const auto res = linear_contact_update(p, s, kin);
+        wall_shear_[which][b] = s.shear_force;
+        wall_normal_[which][b] = res.normal_force;
+        wall_kn_[which][b] = p.kn;
+        acc[3 * which] += res.normal_force;
+        acc[3 * which + 1] += p.kn;
+        acc[3 * which + 2] += 1.0;
+        const Vec3 fw = res.normal_force * n + s.shear_force;
+        f += fw;
+        t += -l * cross(n, fw);
+      };
+      wall_contact(0, {0, 0, 1}, W.bottom.active ? r - (xb.z - W.bottom.z) : -1.0, {0, 0, W.bottom.velocity},
+                   mat_.platen_friction);
+      wall_contact(1, {0, 0, -1}, W.top.active ? r - (W.top.z - xb.z) : -1.0, {0, 0, W.top.velocity},
+                   mat_.platen_friction);
+      {
+        const double rho = std::sqrt(xb.x * xb.x + xb.y * xb.y);
+        const double overlap = W.lateral.active ? rho + r - W.lateral.radius : -1.0;
+        if (overlap > 0.0 && rho > 0.0) {
+          const Vec3 n{-xb.x / rho, -xb.y / rho, 0.0};
+          wall_contact(2, n, overlap, -W.lateral.velocity * n, mat_.lateral_wall_friction);
+        } else {
+          wall_contact(2, {1, 0, 0}, -1.0, {}, 0.0);
+        }
+      }
+      balls_.force[b] = f;
+      balls_.torque[b] = t;
     }
-    // Ball-wall contacts: the wall plays "i", the ball "j"; n points from the wall into the specimen.
-    const Vec3 xb = balls_.x[b], vb = balls_.v[b], wb = balls_.w[b];
-    const double r = balls_.radius[b];
-    auto wall_contact = [&](int which, const Vec3 &n, double overlap, const Vec3 &v_wall, double friction) {
-      if (overlap <= 0.0) {
-        wall_shear_[which][b] = {};
-        wall_normal_[which][b] = 0;
-        wall_kn_[which][b] = 0;
-        return;
-      }
-      LinearContactParams p;
-      p.kn = kPi * r * estar;
-      p.ks = p.kn / kratio;
-      p.friction = friction;
-      const double l = r - 0.5 * overlap;
-      const Vec3 vrel = (vb - l * cross(wb, n)) - v_wall;
-      const double vn = dot(vrel, n);
-      ContactKinematics kin;
-      kin.normal = n;
-      kin.overlap = overlap;
-      kin.dun = vn * dt;
-      kin.dus = dt * (vrel - vn * n);
-      LinearContactState s{rotate_into_plane(wall_shear_[which][b], n, dot(wb, n) * dt)};
-      const auto res = linear_contact_update(p, s, kin);
-      wall_shear_[which][b] = s.shear_force;
-      wall_normal_[which][b] = res.normal_force;
-      wall_kn_[which][b] = p.kn;
-      const Vec3 fw = res.normal_force * n + s.shear_force;
-      f += fw;
-      t += -l * cross(n, fw);
-    };
-    if (W.bottom.active)
-      wall_contact(0, {0, 0, 1}, r - (xb.z - W.bottom.z), {0, 0, W.bottom.velocity}, mat_.platen_friction);
-    if (W.top.active)
-      wall_contact(1, {0, 0, -1}, r - (W.top.z - xb.z), {0, 0, W.top.velocity}, mat_.platen_friction);
-    if (W.lateral.active) {
-      const double rho = std::sqrt(xb.x * xb.x + xb.y * xb.y);
-      const double overlap = rho + r - W.lateral.radius;
-      if (overlap > 0.0 && rho > 0.0) {
-        const Vec3 n{-xb.x / rho, -xb.y / rho, 0.0};
-        wall_contact(2, n, overlap, -W.lateral.velocity * n, mat_.lateral_wall_friction);
-      } else {
-        wall_contact(2, {1, 0, 0}, -1.0, {}, 0.0);
-      }
-    }
-    balls_.force[b] = f;
-    balls_.torque[b] = t;
   }
   for (const auto &[b, f] : external_forces) balls_.force[b] += f;
-  // Wall reactions, summed in ball order (deterministic).
-  auto sum = [&](int which, double &force, double &stiffness, int &contacts) {
-    force = stiffness = 0;
-    contacts = 0;
-    for (std::size_t b = 0; b < n; ++b) {
-      if (wall_kn_[which][b] == 0.0) continue;
-      force += wall_normal_[which][b];
-      stiffness += wall_kn_[which][b];
-      ++contacts;
-    }
+  std::array<double, 9> total{};
+  for (const auto &acc : block)
+    for (int q = 0; q < 9; ++q) total[q] += acc[q];
+  auto store = [&](int which, double &force, double &stiffness, int &contacts) {
+    force = total[3 * which], stiffness = total[3 * which + 1],
+    contacts = static_cast<int>(total[3 * which + 2]);
   };
-  sum(0, walls_.bottom.force, walls_.bottom.stiffness, walls_.bottom.contacts);
-  sum(1, walls_.top.force, walls_.top.stiffness, walls_.top.contacts);
-  sum(2, walls_.lateral.force, walls_.lateral.stiffness, walls_.lateral.contacts);
-  if (!walls_.bottom.active) walls_.bottom.force = walls_.bottom.stiffness = 0, walls_.bottom.contacts = 0;
-  if (!walls_.top.active) walls_.top.force = walls_.top.stiffness = 0, walls_.top.contacts = 0;
-  if (!walls_.lateral.active)
-    walls_.lateral.force = walls_.lateral.stiffness = 0, walls_.lateral.contacts = 0;
+  store(0, walls_.bottom.force, walls_.bottom.stiffness, walls_.bottom.contacts);
+  store(1, walls_.top.force, walls_.top.stiffness, walls_.top.contacts);
+  store(2, walls_.lateral.force, walls_.lateral.stiffness, walls_.lateral.contacts);
 }
 
 void Engine::compute_forces() { evaluate_forces(0.0); }
@@ -595,14 +597,23 @@ void Engine::half_kick() {
   }
 }
 
-void Engine::drift() {
+void Engine::kick_and_drift() {
   const std::size_t n = balls_.size();
-  const double dt = dt_;
+  const double dt = dt_, h = 0.5 * dt_, a = solver_.local_damping;
   double max_d2 = 0.0;
   const bool have_ref = x_at_build_.size() == n;
 #pragma omp parallel for schedule(static) reduction(max : max_d2) num_threads(threads_)
   for (std::size_t b = 0; b < n; ++b) {
-    balls_.x[b] += dt * balls_.v[b];
+    Vec3 &v = balls_.v[b], &w = balls_.w[b];
+    const Vec3 &f = balls_.force[b], &t = balls_.torque[b];
+    const double im = h / balls_.mass[b], ii = h / balls_.inertia[b];
+    v.x += im * damped(f.x, v.x, a);
+    v.y += im * damped(f.y, v.y, a);
+    v.z += im * damped(f.z, v.z, a);
+    w.x += ii * damped(t.x, w.x, a);
+    w.y += ii * damped(t.y, w.y, a);
+    w.z += ii * damped(t.z, w.z, a);
+    balls_.x[b] += dt * v;
     if (have_ref) max_d2 = std::max(max_d2, norm2(balls_.x[b] - x_at_build_[b]));
   }
   walls_.bottom.z += dt * walls_.bottom.velocity;
@@ -643,8 +654,7 @@ void Engine::step() {
   if (dt_ <= 0.0) throw std::logic_error("Engine::step: time step not set");
   if (!forces_valid_) compute_forces();
   apply_servos();
-  half_kick();
-  drift();
+  kick_and_drift();  // steps 1 and 2 in one pass
   time_ += dt_;
   ++steps_;
   evaluate_forces(dt_);  // incremental laws advance by the motion of this step

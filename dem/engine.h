@@ -166,7 +166,7 @@ class Engine {
   void interaction_forces(double increment_dt);
   void ball_forces(double increment_dt);
   void half_kick();
-  void drift();
+  void kick_and_drift();
 
   Material mat_;
   Solver solver_;

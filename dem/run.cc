@@ -93,12 +93,12 @@ class Simulation {
           hold(st);
           break;
       }
+      sample();
+      snapshot();
       if (result_.status == RunStatus::Failed) {
         log("macroscopic failure: the protocol ends here");
         break;
       }
-      sample();
-      snapshot();
     }
     report();
     result_.steps = engine_.steps();
@@ -348,8 +348,16 @@ class Simulation {
       engine_.step();
       if (s % interval == 0) sample();
     }
-    engine_.equilibrate(cfg_.solver.equilibrium_ratio, 50000);
+    const bool eq =
+        engine_.equilibrate(cfg_.solver.equilibrium_ratio, cfg_.solver.creep_max_equilibrium_steps);
     log(format("axial stress %.4g MPa (target %.4g MPa)", axial_stress() / 1e6, to / 1e6));
+    if (!eq) {
+      // The specimen cannot carry the target: it failed while the load was being applied.
+      result_.status = RunStatus::Failed;
+      result_.time_to_failure = 0.0;
+      log(format("failure: no equilibrium at %.4g MPa within %.0f steps (the target exceeds the strength)",
+                 to / 1e6, static_cast<double>(cfg_.solver.creep_max_equilibrium_steps)));
+    }
   }
 
   // --- hold: PSC creep at constant boundary stresses (dem/creep.h) ---
@@ -399,7 +407,7 @@ class Simulation {
     result_.creep_steps += out.creep_steps;
     result_.creep_mechanical_steps += out.mechanical_steps;
     if (out.status == RunStatus::Failed) result_.time_to_failure = out.elapsed;
-    if (out.status != RunStatus::Completed) result_.status = out.status;
+    result_.status = out.status;  // the run's status is that of its last hold
     log(std::string("hold done (") + to_string(out.status) +
         format(
             "): creep time %.6g s, %.0f creep steps, %.0f mechanical steps, longest equilibration %.0f steps",

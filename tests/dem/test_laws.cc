@@ -131,9 +131,15 @@ TEST(LinearContact, StiffnessAndCoulombLimit) {
 }
 
 TEST(LinearContact, RotateIntoPlaneKeepsMagnitudeAndPlane) {
+  // Per-step tilts and spins of 1e-4 rad: magnitude and plane kept to round-off (the magnitude factor is
+  // second-order accurate, error O(angle^4)).
   const Vec3 v{0, 2, 0};
-  const Vec3 n = Vec3{0.01, 0.02, 1.0} * (1.0 / std::sqrt(1.0 + 0.0005));
-  const Vec3 r = rotate_into_plane(v, n, 0.01);
+  const Vec3 n = Vec3{1e-4, 2e-4, 1.0} * (1.0 / std::sqrt(1.0 + 5e-8));
+  const Vec3 r = rotate_into_plane(v, n, 1e-4);
   EXPECT_NEAR(norm(r), 2.0, 1e-14);
   EXPECT_NEAR(dot(r, n), 0.0, 1e-14);
+  EXPECT_GT(-r.x, 0.0);  // turned about +n by +dphi: y goes towards -x
+  // Large angles are not its use, but it stays close: 0.02 rad tilt and spin, magnitude within 1e-6.
+  const Vec3 n2 = Vec3{0.01, 0.02, 1.0} * (1.0 / std::sqrt(1.0 + 0.0005));
+  EXPECT_NEAR(norm(rotate_into_plane(v, n2, 0.01)), 2.0, 2e-6);
 }

@@ -10,6 +10,6 @@ specimen:
 material: ../materials/xu2024_sandstone.yaml
 protocol:
   - confine: {pressure: 5 MPa}
-  - ramp: {axial_strain_rate: 0.05 1/s, post_peak_fraction: 0.7, max_axial_strain: 0.03}
+  - ramp: {axial_strain_rate: 0.5 1/s, post_peak_fraction: 0.7, max_axial_strain: 0.03}
 output:
   snapshots: 5

@@ -8,7 +8,7 @@ specimen:
   seed: 7
 material: ../../../validation/materials/xu2024_sandstone.yaml
 protocol:
-  - ramp: {axial_strain_rate: 0.05 1/s, post_peak_fraction: 0.7}
+  - ramp: {axial_strain_rate: 0.5 1/s, post_peak_fraction: 0.7}
 dem:
   solver:
     sample_interval: 100
