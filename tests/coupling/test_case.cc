@@ -84,11 +84,11 @@ TEST(coupling_CaseFiles, UcsIsAStrainControlledRampToPostPeak) {
   ASSERT_EQ(c.dem.protocol.size(), 1u);
   const dem::Stage &s = c.dem.protocol[0];
   EXPECT_EQ(s.kind, dem::StageKind::LoadStrain);
-  EXPECT_DOUBLE_EQ(s.axial_strain_rate, 0.05);
+  EXPECT_DOUBLE_EQ(s.axial_strain_rate, 0.5);
   EXPECT_DOUBLE_EQ(s.post_peak_fraction, 0.7);
   EXPECT_DOUBLE_EQ(s.confining_pressure, 0);
   EXPECT_EQ(c.fem.protocol.at(0).kind, fem::StageKind::LoadStrain);
-  EXPECT_DOUBLE_EQ(c.fem.protocol.at(0).axial_strain_rate, 0.05);
+  EXPECT_DOUBLE_EQ(c.fem.protocol.at(0).axial_strain_rate, 0.5);
 }
 
 TEST(coupling_CaseFiles, TriaxialCasesConfineThenRampWithPressureKept) {
