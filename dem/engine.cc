@@ -580,21 +580,26 @@ void Engine::break_bond(std::size_t k, BondBreak mode) {
 // ---------------------------------------------------------------------------------------------------
 // Time integration
 // ---------------------------------------------------------------------------------------------------
+namespace {
+// Half kick of ball b: v += h (F - alpha|F|sign v)/m, w += h (T - alpha|T|sign w)/I (Cundall damping).
+void kick_ball(Balls &balls, std::size_t b, double h, double alpha) {
+  Vec3 &v = balls.v[b], &w = balls.w[b];
+  const Vec3 &f = balls.force[b], &t = balls.torque[b];
+  const double im = h / balls.mass[b], ii = h / balls.inertia[b];
+  v.x += im * damped(f.x, v.x, alpha);
+  v.y += im * damped(f.y, v.y, alpha);
+  v.z += im * damped(f.z, v.z, alpha);
+  w.x += ii * damped(t.x, w.x, alpha);
+  w.y += ii * damped(t.y, w.y, alpha);
+  w.z += ii * damped(t.z, w.z, alpha);
+}
+}  // namespace
+
 void Engine::half_kick() {
   const std::size_t n = balls_.size();
   const double h = 0.5 * dt_, a = solver_.local_damping;
 #pragma omp parallel for schedule(static) num_threads(threads_)
-  for (std::size_t b = 0; b < n; ++b) {
-    Vec3 &v = balls_.v[b], &w = balls_.w[b];
-    const Vec3 &f = balls_.force[b], &t = balls_.torque[b];
-    const double im = h / balls_.mass[b], ii = h / balls_.inertia[b];
-    v.x += im * damped(f.x, v.x, a);
-    v.y += im * damped(f.y, v.y, a);
-    v.z += im * damped(f.z, v.z, a);
-    w.x += ii * damped(t.x, w.x, a);
-    w.y += ii * damped(t.y, w.y, a);
-    w.z += ii * damped(t.z, w.z, a);
-  }
+  for (std::size_t b = 0; b < n; ++b) kick_ball(balls_, b, h, a);
 }
 
 void Engine::kick_and_drift() {
@@ -604,16 +609,8 @@ void Engine::kick_and_drift() {
   const bool have_ref = x_at_build_.size() == n;
 #pragma omp parallel for schedule(static) reduction(max : max_d2) num_threads(threads_)
   for (std::size_t b = 0; b < n; ++b) {
-    Vec3 &v = balls_.v[b], &w = balls_.w[b];
-    const Vec3 &f = balls_.force[b], &t = balls_.torque[b];
-    const double im = h / balls_.mass[b], ii = h / balls_.inertia[b];
-    v.x += im * damped(f.x, v.x, a);
-    v.y += im * damped(f.y, v.y, a);
-    v.z += im * damped(f.z, v.z, a);
-    w.x += ii * damped(t.x, w.x, a);
-    w.y += ii * damped(t.y, w.y, a);
-    w.z += ii * damped(t.z, w.z, a);
-    balls_.x[b] += dt * v;
+    kick_ball(balls_, b, h, a);
+    balls_.x[b] += dt * balls_.v[b];
     if (have_ref) max_d2 = std::max(max_d2, norm2(balls_.x[b] - x_at_build_[b]));
   }
   walls_.bottom.z += dt * walls_.bottom.velocity;
