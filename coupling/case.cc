@@ -110,6 +110,19 @@ Binding<StageSpec> until_binding() {
   return b;
 }
 
+// ucs: optional; 0 (unset) writes nothing back.
+Binding<Case> case_ucs_binding() {
+  Binding<Case> b;
+  b.set = [](Case &c, const Value &v) { c.ucs = v.number; };
+  b.get = [](const Case &c) -> std::optional<Value> {
+    if (c.ucs <= 0) return std::nullopt;
+    Value v;
+    v.number = c.ucs;
+    return v;
+  };
+  return b;
+}
+
 // ---- The tables ----------------------------------------------------------------------------------
 // Default kEngine keeps the engine struct's default (shown by `rockcreep case-keys`).
 
@@ -124,6 +137,7 @@ const Table<Case> &case_table() {
     number<Case>("specimen.resolution", Range::left_open(0, 1), kEngine, "radius scale: < 1 shrinks the balls (more balls) without editing the material", dem_specimen(&dem::Specimen::resolution_scale)),
     integer<Case>("specimen.seed", Range::at_least(0), kEngine, "random seed; one seed fixes a specimen", dem_specimen(&dem::Specimen::seed)),
     file_path<Case>("specimen.packing", kNone, "CSV or HDF5 packing (ball centres and radii) to use instead of genesis placement; relative to the case file", packing_binding()),
+    quantity<Case>("ucs", D::Stress, Range::positive(), kNone, "what '0.7 UCS' in this case's protocol refers to, e.g. the DEM specimen's own UCS (default: the material's reference_ucs)", case_ucs_binding()),
     section<Case>("material", "a mapping of material keys, or the path of a material file", kRequired, "the material (see Material file); a path is relative to the case file"),
     section<Case>("protocol", "a list of stages", kRequired, "loading programme, in order (see Protocol stages)"),
     number<Case>("dem.genesis.target_porosity", Range::open(0, 1), kEngine, "porosity that sets the ball count", dem_genesis(&dem::Genesis::target_porosity)),
@@ -493,7 +507,7 @@ Case parse_case(const std::string &yaml, const std::filesystem::path &file) {
 
   const YAML::Node material = root["material"];
   read_material(material, ctx, line_of(root), c);
-  ctx.reference_ucs = c.dem.material.reference_ucs;
+  ctx.reference_ucs = c.ucs > 0 ? c.ucs : c.dem.material.reference_ucs;
   read_protocol(root["protocol"], ctx, line_of(root), c);
   return c;
 }

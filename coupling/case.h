@@ -55,6 +55,7 @@ struct Case {
   std::string material_name;
   std::filesystem::path material_file;  // empty when the material is inline
   std::vector<StageSpec> stages;
+  double ucs = 0;  // Pa, what "0.7 UCS" in this case's protocol means; 0: the material's reference_ucs
   dem::Config dem;
   fem::Config fem;
   // "<key.path>" -> text as written, for values given as UCS fractions (kept as comments in the resolved

@@ -14,7 +14,7 @@ const std::vector<Unit> kDimensionless = {};
 const std::vector<Unit> kLength = {{"m", 1}, {"mm", 1e-3}, {"cm", 1e-2}, {"um", 1e-6}, {"km", 1e3}};
 const std::vector<Unit> kStress = {{"Pa", 1}, {"kPa", 1e3}, {"MPa", 1e6}, {"GPa", 1e9}};
 const std::vector<Unit> kStressOrUcs = {{"Pa", 1}, {"kPa", 1e3}, {"MPa", 1e6}, {"GPa", 1e9}, {"UCS", 0}};
-const std::vector<Unit> kTime = {{"s", 1}, {"ms", 1e-3}, {"min", 60}, {"h", 3600}, {"d", 86400}};
+const std::vector<Unit> kTime = {{"s", 1}, {"ms", 1e-3}, {"min", 60}, {"h", 3600}, {"d", 86400}, {"yr", 31557600}};
 const std::vector<Unit> kStrainRate = {{"1/s", 1}, {"1/min", 1.0 / 60}, {"1/h", 1.0 / 3600},
                                        {"1/d", 1.0 / 86400}};
 const std::vector<Unit> kStressRate = {{"Pa/s", 1}, {"kPa/s", 1e3}, {"MPa/s", 1e6}, {"MPa/min", 1e6 / 60},

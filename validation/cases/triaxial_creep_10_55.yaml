@@ -1,4 +1,5 @@
-# Triaxial creep (seed section 4, series B): sigma_3 = 10 MPa, sigma_1 = 55 MPa held until failure.
+# Triaxial creep (seed section 4, series B): sigma_3 = 10 MPa by the servo lateral wall, sigma_1 = 55 MPa
+# held until failure. A sigma_1 above the specimen's triaxial strength fails during the ramp (reported).
 #   rockcreep run validation/cases/triaxial_creep_10_55.yaml --out runs/triaxial_creep_10_55
 name: triaxial_creep_10_55
 engine: dem
@@ -6,7 +7,9 @@ specimen: {diameter: 50 mm, height: 100 mm, seed: 1}
 material: ../materials/xu2024_sandstone.yaml
 protocol:
   - confine: {pressure: 10 MPa}
-  - ramp: {axial_stress: 55 MPa, rate: 1 MPa/s}
-  - hold: {until: failure, max_duration: 30 d}
+  - ramp: {axial_stress: 55 MPa}
+  - hold: {until: failure, max_duration: 1000 yr}
+dem:
+  solver: {creep_scheme: fast}
 output:
   snapshots: 5
