@@ -78,6 +78,7 @@ struct Solver {
   std::string creep_scheme = "reference";   // PSC creep loop, by name (dem/creep.h): reference | fast
   int creep_max_equilibrium_steps = 50000;  // not in equilibrium after this many steps -> failure
   double creep_fixed_step = 0;              // s; > 0: a fixed creep step instead of the scheme's choice
+  double ramp_strain_rate = 0.5;  // 1/s of mechanical time: paces stress ramps and unloads (quasi-static)
 };
 
 // One stage of the loading programme.

@@ -333,10 +333,13 @@ class Simulation {
 
   void load_stress(const Stage &st) {
     // Quasi-static stress ramp: the platen servo target moves linearly to the target over the mechanical
-    // time that a platen strain rate of axial_strain_rate would need on a specimen of modulus E*, then holds.
+    // time that a platen strain rate of Solver::ramp_strain_rate would need on a specimen of modulus E*, then
+    // holds. (The stage's stress rate is lab time; mechanical time in the DEM only has to be quasi-static:
+    // 0.5/s moves the UCS by < 0.1% against 0.25/s.)
     Walls &w = engine_.walls();
     const double from = axial_stress(), to = st.target_axial_stress;
-    const double ramp_time = std::fabs(to - from) / (cfg_.material.contact_modulus * st.axial_strain_rate);
+    const double ramp_time =
+        std::fabs(to - from) / (cfg_.material.contact_modulus * cfg_.solver.ramp_strain_rate);
     const auto ramp_steps =
         std::max<std::int64_t>(1000, static_cast<std::int64_t>(ramp_time / engine_.timestep()));
     w.lateral_servo = {w.lateral.active, sigma3_};
@@ -516,6 +519,8 @@ void validate(const Config &c) {
   require(v.servo_max_velocity > 0, "dem.solver.servo_max_velocity", "> 0 m/s", v.servo_max_velocity);
   require(v.creep_max_equilibrium_steps >= 100, "dem.solver.creep_max_equilibrium_steps", ">= 100",
           v.creep_max_equilibrium_steps);
+  require(v.ramp_strain_rate > 0 && v.ramp_strain_rate <= 10, "dem.solver.ramp_strain_rate",
+          "in (0, 10] 1/s of mechanical time", v.ramp_strain_rate);
   {
     const auto names = creep_scheme_names();
     if (std::find(names.begin(), names.end(), v.creep_scheme) == names.end()) {
