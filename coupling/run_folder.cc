@@ -209,6 +209,17 @@ std::string summary_json(const RunSummary &s) {
     j.field("secondary_axial_strain_rate_per_s", r.secondary_axial_strain_rate);
     j.field("min_lateral_strain_rate_per_s", r.min_lateral_strain_rate);
     j.field("secondary_lateral_strain_rate_per_s", r.secondary_lateral_strain_rate);
+    // Cracks of the hold that failed vs normalised creep time (seed Fig. 13); the last point includes
+    // the collapse.
+    j.field("creep_cracks_before_collapse", r.creep_cracks_before_collapse);
+    j.key("crack_growth");
+    j.begin_array();
+    for (const auto &g : r.crack_growth) {
+      j.begin_object();
+      j.field("t_over_tf", g.fraction).field("tensile", g.tensile).field("shear", g.shear);
+      j.end_object();
+    }
+    j.end_array();
     j.field("creep_steps", r.creep_steps);
     j.field("creep_mechanical_steps", r.creep_mechanical_steps);
     j.field("steps", r.steps);

@@ -60,4 +60,30 @@ CreepRates creep_rates(const std::vector<HistorySample> &samples, int stage, dou
   return r;
 }
 
+std::vector<CrackGrowthPoint> crack_growth(const std::vector<HistorySample> &samples, int stage, double t_f,
+                                           int n, std::int64_t *before_collapse) {
+  std::vector<const HistorySample *> s;
+  for (const auto &h : samples)
+    if (h.stage == stage) s.push_back(&h);
+  std::vector<CrackGrowthPoint> g;
+  if (s.empty() || !(t_f > 0) || n < 1) return g;
+  const HistorySample &first = *s.front();
+  const double t0 = first.creep_time;
+  std::size_t i = 0;  // samples are in time order
+  for (int k = 0; k <= n; ++k) {
+    const double f = static_cast<double>(k) / n;
+    const double t = k == n ? std::numeric_limits<double>::infinity() : f * t_f;
+    while (i + 1 < s.size() && s[i + 1]->creep_time - t0 <= t) ++i;
+    g.push_back({f, s[i]->cracks_tensile - first.cracks_tensile, s[i]->cracks_shear - first.cracks_shear});
+  }
+  if (before_collapse) {
+    *before_collapse = 0;
+    for (const auto *h : s)
+      if (h->creep_time - t0 < t_f)
+        *before_collapse =
+            (h->cracks_tensile + h->cracks_shear) - (first.cracks_tensile + first.cracks_shear);
+  }
+  return g;
+}
+
 }  // namespace rockcreep::dem

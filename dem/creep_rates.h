@@ -23,4 +23,11 @@ struct CreepRates {
 
 CreepRates creep_rates(const std::vector<HistorySample> &samples, int stage, double window_fraction = 0.05);
 
+// Crack growth of a hold stage that failed at creep time t_f (from the stage's start): for each fraction
+// f = 0, 1/n, ..., 1 the cracks formed since the stage's first sample, as of its last sample at creep time
+// <= f t_f. The collapse happens at t_f (creep time stands still while equilibrium is being lost), so the
+// point f = 1 includes it; `before_collapse` receives the count of the last sample before t_f.
+std::vector<CrackGrowthPoint> crack_growth(const std::vector<HistorySample> &samples, int stage, double t_f,
+                                           int n = 20, std::int64_t *before_collapse = nullptr);
+
 }  // namespace rockcreep::dem

@@ -55,6 +55,12 @@ struct Snapshot {
 
 enum class RunStatus { Completed, Failed, Stable, TimeLimit, Stopped };
 
+// Cracks formed in a hold stage that failed, counted from the stage's start, at creep time t = f t_f.
+struct CrackGrowthPoint {
+  double fraction = 0;  // t / t_f
+  std::int64_t tensile = 0, shear = 0;
+};
+
 struct Result {
   RunStatus status = RunStatus::Completed;
   // Specimen
@@ -77,6 +83,10 @@ struct Result {
   // Strain rates of the last hold stage (dem/creep_rates.h), 1/s; lateral of |lateral strain|
   double min_axial_strain_rate = 0, secondary_axial_strain_rate = 0;
   double min_lateral_strain_rate = 0, secondary_lateral_strain_rate = 0;
+  // Crack growth of the hold that failed vs t/t_f = 0, 0.05, ..., 1 (dem/creep_rates.h); empty if none
+  // failed. The point at 1 includes the collapse (the equilibration that did not converge).
+  std::vector<CrackGrowthPoint> crack_growth;
+  std::int64_t creep_cracks_before_collapse = 0;  // cracks of that hold before the collapse
   // Cracks
   std::int64_t cracks_tensile = 0, cracks_shear = 0;
   // Cost

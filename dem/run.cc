@@ -409,7 +409,12 @@ class Simulation {
         rates.min_axial, rates.secondary_axial, rates.min_lateral, rates.secondary_lateral));
     result_.creep_steps += out.creep_steps;
     result_.creep_mechanical_steps += out.mechanical_steps;
-    if (out.status == RunStatus::Failed) result_.time_to_failure = out.elapsed;
+    if (out.status == RunStatus::Failed) {
+      result_.time_to_failure = out.elapsed;
+      result_.crack_growth =
+          crack_growth(std::vector<HistorySample>(samples_.begin() + first_sample, samples_.end()), stage_,
+                       out.elapsed, 20, &result_.creep_cracks_before_collapse);
+    }
     result_.status = out.status;  // the run's status is that of its last hold
     log(std::string("hold done (") + to_string(out.status) +
         format(

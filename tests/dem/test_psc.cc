@@ -158,3 +158,41 @@ TEST(CreepRates, LinearAndParabolicStrainHistories) {
     EXPECT_NEAR(r.min_axial, expected_min, 0.05 * k);
   }
 }
+
+TEST(CreepRates, CrackGrowthAgainstNormalisedTime) {
+  // A hold from creep time 1e5 s failing at t_f = 1e6 s: one tensile crack per 1e4 s (100 before the
+  // collapse), then 400 shear cracks in the collapse at t_f (same creep time). Crack counts of earlier
+  // stages (30 tensile, 7 shear) are subtracted.
+  const double t0 = 1e5, tf = 1e6;
+  std::vector<HistorySample> s;
+  HistorySample other;
+  other.stage = 0;
+  other.cracks_tensile = 30;
+  s.push_back(other);
+  for (int i = 0; i <= 100; ++i) {
+    HistorySample h;
+    h.stage = 1;
+    h.creep_time = t0 + i * 1e4;
+    h.cracks_tensile = 30 + i;
+    h.cracks_shear = 7;
+    s.push_back(h);
+  }
+  HistorySample collapse = s.back();
+  collapse.cracks_shear += 400;
+  s.push_back(collapse);
+  // The last sample (index 101) sits at t_f - 0: it is part of the pre-collapse history only if < t_f.
+  s[s.size() - 2].creep_time = t0 + tf - 1.0;
+  std::int64_t before = -1;
+  const auto g = crack_growth(s, 1, tf, 20, &before);
+  ASSERT_EQ(g.size(), 21u);
+  EXPECT_DOUBLE_EQ(g[0].fraction, 0.0);
+  EXPECT_EQ(g[0].tensile, 0);
+  EXPECT_EQ(g[10].tensile, 50);  // t = 0.5 t_f
+  EXPECT_EQ(g[10].shear, 0);
+  EXPECT_EQ(g[19].tensile, 95);
+  EXPECT_DOUBLE_EQ(g[20].fraction, 1.0);
+  EXPECT_EQ(g[20].tensile, 100);
+  EXPECT_EQ(g[20].shear, 400);
+  EXPECT_EQ(before, 100);
+  EXPECT_TRUE(crack_growth(s, 1, 0.0).empty());  // no failure, no table
+}
