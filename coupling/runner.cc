@@ -55,6 +55,15 @@ Engines Engines::builtin() {
 #ifdef ROCKCREEP_HAVE_FEM
   e.fem_validate = fem_guard([](const fem::Config &c) { fem::validate(c); });
   e.fem_run = fem_guard([](const fem::Config &c, fem::Observer &o) { return fem::run(c, o); });
+  e.fem_world = [] {
+    const fem::World w = fem::world();
+    FemWorld f;
+    f.rank = w.rank;
+    f.size = w.size;
+    f.broadcast_from_root = [](bool v) { return fem::broadcast_from_root(v); };
+    f.abort = [](int code) { fem::abort_world(code); };
+    return f;
+  };
 #endif
   return e;
 }
@@ -181,12 +190,59 @@ class FemRecorder : public fem::Observer {
   std::int64_t samples_ = 0;
 };
 
+// A rank other than 0 of a multi-rank FEM run: no files, the same field stem (field output is collective),
+// its own stop flag (the FEM reduces stop requests over the ranks).
+class FemFollower : public fem::Observer {
+ public:
+  FemFollower(std::string field_stem, const std::atomic<bool> *stop)
+      : field_stem_(std::move(field_stem)), stop_(stop) {}
+  std::string field_output_stem() override { return field_stem_; }
+  bool stop_requested() override { return stop_ && stop_->load(); }
+
+ private:
+  std::string field_stem_;
+  const std::atomic<bool> *stop_;
+};
+
+// Rank 0 tells the other ranks once whether the FEM run goes ahead: when it starts the FEM, or (no) when
+// it leaves run_case without reaching it, by return or by exception.
+class FemGate {
+ public:
+  explicit FemGate(const FemWorld &world) : world_(world) {}
+  ~FemGate() {
+    if (!told_ && world_.size > 1) world_.broadcast_from_root(false);
+  }
+  void open() {
+    if (!told_ && world_.size > 1) world_.broadcast_from_root(true);
+    told_ = opened_ = true;
+  }
+  bool opened() const { return opened_; }
+
+ private:
+  const FemWorld &world_;
+  bool told_ = false, opened_ = false;
+};
+
+RunOutcome follow_fem_run(const Case &c, const Engines &engines, const RunOptions &opts,
+                          const FemWorld &world) {
+  RunOutcome outcome;
+  if (!world.broadcast_from_root(false)) return outcome;
+  FemFollower follower((opts.out / "fem_fields").string(), opts.stop);
+  const fem::Result r = engines.fem_run(c.fem, follower);
+  outcome.summary.fem = r;
+  outcome.exit_status = r.status == fem::RunStatus::Stopped ? 1 : 0;
+  return outcome;
+}
+
 }  // namespace
 
 // ---- run ---------------------------------------------------------------------------------------------
 
 RunOutcome run_case(const Case &c, const Engines &engines, const RunOptions &opts) {
   validate_case(c, engines);
+  const FemWorld world = runs_fem(c.engine) && engines.fem_world ? engines.fem_world() : FemWorld{};
+  if (world.rank != 0) return follow_fem_run(c, engines, opts, world);
+  FemGate gate(world);
   check_out_dir(opts.out, opts.overwrite);
 
   const double start = wall_now();
@@ -227,6 +283,8 @@ RunOutcome run_case(const Case &c, const Engines &engines, const RunOptions &opt
     const bool stopped_in_dem = summary.dem && summary.dem->status == dem::RunStatus::Stopped;
     if (runs_fem(c.engine) && !stopped_in_dem) {
       FemRecorder recorder(*histories, folder.file("fem_fields").string(), *log, opts.stop);
+      if (world.size > 1) log->write("fem: " + std::to_string(world.size) + " MPI ranks");
+      gate.open();
       const fem::Result r = engines.fem_run(c.fem, recorder);
       summary.fem = r;
       summary.fem_samples = recorder.samples();
@@ -273,6 +331,8 @@ RunOutcome run_case(const Case &c, const Engines &engines, const RunOptions &opt
   std::snprintf(wall, sizeof wall, "%.3f", summary.wall_time);
   log->write("status: " + summary.status + ", wall time " + wall + " s");
   log->commit();
+  // An error on rank 0 during a multi-rank FEM run leaves the other ranks waiting in a collective.
+  if (summary.status == "error" && gate.opened() && world.size > 1) world.abort(outcome.exit_status);
   return outcome;
 }
 

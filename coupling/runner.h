@@ -21,6 +21,15 @@ struct EngineConfigError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The FEM's MPI world (fem::world()): under `mpirun -np N rockcreep run ...` every rank runs the FEM and
+// rank 0 alone writes the run folder. One rank, and no functions, when the FEM is not built.
+struct FemWorld {
+  int rank = 0;
+  int size = 1;
+  std::function<bool(bool)> broadcast_from_root;  // rank 0's value on every rank (collective)
+  std::function<void(int)> abort;                 // ends every rank with this exit status
+};
+
 // The engine entry points, replaceable so that tests can drive the writers with synthetic data.
 // Validators and runners signal a configuration they reject by throwing EngineConfigError (builtin()
 // converts dem::ConfigError and fem::ConfigError). The FEM members are empty when the FEM is not built.
@@ -30,6 +39,7 @@ struct Engines {
   std::function<dem::Result(const dem::Config &, dem::Observer &)> dem_run;
   std::function<void(const fem::Config &)> fem_validate;
   std::function<fem::Result(const fem::Config &, fem::Observer &)> fem_run;
+  std::function<FemWorld()> fem_world;  // called once per FEM run; empty: a single rank
 
   static Engines builtin();  // dem/run.h and (with ROCKCREEP_HAVE_FEM) fem/run.h
   static bool fem_built();
@@ -54,7 +64,8 @@ void validate_case(const Case &c, const Engines &engines);
 // Validates, then runs into opts.out. Bad input (CaseError, UsageError, EngineConfigError) is thrown
 // before anything is written (an EngineConfigError thrown by a running engine removes what was
 // written). Runtime failures are caught: run.log and summary.json say what happened, streams stay as
-// .part files, exit_status is 1.
+// .part files, exit_status is 1. With an FEM world of several ranks, ranks other than 0 write nothing and
+// only take part in the FEM run (if rank 0 does not reach it, they return at once with exit_status 0).
 RunOutcome run_case(const Case &c, const Engines &engines, const RunOptions &opts);
 
 // Generates the case's packing with the DEM and writes it to `out` (.csv, .h5 or .hdf5).

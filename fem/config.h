@@ -65,7 +65,7 @@ struct Stage {
 
 struct Solver {
   double initial_timestep = 1.0;          // s
-  double max_timestep = 3600.0;           // s
+  double max_timestep = 86400.0;          // s (1 d: slow creep under a low stress takes big steps)
   double max_inelastic_increment = 1e-4;  // cap on the equivalent inelastic strain per step
   double max_damage_increment = 0.02;     // cap on the damage increment per step
   double newton_tolerance = 1e-8;         // relative residual

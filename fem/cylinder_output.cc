@@ -60,25 +60,40 @@ Measurements CylinderProblem::measure(const AssemblyStats &stats) const {
   return m;
 }
 
-// Displacement plus cell averages of damage, equivalent stress, axial stress and viscoplastic strain.
-// Written to a temporary name and renamed once complete, so that a killed run leaves no file that looks
-// whole.
+// Fields for ParaView: the displacement (nodal), and cell averages over the quadrature points of the
+// damage, the equivalent stress, the viscoplastic strain, and the six components of the stress and of the
+// total strain. Stress and strain follow the rock-mechanics signs (compression and shortening positive:
+// stress_xx = -sigma_xx, strain_xx = -epsilon_xx); x is the axis. Written to a temporary name and renamed
+// once complete, so that a killed run leaves no file that looks whole.
 void CylinderProblem::output_results(const std::string &stem, unsigned index, double time) {
+  static const char *const component_names[6] = {"xx", "yy", "zz", "xy", "xz", "yz"};
+  static const unsigned component_index[6][2] = {{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}};
   const unsigned n_q = quadrature_.size();
-  Vector<float> damage(triangulation_.n_active_cells()), seq(damage.size()), sxx(damage.size()),
-      gamma(damage.size());
-  for (const auto &cell : triangulation_.active_cell_iterators()) {
+  const std::size_t n_cells = triangulation_.n_active_cells();
+  Vector<float> damage(n_cells), seq(n_cells), sxx(n_cells), gamma(n_cells);
+  std::vector<Vector<float>> stress(6, Vector<float>(n_cells)), strain(6, Vector<float>(n_cells));
+  FEValues<3> fe_values(mapping_, fe_, quadrature_, update_gradients);
+  const FEValuesExtractors::Vector displacement(0);
+  std::vector<SymmetricTensor<2, 3>> eps(n_q);
+  for (const auto &cell : dof_handler_.active_cell_iterators()) {
     if (!cell->is_locally_owned()) continue;
+    fe_values.reinit(cell);
+    fe_values[displacement].get_function_symmetric_gradients(solution_ghosted_, eps);
     const auto history = quadrature_point_history_.get_data(cell);
-    double d = 0, s = 0, x = 0, g = 0;
+    double d = 0, s = 0, x = 0, g = 0, sig[6] = {0, 0, 0, 0, 0, 0}, e[6] = {0, 0, 0, 0, 0, 0};
     for (unsigned q = 0; q < n_q; ++q) {
       d += history[q]->old_state.damage;
       s += history[q]->equivalent_stress;
       x += -history[q]->stress[0][0];
       g += history[q]->old_state.accumulated_viscoplastic_strain;
+      for (unsigned c = 0; c < 6; ++c) {
+        sig[c] -= history[q]->stress[component_index[c][0]][component_index[c][1]];
+        e[c] -= eps[q][component_index[c][0]][component_index[c][1]];
+      }
     }
-    const auto c = cell->active_cell_index();
-    damage[c] = d / n_q, seq[c] = s / n_q, sxx[c] = x / n_q, gamma[c] = g / n_q;
+    const auto i = cell->active_cell_index();
+    damage[i] = d / n_q, seq[i] = s / n_q, sxx[i] = x / n_q, gamma[i] = g / n_q;
+    for (unsigned c = 0; c < 6; ++c) stress[c][i] = sig[c] / n_q, strain[c][i] = e[c] / n_q;
   }
   DataOut<3> data_out;
   data_out.attach_dof_handler(dof_handler_);
@@ -90,6 +105,10 @@ void CylinderProblem::output_results(const std::string &stem, unsigned index, do
   data_out.add_data_vector(seq, "equivalent_stress");
   data_out.add_data_vector(sxx, "axial_stress");
   data_out.add_data_vector(gamma, "viscoplastic_strain");
+  for (unsigned c = 0; c < 6; ++c) {
+    data_out.add_data_vector(stress[c], std::string("stress_") + component_names[c]);
+    data_out.add_data_vector(strain[c], std::string("strain_") + component_names[c]);
+  }
   data_out.build_patches(mapping_, config_.mesh.degree);
 
   std::ostringstream name;

@@ -12,8 +12,8 @@
 
 #include "fem/cylinder.h"
 #include "fem/cylinder_problem.h"
-#include "fem/history_stats.h"
 #include "fem/protocol.h"
+#include "fem/stage_monitor.h"
 
 namespace rockcreep::fem {
 
@@ -63,11 +63,11 @@ Result CylinderProblem::run() {
     const StagePlan plan = plan_stage(stage, loads.sigma1, loads.sigma3, m.axial_strain);
     const double t0 = t, platen0 = m.platen_displacement;
     if (stage.kind == StageKind::Hold || plan.ramp) dt = sv.initial_timestep;
-    double peak = 0;
-    std::vector<double> hold_t{t}, hold_a{m.axial_strain}, hold_l{m.lateral_strain};
+    StageMonitor monitor(stage, plan, sv, t0, m.axial_strain, m.lateral_strain);
     observer_.on_message("fem: stage " + std::to_string(si) + " (" + stage.name + ")");
 
-    while (t - t0 < plan.duration * (1 - 1e-12)) {
+    StageEnd end = StageEnd::Continue;
+    while (end == StageEnd::Continue && t - t0 < plan.duration * (1 - 1e-12)) {
       double h = std::min({dt, sv.max_timestep, t0 + plan.duration - t});
       if (plan.ramp) h = std::min(h, plan.duration / sv.min_steps_per_ramp);
       bool at_time_limit = false;
@@ -89,11 +89,8 @@ Result CylinderProblem::run() {
                                ")");
         if (dt < sv.min_timestep) {
           // No equilibrium even with the smallest step: the specimen has failed (loss of stability).
-          result.status = RunStatus::Failed;
-          if (stage.kind == StageKind::Hold) result.time_to_failure = t - t0;
+          end = monitor.fail(t, result);
           observer_.on_message("fem: no equilibrium at t = " + std::to_string(t) + " s: failure");
-          stop = true;
-          break;
         }
         continue;
       }
@@ -105,49 +102,25 @@ Result CylinderProblem::run() {
       loads = next;
       if (plan.strain_control) loads.sigma1 = m.axial_stress;
       emit_sample(step, t, static_cast<int>(si), loads, m);
-      hold_t.push_back(t), hold_a.push_back(m.axial_strain), hold_l.push_back(m.lateral_strain);
       if (!stem.empty() && sv.field_output_every > 0 && step % sv.field_output_every == 0)
         output_results(stem, output_index_++, t);
 
-      if (stats.failed || stats.max_viscoplastic_increment > sv.failure_strain_rate * h) {
-        result.status = RunStatus::Failed;
-        if (stage.kind == StageKind::Hold) result.time_to_failure = t - t0;
+      StepOutcome o;
+      o.time = t, o.dt = h;
+      o.axial_stress = m.axial_stress, o.axial_strain = m.axial_strain, o.lateral_strain = m.lateral_strain;
+      o.failed = stats.failed || stats.max_viscoplastic_increment > sv.failure_strain_rate * h;
+      o.inelastic_rate = stats.max_inelastic_increment / h;
+      o.damage_growing = stats.max_damage_increment > 0;
+      // Every rank must take the same decision: a stop request on any rank stops all.
+      o.stop_requested = Utilities::MPI::max(observer_.stop_requested() ? 1 : 0, comm_) == 1;
+      o.at_time_limit = at_time_limit;
+      end = monitor.after_step(o, result);
+      if (end == StageEnd::Failed)
         observer_.on_message("fem: critical damage or runaway creep at t = " + std::to_string(t) + " s");
-        stop = true;
-        break;
-      }
-      if (plan.strain_control) {
-        peak = std::max(peak, m.axial_stress);
-        result.peak_axial_stress = std::max(result.peak_axial_stress, m.axial_stress);
-        if (peak > 0 && m.axial_stress < stage.post_peak_fraction * peak) break;
-      }
-      if (stage.kind == StageKind::Hold && !std::isfinite(plan.duration) && stats.max_damage_increment == 0) {
-        const double n = hold_t.size();
-        const double rate = std::abs(hold_a[n - 1] - hold_a[n - 2]) / h;
-        if (rate < sv.stable_strain_rate && stats.max_inelastic_increment / h < sv.stable_strain_rate) {
-          result.status = RunStatus::Stable;
-          break;
-        }
-      }
-      if (observer_.stop_requested()) {
-        result.status = RunStatus::Stopped;
-        stop = true;
-        break;
-      }
-      if (at_time_limit) {
-        result.status = RunStatus::TimeLimit;
-        stop = true;
-        break;
-      }
       dt = h * std::min(2.0, 0.9 / std::max(ratio, 0.45));
     }
-    if (stage.kind == StageKind::Hold) {
-      const CreepRates r = creep_rates(hold_t, hold_a, hold_l);
-      result.min_axial_strain_rate = r.min_axial;
-      result.secondary_axial_strain_rate = r.secondary_axial;
-      result.min_lateral_strain_rate = r.min_lateral;
-      result.secondary_lateral_strain_rate = r.secondary_lateral;
-    }
+    stop = ends_run(end);
+    monitor.finish(result);
     if (!stem.empty()) output_results(stem, output_index_++, t);
   }
   result.steps = step;

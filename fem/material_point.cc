@@ -12,10 +12,10 @@
 #include <string>
 #include <vector>
 
-#include "fem/history_stats.h"
 #include "fem/law.h"
 #include "fem/protocol.h"
 #include "fem/run.h"
+#include "fem/stage_monitor.h"
 
 namespace rockcreep::fem {
 
@@ -163,16 +163,14 @@ Result run_material_point(const Config &config, Observer &observer, const Materi
     check(ARKStepSetStopTime(mem, t_end), "ARKStepSetStopTime");
     check(ARKStepRootInit(mem, 2, failure_root), "ARKStepRootInit");
 
-    double peak = 0;
-    std::vector<double> ht{t}, ha{strain_now}, hl{sample_of(law, yp, t, 0, 0).lateral_strain};
-    while (true) {
+    StageMonitor monitor(stage, ctx.plan, sv, t0, strain_now, sample_of(law, yp, t, 0, 0).lateral_strain);
+    StageEnd end = StageEnd::Continue;
+    while (end == StageEnd::Continue) {
       sunrealtype tr = t;
       const int flag = ARKStepEvolve(mem, t_end, y, &tr, ARK_ONE_STEP);
       if (flag < 0) {
         // The integrator cannot follow the acceleration any further: report as failure.
-        result.status = RunStatus::Failed;
-        if (stage.kind == StageKind::Hold) result.time_to_failure = t - t0;
-        stop = true;
+        end = monitor.fail(t, result);
         break;
       }
       const double h = tr - t;
@@ -181,47 +179,20 @@ Result run_material_point(const Config &config, Observer &observer, const Materi
       yp = N_VGetArrayPointer(y);
       const HistorySample s = sample_of(law, yp, t, static_cast<int>(si), step);
       observer.on_sample(s);
-      ht.push_back(t), ha.push_back(s.axial_strain), hl.push_back(s.lateral_strain);
-      if (flag == ARK_ROOT_RETURN) {
-        result.status = RunStatus::Failed;
-        if (stage.kind == StageKind::Hold) result.time_to_failure = t - t0;
-        stop = true;
-        break;
-      }
-      if (ctx.plan.strain_control) {
-        peak = std::max(peak, s.axial_stress);
-        result.peak_axial_stress = std::max(result.peak_axial_stress, s.axial_stress);
-        if (peak > 0 && s.axial_stress < stage.post_peak_fraction * peak) break;
-      }
-      if (stage.kind == StageKind::Hold && !std::isfinite(ctx.plan.duration) && h > 0) {
-        const std::size_t n = ha.size();
-        LawRates r = law.rates(effective_stress(yp), state_of(yp));
-        if (std::abs(ha[n - 1] - ha[n - 2]) / h < sv.stable_strain_rate && r.damage == 0 &&
-            r.accumulated_viscoplastic_strain < sv.stable_strain_rate) {
-          result.status = RunStatus::Stable;
-          break;
-        }
-      }
-      if (observer.stop_requested()) {
-        result.status = RunStatus::Stopped;
-        stop = true;
-        break;
-      }
-      if (t >= t_end) {
-        if (t_end >= sv.max_time && t0 + ctx.plan.duration > sv.max_time) {
-          result.status = RunStatus::TimeLimit;
-          stop = true;
-        }
-        break;
-      }
+      const LawRates r = law.rates(effective_stress(yp), state_of(yp));
+      StepOutcome o;
+      o.time = t, o.dt = h;
+      o.axial_stress = s.axial_stress, o.axial_strain = s.axial_strain, o.lateral_strain = s.lateral_strain;
+      o.failed = flag == ARK_ROOT_RETURN;
+      o.inelastic_rate = r.accumulated_viscoplastic_strain;
+      o.damage_growing = r.damage > 0;
+      o.stop_requested = observer.stop_requested();
+      o.at_time_limit = t >= t_end && t_end >= sv.max_time && t0 + ctx.plan.duration > sv.max_time;
+      end = monitor.after_step(o, result);
+      if (end == StageEnd::Continue && t >= t_end) end = StageEnd::NextStage;
     }
-    if (stage.kind == StageKind::Hold) {
-      const CreepRates r = creep_rates(ht, ha, hl);
-      result.min_axial_strain_rate = r.min_axial;
-      result.secondary_axial_strain_rate = r.secondary_axial;
-      result.min_lateral_strain_rate = r.min_lateral;
-      result.secondary_lateral_strain_rate = r.secondary_lateral;
-    }
+    stop = ends_run(end);
+    monitor.finish(result);
     ARKStepFree(&mem);
   }
   SUNLinSolFree(LS);

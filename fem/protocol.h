@@ -11,8 +11,9 @@ namespace rockcreep::fem {
 // What one stage does to the specimen, as functions of the time tau since the stage started.
 // Confine ramps sigma3 to the stage's confining pressure and sigma1 by the same amount (hydrostatic).
 // LoadStress and Unload ramp sigma1 linearly at stress_rate. Hold puts sigma1 at target_axial_stress
-// (or keeps the current sigma1 when the target is 0) for `duration`. LoadStrain moves the platen at
-// axial_strain_rate. In every stage but Confine, sigma3 is the stage's confining_pressure from its start.
+// (or keeps the current sigma1 when the target is 0) for `duration` (a hold until failure ends earlier
+// when the specimen fails; its duration, infinite by default, is its time limit). LoadStrain moves the platen
+// at axial_strain_rate. In every stage but Confine, sigma3 is the stage's confining_pressure from its start.
 struct StagePlan {
   StageKind kind = StageKind::Hold;
   double duration = 0;                      // s; infinity for a hold until failure or stability
@@ -60,7 +61,7 @@ inline StagePlan plan_stage(const Stage &stage, double sigma1, double sigma3, do
     case StageKind::Hold:
       p.sigma3_start = stage.confining_pressure;
       if (stage.target_axial_stress > 0) p.sigma1_start = p.sigma1_end = stage.target_axial_stress;
-      p.duration = stage.until_failure ? std::numeric_limits<double>::infinity() : stage.duration;
+      p.duration = stage.duration;  // infinite for a hold until failure without a time limit
       break;
     case StageKind::LoadStrain:
       p.sigma3_start = stage.confining_pressure;

@@ -27,4 +27,19 @@ void validate(const Config &config);
 // Reports samples through observer; returns the headline numbers.
 Result run(const Config &config, Observer &observer);
 
+// MPI_COMM_WORLD as run() uses it, for a program that runs the FEM on several ranks (mpirun -np N):
+// every rank calls run() with the same configuration; rank 0 alone should write files (the field output
+// is collective: every rank's observer must return the same field_output_stem()).
+struct World {
+  int rank = 0;  // this process in MPI_COMM_WORLD
+  int size = 1;  // number of ranks
+};
+// Initialises MPI and PETSc as run() does (once), then returns this rank and the world size.
+World world();
+// Rank 0's `value` on every rank (collective over MPI_COMM_WORLD): how rank 0 tells the others whether
+// it goes ahead.
+bool broadcast_from_root(bool value);
+// Ends every rank at once (MPI_Abort): for an error on one rank that the others cannot see.
+[[noreturn]] void abort_world(int exit_code);
+
 }  // namespace rockcreep::fem

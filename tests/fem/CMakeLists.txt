@@ -1,10 +1,26 @@
 # Default (unit) FEM tests: coarse meshes, under a minute in Release.
 rockcreep_add_test(NAME test_fem
   SOURCES test_validate.cc test_law.cc test_material_point.cc test_cylinder_elastic.cc
+          test_cylinder_physics.cc
   LIBS rockcreep_fem)
-# Longer physics checks (3D creep to failure against the 0-D driver): ctest -L long.
+# The FEM through the rockcreep executable: 1 against 2 MPI ranks, field output read back.
+rockcreep_add_test(NAME test_fem_cli
+  SOURCES test_fem_cli.cc
+  LIBS rockcreep_coupling)
+target_compile_definitions(test_fem_cli PRIVATE
+  ROCKCREEP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  ROCKCREEP_TEST_BINARY_DIR="${PROJECT_BINARY_DIR}")
+add_dependencies(test_fem_cli rockcreep)
+# Longer physics checks (3D creep to failure against the 0-D driver, mesh convergence): ctest -L long.
 rockcreep_add_test(NAME test_fem_long
-  SOURCES test_cylinder_creep.cc
+  SOURCES test_cylinder_creep.cc test_mesh_convergence.cc
   LIBS rockcreep_fem
   LABELS long
-  TIMEOUT 900)
+  TIMEOUT 1800)
+# The 2-rank test needs both cores to itself: ranks that wait for each other in every collective crawl
+# when a second test shares the cores (ctest -j2). gtest_discover_tests defines the tests at ctest time,
+# so the property is set by a file included after the discovered list.
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/test_fem_cli_properties.cmake
+  "set_tests_properties(test_fem_cli.fem_Cli.TwoRanksMatchOneRank PROPERTIES PROCESSORS 2)\n")
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES
+  ${CMAKE_CURRENT_BINARY_DIR}/test_fem_cli_properties.cmake)

@@ -24,6 +24,34 @@ inline Material elastic_material() {
   return m;
 }
 
+// A fast creep law for tests: Norton-type power law and strong Kachanov damage, so that a hold at 0.8 of
+// the reference UCS fails within hours and a constant-strain-rate test at 1e-5/s softens after a peak.
+inline Material fast_creep_material() {
+  Material m;
+  m.stress_law = CreepStressLaw::Power;
+  m.creep_rate = 5e-6;
+  m.damage_rate = 0.1;
+  return m;
+}
+
+// A coarse cylinder (40 cells, one refinement: the frictionless-end pins need it): enough for homogeneous
+// (frictionless-end) states, which Q1 represents exactly.
+inline Mesh coarse_mesh() {
+  Mesh m;
+  m.refinements = 1;
+  m.axial_subdivisions = 1;
+  return m;
+}
+
+inline Stage load_strain(double rate, double confining = 0) {
+  Stage s;
+  s.kind = StageKind::LoadStrain;
+  s.name = "compress";
+  s.axial_strain_rate = rate;
+  s.confining_pressure = confining;
+  return s;
+}
+
 inline Stage confine(double pressure, double rate = 1e6) {
   Stage s;
   s.kind = StageKind::Confine;
@@ -50,6 +78,13 @@ inline Stage hold(double duration, double confining = 0, bool until_failure = fa
   s.duration = duration;
   s.until_failure = until_failure;
   s.confining_pressure = confining;
+  return s;
+}
+
+inline Stage unload(double target, double confining = 0, double rate = 1e6) {
+  Stage s = load_stress(target, confining, rate);
+  s.kind = StageKind::Unload;
+  s.name = "unload";
   return s;
 }
 

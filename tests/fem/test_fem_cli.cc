@@ -1,0 +1,224 @@
+// The FEM through the `rockcreep` command line:
+//  - MPI: the same case on 1 and on 2 ranks (mpirun -np 2) gives the same histories within solver
+//    tolerance, and rank 0 alone writes the run folder;
+//  - fields: the XDMF + HDF5 field output, read back with the HDF5 library (from 2 ranks: the same extremes
+//    as from 1), holds the displacement,
+//    strain, stress and damage of a homogeneous uniaxial creep test (checked against the histories and
+//    the applied load).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "coupling/hdf5_table.h"
+
+namespace fs = std::filesystem;
+using rockcreep::coupling::Hdf5Table;
+
+namespace {
+
+// The environment (set by ctest) wins over the paths compiled in.
+fs::path from_env(const char *name, const char *fallback) {
+  const char *env = std::getenv(name);
+  return env ? fs::path(env) : fs::path(fallback);
+}
+fs::path source_dir() { return from_env("ROCKCREEP_SOURCE_DIR", ROCKCREEP_TEST_SOURCE_DIR); }
+fs::path binary_dir() { return from_env("ROCKCREEP_BINARY_DIR", ROCKCREEP_TEST_BINARY_DIR); }
+fs::path data_dir() { return source_dir() / "tests" / "fem" / "data"; }
+std::string quoted(const fs::path &p) { return "'" + p.string() + "'"; }
+
+// OpenMPI refuses root without the first two; --oversubscribe, no core binding and yielding when idle
+// keep 2 ranks usable on a machine whose cores are busy with other work (busy-polling ranks pinned to
+// loaded cores ran 10x slower).
+const char *const kMpirun =
+    "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe --bind-to none --mca "
+    "mpi_yield_when_idle 1";
+
+struct Command {
+  int status = -1;
+  std::string output;
+};
+Command run_command(const std::string &command) {
+  Command r;
+  FILE *pipe = ::popen((command + " 2>&1").c_str(), "r");
+  if (!pipe) return r;
+  std::array<char, 4096> buf;
+  std::size_t n;
+  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
+  const int raw = ::pclose(pipe);
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return r;
+}
+
+std::string read_text(const fs::path &p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A fresh folder per test, removed afterwards.
+struct Scratch {
+  fs::path path;
+  Scratch() {
+    const auto *info = ::testing::UnitTest::GetInstance()->current_test_info();
+    path = binary_dir() / "test_scratch" /
+           (std::string(info->test_suite_name()) + "." + info->name() + "." + std::to_string(::getpid()));
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~Scratch() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+};
+
+// `rockcreep run case --out out` on `ranks` MPI ranks (1: no mpirun, the ordinary command).
+Command rockcreep_run(const fs::path &case_file, const fs::path &out, int ranks) {
+  const std::string exe = quoted(binary_dir() / "rockcreep");
+  const std::string prefix = ranks == 1 ? "" : std::string(kMpirun) + " -np " + std::to_string(ranks) + " ";
+  return run_command(prefix + exe + " run " + quoted(case_file) + " --out " + quoted(out));
+}
+
+// A number from summary.json ("key": value).
+double summary_number(const fs::path &run, const std::string &key) {
+  const std::string text = read_text(run / "summary.json");
+  const auto at = text.find("\"" + key + "\"");
+  if (at == std::string::npos) return std::nan("");
+  return std::strtod(text.c_str() + text.find(':', at) + 1, nullptr);
+}
+
+double rel(double a, double b) { return std::abs(a - b) / std::max(std::abs(b), 1e-300); }
+
+}  // namespace
+
+// Tolerance: Newton stops at a relative residual of 1e-8 and the Krylov solver at 1e-10, so a different
+// partition changes each step's solution by about 1e-8 relative; the adaptive step sizes follow the same
+// path as long as no step-size decision sits on a knife edge. Strains are compared at equal step numbers
+// up to 90% of t_f (beyond it the runaway amplifies any difference), t_f itself within 1e-4.
+TEST(fem_Cli, TwoRanksMatchOneRank) {
+  Scratch dir;
+  const fs::path case_file = data_dir() / "mpi_creep_bonded.yaml";
+  const Command one = rockcreep_run(case_file, dir.path / "np1", 1);
+  ASSERT_EQ(one.status, 0) << one.output;
+  const Command two = rockcreep_run(case_file, dir.path / "np2", 2);
+  ASSERT_EQ(two.status, 0) << two.output;
+
+  EXPECT_NE(read_text(dir.path / "np2" / "run.log").find("fem: 2 MPI ranks"), std::string::npos);
+  // Rank 0 alone wrote the folder: every file is complete (no .part or .tmp left by a second writer).
+  for (const auto &e : fs::directory_iterator(dir.path / "np2")) {
+    const std::string name = e.path().filename().string();
+    EXPECT_EQ(name.find(".part"), std::string::npos) << name;
+    EXPECT_EQ(name.find(".tmp"), std::string::npos) << name;
+  }
+
+  const Hdf5Table a = rockcreep::coupling::read_hdf5_table(dir.path / "np1" / "histories.h5", "fem");
+  const Hdf5Table b = rockcreep::coupling::read_hdf5_table(dir.path / "np2" / "histories.h5", "fem");
+  const double tf1 = summary_number(dir.path / "np1", "fem_time_to_failure_s");
+  const double tf2 = summary_number(dir.path / "np2", "fem_time_to_failure_s");
+  ASSERT_GT(tf1, 0) << read_text(dir.path / "np1" / "summary.json");
+  EXPECT_LT(rel(tf2, tf1), 1e-4) << "t_f: 1 rank " << tf1 << " s, 2 ranks " << tf2 << " s";
+
+  const auto &t = a.data.at("time");
+  const double t_hold = 0.8 * 47.27e6 / 1e6;  // the ramp at 1 MPa/s
+  ASSERT_GT(a.data.at("axial_strain").size(), 20u);
+  ASSERT_EQ(a.data.at("time").size(), b.data.at("time").size()) << "the step sequences differ";
+  const std::size_t n = std::min(a.data.at("time").size(), b.data.at("time").size());
+  double worst = 0;
+  std::size_t compared = 0;
+  for (std::size_t i = 1; i < n && t[i] - t_hold < 0.9 * tf1; ++i) {
+    EXPECT_LT(rel(b.data.at("time")[i], t[i]), 1e-6) << "step " << i;
+    for (const char *column : {"axial_strain", "lateral_strain", "axial_stress", "max_damage"}) {
+      const double x = a.data.at(column)[i], y = b.data.at(column)[i];
+      if (std::abs(x) < 1e-12) continue;
+      worst = std::max(worst, rel(y, x));
+      EXPECT_LT(rel(y, x), 1e-6) << column << " at step " << i << ": " << x << " vs " << y;
+    }
+    ++compared;
+  }
+  EXPECT_GT(compared, 10u);
+  // The fields written by 2 ranks in parallel (parallel HDF5) hold the same extremes as those of 1 rank
+  // (vertices on the partition boundary appear once per rank, so only order-free statistics compare).
+  rockcreep::coupling::hdf5_quiet();
+  for (const char *name : {"damage", "stress_xx", "strain_yy", "displacement"}) {
+    double lo[2], hi[2];
+    for (int k = 0; k < 2; ++k) {
+      const auto file =
+          rockcreep::coupling::open_h5_file(dir.path / (k == 0 ? "np1" : "np2") / "fem_fields-0001.h5");
+      std::vector<hsize_t> dims;
+      const std::vector<double> v = rockcreep::coupling::read_dataset(file, name, dims);
+      ASSERT_FALSE(v.empty()) << name;
+      lo[k] = *std::min_element(v.begin(), v.end()), hi[k] = *std::max_element(v.begin(), v.end());
+    }
+    const double scale = std::max(std::abs(lo[0]), std::abs(hi[0]));
+    EXPECT_LT(std::abs(lo[1] - lo[0]), 1e-6 * scale) << name;
+    EXPECT_LT(std::abs(hi[1] - hi[0]), 1e-6 * scale) << name;
+  }
+  std::printf("1 vs 2 ranks: t_f %.9g vs %.9g s, %zu steps compared, largest relative difference %.3g\n", tf1,
+              tf2, compared, worst);
+}
+
+// A frictionless uniaxial creep test is homogeneous: every cell of the field output must carry the applied
+// stress, the history's strains and damage, and the end displacement u_x(x) = -eps_axial (x + H/2).
+TEST(fem_Cli, FieldsAreWrittenAndReadable) {
+  Scratch dir;
+  std::string text = read_text(data_dir() / "mpi_creep_bonded.yaml");
+  text.replace(text.find("bonded_ends: true"), 17, "bonded_ends: false");
+  text.replace(text.find("{until: failure, max_duration: 10 d}"), 36, "{duration: 2000 s}");
+  const fs::path case_file = dir.path / "fields.yaml";
+  std::ofstream(case_file) << text;
+  const Command r = rockcreep_run(case_file, dir.path / "run", 1);
+  ASSERT_EQ(r.status, 0) << r.output;
+
+  const fs::path run = dir.path / "run";
+  const std::string xdmf = read_text(run / "fem_fields.xdmf");
+  for (const char *name : {"displacement", "damage", "stress_xx", "stress_yz", "strain_xx", "strain_yy",
+                           "equivalent_stress", "viscoplastic_strain"})
+    EXPECT_NE(xdmf.find(std::string("\"") + name + "\""), std::string::npos) << name;
+  // One output at the end of each stage: the ramp and the hold.
+  ASSERT_TRUE(fs::exists(run / "fem_fields-0001.h5"));
+  EXPECT_NE(xdmf.find("fem_fields-0001.h5"), std::string::npos);
+
+  const Hdf5Table h = rockcreep::coupling::read_hdf5_table(run / "histories.h5", "fem");
+  const double sigma = h.data.at("axial_stress").back(), axial = h.data.at("axial_strain").back();
+  const double lateral = h.data.at("lateral_strain").back(), damage = h.data.at("max_damage").back();
+  ASSERT_GT(damage, 1e-6) << "the hold should have damaged the specimen";
+  ASSERT_GT(axial, 0);
+
+  rockcreep::coupling::hdf5_quiet();
+  const auto file = rockcreep::coupling::open_h5_file(run / "fem_fields-0001.h5");
+  std::vector<hsize_t> dims;
+  const std::vector<double> nodes = rockcreep::coupling::read_dataset(file, "nodes", dims);
+  ASSERT_EQ(dims.size(), 2u);
+  ASSERT_EQ(dims[1], 3u);
+  const std::size_t n_nodes = dims[0];
+  auto field = [&](const char *name, std::size_t components) {
+    std::vector<hsize_t> d;
+    std::vector<double> v = rockcreep::coupling::read_dataset(file, name, d);
+    EXPECT_EQ(d[0], n_nodes) << name;
+    EXPECT_EQ(v.size(), n_nodes * components) << name;
+    return v;
+  };
+  const auto u = field("displacement", 3);
+  const auto sxx = field("stress_xx", 1), syy = field("stress_yy", 1), sxy = field("stress_xy", 1);
+  const auto exx = field("strain_xx", 1), eyy = field("strain_yy", 1), d = field("damage", 1);
+  const double H = 0.1;
+  for (std::size_t i = 0; i < n_nodes; ++i) {
+    EXPECT_LT(rel(sxx[i], sigma), 1e-3) << "node " << i;
+    EXPECT_LT(std::abs(syy[i]) + std::abs(sxy[i]), 1e-3 * sigma) << "node " << i;
+    EXPECT_LT(rel(exx[i], axial), 1e-3) << "node " << i;
+    EXPECT_LT(rel(eyy[i], lateral), 1e-3) << "node " << i;
+    EXPECT_LT(rel(d[i], damage), 1e-3) << "node " << i;
+    const double x = nodes[3 * i];
+    EXPECT_LT(std::abs(u[3 * i] + axial * (x + H / 2)), 1e-3 * axial * H) << "node " << i;
+  }
+}
