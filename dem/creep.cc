@@ -1,6 +1,7 @@
 #include "dem/creep.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <stdexcept>
 
@@ -10,10 +11,9 @@ namespace {
 const std::vector<CreepScheme> &registry() {
   // clang-format off
   static const std::vector<CreepScheme> schemes = {
-      //  name         first  quiet growth check forced radius-cap warm-start failure-steps
-      {"reference",    0.25,  4,    2.0,   500,  10},
-      {"fast",         1.0,   1,    1.0,   25,   10,    0.2,       false,     10000},
-      {"fast-warm",    1.0,   1,    1.0,   25,   10,    0.2,       true,      10000},
+      //  name         first  quiet growth area-cap ratio  check forced failure-steps
+      {"reference",    0.25,  4,    2.0,   0,       0,     500,  10},
+      {"fast",         1.0,   1,    1.0,   0.2,     3e-4,  5,    10,    10000},
   };
   // clang-format on
   return schemes;
@@ -42,7 +42,7 @@ PscParams psc_params(const Material &m) {
   return p;
 }
 
-CorrosionSurvey survey_corrosion(const Engine &engine, const PscParams &p, double cap) {
+CorrosionSurvey survey_corrosion(const Engine &engine, const PscParams &p, double area_cap) {
   CorrosionSurvey s;
   s.t_min = s.t_floor = s.t_cap = std::numeric_limits<double>::infinity();
   const auto &in = engine.interactions();
@@ -56,7 +56,9 @@ CorrosionSurvey survey_corrosion(const Engine &engine, const PscParams &p, doubl
     s.t_min = std::min(s.t_min, psc_time_to_failure(p, b));
     const double rate = psc_radius_rate(p, sigma);
     s.t_floor = std::min(s.t_floor, (b.radius - p.min_radius_fraction * b.radius0) / rate);
-    s.t_cap = std::min(s.t_cap, cap * b.radius / rate);
+    // R' = sqrt(R^2 - area_cap R0^2), or 0 when that is gone (the bond then breaks at its floor).
+    const double r2 = b.radius * b.radius - area_cap * b.radius0 * b.radius0;
+    s.t_cap = std::min(s.t_cap, (b.radius - (r2 > 0.0 ? std::sqrt(r2) : 0.0)) / rate);
   }
   return s;
 }
@@ -85,12 +87,6 @@ CreepOutcome run_hold(Engine &engine, const PscParams &p, const CreepControl &c,
     if (hooks.log) hooks.log(m);
   };
   char buf[256];
-  // Warm start: the equilibrium positions after the previous two creep steps, and that step's length.
-  std::vector<Vec3> x_prev;
-  double walls_prev[3] = {0, 0, 0}, dt_prev = 0.0;
-  auto wall_state = [&](double *w) {
-    w[0] = engine.walls().bottom.z, w[1] = engine.walls().top.z, w[2] = engine.walls().lateral.radius;
-  };
   while (true) {
     if (hooks.stop_requested && hooks.stop_requested()) {
       out.status = RunStatus::Stopped;
@@ -117,7 +113,7 @@ CreepOutcome run_hold(Engine &engine, const PscParams &p, const CreepControl &c,
       out.status = c.until_failure ? RunStatus::TimeLimit : RunStatus::Completed;
       break;
     }
-    const CorrosionSurvey sv = survey_corrosion(engine, p, c.scheme.max_radius_loss);
+    const CorrosionSurvey sv = survey_corrosion(engine, p, c.scheme.max_area_loss);
     if (sv.active == 0) {
       out.status = RunStatus::Stable;
       std::snprintf(buf, sizeof buf, "stable: no bond above the activation stress at creep time %.6g s",
@@ -128,9 +124,8 @@ CreepOutcome run_hold(Engine &engine, const PscParams &p, const CreepControl &c,
     const std::int64_t cracks_now = engine.crack_count();
     if (c.fixed_step > 0.0) {
       dt = c.fixed_step;
-    } else if (c.scheme.max_radius_loss > 0.0) {
-      // Accuracy-capped, landing on the next floor event (+ a hair, so that bond does break).
-      dt = std::min(sv.t_cap, sv.t_floor * (1.0 + 1e-9));
+    } else if (c.scheme.max_area_loss > 0.0) {
+      dt = sv.t_cap;  // accuracy-capped
     } else if (first || cracks_now > cracks_seen) {
       dt = c.scheme.first_fraction * sv.t_min;
       quiet = 0;
@@ -141,24 +136,7 @@ CreepOutcome run_hold(Engine &engine, const PscParams &p, const CreepControl &c,
     }
     cracks_seen = cracks_now;
     const double step = std::min(dt, c.duration - out.elapsed);
-    std::vector<Vec3> x_now;
-    double walls_now[3] = {0, 0, 0};
-    if (c.scheme.warm_start) x_now = engine.balls().x, wall_state(walls_now);
     corrode_bonds(engine, p, step);
-    if (c.scheme.warm_start && !x_prev.empty() && x_prev.size() == x_now.size() && dt_prev > 0.0) {
-      // Move everything by the last step's equilibrium displacement, scaled to this step's length, in one
-      // kinematic step (so the incremental springs see the motion), then let equilibration correct it.
-      const double f = std::min(step / dt_prev, 4.0);
-      std::vector<Vec3> dx(x_now.size());
-      for (std::size_t b = 0; b < dx.size(); ++b) dx[b] = f * (x_now[b] - x_prev[b]);
-      engine.displace(dx, f * (walls_now[0] - walls_prev[0]), f * (walls_now[1] - walls_prev[1]),
-                      f * (walls_now[2] - walls_prev[2]));
-    }
-    if (c.scheme.warm_start) {
-      x_prev = std::move(x_now);
-      std::copy(walls_now, walls_now + 3, walls_prev);
-      dt_prev = step;
-    }
     engine.creep_time += step;
     ++out.creep_steps;
   }

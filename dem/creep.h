@@ -2,30 +2,38 @@
 //
 // One creep step of every scheme:
 //   1. equilibrate at the current boundary conditions (servo platens keep the axial stress) until the
-//      unbalanced-force ratio <= Solver::equilibrium_ratio, checked every `check_interval` steps after
-//      `forced_steps`; not regained within Solver::creep_max_equilibrium_steps -> macroscopic failure;
+//      unbalanced-force ratio <= the equilibrium ratio, checked every `check_interval` steps after
+//      `forced_steps`; not regained within `failure_steps` (or Solver::creep_max_equilibrium_steps)
+//      -> macroscopic failure, and the hold's time to failure is the creep time it was lost at;
 //   2. no corroding bond (none with sigma_a <= sigma < sigma_c) -> long-term stable;
-//   3. choose the creep step dt: `first_fraction` x t_min at the start and after any break (t_min: the
-//      smallest estimated time to failure over the corroding bonds, psc_time_to_failure); after
-//      `quiet_steps_to_grow` steps without a break dt grows by `growth`;
-//   4. corrode every active bond over dt (psc_corrode), breaking those under 1% of their radius;
+//   3. choose the creep step dt (by the scheme, below);
+//   4. corrode every active bond over dt at its present stress (psc_corrode), breaking those that fall
+//      under 1% of their radius;
 //   5. creep time += dt.
 // Schemes are registered by name (Solver::creep_scheme):
-//   "reference" — Itasca's PSC loop as DESIGN.md states it: t_min/4, doubling after 4 quiet steps,
-//                 equilibrium checked every 500 steps after 10; failure after 50,000 steps out of it;
-//   "fast"      — the same physics, stepped by accuracy instead of by t_min: each step is as long as
-//                 lets no corroding bond lose more than max_radius_loss (20%) of its radius (so its
-//                 stiffness, and the load it sheds to its neighbours, changes by a bounded amount between
-//                 two equilibrations), and ends exactly when the next bond reaches its radius floor;
-//                 equilibrium is checked every 25 steps, so no mechanical step is wasted past equilibrium;
-//                 failure after 10,000 steps out of equilibrium (the longest equilibration that recovers
-//                 is ~1,000 steps on the test specimens; run_hold reports it).
-//   "fast-warm" — "fast" plus a warm start: each equilibration starts from the last creep step's
-//                 displacement field scaled to the new step. Halves the steps per equilibration but moved
-//                 t_f by -7% on the default specimen (the predicted jump breaks bonds of its own), so it is
-//                 not the default.
-// Default specimen, 80% UCS, seed 1: reference t_f 3.228e8 s, 963,520 mechanical steps in the hold;
-// fast t_f 3.208e8 s (-0.6%), 154,545 steps (6.2x fewer), crack count +4%.
+//   "reference" - Itasca's PSC loop as DESIGN.md states it: dt = t_min/4 at the start and after any
+//                 break (t_min: the smallest estimated time to failure over the corroding bonds,
+//                 psc_time_to_failure), doubling after 4 steps without a break; equilibrium ratio
+//                 Solver::equilibrium_ratio (1e-4) checked every 500 steps after 10; failure after
+//                 50,000 steps out of equilibrium.
+//   "fast"      - the same physics, stepped by accuracy instead of by t_min: each step is as long as
+//                 lets no corroding bond lose more than 20% of its original section area (R^2 - R'^2 <=
+//                 0.2 R0^2), so the load a bond sheds to its neighbours between two equilibrations is
+//                 bounded and a bond needs ~5 steps from intact to its floor, however fast it corrodes;
+//                 bonds that pass their floor in a step break at its end. Equilibrium ratio 3e-4 (a
+//                 bond's stress is then known to a few 1e-4 of the largest contact force, which moves its
+//                 corrosion rate by < 1%), checked every 5 steps after 10, so little is cycled past
+//                 equilibrium; failure after 10,000 steps out of equilibrium (the longest equilibration
+//                 that recovers is < 2,000 steps on the default specimen; the collapse has formed > 95%
+//                 of its cracks by 8,000 steps).
+//                 Tried and dropped: caps relative to the current radius (a bond then needs ~20 steps to
+//                 its floor: 6x fewer steps than the reference, not 10x); landing exactly on floor events
+//                 (+40% steps, no gain in accuracy); a cap of 10% of the area (t_f +21% at 90% UCS:
+//                 smaller load sheds trigger the final cascade later than the reference's steps do);
+//                 ratio 1e-3 (t_f +9% at 90% UCS); ramping the corrosion in over 10 steps (no gain);
+//                 warm-starting each equilibration from the last step's displacements (t_f -7%).
+// Measured on the default specimen (seed 1) to failure: see README "Creep (PSC)" and the benchmark
+// BM_DemCreep (benchmarks/dem_benchmark.cc), which runs both schemes.
 #pragma once
 
 #include <cstdint>
@@ -41,14 +49,19 @@ namespace rockcreep::dem {
 
 struct CreepScheme {
   std::string name;
+  // Step choice, reference form: first_fraction x t_min at the start and after a break, x growth after
+  // quiet_steps_to_grow steps without one.
   double first_fraction = 0.25;
   int quiet_steps_to_grow = 4;
   double growth = 2.0;
+  // > 0: accuracy-capped steps instead: no corroding bond loses more than this fraction of its original
+  // section area in one step.
+  double max_area_loss = 0;
+  // Equilibration.
+  double equilibrium_ratio = 0;  // > 0: replaces Solver::equilibrium_ratio in holds
   int check_interval = 500;
   int forced_steps = 10;
-  double max_radius_loss = 0;  // > 0: accuracy-capped steps (see "fast") instead of t_min fractions
-  bool warm_start = false;     // predict the next equilibrium from the last creep step's displacements
-  int failure_steps = 0;       // > 0: equilibrium lost after this many steps (else the solver's limit)
+  int failure_steps = 0;  // > 0: equilibrium lost after this many steps (else the solver's limit)
 };
 
 // The scheme registered under `name`; throws std::out_of_range for an unknown name.
@@ -60,9 +73,10 @@ struct CorrosionSurvey {
   double t_min = 0;             // s, smallest estimated time to failure over them (inf if none)
   double max_stress_ratio = 0;  // largest sigma/sigma_c over all bonds
   double t_floor = 0;  // s, at fixed stress: the first time a corroding bond reaches its radius floor
-  double t_cap = 0;    // s, the longest step in which no corroding bond loses more than `cap` of its radius
+  double t_cap = 0;    // s, the longest step in which no corroding bond loses more than `area_cap` of its
+                       // original section area (R^2 - R'^2 <= area_cap R0^2) at fixed stress
 };
-CorrosionSurvey survey_corrosion(const Engine &engine, const PscParams &p, double cap = 0.1);
+CorrosionSurvey survey_corrosion(const Engine &engine, const PscParams &p, double area_cap = 0.1);
 
 // Corrodes every active bond of the engine over dt; breaks (and records) those under the radius floor.
 // Returns the number broken.
@@ -72,7 +86,7 @@ PscParams psc_params(const Material &m);
 
 struct CreepControl {
   CreepScheme scheme;
-  double equilibrium_ratio = 1e-4;
+  double equilibrium_ratio = 1e-4;  // the scheme's, or else the solver's (Simulation picks)
   std::int64_t max_equilibrium_steps = 50000;
   double duration = 0;  // s of creep time (infinite allowed with until_failure)
   bool until_failure = false;

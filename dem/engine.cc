@@ -658,23 +658,6 @@ void Engine::step() {
   half_kick();
 }
 
-void Engine::displace(const std::vector<Vec3> &dx, double dz_bottom, double dz_top, double dr_lateral) {
-  const Walls saved = walls_;
-  walls_.bottom_servo.enabled = walls_.top_servo.enabled = walls_.lateral_servo.enabled = false;
-  walls_.bottom.velocity = dz_bottom / dt_;
-  walls_.top.velocity = dz_top / dt_;
-  walls_.lateral.velocity = dr_lateral / dt_;
-  for (std::size_t b = 0; b < balls_.size(); ++b) balls_.v[b] = (1.0 / dt_) * dx[b], balls_.w[b] = {};
-  const double alpha = solver_.local_damping;
-  solver_.local_damping = 0.0;
-  step();
-  solver_.local_damping = alpha;
-  for (std::size_t b = 0; b < balls_.size(); ++b) balls_.v[b] = {}, balls_.w[b] = {};
-  walls_.bottom_servo = saved.bottom_servo, walls_.top_servo = saved.top_servo;
-  walls_.lateral_servo = saved.lateral_servo;
-  walls_.bottom.velocity = walls_.top.velocity = walls_.lateral.velocity = 0.0;
-}
-
 void Engine::cycle(std::int64_t n) {
   for (std::int64_t s = 0; s < n; ++s) step();
 }

@@ -115,9 +115,6 @@ class Engine {
   // Returns false if max_steps pass first.
   bool equilibrate(double ratio, std::int64_t max_steps, std::int64_t chunk = 500, std::int64_t first = 10);
   void apply_servos();  // sets wall velocities from the servo targets
-  // One kinematic step that moves ball b by dx[b] and the walls by the given amounts (servos paused),
-  // so the incremental springs see the motion; velocities are zero afterwards.
-  void displace(const std::vector<Vec3> &dx, double dz_bottom, double dz_top, double dr_lateral);
 
   // --- measurements ---
   double unbalanced_ratio() const;  // max or mean form, as Solver::average_ratio says

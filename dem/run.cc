@@ -375,7 +375,8 @@ class Simulation {
     w.lateral_servo = {w.lateral.active, sigma3_};
     CreepControl control;
     control.scheme = creep_scheme(cfg_.solver.creep_scheme);
-    control.equilibrium_ratio = cfg_.solver.equilibrium_ratio;
+    control.equilibrium_ratio = control.scheme.equilibrium_ratio > 0 ? control.scheme.equilibrium_ratio
+                                                                     : cfg_.solver.equilibrium_ratio;
     control.max_equilibrium_steps = cfg_.solver.creep_max_equilibrium_steps;
     control.duration = st.duration;
     control.until_failure = st.until_failure;
