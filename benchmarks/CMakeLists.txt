@@ -3,6 +3,11 @@ add_executable(bench_dem dem_benchmark.cc)
 target_link_libraries(bench_dem PRIVATE rockcreep_dem benchmark::benchmark)
 rockcreep_target_defaults(bench_dem)
 
+# Reference vs fast PSC creep scheme, to failure, with the ratio of mechanical steps (plain program).
+add_executable(bench_creep_schemes creep_schemes.cc)
+target_link_libraries(bench_creep_schemes PRIVATE rockcreep_dem)
+rockcreep_target_defaults(bench_creep_schemes)
+
 # FEM benchmarks live beside it when the FEM is built.
 file(GLOB fem_benchmarks CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fem_*.cc)
 if(ROCKCREEP_WITH_FEM AND fem_benchmarks)
