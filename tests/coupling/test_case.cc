@@ -103,6 +103,68 @@ TEST(coupling_CaseFiles, TriaxialCasesConfineThenRampWithPressureKept) {
   }
 }
 
+TEST(coupling_CaseFiles, CreepUniaxialCasesHoldAtFractionsOfTheDemSpecimensUcs) {
+  for (int p : {50, 60, 70, 75, 80, 85, 90}) {
+    const Case c =
+        load_case(source_dir() / ("validation/cases/creep_uniaxial_" + std::to_string(p) + ".yaml"));
+    EXPECT_DOUBLE_EQ(c.ucs, 44.31e6) << p;
+    EXPECT_DOUBLE_EQ(c.dem.material.reference_ucs, 47.27e6) << "the material keeps the lab UCS";
+    ASSERT_EQ(c.dem.protocol.size(), 2u) << p;
+    EXPECT_EQ(c.dem.protocol[0].kind, dem::StageKind::LoadStress);
+    EXPECT_NEAR(c.dem.protocol[0].target_axial_stress, p / 100.0 * 44.31e6, 1.0) << p;
+    EXPECT_EQ(c.dem.protocol[1].kind, dem::StageKind::Hold);
+    EXPECT_TRUE(c.dem.protocol[1].until_failure);
+    EXPECT_NEAR(c.dem.protocol[1].target_axial_stress, p / 100.0 * 44.31e6, 1.0) << p;
+    EXPECT_DOUBLE_EQ(c.dem.protocol[1].duration, 1000 * 31557600.0) << "max_duration: 1000 yr";
+    EXPECT_EQ(c.dem.solver.creep_scheme, "fast");
+  }
+}
+
+TEST(coupling_CaseFiles, CaseUcsKeyRescalesUcsFractionsOnly) {
+  const std::string body =
+      "material: ../../../validation/materials/xu2024_sandstone.yaml\n"
+      "protocol:\n  - ramp: {axial_stress: 0.5 UCS}\n  - hold: {duration: 1 h}\n";
+  const std::filesystem::path where = testing::data_dir() / "x.yaml";
+  const Case lab = parse_case(body, where);
+  const Case own = parse_case("ucs: 40 MPa\n" + body, where);
+  EXPECT_DOUBLE_EQ(lab.dem.protocol[0].target_axial_stress, 0.5 * 47.27e6);
+  EXPECT_DOUBLE_EQ(own.dem.protocol[0].target_axial_stress, 20e6);
+  EXPECT_DOUBLE_EQ(own.dem.material.reference_ucs, 47.27e6);
+  // The resolved case keeps the key, and reads back to the same stresses.
+  const Case again = parse_case(resolved_yaml(own), where);
+  EXPECT_DOUBLE_EQ(again.ucs, 40e6);
+  EXPECT_DOUBLE_EQ(again.dem.protocol[0].target_axial_stress, 20e6);
+  EXPECT_THROW(parse_case("ucs: -4 MPa\n" + body, where), CaseError);
+}
+
+TEST(coupling_CaseFiles, CalibratedMaterialDiffersFromTheSeedsOnlyInBeta1) {
+  // xu2024_sandstone_calibrated.yaml repeats xu2024_sandstone.yaml with beta1 scaled: keep them in step.
+  auto material_of = [](const std::string &file) {
+    const Case c = parse_case(
+        "material: ../../../validation/materials/" + file + "\nprotocol:\n  - ramp: {axial_stress: 10 MPa}\n",
+        testing::data_dir() / "x.yaml");
+    std::string text, line;
+    std::istringstream in(resolved_yaml(c));
+    bool in_material = false;
+    while (std::getline(in, line)) {
+      if (line.rfind("material:", 0) == 0)
+        in_material = true;
+      else if (!line.empty() && line[0] != ' ')
+        in_material = false;
+      if (in_material && line.find("beta1:") == std::string::npos &&
+          line.find("name:") == std::string::npos && line.rfind("material:", 0) != 0)
+        text += line + "\n";
+    }
+    return std::make_pair(text, c.dem.material.psc_beta1);
+  };
+  const auto seed = material_of("xu2024_sandstone.yaml");
+  const auto calibrated = material_of("xu2024_sandstone_calibrated.yaml");
+  EXPECT_GT(seed.first.size(), 500u);
+  EXPECT_EQ(seed.first, calibrated.first);
+  EXPECT_DOUBLE_EQ(seed.second, 8e-15);
+  EXPECT_NEAR(calibrated.second / seed.second, 1.81e4, 0.01e4);
+}
+
 TEST(coupling_CaseFiles, SmallTestCaseIsSmall) {
   const Case c = load_case(testing::data_dir() / "small_ucs.yaml");
   EXPECT_DOUBLE_EQ(c.dem.specimen.diameter, 0.02);
