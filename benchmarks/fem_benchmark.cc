@@ -1,7 +1,7 @@
 // FEM benchmarks (Google Benchmark; scripts/bench_fem.sh runs them with the 3D runs on 1 and 2 ranks):
 //   BM_MaterialPointCreepToFailure  one creep curve to failure with the 0-D ARKODE driver (target <= 50 ms)
 //   BM_CylinderCreepToFailure       the same curve on the 3D cylinder, one rank (Q1, refinements as arg)
-// The law is the seed-fitted one of validation/cases/fem_*.yaml at 80% of 44.31 MPa (t_f ~ 6e4 s).
+// The law is the seed-fitted one of validation/cases/fem_*.yaml at 80% of 44.31 MPa.
 //   build/benchmarks/bench_fem_benchmark --benchmark_filter=MaterialPoint
 #include <benchmark/benchmark.h>
 
@@ -23,7 +23,7 @@ Config seed_fit_creep(double sigma1) {
   m.creep_threshold = 22e6;
   m.pressure_sensitivity = 0.6;
   m.dilatancy = 1.875;
-  m.damage_rate = 0.0173;
+  m.damage_rate = 0.0035;
   m.damage_exponent = 4;
   m.damage_power = 2;
   c.solver.initial_timestep = 1;

@@ -74,7 +74,7 @@ struct Solver {
   // Added with fem/run.h (defaults keep the agreed behaviour):
   double min_timestep = 1e-3;         // s, a step that will not converge at this size is a failure
   int min_steps_per_ramp = 10;        // load and unload ramps take at least this many steps
-  double linear_tolerance = 1e-10;    // relative residual of the Krylov solver
+  double linear_tolerance = 1e-6;     // residual reduction of each Krylov solve (Newton decides accuracy)
   double stable_strain_rate = 1e-14;  // 1/s, a hold creeping slower than this with no active flow is stable
   int field_output_every = 0;         // write fields every N steps (0: at the end of each stage only)
   double failure_strain_rate = 1e-3;  // 1/s, viscoplastic rate at which a point runs away (tertiary failure)

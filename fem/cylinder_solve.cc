@@ -3,6 +3,8 @@
 #include <deal.II/lac/petsc_solver.h>
 #include <deal.II/lac/solver_control.h>
 
+#include <petscsys.h>
+
 #include <cmath>
 
 #include "fem/cylinder_problem.h"
@@ -12,6 +14,12 @@ namespace rockcreep::fem {
 using namespace dealii;
 
 // CG where the tangent is symmetric (elastic, Kelvin-only points), GMRES otherwise; BoomerAMG in both.
+// The Krylov solve stops when the residual has dropped by solver.linear_tolerance from its start, in the
+// norm the solver monitors (CG: the preconditioned "natural" norm, whose scale is not that of the
+// residual, so no absolute threshold would do). Newton's own residual test decides the accuracy.
+// BoomerAMG as for 3D elasticity: HMIS coarsening with extended+i interpolation (at most 4 entries per
+// row) and one level of aggressive coarsening keep the hierarchy light; the default Falgout coarsening
+// and classical interpolation made each step 2.4x slower on a 4,539-DoF cylinder.
 bool CylinderProblem::solve_linear(bool symmetric, unsigned &iterations) {
   const double rhs_norm = system_rhs_.l2_norm();
   newton_update_ = 0;
@@ -19,10 +27,18 @@ bool CylinderProblem::solve_linear(bool symmetric, unsigned &iterations) {
     iterations = 0;
     return true;
   }
-  SolverControl control(5000, config_.solver.linear_tolerance * rhs_norm);
+  ReductionControl control(5000, 0.0, config_.solver.linear_tolerance);
+  static const bool hypre_options = [] {
+    PetscOptionsSetValue(nullptr, "-pc_hypre_boomeramg_coarsen_type", "HMIS");
+    PetscOptionsSetValue(nullptr, "-pc_hypre_boomeramg_interp_type", "ext+i");
+    PetscOptionsSetValue(nullptr, "-pc_hypre_boomeramg_P_max", "4");
+    return true;
+  }();
+  (void)hypre_options;
   PETScWrappers::PreconditionBoomerAMG::AdditionalData amg_data;
   amg_data.symmetric_operator = symmetric;
   amg_data.strong_threshold = 0.5;  // 3D elasticity
+  amg_data.aggressive_coarsening_num_levels = 1;
   PETScWrappers::PreconditionBoomerAMG amg(system_matrix_, amg_data);
   try {
     if (symmetric) {

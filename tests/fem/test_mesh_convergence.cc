@@ -1,7 +1,7 @@
 // Mesh convergence of the time to failure (label long). With bonded ends the stress is not homogeneous:
 // the restrained ends creep less and the failure starts in the free middle, so t_f depends on the mesh.
-// On three global refinements (Q1) the change of t_f must shrink with refinement, and the finest two must
-// agree within 2%.
+// On three global refinements (1, 2, 3: 225, 1,335 and 9,099 Q1 DoFs) the change of t_f must shrink with
+// refinement, and the finest two must agree within 2%.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -16,12 +16,13 @@ using namespace rockcreep::fem::testing;
 
 TEST(fem_MeshConvergence, TimeToFailureConverges) {
   double tf[3];
-  for (int r = 0; r < 3; ++r) {
+  for (int i = 0; i < 3; ++i) {
+    const int r = i + 1;
     Config c;
     c.material = fast_creep_material();
     c.mesh.bonded_ends = true;
     c.mesh.refinements = r;
-    c.mesh.axial_subdivisions = 2;
+    c.mesh.axial_subdivisions = 1;
     c.solver.initial_timestep = 10;
     c.solver.max_timestep = 2000;
     c.solver.max_inelastic_increment = 1e-4;
@@ -31,13 +32,13 @@ TEST(fem_MeshConvergence, TimeToFailureConverges) {
     Recorder rec;
     const Result result = run(c, rec);
     ASSERT_EQ(result.status, RunStatus::Failed) << "refinements " << r;
-    tf[r] = result.time_to_failure;
+    tf[i] = result.time_to_failure;
     std::printf("refinements %d: %lld DoFs, t_f %.6g s, %lld steps, %.1f s wall\n", r,
-                static_cast<long long>(result.dofs), tf[r], static_cast<long long>(result.steps),
+                static_cast<long long>(result.dofs), tf[i], static_cast<long long>(result.steps),
                 result.wall_time);
   }
   const double d1 = std::abs(tf[1] - tf[0]), d2 = std::abs(tf[2] - tf[1]);
   EXPECT_LT(d2, d1) << "t_f: " << tf[0] << ", " << tf[1] << ", " << tf[2] << " s";
   EXPECT_LT(rel(tf[2], tf[1]), 0.02);
-  std::printf("t_f changes: %.3g%% (0 -> 1), %.3g%% (1 -> 2)\n", 100 * d1 / tf[1], 100 * d2 / tf[2]);
+  std::printf("t_f changes: %.3g%% (1 -> 2), %.3g%% (2 -> 3)\n", 100 * d1 / tf[1], 100 * d2 / tf[2]);
 }

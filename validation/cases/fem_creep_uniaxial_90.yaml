@@ -21,7 +21,7 @@ material:                         # inline: the FEM law fitted by hand to the se
     dilatancy: 1.875                # lateral rate 3x the axial one (seed: 2.6x to 6.5x)
     primary_modulus: 60 GPa
     primary_viscosity: 1e15 Pa s
-    damage_rate: 0.0173 1/s         # t_f ~ 1e4 s at 90%, ~1.6e6 s at 70%
+    damage_rate: 0.0035 1/s         # t_f ~ 1e4 s at 90% (measured on refinements 2)
     damage_exponent: 4
     damage_power: 2
     critical_damage: 0.9
