@@ -137,6 +137,24 @@ TEST(coupling_CaseFiles, CaseUcsKeyRescalesUcsFractionsOnly) {
   EXPECT_THROW(parse_case("ucs: -4 MPa\n" + body, where), CaseError);
 }
 
+TEST(coupling_CaseFiles, CreepSchemeIsOneOfTheRegisteredNames) {
+  const std::string body =
+      "material: ../../../validation/materials/xu2024_sandstone.yaml\n"
+      "protocol:\n  - ramp: {axial_stress: 10 MPa}\n";
+  const std::filesystem::path where = testing::data_dir() / "x.yaml";
+  EXPECT_EQ(parse_case(body, where).dem.solver.creep_scheme, "fast") << "the default";
+  EXPECT_EQ(parse_case("dem: {solver: {creep_scheme: reference}}\n" + body, where).dem.solver.creep_scheme,
+            "reference");
+  try {
+    parse_case("dem: {solver: {creep_scheme: fsat}}\n" + body, where);
+    FAIL() << "a misspelt scheme is accepted";
+  } catch (const CaseError &e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("x.yaml:1: dem.solver.creep_scheme"), std::string::npos) << m;
+    EXPECT_NE(m.find("did you mean 'fast'"), std::string::npos) << m;
+  }
+}
+
 TEST(coupling_CaseFiles, CalibratedMaterialDiffersFromTheSeedsOnlyInBeta1) {
   // xu2024_sandstone_calibrated.yaml repeats xu2024_sandstone.yaml with beta1 scaled: keep them in step.
   auto material_of = [](const std::string &file) {
