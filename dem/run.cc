@@ -388,13 +388,22 @@ class Simulation {
     CreepHooks hooks;
     hooks.log = [this](const std::string &m) { log(m); };
     hooks.stop_requested = [this]() { return stopped_; };
+    HistorySample last_progress;  // the sample of the last progress line (for the current rate)
+    bool progress_started = false;
     hooks.after_equilibrium = [&]() {
       const HistorySample h = sample();
+      if (!progress_started) last_progress = h, progress_started = true;
       const auto now = std::chrono::steady_clock::now();
       if (std::chrono::duration<double>(now - wall_clock).count() < 5.0) return;
       wall_clock = now;
-      log(format("creep: t = %.6g s, axial strain %.5f%%, lateral %.5f%%, cracks %.0f, step %.0f",
-                 h.creep_time, 100 * h.axial_strain, 100 * h.lateral_strain,
+      // Current axial strain rate: over the creep time since the last progress line.
+      const double dt = h.creep_time - last_progress.creep_time;
+      const double rate = dt > 0 ? (h.axial_strain - last_progress.axial_strain) / dt : 0.0;
+      last_progress = h;
+      log(
+          format("creep: t = %.6g s, axial strain %.5f%%, lateral %.5f%%, axial rate %.3g 1/s, cracks %.0f, "
+                 "step %.0f",
+                 h.creep_time, 100 * h.axial_strain, 100 * h.lateral_strain, rate,
                  static_cast<double>(h.cracks_tensile + h.cracks_shear), static_cast<double>(h.step)));
     };
     const std::size_t first_sample = samples_.size();
