@@ -18,8 +18,8 @@ using namespace dealii;
 // norm the solver monitors (CG: the preconditioned "natural" norm, whose scale is not that of the
 // residual, so no absolute threshold would do). Newton's own residual test decides the accuracy.
 // BoomerAMG as for 3D elasticity: HMIS coarsening with extended+i interpolation (at most 4 entries per
-// row) and one level of aggressive coarsening keep the hierarchy light; the default Falgout coarsening
-// and classical interpolation made each step 2.4x slower on a 4,539-DoF cylinder.
+// row) keeps the hierarchy light: on a 33,363-DoF cylinder a solve took 5 s instead of 13 s with the
+// default Falgout coarsening and classical interpolation (aggressive coarsening tripled the iterations).
 bool CylinderProblem::solve_linear(bool symmetric, unsigned &iterations) {
   const double rhs_norm = system_rhs_.l2_norm();
   newton_update_ = 0;
@@ -38,7 +38,6 @@ bool CylinderProblem::solve_linear(bool symmetric, unsigned &iterations) {
   PETScWrappers::PreconditionBoomerAMG::AdditionalData amg_data;
   amg_data.symmetric_operator = symmetric;
   amg_data.strong_threshold = 0.5;  // 3D elasticity
-  amg_data.aggressive_coarsening_num_levels = 1;
   PETScWrappers::PreconditionBoomerAMG amg(system_matrix_, amg_data);
   try {
     if (symmetric) {
