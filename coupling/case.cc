@@ -163,6 +163,8 @@ const Table<Case> &case_table() {
     integer<Case>("dem.solver.creep_max_equilibrium_steps", Range::at_least(1), kEngine, "not in equilibrium after this many steps: the specimen is failing", dem_solver(&dem::Solver::creep_max_equilibrium_steps)),
     quantity<Case>("dem.solver.creep_fixed_step", D::Time, Range::at_least(0), kEngine, "> 0: a fixed creep step instead of the scheme's choice", dem_solver(&dem::Solver::creep_fixed_step)),
     quantity<Case>("dem.solver.ramp_strain_rate", D::StrainRate, Range::left_open(0, 10), kEngine, "platen strain rate (1/s of mechanical time) that paces stress ramps and unloads; their `rate` is lab time", dem_solver(&dem::Solver::ramp_strain_rate)),
+    quantity<Case>("dem.solver.checkpoint_interval", D::Time, Range::at_least(0), kEngine, "wall time between checkpoints inside a hold (0: every creep step); also at every stage start and at a stop", dem_solver(&dem::Solver::checkpoint_interval)),
+    quantity<Case>("dem.solver.max_wall_time", D::Time, Range::at_least(0), kEngine, "> 0: stop after this much wall time, resumably (`--max-wall-time` overrides); 0: no limit", dem_solver(&dem::Solver::max_wall_time)),
     integer<Case>("fem.mesh.refinements", Range::at_least(0), kEngine, "global refinements of the cylinder mesh", fem_mesh(&fem::Mesh::refinements)),
     integer<Case>("fem.mesh.degree", Range::closed(1, 2), kEngine, "finite-element degree (Q1 or Q2)", fem_mesh(&fem::Mesh::degree)),
     boolean<Case>("fem.mesh.bonded_ends", kEngine, "false: frictionless ends; true: ends fixed radially too", fem_mesh(&fem::Mesh::bonded_ends)),

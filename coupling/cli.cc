@@ -1,11 +1,13 @@
 #include "coupling/cli.h"
 
+#include <cmath>
 #include <csignal>
 #include <map>
 #include <optional>
 
 #include "coupling/case.h"
 #include "coupling/packing.h"
+#include "coupling/units.h"
 #include "coupling/version.h"
 #include "dem/run.h"
 
@@ -31,7 +33,7 @@ const char *const kMainHelp =
     "Brittle creep of rock: bonded-particle DEM (PSC) and viscoplastic-damage FEM, driven by one case file.\n"
     "\n"
     "commands:\n"
-    "  run <case.yaml> --out DIR    run the case, write a run folder\n"
+    "  run <case.yaml> --out DIR    run the case, write a run folder (--resume continues a stopped one)\n"
     "  check <case.yaml>            validate the case, print it resolved (every default, SI units)\n"
     "  pack <case.yaml> --out FILE  export the DEM packing (.csv or .h5)\n"
     "  case-keys                    print every case and material key (Markdown)\n"
@@ -44,16 +46,26 @@ const char *const kMainHelp =
 
 const char *const kRunHelp =
     "usage: rockcreep run <case.yaml> --out DIR [--engine dem|fem|both] [--threads N] [--force]\n"
+    "                    [--max-wall-time T] [--resume]\n"
     "\n"
     "Runs the case and writes DIR/: case.yaml (resolved), histories.h5, cracks.h5, snapshots.h5 +\n"
     "snapshots.xmf (ParaView), summary.json, run.log. Files appear under their final names only when\n"
-    "complete. SIGINT/SIGTERM stop the run cleanly (a second signal kills it).\n"
+    "complete. SIGINT/SIGTERM stop the run cleanly (a second signal kills it), exit status 1.\n"
+    "\n"
+    "A DEM run keeps DIR/checkpoint.bin: at every stage start, every dem.solver.checkpoint_interval\n"
+    "(default 120 s) of wall time inside a hold, and when it stops. `--resume` continues a stopped (or\n"
+    "killed) run from it and rewrites the folder whole, as if the run had never stopped; a run stopped\n"
+    "inside a ramp restarts that ramp. The checkpoint is removed when the run ends.\n"
     "\n"
     "options:\n"
-    "  --out DIR        output folder (created; must not exist or be empty)\n"
-    "  --engine E       dem, fem or both (default: the case's `engine`)\n"
-    "  --threads N      DEM threads (overrides dem.solver.threads; 0 = OpenMP default)\n"
-    "  --force          write into a non-empty DIR\n";
+    "  --out DIR          output folder (created; must not exist or be empty)\n"
+    "  --engine E         dem, fem or both (default: the case's `engine`)\n"
+    "  --threads N        DEM threads (overrides dem.solver.threads; 0 = OpenMP default)\n"
+    "  --force            write into a non-empty DIR (a fresh run: any checkpoint there is removed)\n"
+    "  --max-wall-time T  stop the DEM after T of wall time (seconds, or `30 min`, `2 h`), with a\n"
+    "                     checkpoint to resume from (overrides dem.solver.max_wall_time)\n"
+    "  --resume           continue the run in DIR from its checkpoint (same case; --threads and\n"
+    "                     --max-wall-time may differ)\n";
 
 const char *const kCheckHelp =
     "usage: rockcreep check <case.yaml> [--engine dem|fem|both]\n"
@@ -82,7 +94,7 @@ struct Command {
 
 const std::map<std::string, Command> &commands() {
   static const std::map<std::string, Command> c = {
-      {"run", {kRunHelp, {"--out", "--engine", "--threads"}, {"--force"}, 1}},
+      {"run", {kRunHelp, {"--out", "--engine", "--threads", "--max-wall-time"}, {"--force", "--resume"}, 1}},
       {"check", {kCheckHelp, {"--engine"}, {}, 1}},
       {"pack", {kPackHelp, {"--out"}, {}, 1}},
       {"case-keys", {kCaseKeysHelp, {}, {}, 0}},
@@ -163,10 +175,27 @@ int parse_threads(const std::string &s) {
   return n;
 }
 
+// Seconds, or a time with a unit ("30 min", "2 h").
+double parse_wall_time(const std::string &s) {
+  double t = -1;
+  try {
+    std::size_t used = 0;
+    t = std::stod(s, &used);
+    if (used != s.size()) t = parse_quantity(s, Dimension::Time).value;
+  } catch (const std::exception &) {
+    t = -1;
+  }
+  if (!(t > 0) || !std::isfinite(t))
+    throw UsageError("--max-wall-time: expected a time > 0 (seconds, or e.g. `30 min`, `2 h`), got '" + s + "'");
+  return t;
+}
+
 Case load_with_overrides(const Parsed &p) {
   Case c = load_case(p.positionals.at(0));
   if (p.values.count("--engine")) c.engine = parse_engine(p.values.at("--engine"));
   if (p.values.count("--threads")) c.dem.solver.threads = parse_threads(p.values.at("--threads"));
+  if (p.values.count("--max-wall-time"))
+    c.dem.solver.max_wall_time = parse_wall_time(p.values.at("--max-wall-time"));
   return c;
 }
 
@@ -191,6 +220,7 @@ int cmd_run(const Parsed &p, std::ostream &err, const CliEnvironment &env) {
   RunOptions opts;
   opts.out = p.values.at("--out");
   opts.overwrite = p.flags.count("--force") > 0;
+  opts.resume = p.flags.count("--resume") > 0;
   opts.progress = [&err](const std::string &m) { err << "rockcreep: " << m << "\n" << std::flush; };
   opts.stop = &stop_flag();
   stop_flag().store(false);
@@ -207,6 +237,7 @@ int cmd_run(const Parsed &p, std::ostream &err, const CliEnvironment &env) {
     err << "rockcreep: run " << outcome.summary.status
         << (outcome.summary.error.empty() ? "" : ": " + outcome.summary.error) << " (see "
         << opts.out.string() << "/run.log)\n";
+    if (!outcome.resume_command.empty()) err << "rockcreep: resume with: " << outcome.resume_command << "\n";
   }
   return outcome.exit_status;
 }

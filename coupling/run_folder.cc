@@ -64,9 +64,12 @@ std::string utc_timestamp() {
 }
 }  // namespace
 
-RunLog::RunLog(std::filesystem::path path, std::function<void(const std::string &)> echo)
+RunLog::RunLog(std::filesystem::path path, std::function<void(const std::string &)> echo,
+               const std::string &earlier)
     : path_(std::move(path)), out_(part_path(path_)), echo_(std::move(echo)), start_(wall_now()) {
   if (!out_) throw std::runtime_error("cannot create " + part_path(path_).string());
+  out_ << earlier;
+  if (!earlier.empty() && earlier.back() != '\n') out_ << '\n';
 }
 
 RunLog::~RunLog() {

@@ -55,7 +55,9 @@ class RunFolder {
 // line, renamed from run.log.part by commit(). `echo` (may be empty) also receives each message.
 class RunLog {
  public:
-  RunLog(std::filesystem::path path, std::function<void(const std::string &)> echo);
+  // `earlier` (e.g. the log of the run this one resumes) is written first, as it is.
+  RunLog(std::filesystem::path path, std::function<void(const std::string &)> echo,
+         const std::string &earlier = "");
   ~RunLog();
   void write(const std::string &message);
   void commit();

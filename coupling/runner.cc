@@ -2,8 +2,11 @@
 
 #include <chrono>
 #include <cstdio>
+#include <fstream>
 #include <map>
 #include <memory>
+#include <optional>
+#include <sstream>
 
 #include "coupling/atomic_file.h"
 #include "coupling/packing.h"
@@ -52,6 +55,9 @@ Engines Engines::builtin() {
   e.dem_generate_packing =
       dem_guard([](const dem::Config &c, dem::Observer &o) { return dem::generate_packing(c, o); });
   e.dem_run = dem_guard([](const dem::Config &c, dem::Observer &o) { return dem::run(c, o); });
+  e.dem_resume = dem_guard([](const dem::Config &c, dem::Observer &o, const dem::Checkpoint &k) {
+    return dem::resume(c, o, k);
+  });
 #ifdef ROCKCREEP_HAVE_FEM
   e.fem_validate = fem_guard([](const fem::Config &c) { fem::validate(c); });
   e.fem_run = fem_guard([](const fem::Config &c, fem::Observer &o) { return fem::run(c, o); });
@@ -108,7 +114,8 @@ double wall_now() {
 class DemRecorder : public dem::Observer {
  public:
   DemRecorder(const dem::Config &config, Hdf5StreamFile &histories, Hdf5StreamFile &cracks,
-              SnapshotWriter *snapshots, RunLog &log, const std::atomic<bool> *stop)
+              SnapshotWriter *snapshots, RunLog &log, const std::atomic<bool> *stop,
+              std::filesystem::path checkpoint, std::uint64_t case_hash)
       : config_(config),
         histories_(histories),
         history_(histories.add_table("dem", table_columns(dem_history_columns()))),
@@ -116,7 +123,9 @@ class DemRecorder : public dem::Observer {
         crack_table_(cracks.add_table("cracks", table_columns(crack_columns()))),
         snapshots_(snapshots),
         log_(log),
-        stop_(stop) {}
+        stop_(stop),
+        checkpoint_(std::move(checkpoint)),
+        case_hash_(case_hash) {}
 
   void on_sample(const dem::HistorySample &s) override {
     history_.append(table_row(dem_history_columns(), s));
@@ -135,9 +144,24 @@ class DemRecorder : public dem::Observer {
   }
   void on_message(const std::string &m) override { log_.write(tagged("dem", m)); }
   bool stop_requested() override { return stop_ && stop_->load(); }
+  void on_checkpoint(const dem::Checkpoint &c) override {
+    dem::Checkpoint stamped = c;
+    stamped.case_hash = case_hash_;
+    dem::write_checkpoint(checkpoint_, stamped);
+    ++checkpoints_;
+    const dem::SimulationState &s = c.simulation;
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "dem: checkpoint %lld: stage %d%s, step %lld, creep time %.6g s (%.3g MB)",
+                  static_cast<long long>(checkpoints_), s.next_stage, s.in_hold ? " (in the hold)" : " (start)",
+                  static_cast<long long>(s.samples.empty() ? 0 : s.samples.back().step),
+                  s.samples.empty() ? 0.0 : s.samples.back().creep_time,
+                  static_cast<double>(std::filesystem::file_size(checkpoint_)) / 1e6);
+    log_.write(buf);
+  }
 
   std::int64_t samples() const { return samples_; }
   std::int64_t cracks() const { return cracks_count_; }
+  std::int64_t checkpoints() const { return checkpoints_; }
 
   // The engine's time to failure, or else the creep time from the start of the hold stage the specimen
   // failed in (from the samples); -1 if it did not fail in a hold.
@@ -158,9 +182,11 @@ class DemRecorder : public dem::Observer {
   SnapshotWriter *snapshots_;
   RunLog &log_;
   const std::atomic<bool> *stop_;
+  std::filesystem::path checkpoint_;
+  std::uint64_t case_hash_;
   std::map<int, double> stage_start_creep_;
   dem::HistorySample last_;
-  std::int64_t samples_ = 0, cracks_count_ = 0;
+  std::int64_t samples_ = 0, cracks_count_ = 0, checkpoints_ = 0;
 };
 
 class FemRecorder : public fem::Observer {
@@ -236,6 +262,59 @@ RunOutcome follow_fem_run(const Case &c, const Engines &engines, const RunOption
 
 }  // namespace
 
+// ---- checkpoints -------------------------------------------------------------------------------------
+
+std::uint64_t case_hash(const Case &c) {
+  Case k = c;
+  k.file.clear();
+  k.material_file.clear();
+  k.notes.clear();
+  k.dem.solver.threads = 0;
+  k.dem.solver.checkpoint_interval = 0;
+  k.dem.solver.max_wall_time = 0;
+  const std::string text = resolved_yaml(k);
+  return dem::fnv1a64(text.data(), text.size());
+}
+
+namespace {
+
+std::string read_file_or_empty(const std::filesystem::path &p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  if (in) s << in.rdbuf();
+  return s.str();
+}
+
+// The checkpoint of the run in `dir`, checked against the case; UsageError (exit 2) if there is none, it
+// cannot be read, or it belongs to another case.
+dem::Checkpoint checkpoint_to_resume(const Case &c, const Engines &engines, const std::filesystem::path &dir) {
+  if (!runs_dem(c.engine)) throw UsageError("--resume: only DEM runs checkpoint; this case runs the FEM alone");
+  if (!engines.dem_resume) throw UsageError("--resume: this rockcreep's DEM cannot resume runs");
+  const std::filesystem::path file = dir / kCheckpointFile;
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec)) {
+    throw UsageError("--resume: no checkpoint " + file.string() +
+                     (std::filesystem::exists(dir / "summary.json", ec)
+                          ? " (the run finished, or stopped before its first checkpoint: run it again without "
+                            "--resume, with --force)"
+                          : ""));
+  }
+  dem::Checkpoint ck;
+  try {
+    ck = dem::read_checkpoint(file);
+  } catch (const dem::CheckpointError &e) {
+    throw UsageError(std::string("--resume: ") + e.what());
+  }
+  if (ck.case_hash != case_hash(c) || ck.config_fingerprint != dem::config_fingerprint(c.dem)) {
+    throw UsageError("--resume: " + file.string() + " was written by a run of another case (or of this case " +
+                     "with other values); resume with the case that run used, e.g. " +
+                     (dir / "case.yaml").string());
+  }
+  return ck;
+}
+
+}  // namespace
+
 // ---- run ---------------------------------------------------------------------------------------------
 
 RunOutcome run_case(const Case &c, const Engines &engines, const RunOptions &opts) {
@@ -243,23 +322,39 @@ RunOutcome run_case(const Case &c, const Engines &engines, const RunOptions &opt
   const FemWorld world = runs_fem(c.engine) && engines.fem_world ? engines.fem_world() : FemWorld{};
   if (world.rank != 0) return follow_fem_run(c, engines, opts, world);
   FemGate gate(world);
-  check_out_dir(opts.out, opts.overwrite);
+  std::optional<dem::Checkpoint> resume_from;
+  std::string earlier_log;
+  if (opts.resume) {
+    resume_from = checkpoint_to_resume(c, engines, opts.out);
+    earlier_log = read_file_or_empty(opts.out / "run.log");
+    if (earlier_log.empty()) earlier_log = read_file_or_empty(part_path(opts.out / "run.log"));
+  } else {
+    std::error_code ec;
+    if (!opts.overwrite && std::filesystem::exists(opts.out / kCheckpointFile, ec))
+      throw UsageError("--out: '" + opts.out.string() +
+                       "' holds the checkpoint of a stopped run: --resume continues it, --force starts afresh");
+    check_out_dir(opts.out, opts.overwrite);
+  }
 
   const double start = wall_now();
   RunFolder folder(opts.out);
   const std::vector<std::string> names = {"case.yaml",    "run.log",       "histories.h5", "cracks.h5",
                                           "snapshots.h5", "snapshots.xmf", "summary.json"};
-  // Writing into a used folder (--force): no file of an earlier run may pass for one of this run.
-  if (opts.overwrite) folder.remove(names);
+  // Writing into a used folder (--force, --resume): no file of an earlier run may pass for one of this run.
+  // A resumed run rewrites every file whole; its checkpoint stays until the next one replaces it.
+  if (opts.overwrite || opts.resume) folder.remove(names);
+  if (!opts.resume) folder.remove({kCheckpointFile});
+  const std::filesystem::path checkpoint = folder.file(kCheckpointFile);
   RunOutcome outcome;
   RunSummary &summary = outcome.summary;
   summary.case_name = c.name;
   summary.engine = to_string(c.engine);
 
   write_file_atomically(folder.file("case.yaml"), resolved_yaml(c));
-  auto log = std::make_unique<RunLog>(folder.file("run.log"), opts.progress);
+  auto log = std::make_unique<RunLog>(folder.file("run.log"), opts.progress, earlier_log);
   log->write(std::string("rockcreep ") + version() + ": case " + c.file.string() + ", engine " +
-             to_string(c.engine) + ", output " + opts.out.string());
+             to_string(c.engine) + ", output " + opts.out.string() +
+             (resume_from ? ", resuming from " + checkpoint.string() : ""));
   auto histories = std::make_unique<Hdf5StreamFile>(folder.file("histories.h5"), opts.flush_interval_s);
   std::unique_ptr<Hdf5StreamFile> cracks;
   std::unique_ptr<SnapshotWriter> snapshots;
@@ -269,8 +364,10 @@ RunOutcome run_case(const Case &c, const Engines &engines, const RunOptions &opt
       cracks = std::make_unique<Hdf5StreamFile>(folder.file("cracks.h5"), opts.flush_interval_s);
       if (c.dem.output.snapshot_count > 0)
         snapshots = std::make_unique<SnapshotWriter>(folder.file("snapshots.h5"));
-      DemRecorder recorder(c.dem, *histories, *cracks, snapshots.get(), *log, opts.stop);
-      const dem::Result r = engines.dem_run(c.dem, recorder);
+      DemRecorder recorder(c.dem, *histories, *cracks, snapshots.get(), *log, opts.stop, checkpoint,
+                           case_hash(c));
+      const dem::Result r = resume_from ? engines.dem_resume(c.dem, recorder, *resume_from)
+                                        : engines.dem_run(c.dem, recorder);
       summary.dem = r;
       summary.dem_time_to_failure = recorder.time_to_failure(r);
       summary.dem_samples = recorder.samples();
@@ -303,12 +400,23 @@ RunOutcome run_case(const Case &c, const Engines &engines, const RunOptions &opt
       summary.status = fem_status_name(summary.fem->status);
     }
     outcome.exit_status = stopped ? 1 : 0;
+    std::error_code ec;
+    if (stopped && std::filesystem::exists(checkpoint, ec)) {
+      outcome.resume_command = "rockcreep run " + c.file.string() + " --out " + opts.out.string() + " --resume";
+      log->write("stopped: resume with `" + outcome.resume_command + "`");
+    } else if (stopped && runs_dem(c.engine)) {
+      log->write("stopped before the first checkpoint: nothing to resume (run it again with --force)");
+    } else {
+      std::filesystem::remove(checkpoint, ec);  // the run is over: nothing to resume
+    }
   } catch (const EngineConfigError &) {
-    // The engine rejected its input after validation passed: still bad input, so nothing stays.
+    // The engine rejected its input after validation passed: still bad input, so nothing stays (but the
+    // checkpoint a resumed run started from).
     snapshots.reset();
     cracks.reset();
     histories.reset();
     log.reset();
+    if (!opts.resume) folder.remove({kCheckpointFile});
     folder.discard(names);
     throw;
   } catch (const std::exception &e) {
@@ -324,6 +432,10 @@ RunOutcome run_case(const Case &c, const Engines &engines, const RunOptions &opt
       histories->close();
     } catch (const std::exception &) {
     }
+    std::error_code ec;
+    if (std::filesystem::exists(checkpoint, ec))
+      log->write("the last checkpoint stays: once the cause is fixed, `rockcreep run " + c.file.string() +
+                 " --out " + opts.out.string() + " --resume` continues from it");
   }
   summary.wall_time = wall_now() - start;
   write_file_atomically(folder.file("summary.json"), summary_json(summary));

@@ -9,6 +9,7 @@
 
 #include "coupling/case.h"
 #include "coupling/run_folder.h"
+#include "dem/checkpoint.h"
 #include "dem/config.h"
 #include "dem/records.h"
 #include "fem/config.h"
@@ -37,6 +38,8 @@ struct Engines {
   std::function<void(const dem::Config &)> dem_validate;
   std::function<dem::Packing(const dem::Config &, dem::Observer &)> dem_generate_packing;
   std::function<dem::Result(const dem::Config &, dem::Observer &)> dem_run;
+  // Continues a run from its checkpoint (dem::resume); empty: this DEM cannot resume.
+  std::function<dem::Result(const dem::Config &, dem::Observer &, const dem::Checkpoint &)> dem_resume;
   std::function<void(const fem::Config &)> fem_validate;
   std::function<fem::Result(const fem::Config &, fem::Observer &)> fem_run;
   std::function<FemWorld()> fem_world;  // called once per FEM run; empty: a single rank
@@ -45,9 +48,17 @@ struct Engines {
   static bool fem_built();
 };
 
+// The DEM's checkpoint in a run folder (dem/checkpoint.h): written at every stage start, at least every
+// dem.solver.checkpoint_interval s of wall time inside a hold, and when the run stops; removed when the
+// run ends any other way than stopped or with a runtime error.
+constexpr const char *kCheckpointFile = "checkpoint.bin";
+
 struct RunOptions {
   std::filesystem::path out;
   bool overwrite = false;                             // write into a non-empty folder
+  // Continue the run in `out` from its checkpoint: the case must be the one that run used; the folder's
+  // files are rewritten whole (the resumed engine reports the run so far again), run.log is extended.
+  bool resume = false;
   std::function<void(const std::string &)> progress;  // each log message (the CLI prints it to stderr)
   const std::atomic<bool> *stop = nullptr;            // set by SIGINT/SIGTERM; polled by the engines
   double flush_interval_s = 2.0;                      // histories and cracks reach the disk this often
@@ -56,13 +67,19 @@ struct RunOptions {
 struct RunOutcome {
   RunSummary summary;
   int exit_status = 0;  // 0 done (whatever the specimen did), 1 stopped or a runtime failure
+  std::string resume_command;  // set when the run stopped with a checkpoint to continue from
 };
+
+// The id a checkpoint carries of its case: a hash of the resolved case without what does not change
+// results (threads, checkpoint interval, wall-time limit) or only records where values came from
+// (comments, file names). The case file and the run folder's case.yaml give the same hash.
+std::uint64_t case_hash(const Case &c);
 
 // Checks what the case's engine(s) will get; throws EngineConfigError or UsageError. Writes nothing.
 void validate_case(const Case &c, const Engines &engines);
 
-// Validates, then runs into opts.out. Bad input (CaseError, UsageError, EngineConfigError) is thrown
-// before anything is written (an EngineConfigError thrown by a running engine removes what was
+// Validates, then runs into opts.out. Bad input (CaseError, UsageError, EngineConfigError; with
+// opts.resume also a missing, malformed or foreign checkpoint) is thrown before anything is written (an EngineConfigError thrown by a running engine removes what was
 // written). Runtime failures are caught: run.log and summary.json say what happened, streams stay as
 // .part files, exit_status is 1. With an FEM world of several ranks, ranks other than 0 write nothing and
 // only take part in the FEM run (if rank 0 does not reach it, they return at once with exit_status 0).

@@ -1,5 +1,6 @@
 add_library(rockcreep_dem
   engine.cc
+  checkpoint.cc
   creep.cc
   creep_rates.cc
   genesis.cc

@@ -79,6 +79,9 @@ struct Solver {
   int creep_max_equilibrium_steps = 50000;  // not in equilibrium after this many steps -> failure
   double creep_fixed_step = 0;              // s; > 0: a fixed creep step instead of the scheme's choice
   double ramp_strain_rate = 0.5;  // 1/s of mechanical time: paces stress ramps and unloads (quasi-static)
+  // Long runs (dem/checkpoint.h). Neither changes results, so neither enters the checkpoint fingerprint.
+  double checkpoint_interval = 120;  // s of wall time between checkpoints inside a hold (0: every creep step)
+  double max_wall_time = 0;          // s; > 0: stop (resumably) after this much wall time; 0: no limit
 };
 
 // One stage of the loading programme.

@@ -75,19 +75,34 @@ int corrode_bonds(Engine &engine, const PscParams &p, double dt) {
   return static_cast<int>(broken.size());
 }
 
-CreepOutcome run_hold(Engine &engine, const PscParams &p, const CreepControl &c, const CreepHooks &hooks) {
+CreepOutcome run_hold(Engine &engine, const PscParams &p, const CreepControl &c, const CreepHooks &hooks,
+                      CreepLoopState *state) {
+  // The loop state lives in `state` (checkpoints, resume): see CreepLoopState.
+  CreepLoopState local;
+  CreepLoopState &ls = state ? *state : local;
+  if (!ls.started) {
+    ls = CreepLoopState{};
+    ls.started = true;
+    ls.start_creep_time = engine.creep_time;
+    ls.start_steps = engine.steps();
+    ls.cracks_seen = engine.crack_count();
+  }
   CreepOutcome out;
-  const double t0 = engine.creep_time;
-  const std::int64_t steps0 = engine.steps();
-  double dt = 0.0;
-  int quiet = 0;
-  bool first = true;
-  std::int64_t cracks_seen = engine.crack_count();
+  out.creep_steps = ls.creep_steps;
+  out.longest_equilibration = ls.longest_equilibration;
+  const double t0 = ls.start_creep_time;
+  const std::int64_t steps0 = ls.start_steps;
+  double &dt = ls.dt;
+  int &quiet = ls.quiet;
+  bool &first = ls.first;
+  std::int64_t &cracks_seen = ls.cracks_seen;
   auto log = [&](const std::string &m) {
     if (hooks.log) hooks.log(m);
   };
   char buf[256];
   while (true) {
+    ls.creep_steps = out.creep_steps, ls.longest_equilibration = out.longest_equilibration;
+    if (hooks.at_step_boundary) hooks.at_step_boundary(ls);
     if (hooks.stop_requested && hooks.stop_requested()) {
       out.status = RunStatus::Stopped;
       break;

@@ -93,9 +93,27 @@ struct CreepControl {
   double fixed_step = 0;  // s; > 0 replaces the scheme's step choice by a fixed creep step
 };
 
+// The creep loop's own state between two creep steps: with the engine's state, all that run_hold needs to
+// continue a hold bit-identically where it stopped (checkpoints, dem/checkpoint.h). Loop state that must
+// survive a checkpoint lives here, not in run_hold's locals.
+struct CreepLoopState {
+  bool started = false;                    // false: run_hold starts a fresh hold and fills in the rest
+  double start_creep_time = 0;             // s, engine.creep_time when the hold started
+  std::int64_t start_steps = 0;            // engine.steps() when the hold started
+  double dt = 0;                           // s, the last creep step the scheme chose
+  int quiet = 0;                           // creep steps since dt last changed without a break
+  bool first = true;                       // no creep step taken yet
+  std::int64_t cracks_seen = 0;            // engine.crack_count() at the last step choice
+  std::int64_t creep_steps = 0;            // creep steps taken in this hold
+  std::int64_t longest_equilibration = 0;  // mechanical steps
+};
+
 struct CreepHooks {
   std::function<void()> after_equilibrium;  // e.g. take a history sample
   std::function<bool()> stop_requested;     // polled once per creep step
+  // Called at every creep-step boundary (before the stop poll): the loop state as it stands, from which
+  // run_hold can continue (checkpoints).
+  std::function<void(const CreepLoopState &)> at_step_boundary;
   std::function<void(const std::string &)> log;
 };
 
@@ -110,8 +128,10 @@ struct CreepOutcome {
 };
 
 // Runs one hold stage on the engine as it stands (its walls and servos are the caller's), advancing
-// engine.creep_time. The loop of this header's comment.
-CreepOutcome run_hold(Engine &engine, const PscParams &p, const CreepControl &control,
-                      const CreepHooks &hooks);
+// engine.creep_time. The loop of this header's comment. With `state`, the loop runs on it: a fresh state
+// starts the hold, a started one (from a checkpoint, with the engine restored to the same boundary)
+// continues it; it is left at the boundary where the loop ended.
+CreepOutcome run_hold(Engine &engine, const PscParams &p, const CreepControl &control, const CreepHooks &hooks,
+                      CreepLoopState *state = nullptr);
 
 }  // namespace rockcreep::dem

@@ -156,6 +156,9 @@ class Engine {
   LinearContactParams wall_contact_params(double r, double friction) const;
 
  private:
+  // dem/checkpoint.cc saves and restores every member below that a trajectory depends on (bit-identical
+  // continuation); a new member of that kind must be added there too (test_dem's Checkpoint tests).
+  friend struct EngineStateCodec;
   void rebuild_neighbours();
   void build_ball_index();
   void record_crack(std::size_t k, BondBreak mode, const BondState &state);

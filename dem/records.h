@@ -61,6 +61,8 @@ struct CrackGrowthPoint {
   std::int64_t tensile = 0, shear = 0;
 };
 
+struct Checkpoint;  // dem/checkpoint.h
+
 struct Result {
   RunStatus status = RunStatus::Completed;
   // Specimen
@@ -107,6 +109,9 @@ class Observer {
   virtual void on_snapshot(const Snapshot &) {}
   virtual void on_message(const std::string &) {}  // log lines (progress, genesis report, density scaling)
   virtual bool stop_requested() { return false; }  // polled; true ends the run with RunStatus::Stopped
+  // The run's state at a resumable point (dem/checkpoint.h says when); write_checkpoint() saves it and
+  // dem::resume() continues from it.
+  virtual void on_checkpoint(const Checkpoint &) {}
 };
 
 }  // namespace rockcreep::dem

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "dem/checkpoint.h"
 #include "dem/creep.h"
 #include "dem/creep_rates.h"
 #include "dem/engine.h"
@@ -68,16 +69,27 @@ class Simulation {
     };
   }
 
-  Result run() {
-    const auto t0 = std::chrono::steady_clock::now();
-    generate();
-    relax();
-    for (std::size_t s = 0; s < cfg_.protocol.size() && !stopped_; ++s) {
+  // A fresh run, or (with `from`) the continuation of the run that took that checkpoint.
+  Result run(const Checkpoint *from = nullptr) {
+    start_ = last_checkpoint_ = std::chrono::steady_clock::now();
+    std::size_t first_stage = 0;
+    if (from) {
+      first_stage = restore(*from);
+    } else {
+      generate();
+      relax();
+    }
+    for (std::size_t s = first_stage; s < cfg_.protocol.size() && !stopped_; ++s) {
       stage_ = static_cast<int>(s);
       engine_.stage = stage_;
       const Stage &st = cfg_.protocol[s];
+      const bool continued = hold_.started;  // a hold resumed from a checkpoint inside it
+      if (!continued) checkpoint(false);     // every stage can restart from its start
       log(std::string("stage ") + std::to_string(s) + ": " + stage_name(st.kind) +
-          (st.name.empty() ? "" : " '" + st.name + "'"));
+          (st.name.empty() ? "" : " '" + st.name + "'") +
+          (continued
+               ? format(" (continued at creep time %.6g s)", engine_.creep_time - hold_.start_creep_time)
+               : ""));
       switch (st.kind) {
         case StageKind::Confine:
           confine(st);
@@ -103,7 +115,7 @@ class Simulation {
     report();
     result_.steps = engine_.steps();
     result_.mechanical_time = engine_.time();
-    result_.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    result_.wall_time = wall_before_ + session_wall_time();
     if (stopped_) result_.status = RunStatus::Stopped;
     log(format("done: %.0f steps, %.3g s mechanical time, %.1f s wall", static_cast<double>(result_.steps),
                result_.mechanical_time, result_.wall_time));
@@ -125,6 +137,85 @@ class Simulation {
 
  private:
   void log(const std::string &m) { obs_.on_message(m); }
+
+  double session_wall_time() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+  // Sets stopped_ when the observer asks for a stop or the wall-time limit has passed.
+  void poll_stop() {
+    if (stopped_) return;
+    if (obs_.stop_requested()) {
+      stopped_ = true;
+      log("stop requested");
+    } else if (cfg_.solver.max_wall_time > 0 && session_wall_time() >= cfg_.solver.max_wall_time) {
+      stopped_ = true;
+      log(format("wall-time limit of %.6g s reached: stopping", cfg_.solver.max_wall_time));
+    }
+  }
+
+  // --- checkpoints (dem/checkpoint.h): at the start of stage_, or inside the hold stage_ at a creep-step
+  //     boundary (hold_ is then the creep loop's state) ---
+  void checkpoint(bool in_hold) {
+    Checkpoint ck;
+    ck.config_fingerprint = config_fingerprint(cfg_);
+    SimulationState &s = ck.simulation;
+    s.next_stage = stage_;
+    s.in_hold = in_hold;
+    if (in_hold) s.creep = hold_;
+    s.hold_first_sample = hold_first_sample_;
+    s.result = result_;
+    s.cracks = cracks_;
+    s.samples = samples_;
+    s.snapshots = snapshots_;
+    s.sigma3 = sigma3_, s.h0 = h0_, s.r0 = r0_, s.lateral_r0 = lateral_r0_, s.area0 = area0_;
+    s.gauge.assign(gauge_.begin(), gauge_.end());
+    s.gauge_rho0 = gauge_rho0_;
+    s.wall_time = wall_before_ + session_wall_time();
+    ck.engine = save_engine(engine_);
+    obs_.on_checkpoint(ck);
+    last_checkpoint_ = std::chrono::steady_clock::now();
+  }
+
+  bool checkpoint_due() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - last_checkpoint_).count() >=
+           cfg_.solver.checkpoint_interval;
+  }
+
+  // Restores the state of a checkpoint, reports the run so far again and returns the stage to continue with.
+  std::size_t restore(const Checkpoint &ck) {
+    if (ck.config_fingerprint != config_fingerprint(cfg_))
+      throw CheckpointError("the checkpoint was written by a run of another configuration");
+    const SimulationState &s = ck.simulation;
+    const bool stage_ok = s.next_stage >= 0 && static_cast<std::size_t>(s.next_stage) <= cfg_.protocol.size();
+    if (!stage_ok || (s.in_hold && (static_cast<std::size_t>(s.next_stage) == cfg_.protocol.size() ||
+                                    cfg_.protocol[s.next_stage].kind != StageKind::Hold)))
+      throw CheckpointError("corrupt: the checkpoint's stage does not fit the protocol");
+    restore_engine(engine_, ck.engine);
+    stage_ = s.next_stage;
+    hold_ = s.in_hold ? s.creep : CreepLoopState{};
+    hold_first_sample_ = static_cast<std::size_t>(s.hold_first_sample);
+    result_ = s.result;
+    cracks_ = s.cracks;
+    samples_ = s.samples;
+    snapshots_ = s.snapshots;
+    sigma3_ = s.sigma3, h0_ = s.h0, r0_ = s.r0, lateral_r0_ = s.lateral_r0, area0_ = s.area0;
+    gauge_.assign(s.gauge.begin(), s.gauge.end());
+    gauge_rho0_ = s.gauge_rho0;
+    for (std::size_t g : gauge_)
+      if (g >= engine_.balls().size()) throw CheckpointError("corrupt: a gauge ball is out of range");
+    wall_before_ = s.wall_time;
+    // The observer sees the whole run: what was reported before the checkpoint, then the rest.
+    for (const HistorySample &h : samples_) obs_.on_sample(h);
+    for (const Crack &c : cracks_) obs_.on_crack(c);
+    for (const Snapshot &sn : snapshots_) obs_.on_snapshot(sn);
+    log(
+        format("resumed from a checkpoint at stage %.0f, step %.0f, creep time %.6g s (%.0f samples, %.0f "
+               "cracks reported again)",
+               s.next_stage, static_cast<double>(engine_.steps()), engine_.creep_time,
+               static_cast<double>(samples_.size()), static_cast<double>(cracks_.size())));
+    return static_cast<std::size_t>(s.next_stage);
+  }
 
   // --- generate: vessel, packing, isotropic stress, floaters, bonds ---
   void generate() {
@@ -225,10 +316,8 @@ class Simulation {
     h.kinetic_energy = engine_.kinetic_energy();
     h.strain_energy = engine_.strain_energy();
     obs_.on_sample(h);
-    if (engine_.stage == stage_ && cfg_.protocol.size() > static_cast<std::size_t>(stage_) &&
-        cfg_.protocol[stage_].kind == StageKind::Hold)
-      samples_.push_back(h);
-    if (obs_.stop_requested()) stopped_ = true;
+    samples_.push_back(h);
+    poll_stop();
     return h;
   }
 
@@ -246,6 +335,7 @@ class Simulation {
       if (in.bonded[k]) s.bonds.push_back({in.i[k], in.j[k]}), s.bond_radii.push_back(in.bond[k].radius);
     s.cracks = cracks_;
     obs_.on_snapshot(s);
+    snapshots_.push_back(std::move(s));
   }
 
   // --- stages ---
@@ -385,8 +475,14 @@ class Simulation {
                w.top_servo.target_stress / 1e6, sigma3_ / 1e6) +
         control.scheme.name + "'");
     auto wall_clock = std::chrono::steady_clock::now();
+    if (!hold_.started) hold_first_sample_ = samples_.size();
     CreepHooks hooks;
     hooks.log = [this](const std::string &m) { log(m); };
+    // Checkpoints at creep-step boundaries: every checkpoint_interval s of wall time, and at a stop.
+    hooks.at_step_boundary = [this](const CreepLoopState &) {
+      poll_stop();
+      if (stopped_ || checkpoint_due()) checkpoint(true);
+    };
     hooks.stop_requested = [this]() { return stopped_; };
     HistorySample last_progress;  // the sample of the last progress line (for the current rate)
     bool progress_started = false;
@@ -406,10 +502,10 @@ class Simulation {
                  h.creep_time, 100 * h.axial_strain, 100 * h.lateral_strain, rate,
                  static_cast<double>(h.cracks_tensile + h.cracks_shear), static_cast<double>(h.step)));
     };
-    const std::size_t first_sample = samples_.size();
-    const CreepOutcome out = run_hold(engine_, psc_params(cfg_.material), control, hooks);
-    const CreepRates rates =
-        creep_rates(std::vector<HistorySample>(samples_.begin() + first_sample, samples_.end()), stage_);
+    const CreepOutcome out = run_hold(engine_, psc_params(cfg_.material), control, hooks, &hold_);
+    hold_ = CreepLoopState{};  // the next hold starts afresh
+    const CreepRates rates = creep_rates(
+        std::vector<HistorySample>(samples_.begin() + hold_first_sample_, samples_.end()), stage_);
     result_.min_axial_strain_rate = rates.min_axial;
     result_.secondary_axial_strain_rate = rates.secondary_axial;
     result_.min_lateral_strain_rate = rates.min_lateral;
@@ -422,8 +518,8 @@ class Simulation {
     if (out.status == RunStatus::Failed) {
       result_.time_to_failure = out.elapsed;
       result_.crack_growth =
-          crack_growth(std::vector<HistorySample>(samples_.begin() + first_sample, samples_.end()), stage_,
-                       out.elapsed, 20, &result_.creep_cracks_before_collapse);
+          crack_growth(std::vector<HistorySample>(samples_.begin() + hold_first_sample_, samples_.end()),
+                       stage_, out.elapsed, 20, &result_.creep_cracks_before_collapse);
     }
     result_.status = out.status;  // the run's status is that of its last hold
     log(std::string("hold done (") + to_string(out.status) +
@@ -443,7 +539,12 @@ class Simulation {
   Engine engine_;
   Result result_;
   std::vector<Crack> cracks_;
-  std::vector<HistorySample> samples_;  // samples of hold stages (for their strain rates)
+  std::vector<HistorySample> samples_;  // every sample reported (a hold's strain rates use its own)
+  std::vector<Snapshot> snapshots_;     // every snapshot reported (checkpoints carry them)
+  CreepLoopState hold_;                 // the creep loop of the hold in progress (run_hold runs on it)
+  std::size_t hold_first_sample_ = 0;   // index in samples_ of the hold's first sample
+  std::chrono::steady_clock::time_point start_, last_checkpoint_;
+  double wall_before_ = 0;  // s of wall time of the sessions before the checkpoint this run resumed from
   int stage_ = 0;
   bool stopped_ = false;
   double sigma3_ = 0;
@@ -536,6 +637,9 @@ void validate(const Config &c) {
           v.creep_max_equilibrium_steps);
   require(v.ramp_strain_rate > 0 && v.ramp_strain_rate <= 10, "dem.solver.ramp_strain_rate",
           "in (0, 10] 1/s of mechanical time", v.ramp_strain_rate);
+  require(v.checkpoint_interval >= 0, "dem.solver.checkpoint_interval", ">= 0 s (0: every creep step)",
+          v.checkpoint_interval);
+  require(v.max_wall_time >= 0, "dem.solver.max_wall_time", ">= 0 s (0: no limit)", v.max_wall_time);
   {
     const auto names = creep_scheme_names();
     if (std::find(names.begin(), names.end(), v.creep_scheme) == names.end()) {
@@ -580,6 +684,12 @@ Result run(const Config &config, Observer &observer) {
   validate(config);
   Simulation sim(config, observer);
   return sim.run();
+}
+
+Result resume(const Config &config, Observer &observer, const Checkpoint &checkpoint) {
+  validate(config);
+  Simulation sim(config, observer);
+  return sim.run(&checkpoint);
 }
 
 }  // namespace rockcreep::dem

@@ -3,6 +3,7 @@
 
 #include <stdexcept>
 
+#include "dem/checkpoint.h"
 #include "dem/config.h"
 #include "dem/records.h"
 
@@ -19,7 +20,14 @@ void validate(const Config &config);
 // Runs genesis (or loads config.specimen.packing) and only returns the packing (no bonds).
 Packing generate_packing(const Config &config, Observer &observer);
 
-// Genesis, bonding, then every stage of config.protocol. Reports through observer.
+// Genesis, bonding, then every stage of config.protocol. Reports through observer, checkpoints included
+// (Observer::on_checkpoint; dem/checkpoint.h).
 Result run(const Config &config, Observer &observer);
+
+// Continues the run that took `checkpoint`, which must come from this same configuration (the thread
+// count, Solver::checkpoint_interval and Solver::max_wall_time may differ): reports again every sample,
+// crack and snapshot reported before the checkpoint, then carries on exactly as the run would have.
+// Throws CheckpointError if the checkpoint belongs to another configuration or is malformed.
+Result resume(const Config &config, Observer &observer, const Checkpoint &checkpoint);
 
 }  // namespace rockcreep::dem
