@@ -1,0 +1,243 @@
+// Checkpoints (dem/checkpoint.h): a creep run stopped and resumed from its checkpoint reaches the same
+// time to failure, bit for bit, with the same cracks and history samples as a run that never stopped;
+// the engine state continues bit-identically; malformed or foreign checkpoints are refused.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+
+#include "dem/checkpoint.h"
+#include "dem/genesis.h"
+#include "dem/run.h"
+
+using namespace rockcreep::dem;
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// The small specimen of the Creep tests (20 x 40 mm, seed 7): ramp to 16 MPa (~80% of its strength),
+// hold until failure with the fast scheme.
+Config creep_config() {
+  Config c;
+  c.specimen.diameter = 0.02;
+  c.specimen.height = 0.04;
+  c.specimen.seed = 7;
+  c.solver.threads = 1;
+  c.solver.creep_scheme = "fast";
+  c.solver.checkpoint_interval = 0;  // a checkpoint at every creep step
+  c.output.snapshot_count = 1;       // snapshots after each stage: replayed on resume too
+  Stage ramp;
+  ramp.kind = StageKind::LoadStress;
+  ramp.target_axial_stress = 16e6;
+  ramp.axial_strain_rate = 0.5;
+  Stage hold;
+  hold.kind = StageKind::Hold;
+  hold.duration = 1e12;
+  hold.until_failure = true;
+  c.protocol = {ramp, hold};
+  return c;
+}
+
+struct Recorder : Observer {
+  std::vector<HistorySample> samples;
+  std::vector<Crack> cracks;
+  std::vector<Snapshot> snapshots;
+  int stop_after_hold_samples = -1;  // >= 0: ask for a stop once this many samples of the hold came
+  int hold_samples = 0;
+  std::int64_t keep_at_creep_step = -1;  // the checkpoint taken in the hold at this creep step
+  std::optional<Checkpoint> kept, last;
+  int checkpoints = 0;
+
+  void on_sample(const HistorySample &h) override {
+    samples.push_back(h);
+    hold_samples += h.stage == 1;
+  }
+  void on_crack(const Crack &c) override { cracks.push_back(c); }
+  void on_snapshot(const Snapshot &s) override { snapshots.push_back(s); }
+  bool stop_requested() override { return stop_after_hold_samples >= 0 && hold_samples >= stop_after_hold_samples; }
+  void on_checkpoint(const Checkpoint &c) override {
+    ++checkpoints;
+    last = c;
+    if (c.simulation.in_hold && c.simulation.creep.creep_steps == keep_at_creep_step) kept = c;
+  }
+};
+
+// Bitwise equality of two runs' records and headline results.
+void expect_same_run(const Result &a, const Recorder &ra, const Result &b, const Recorder &rb) {
+  EXPECT_EQ(a.status, b.status);
+  EXPECT_EQ(a.time_to_failure, b.time_to_failure);  // bitwise
+  EXPECT_EQ(a.creep_steps, b.creep_steps);
+  EXPECT_EQ(a.creep_mechanical_steps, b.creep_mechanical_steps);
+  EXPECT_EQ(a.steps, b.steps);
+  EXPECT_EQ(a.mechanical_time, b.mechanical_time);
+  EXPECT_EQ(a.cracks_tensile, b.cracks_tensile);
+  EXPECT_EQ(a.cracks_shear, b.cracks_shear);
+  EXPECT_EQ(a.min_axial_strain_rate, b.min_axial_strain_rate);
+  EXPECT_EQ(a.secondary_lateral_strain_rate, b.secondary_lateral_strain_rate);
+  ASSERT_EQ(ra.samples.size(), rb.samples.size());
+  for (std::size_t i = 0; i < ra.samples.size(); ++i) {
+    const HistorySample &x = ra.samples[i], &y = rb.samples[i];
+    ASSERT_EQ(x.step, y.step) << i;
+    ASSERT_EQ(x.creep_time, y.creep_time) << i;
+    ASSERT_EQ(x.axial_strain, y.axial_strain) << i;
+    ASSERT_EQ(x.lateral_strain, y.lateral_strain) << i;
+    ASSERT_EQ(x.axial_stress, y.axial_stress) << i;
+    ASSERT_EQ(x.unbalanced_ratio, y.unbalanced_ratio) << i;
+    ASSERT_EQ(x.strain_energy, y.strain_energy) << i;
+    ASSERT_EQ(x.cracks_tensile + x.cracks_shear, y.cracks_tensile + y.cracks_shear) << i;
+  }
+  ASSERT_EQ(ra.cracks.size(), rb.cracks.size());
+  for (std::size_t i = 0; i < ra.cracks.size(); ++i) {
+    ASSERT_EQ(ra.cracks[i].ball_i, rb.cracks[i].ball_i) << i;
+    ASSERT_EQ(ra.cracks[i].ball_j, rb.cracks[i].ball_j) << i;
+    ASSERT_EQ(ra.cracks[i].creep_time, rb.cracks[i].creep_time) << i;
+    ASSERT_EQ(ra.cracks[i].bond_radius, rb.cracks[i].bond_radius) << i;
+  }
+  EXPECT_EQ(ra.snapshots.size(), rb.snapshots.size());
+}
+
+std::filesystem::path scratch(const std::string &name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("rockcreep_test_checkpoint_" + name);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+}  // namespace
+
+TEST(Checkpoint, StoppedCreepRunResumesToTheSameTimeToFailureBitwise) {
+  const Config cfg = creep_config();
+  // The run that never stops; it keeps the checkpoint of creep step 25 as a killed run would leave it.
+  Recorder whole;
+  whole.keep_at_creep_step = 25;
+  auto t0 = std::chrono::steady_clock::now();
+  const Result a = run(cfg, whole);
+  std::printf("uninterrupted: %.1f s\n", seconds_since(t0));
+  ASSERT_EQ(a.status, RunStatus::Failed);
+  ASSERT_GT(a.creep_steps, 60);
+  ASSERT_TRUE(whole.kept);
+  // A run asked to stop after 50 samples of the hold: it stops at the next creep-step boundary with a
+  // checkpoint, which goes through a file.
+  Recorder first;
+  first.stop_after_hold_samples = 50;
+  t0 = std::chrono::steady_clock::now();
+  const Result b = run(cfg, first);
+  std::printf("stopped: %.1f s\n", seconds_since(t0));
+  EXPECT_EQ(b.status, RunStatus::Stopped);
+  ASSERT_TRUE(first.last && first.last->simulation.in_hold);
+  EXPECT_EQ(first.last->simulation.creep.creep_steps, 50);  // the step under way when the stop came ends first
+  const auto file = scratch("stop") / "checkpoint.bin";
+  write_checkpoint(file, *first.last);
+  EXPECT_FALSE(std::filesystem::exists(file.string() + ".part"));
+  const Checkpoint from_file = read_checkpoint(file);
+  std::printf("checkpoint of %d balls: %zu bytes\n", a.balls, static_cast<std::size_t>(std::filesystem::file_size(file)));
+  std::filesystem::remove_all(file.parent_path());
+  // Resumed: the whole run's records again, then the rest, exactly as the run that never stopped.
+  Recorder second;
+  t0 = std::chrono::steady_clock::now();
+  const Result c = resume(cfg, second, from_file);
+  std::printf("resumed: %.1f s\n", seconds_since(t0));
+  expect_same_run(a, whole, c, second);
+  // From the periodic checkpoint of step 25, with other run-control settings (they do not enter results).
+  Config two = cfg;
+  two.solver.checkpoint_interval = 1000;
+  two.solver.max_wall_time = 1000;
+  Recorder third;
+  t0 = std::chrono::steady_clock::now();
+  const Result d = resume(two, third, *whole.kept);
+  std::printf("resumed from step 25: %.1f s\n", seconds_since(t0));
+  expect_same_run(a, whole, d, third);
+}
+
+TEST(Checkpoint, EngineStateContinuesBitIdentically) {
+  Config cfg = creep_config();
+  Engine a(cfg.material, cfg.solver);
+  build_specimen(a, cfg, [](const std::string &) {});
+  a.choose_timestep();
+  a.walls().lateral.active = false;
+  a.walls().bottom.velocity = 0.1;  // crush it: contacts slide, bonds break, the Verlet list is rebuilt
+  a.walls().top.velocity = -0.1;
+  a.cycle(6000);
+  ASSERT_GT(a.crack_count(), 0);
+  Engine b(cfg.material, cfg.solver);
+  restore_engine(b, save_engine(a));
+  EXPECT_EQ(save_engine(a), save_engine(b));
+  a.cycle(2000), b.cycle(2000);
+  EXPECT_GT(a.crack_count(), 0);
+  EXPECT_EQ(a.crack_count(), b.crack_count());
+  EXPECT_EQ(save_engine(a), save_engine(b)) << "every byte of the state, after 2000 more steps";
+}
+
+TEST(Checkpoint, MalformedAndForeignCheckpointsAreRefused) {
+  const Config cfg = creep_config();
+  Checkpoint ck;
+  ck.config_fingerprint = config_fingerprint(cfg);
+  {
+    Engine e(cfg.material, cfg.solver);
+    build_specimen(e, cfg, [](const std::string &) {});
+    ck.engine = save_engine(e);
+  }
+  ck.simulation.samples.resize(3);
+  const std::string good = encode_checkpoint(ck);
+  EXPECT_NO_THROW(decode_checkpoint(good));
+  auto refused = [](const std::string &bytes, const std::string &what) {
+    try {
+      decode_checkpoint(bytes);
+      ADD_FAILURE() << "accepted; expected: " << what;
+    } catch (const CheckpointError &e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+  };
+  refused(good.substr(0, good.size() / 2), "truncated");
+  refused(good.substr(0, 20), "truncated");
+  refused("", "truncated");
+  std::string bad = good;
+  bad[good.size() / 2] ^= 0x10;
+  refused(bad, "checksum");
+  bad = good;
+  bad[0] = 'X';
+  refused(bad, "magic");
+  bad = good;
+  bad[8] = 7;
+  refused(bad, "version");
+  // A file that is not there, or not whole, names itself.
+  const auto dir = scratch("bad");
+  try {
+    read_checkpoint(dir / "none.bin");
+    ADD_FAILURE();
+  } catch (const CheckpointError &e) {
+    EXPECT_NE(std::string(e.what()).find("none.bin"), std::string::npos) << e.what();
+  }
+  std::ofstream(dir / "short.bin", std::ios::binary) << good.substr(0, 100);
+  EXPECT_THROW(read_checkpoint(dir / "short.bin"), CheckpointError);
+  std::filesystem::remove_all(dir);
+  // Another configuration: refused before anything runs.
+  Config other = cfg;
+  other.specimen.seed = 8;
+  Recorder r;
+  EXPECT_THROW(resume(other, r, ck), CheckpointError);
+  EXPECT_TRUE(r.samples.empty());
+}
+
+TEST(Checkpoint, FingerprintSeesResultsNotRunControl) {
+  const Config base = creep_config();
+  const std::uint64_t f = config_fingerprint(base);
+  Config c = base;
+  c.solver.threads = 4, c.solver.checkpoint_interval = 600, c.solver.max_wall_time = 3600;
+  EXPECT_EQ(config_fingerprint(c), f);
+  c = base, c.specimen.seed = 8;
+  EXPECT_NE(config_fingerprint(c), f);
+  c = base, c.material.psc_beta2 = 18.6;
+  EXPECT_NE(config_fingerprint(c), f);
+  c = base, c.solver.creep_scheme = "reference";
+  EXPECT_NE(config_fingerprint(c), f);
+  c = base, c.protocol[0].target_axial_stress = 17e6;
+  EXPECT_NE(config_fingerprint(c), f);
+  c = base, c.protocol.pop_back();
+  EXPECT_NE(config_fingerprint(c), f);
+}
