@@ -8,6 +8,7 @@ rockcreep_add_test(NAME test_coupling
     test_writers.cc
     test_run_folder.cc
     test_cli.cc
+    test_checkpoint.cc
   LIBS rockcreep_coupling
   TIMEOUT 120
 )

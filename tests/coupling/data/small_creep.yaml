@@ -1,0 +1,19 @@
+# A small, fast creep case for the checkpoint tests: the 20 x 40 mm specimen of small_ucs.yaml, ramped to
+# 16 MPa (about 80% of its strength) and held under stress corrosion until it fails (fast scheme).
+name: small_creep
+engine: dem
+specimen:
+  diameter: 20 mm
+  height: 40 mm
+  seed: 7
+material: ../../../validation/materials/xu2024_sandstone.yaml
+protocol:
+  - ramp: {axial_stress: 16 MPa, rate: 1 MPa/s}
+  - hold: {until: failure, max_duration: 1e12 s}
+dem:
+  solver:
+    creep_scheme: fast
+    checkpoint_interval: 0.5 s
+    threads: 1
+output:
+  snapshots: 2

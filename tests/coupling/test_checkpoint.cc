@@ -1,0 +1,236 @@
+// Checkpoints at the edge: `rockcreep run --resume` continues a stopped DEM run (SIGINT, --max-wall-time)
+// to the same run folder as a run that never stopped; a missing, malformed or foreign checkpoint is bad
+// input (exit 2) and changes nothing; dem/checkpoint.cc's codecs name every field of what they save.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "coupling/cli.h"
+#include "coupling/hdf5_table.h"
+#include "dem/checkpoint.h"
+#include "test_util.h"
+
+namespace rockcreep::coupling {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::quoted;
+using testing::rockcreep_exe;
+using testing::run_command;
+using testing::ScratchDir;
+
+fs::path creep_case() { return testing::data_dir() / "small_creep.yaml"; }
+
+std::string run_exe(const std::string &args) { return quoted(rockcreep_exe()) + " run " + args; }
+
+// Compares two run folders with h5py: every history and crack column, the snapshot groups, and every
+// summary.json field but the wall times.
+void expect_same_folder(const fs::path &a, const fs::path &b, const ScratchDir &dir) {
+  const char *script =
+      "import h5py, json, sys\n"
+      "a, b = sys.argv[1], sys.argv[2]\n"
+      "for f, g in (('histories.h5', 'dem'), ('cracks.h5', 'cracks')):\n"
+      "    x, y = h5py.File(a + '/' + f, 'r')[g], h5py.File(b + '/' + f, 'r')[g]\n"
+      "    assert list(x.attrs['columns']) == list(y.attrs['columns'])\n"
+      "    for c in x.attrs['columns']:\n"
+      "        assert len(x[c]) == len(y[c]) and (x[c][:] == y[c][:]).all(), (f, c, len(x[c]), len(y[c]))\n"
+      "ja, jb = json.load(open(a + '/summary.json')), json.load(open(b + '/summary.json'))\n"
+      "assert set(ja) == set(jb), set(ja) ^ set(jb)\n"
+      "for k in ja:\n"
+      "    assert 'wall_time' in k or ja[k] == jb[k], (k, ja[k], jb[k])\n"
+      "assert ja['status'] == 'failed' and ja['time_to_failure_s'] > 0, ja\n"
+      "assert list(h5py.File(a + '/snapshots.h5', 'r')) == list(h5py.File(b + '/snapshots.h5', 'r'))\n"
+      "print('same folders: t_f', ja['time_to_failure_s'], 's,', ja['cracks_total'], 'cracks')\n";
+  testing::write_text(dir / "compare.py", script);
+  const auto py = run_command(std::string(testing::system_python()) + " " + quoted(dir / "compare.py") + " " +
+                              quoted(a) + " " + quoted(b));
+  EXPECT_EQ(py.status, 0) << py.output;
+  std::printf("%s", py.output.c_str());
+}
+
+// The folder's files and their contents.
+std::map<std::string, std::string> folder_contents(const fs::path &dir) {
+  std::map<std::string, std::string> m;
+  for (const auto &e : fs::directory_iterator(dir)) m[e.path().filename().string()] = testing::read_text(e.path());
+  return m;
+}
+
+TEST(coupling_Checkpoint, RunStoppedBySigintAndWallTimeResumesToTheSameFolder) {
+  ScratchDir dir;
+  const auto whole = run_command(run_exe(quoted(creep_case()) + " --out " + quoted(dir / "whole")));
+  ASSERT_EQ(whole.status, 0) << whole.output;
+  EXPECT_FALSE(fs::exists(dir / "whole" / kCheckpointFile)) << "a finished run leaves no checkpoint";
+  // SIGINT once the run has checkpointed inside the hold (checkpoint_interval is 0.5 s in this case).
+  const fs::path out = dir / "stopped";
+  const std::string script = "#!/bin/sh\n" + run_exe(quoted(creep_case()) + " --out " + quoted(out)) +
+                             " & pid=$!\n"
+                             "while kill -0 $pid 2>/dev/null && ! grep -q 'in the hold' " +
+                             quoted(out / "run.log.part") +
+                             " 2>/dev/null; do sleep 0.05; done\n"
+                             "kill -INT $pid; wait $pid; echo \"exit status $?\"\n";
+  testing::write_text(dir / "stop.sh", script);
+  const auto stopped = run_command("sh " + quoted(dir / "stop.sh"));
+  ASSERT_NE(stopped.output.find("exit status 1"), std::string::npos) << stopped.output;
+  EXPECT_NE(stopped.output.find("resume with: rockcreep run " + creep_case().string() + " --out " +
+                                out.string() + " --resume"),
+            std::string::npos)
+      << stopped.output;
+  EXPECT_NE(testing::read_text(out / "summary.json").find("\"status\": \"stopped\""), std::string::npos);
+  ASSERT_TRUE(fs::exists(out / kCheckpointFile));
+  // Resumed in short sessions that the wall-time limit stops (each gets past a checkpoint), until done.
+  int sessions = 0, status = 1;
+  std::string last;
+  while (status == 1 && sessions < 20) {
+    const auto r = run_command(run_exe(quoted(creep_case()) + " --out " + quoted(out) +
+                                       " --resume --max-wall-time 1.5"));
+    status = r.status, last = r.output, ++sessions;
+    if (status == 1) {
+      EXPECT_NE(r.output.find("wall-time limit of 1.5 s reached"), std::string::npos) << r.output;
+    }
+  }
+  ASSERT_EQ(status, 0) << last;
+  std::printf("resumed in %d sessions\n", sessions);
+  EXPECT_FALSE(fs::exists(out / kCheckpointFile));
+  const std::string log = testing::read_text(out / "run.log");
+  EXPECT_NE(log.find("stop requested"), std::string::npos) << "run.log keeps the earlier sessions";
+  EXPECT_NE(log.find("resumed from a checkpoint at stage 1"), std::string::npos);
+  expect_same_folder(dir / "whole", out, dir);
+}
+
+// ---- Bad checkpoints, through the CLI with a fake engine ----------------------------------------------
+
+// A DEM that reports three samples and a checkpoint, then stops; it resumes by reporting the rest.
+CliEnvironment checkpointing_env(int *resumed = nullptr) {
+  CliEnvironment env;
+  env.install_signal_handlers = false;
+  env.engines.dem_validate = [](const dem::Config &) {};
+  env.engines.dem_run = [](const dem::Config &c, dem::Observer &o) {
+    dem::Checkpoint ck;
+    ck.config_fingerprint = dem::config_fingerprint(c);
+    for (int i = 0; i < 3; ++i) {
+      dem::HistorySample s;
+      s.step = i;
+      o.on_sample(s);
+      ck.simulation.samples.push_back(s);
+    }
+    o.on_checkpoint(ck);
+    dem::Result r;
+    r.status = dem::RunStatus::Stopped;
+    return r;
+  };
+  env.engines.dem_resume = [resumed](const dem::Config &, dem::Observer &o, const dem::Checkpoint &ck) {
+    for (const auto &s : ck.simulation.samples) o.on_sample(s);
+    if (resumed) ++*resumed;
+    return dem::Result{};
+  };
+  return env;
+}
+
+struct CliResult {
+  int status;
+  std::string err;
+};
+CliResult cli(const std::vector<std::string> &args, const CliEnvironment &env) {
+  std::vector<std::string> all = {"rockcreep"};
+  all.insert(all.end(), args.begin(), args.end());
+  std::ostringstream out, err;
+  const int status = run_cli(all, out, err, env);
+  return {status, err.str()};
+}
+
+TEST(coupling_Checkpoint, BadCheckpointIsExitTwoAndChangesNothing) {
+  ScratchDir dir;
+  const std::string run_dir = (dir / "run").string(), the_case = creep_case().string();
+  int resumed = 0;
+  const CliEnvironment env = checkpointing_env(&resumed);
+  const CliResult first = cli({"run", the_case, "--out", run_dir}, env);
+  ASSERT_EQ(first.status, 1) << first.err;
+  EXPECT_NE(first.err.find("--resume"), std::string::npos) << first.err;
+  const fs::path ckpt = dir / "run" / kCheckpointFile;
+  ASSERT_TRUE(fs::exists(ckpt));
+  const std::string good = testing::read_text(ckpt);
+  const auto before = folder_contents(dir / "run");
+  auto refused = [&](const std::vector<std::string> &args, const std::string &what) {
+    const CliResult r = cli(args, env);
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_EQ(r.err.rfind("rockcreep: error: ", 0), 0u) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
+    EXPECT_NE(r.err.find(what), std::string::npos) << r.err;
+    EXPECT_EQ(resumed, 0);
+  };
+  // Truncated (a copy cut short), corrupt, or of another case: refused, and the folder is as it was.
+  testing::write_text(ckpt, good.substr(0, good.size() - 9));
+  refused({"run", the_case, "--out", run_dir, "--resume"}, "truncated");
+  testing::write_text(ckpt, good.substr(0, 30));
+  refused({"run", the_case, "--out", run_dir, "--resume"}, "truncated");
+  std::string flipped = good;
+  flipped[flipped.size() / 2] ^= 1;
+  testing::write_text(ckpt, flipped);
+  refused({"run", the_case, "--out", run_dir, "--resume"}, "checksum");
+  testing::write_text(ckpt, good);
+  std::string other = testing::read_text(creep_case());
+  other.replace(other.find("seed: 7"), 7, "seed: 8");
+  const std::string rel = "../../../validation/materials/";
+  other.replace(other.find(rel), rel.size(), (testing::source_dir() / "validation/materials").string() + "/");
+  testing::write_text(dir / "other.yaml", other);
+  refused({"run", (dir / "other.yaml").string(), "--out", run_dir, "--resume"}, "another case");
+  EXPECT_EQ(folder_contents(dir / "run"), before);
+  // A fresh run into the folder must say what it would lose; no checkpoint at all is bad input as well.
+  refused({"run", the_case, "--out", run_dir}, "--resume continues it");
+  refused({"run", the_case, "--out", (dir / "none").string(), "--resume"}, "no checkpoint");
+  EXPECT_FALSE(fs::exists(dir / "none"));
+  EXPECT_EQ(folder_contents(dir / "run"), before);
+  // The good checkpoint resumes; a finished run leaves none behind. The resolved case.yaml in the folder
+  // is the same case as the file it was resolved from.
+  const CliResult ok = cli({"run", (dir / "run/case.yaml").string(), "--out", run_dir, "--resume"}, env);
+  EXPECT_EQ(ok.status, 0) << ok.err;
+  EXPECT_EQ(resumed, 1);
+  EXPECT_FALSE(fs::exists(ckpt));
+  EXPECT_EQ(read_hdf5_table(dir / "run/histories.h5", "dem").data.at("step").size(), 3u);
+}
+
+TEST(coupling_Checkpoint, MaxWallTimeOptionIsChecked) {
+  ScratchDir dir;
+  const CliEnvironment env = checkpointing_env();
+  for (const char *bad : {"0", "-3", "soon", "2 kg"}) {
+    const CliResult r = cli({"run", creep_case().string(), "--out", (dir / "r").string(), "--max-wall-time", bad}, env);
+    EXPECT_EQ(r.status, 2) << bad;
+    EXPECT_NE(r.err.find("--max-wall-time"), std::string::npos) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(dir / "r"));
+}
+
+// ---- The codecs cover every field ----------------------------------------------------------------------
+
+TEST(coupling_Checkpoint, CodecsNameEveryField) {
+  // dem/checkpoint.cc writes each field of these structs as io(x.<field>): a field added to one of them
+  // later fails here until the checkpoint (and the fingerprint) carry it.
+  const std::string codec = testing::read_text(testing::source_dir() / "dem/checkpoint.cc");
+  const std::vector<std::pair<std::string, std::string>> structs = {
+      {"dem/records.h", "Crack"},          {"dem/records.h", "HistorySample"}, {"dem/records.h", "Snapshot"},
+      {"dem/records.h", "Result"},         {"dem/creep.h", "CreepLoopState"},  {"dem/checkpoint.h", "SimulationState"},
+      {"dem/engine.h", "Platen"},          {"dem/engine.h", "LateralWall"},    {"dem/engine.h", "Servo"},
+      {"dem/engine.h", "Walls"},           {"dem/config.h", "Material"},       {"dem/config.h", "Specimen"},
+      {"dem/config.h", "Genesis"},         {"dem/config.h", "Solver"},         {"dem/config.h", "Stage"},
+      {"dem/config.h", "Output"},          {"dem/contact_law.h", "BondParams"},
+  };
+  // Left out of the fingerprint on purpose: they change no result (dem/checkpoint.h).
+  const std::set<std::string> run_control = {"Solver::threads", "Solver::checkpoint_interval",
+                                             "Solver::max_wall_time"};
+  int checked = 0;
+  for (const auto &[header, name] : structs) {
+    for (std::string f : testing::struct_fields(header, name)) {
+      f = f.substr(0, f.find('['));
+      if (run_control.count(name + "::" + f)) continue;
+      EXPECT_TRUE(codec.find("." + f + ")") != std::string::npos) << name << "::" << f << " is not in dem/checkpoint.cc";
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 100);
+}
+
+}  // namespace
+}  // namespace rockcreep::coupling
