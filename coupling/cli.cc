@@ -186,7 +186,8 @@ double parse_wall_time(const std::string &s) {
     t = -1;
   }
   if (!(t > 0) || !std::isfinite(t))
-    throw UsageError("--max-wall-time: expected a time > 0 (seconds, or e.g. `30 min`, `2 h`), got '" + s + "'");
+    throw UsageError("--max-wall-time: expected a time > 0 (seconds, or e.g. `30 min`, `2 h`), got '" + s +
+                     "'");
   return t;
 }
 

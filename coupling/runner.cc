@@ -55,9 +55,8 @@ Engines Engines::builtin() {
   e.dem_generate_packing =
       dem_guard([](const dem::Config &c, dem::Observer &o) { return dem::generate_packing(c, o); });
   e.dem_run = dem_guard([](const dem::Config &c, dem::Observer &o) { return dem::run(c, o); });
-  e.dem_resume = dem_guard([](const dem::Config &c, dem::Observer &o, const dem::Checkpoint &k) {
-    return dem::resume(c, o, k);
-  });
+  e.dem_resume = dem_guard(
+      [](const dem::Config &c, dem::Observer &o, const dem::Checkpoint &k) { return dem::resume(c, o, k); });
 #ifdef ROCKCREEP_HAVE_FEM
   e.fem_validate = fem_guard([](const fem::Config &c) { fem::validate(c); });
   e.fem_run = fem_guard([](const fem::Config &c, fem::Observer &o) { return fem::run(c, o); });
@@ -152,7 +151,8 @@ class DemRecorder : public dem::Observer {
     const dem::SimulationState &s = c.simulation;
     char buf[200];
     std::snprintf(buf, sizeof buf, "dem: checkpoint %lld: stage %d%s, step %lld, creep time %.6g s (%.3g MB)",
-                  static_cast<long long>(checkpoints_), s.next_stage, s.in_hold ? " (in the hold)" : " (start)",
+                  static_cast<long long>(checkpoints_), s.next_stage,
+                  s.in_hold ? " (in the hold)" : " (start)",
                   static_cast<long long>(s.samples.empty() ? 0 : s.samples.back().step),
                   s.samples.empty() ? 0.0 : s.samples.back().creep_time,
                   static_cast<double>(std::filesystem::file_size(checkpoint_)) / 1e6);
@@ -287,17 +287,20 @@ std::string read_file_or_empty(const std::filesystem::path &p) {
 
 // The checkpoint of the run in `dir`, checked against the case; UsageError (exit 2) if there is none, it
 // cannot be read, or it belongs to another case.
-dem::Checkpoint checkpoint_to_resume(const Case &c, const Engines &engines, const std::filesystem::path &dir) {
-  if (!runs_dem(c.engine)) throw UsageError("--resume: only DEM runs checkpoint; this case runs the FEM alone");
+dem::Checkpoint checkpoint_to_resume(const Case &c, const Engines &engines,
+                                     const std::filesystem::path &dir) {
+  if (!runs_dem(c.engine))
+    throw UsageError("--resume: only DEM runs checkpoint; this case runs the FEM alone");
   if (!engines.dem_resume) throw UsageError("--resume: this rockcreep's DEM cannot resume runs");
   const std::filesystem::path file = dir / kCheckpointFile;
   std::error_code ec;
   if (!std::filesystem::is_regular_file(file, ec)) {
-    throw UsageError("--resume: no checkpoint " + file.string() +
-                     (std::filesystem::exists(dir / "summary.json", ec)
-                          ? " (the run finished, or stopped before its first checkpoint: run it again without "
-                            "--resume, with --force)"
-                          : ""));
+    throw UsageError(
+        "--resume: no checkpoint " + file.string() +
+        (std::filesystem::exists(dir / "summary.json", ec)
+             ? " (the run finished, or stopped before its first checkpoint: run it again without "
+               "--resume, with --force)"
+             : ""));
   }
   dem::Checkpoint ck;
   try {
@@ -306,9 +309,9 @@ dem::Checkpoint checkpoint_to_resume(const Case &c, const Engines &engines, cons
     throw UsageError(std::string("--resume: ") + e.what());
   }
   if (ck.case_hash != case_hash(c) || ck.config_fingerprint != dem::config_fingerprint(c.dem)) {
-    throw UsageError("--resume: " + file.string() + " was written by a run of another case (or of this case " +
-                     "with other values); resume with the case that run used, e.g. " +
-                     (dir / "case.yaml").string());
+    throw UsageError(
+        "--resume: " + file.string() + " was written by a run of another case (or of this case " +
+        "with other values); resume with the case that run used, e.g. " + (dir / "case.yaml").string());
   }
   return ck;
 }
@@ -331,8 +334,9 @@ RunOutcome run_case(const Case &c, const Engines &engines, const RunOptions &opt
   } else {
     std::error_code ec;
     if (!opts.overwrite && std::filesystem::exists(opts.out / kCheckpointFile, ec))
-      throw UsageError("--out: '" + opts.out.string() +
-                       "' holds the checkpoint of a stopped run: --resume continues it, --force starts afresh");
+      throw UsageError(
+          "--out: '" + opts.out.string() +
+          "' holds the checkpoint of a stopped run: --resume continues it, --force starts afresh");
     check_out_dir(opts.out, opts.overwrite);
   }
 
@@ -366,8 +370,8 @@ RunOutcome run_case(const Case &c, const Engines &engines, const RunOptions &opt
         snapshots = std::make_unique<SnapshotWriter>(folder.file("snapshots.h5"));
       DemRecorder recorder(c.dem, *histories, *cracks, snapshots.get(), *log, opts.stop, checkpoint,
                            case_hash(c));
-      const dem::Result r = resume_from ? engines.dem_resume(c.dem, recorder, *resume_from)
-                                        : engines.dem_run(c.dem, recorder);
+      const dem::Result r =
+          resume_from ? engines.dem_resume(c.dem, recorder, *resume_from) : engines.dem_run(c.dem, recorder);
       summary.dem = r;
       summary.dem_time_to_failure = recorder.time_to_failure(r);
       summary.dem_samples = recorder.samples();
@@ -402,7 +406,8 @@ RunOutcome run_case(const Case &c, const Engines &engines, const RunOptions &opt
     outcome.exit_status = stopped ? 1 : 0;
     std::error_code ec;
     if (stopped && std::filesystem::exists(checkpoint, ec)) {
-      outcome.resume_command = "rockcreep run " + c.file.string() + " --out " + opts.out.string() + " --resume";
+      outcome.resume_command =
+          "rockcreep run " + c.file.string() + " --out " + opts.out.string() + " --resume";
       log->write("stopped: resume with `" + outcome.resume_command + "`");
     } else if (stopped && runs_dem(c.engine)) {
       log->write("stopped before the first checkpoint: nothing to resume (run it again with --force)");

@@ -55,7 +55,7 @@ constexpr const char *kCheckpointFile = "checkpoint.bin";
 
 struct RunOptions {
   std::filesystem::path out;
-  bool overwrite = false;                             // write into a non-empty folder
+  bool overwrite = false;  // write into a non-empty folder
   // Continue the run in `out` from its checkpoint: the case must be the one that run used; the folder's
   // files are rewritten whole (the resumed engine reports the run so far again), run.log is extended.
   bool resume = false;
@@ -66,7 +66,7 @@ struct RunOptions {
 
 struct RunOutcome {
   RunSummary summary;
-  int exit_status = 0;  // 0 done (whatever the specimen did), 1 stopped or a runtime failure
+  int exit_status = 0;         // 0 done (whatever the specimen did), 1 stopped or a runtime failure
   std::string resume_command;  // set when the run stopped with a checkpoint to continue from
 };
 
@@ -79,10 +79,11 @@ std::uint64_t case_hash(const Case &c);
 void validate_case(const Case &c, const Engines &engines);
 
 // Validates, then runs into opts.out. Bad input (CaseError, UsageError, EngineConfigError; with
-// opts.resume also a missing, malformed or foreign checkpoint) is thrown before anything is written (an EngineConfigError thrown by a running engine removes what was
-// written). Runtime failures are caught: run.log and summary.json say what happened, streams stay as
-// .part files, exit_status is 1. With an FEM world of several ranks, ranks other than 0 write nothing and
-// only take part in the FEM run (if rank 0 does not reach it, they return at once with exit_status 0).
+// opts.resume also a missing, malformed or foreign checkpoint) is thrown before anything is written (an
+// EngineConfigError thrown by a running engine removes what was written). Runtime failures are caught:
+// run.log and summary.json say what happened, streams stay as .part files, exit_status is 1. With an FEM
+// world of several ranks, ranks other than 0 write nothing and only take part in the FEM run (if rank 0
+// does not reach it, they return at once with exit_status 0).
 RunOutcome run_case(const Case &c, const Engines &engines, const RunOptions &opts);
 
 // Generates the case's packing with the DEM and writes it to `out` (.csv, .h5 or .hdf5).

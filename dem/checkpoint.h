@@ -62,12 +62,12 @@ struct SimulationState {
   std::vector<HistorySample> samples;   // every history sample reported so far
   std::vector<Snapshot> snapshots;      // every snapshot reported so far
   // Measurement references
-  double sigma3 = 0;                  // Pa, confining pressure of the protocol so far
-  double h0 = 0, r0 = 0;              // m, specimen height and radius at the reference
-  double lateral_r0 = 0, area0 = 0;   // m, m^2
-  std::vector<std::uint64_t> gauge;   // ball slots of the circumferential gauge
-  std::vector<double> gauge_rho0;     // m, their initial distance from the axis
-  double wall_time = 0;               // s of wall time spent up to this checkpoint (every session)
+  double sigma3 = 0;                 // Pa, confining pressure of the protocol so far
+  double h0 = 0, r0 = 0;             // m, specimen height and radius at the reference
+  double lateral_r0 = 0, area0 = 0;  // m, m^2
+  std::vector<std::uint64_t> gauge;  // ball slots of the circumferential gauge
+  std::vector<double> gauge_rho0;    // m, their initial distance from the axis
+  double wall_time = 0;              // s of wall time spent up to this checkpoint (every session)
 };
 
 struct Checkpoint {

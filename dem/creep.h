@@ -131,7 +131,7 @@ struct CreepOutcome {
 // engine.creep_time. The loop of this header's comment. With `state`, the loop runs on it: a fresh state
 // starts the hold, a started one (from a checkpoint, with the engine restored to the same boundary)
 // continues it; it is left at the boundary where the loop ended.
-CreepOutcome run_hold(Engine &engine, const PscParams &p, const CreepControl &control, const CreepHooks &hooks,
-                      CreepLoopState *state = nullptr);
+CreepOutcome run_hold(Engine &engine, const PscParams &p, const CreepControl &control,
+                      const CreepHooks &hooks, CreepLoopState *state = nullptr);
 
 }  // namespace rockcreep::dem

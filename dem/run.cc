@@ -209,11 +209,10 @@ class Simulation {
     for (const HistorySample &h : samples_) obs_.on_sample(h);
     for (const Crack &c : cracks_) obs_.on_crack(c);
     for (const Snapshot &sn : snapshots_) obs_.on_snapshot(sn);
-    log(
-        format("resumed from a checkpoint at stage %.0f, step %.0f, creep time %.6g s (%.0f samples, %.0f "
-               "cracks reported again)",
-               s.next_stage, static_cast<double>(engine_.steps()), engine_.creep_time,
-               static_cast<double>(samples_.size()), static_cast<double>(cracks_.size())));
+    log(format("resumed from a checkpoint at stage %.0f, step %.0f, creep time %.6g s", s.next_stage,
+               static_cast<double>(engine_.steps()), engine_.creep_time) +
+        format(" (%.0f samples and %.0f cracks reported again)", static_cast<double>(samples_.size()),
+               static_cast<double>(cracks_.size())));
     return static_cast<std::size_t>(s.next_stage);
   }
 

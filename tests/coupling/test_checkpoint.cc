@@ -54,7 +54,8 @@ void expect_same_folder(const fs::path &a, const fs::path &b, const ScratchDir &
 // The folder's files and their contents.
 std::map<std::string, std::string> folder_contents(const fs::path &dir) {
   std::map<std::string, std::string> m;
-  for (const auto &e : fs::directory_iterator(dir)) m[e.path().filename().string()] = testing::read_text(e.path());
+  for (const auto &e : fs::directory_iterator(dir))
+    m[e.path().filename().string()] = testing::read_text(e.path());
   return m;
 }
 
@@ -84,8 +85,8 @@ TEST(coupling_Checkpoint, RunStoppedBySigintAndWallTimeResumesToTheSameFolder) {
   int sessions = 0, status = 1;
   std::string last;
   while (status == 1 && sessions < 20) {
-    const auto r = run_command(run_exe(quoted(creep_case()) + " --out " + quoted(out) +
-                                       " --resume --max-wall-time 1.5"));
+    const auto r = run_command(
+        run_exe(quoted(creep_case()) + " --out " + quoted(out) + " --resume --max-wall-time 1.5"));
     status = r.status, last = r.output, ++sessions;
     if (status == 1) {
       EXPECT_NE(r.output.find("wall-time limit of 1.5 s reached"), std::string::npos) << r.output;
@@ -196,7 +197,8 @@ TEST(coupling_Checkpoint, MaxWallTimeOptionIsChecked) {
   ScratchDir dir;
   const CliEnvironment env = checkpointing_env();
   for (const char *bad : {"0", "-3", "soon", "2 kg"}) {
-    const CliResult r = cli({"run", creep_case().string(), "--out", (dir / "r").string(), "--max-wall-time", bad}, env);
+    const CliResult r =
+        cli({"run", creep_case().string(), "--out", (dir / "r").string(), "--max-wall-time", bad}, env);
     EXPECT_EQ(r.status, 2) << bad;
     EXPECT_NE(r.err.find("--max-wall-time"), std::string::npos) << r.err;
   }
@@ -210,12 +212,15 @@ TEST(coupling_Checkpoint, CodecsNameEveryField) {
   // later fails here until the checkpoint (and the fingerprint) carry it.
   const std::string codec = testing::read_text(testing::source_dir() / "dem/checkpoint.cc");
   const std::vector<std::pair<std::string, std::string>> structs = {
-      {"dem/records.h", "Crack"},          {"dem/records.h", "HistorySample"}, {"dem/records.h", "Snapshot"},
-      {"dem/records.h", "Result"},         {"dem/creep.h", "CreepLoopState"},  {"dem/checkpoint.h", "SimulationState"},
-      {"dem/engine.h", "Platen"},          {"dem/engine.h", "LateralWall"},    {"dem/engine.h", "Servo"},
-      {"dem/engine.h", "Walls"},           {"dem/config.h", "Material"},       {"dem/config.h", "Specimen"},
-      {"dem/config.h", "Genesis"},         {"dem/config.h", "Solver"},         {"dem/config.h", "Stage"},
-      {"dem/config.h", "Output"},          {"dem/contact_law.h", "BondParams"},
+      {"dem/records.h", "Crack"},          {"dem/records.h", "HistorySample"},
+      {"dem/records.h", "Snapshot"},       {"dem/records.h", "Result"},
+      {"dem/creep.h", "CreepLoopState"},   {"dem/checkpoint.h", "SimulationState"},
+      {"dem/engine.h", "Platen"},          {"dem/engine.h", "LateralWall"},
+      {"dem/engine.h", "Servo"},           {"dem/engine.h", "Walls"},
+      {"dem/config.h", "Material"},        {"dem/config.h", "Specimen"},
+      {"dem/config.h", "Genesis"},         {"dem/config.h", "Solver"},
+      {"dem/config.h", "Stage"},           {"dem/config.h", "Output"},
+      {"dem/contact_law.h", "BondParams"},
   };
   // Left out of the fingerprint on purpose: they change no result (dem/checkpoint.h).
   const std::set<std::string> run_control = {"Solver::threads", "Solver::checkpoint_interval",
@@ -225,7 +230,8 @@ TEST(coupling_Checkpoint, CodecsNameEveryField) {
     for (std::string f : testing::struct_fields(header, name)) {
       f = f.substr(0, f.find('['));
       if (run_control.count(name + "::" + f)) continue;
-      EXPECT_TRUE(codec.find("." + f + ")") != std::string::npos) << name << "::" << f << " is not in dem/checkpoint.cc";
+      EXPECT_TRUE(codec.find("." + f + ")") != std::string::npos)
+          << name << "::" << f << " is not in dem/checkpoint.cc";
       ++checked;
     }
   }

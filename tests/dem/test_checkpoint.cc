@@ -60,7 +60,9 @@ struct Recorder : Observer {
   }
   void on_crack(const Crack &c) override { cracks.push_back(c); }
   void on_snapshot(const Snapshot &s) override { snapshots.push_back(s); }
-  bool stop_requested() override { return stop_after_hold_samples >= 0 && hold_samples >= stop_after_hold_samples; }
+  bool stop_requested() override {
+    return stop_after_hold_samples >= 0 && hold_samples >= stop_after_hold_samples;
+  }
   void on_checkpoint(const Checkpoint &c) override {
     ++checkpoints;
     last = c;
@@ -130,12 +132,14 @@ TEST(Checkpoint, StoppedCreepRunResumesToTheSameTimeToFailureBitwise) {
   std::printf("stopped: %.1f s\n", seconds_since(t0));
   EXPECT_EQ(b.status, RunStatus::Stopped);
   ASSERT_TRUE(first.last && first.last->simulation.in_hold);
-  EXPECT_EQ(first.last->simulation.creep.creep_steps, 50);  // the step under way when the stop came ends first
+  EXPECT_EQ(first.last->simulation.creep.creep_steps,
+            50);  // the step under way when the stop came ends first
   const auto file = scratch("stop") / "checkpoint.bin";
   write_checkpoint(file, *first.last);
   EXPECT_FALSE(std::filesystem::exists(file.string() + ".part"));
   const Checkpoint from_file = read_checkpoint(file);
-  std::printf("checkpoint of %d balls: %zu bytes\n", a.balls, static_cast<std::size_t>(std::filesystem::file_size(file)));
+  std::printf("checkpoint of %d balls: %zu bytes\n", a.balls,
+              static_cast<std::size_t>(std::filesystem::file_size(file)));
   std::filesystem::remove_all(file.parent_path());
   // Resumed: the whole run's records again, then the rest, exactly as the run that never stopped.
   Recorder second;
