@@ -61,20 +61,23 @@ std::map<std::string, std::string> folder_contents(const fs::path &dir) {
 
 TEST(coupling_Checkpoint, RunStoppedBySigintAndWallTimeResumesToTheSameFolder) {
   ScratchDir dir;
-  const auto whole = run_command(run_exe(quoted(creep_case()) + " --out " + quoted(dir / "whole")));
-  ASSERT_EQ(whole.status, 0) << whole.output;
-  EXPECT_FALSE(fs::exists(dir / "whole" / kCheckpointFile)) << "a finished run leaves no checkpoint";
-  // SIGINT once the run has checkpointed inside the hold (checkpoint_interval is 0.5 s in this case).
+  // The run that never stops runs beside the one stopped by SIGINT once it has checkpointed inside the
+  // hold (checkpoint_interval is 0.5 s in this case).
   const fs::path out = dir / "stopped";
-  const std::string script = "#!/bin/sh\n" + run_exe(quoted(creep_case()) + " --out " + quoted(out)) +
-                             " & pid=$!\n"
-                             "while kill -0 $pid 2>/dev/null && ! grep -q 'in the hold' " +
-                             quoted(out / "run.log.part") +
-                             " 2>/dev/null; do sleep 0.05; done\n"
-                             "kill -INT $pid; wait $pid; echo \"exit status $?\"\n";
+  const std::string script =
+      "#!/bin/sh\n" + run_exe(quoted(creep_case()) + " --out " + quoted(dir / "whole")) +
+      " > /dev/null 2>&1 & whole=$!\n" + run_exe(quoted(creep_case()) + " --out " + quoted(out)) +
+      " & pid=$!\n"
+      "while kill -0 $pid 2>/dev/null && ! grep -q 'in the hold' " +
+      quoted(out / "run.log.part") +
+      " 2>/dev/null; do sleep 0.05; done\n"
+      "kill -INT $pid; wait $pid; echo \"exit status $?\"\n"
+      "wait $whole; echo \"uninterrupted exit status $?\"\n";
   testing::write_text(dir / "stop.sh", script);
   const auto stopped = run_command("sh " + quoted(dir / "stop.sh"));
-  ASSERT_NE(stopped.output.find("exit status 1"), std::string::npos) << stopped.output;
+  ASSERT_NE(stopped.output.find("uninterrupted exit status 0"), std::string::npos) << stopped.output;
+  EXPECT_FALSE(fs::exists(dir / "whole" / kCheckpointFile)) << "a finished run leaves no checkpoint";
+  ASSERT_NE(stopped.output.find("\nexit status 1"), std::string::npos) << stopped.output;
   EXPECT_NE(stopped.output.find("resume with: rockcreep run " + creep_case().string() + " --out " +
                                 out.string() + " --resume"),
             std::string::npos)
