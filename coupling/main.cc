@@ -4,8 +4,8 @@
 //   rockcreep check validation/cases/ucs.yaml
 //   rockcreep run validation/cases/ucs.yaml --out runs/ucs
 //   rockcreep run validation/cases/triaxial_10.yaml --out runs/triaxial_10 --threads 4
-//   rockcreep run validation/cases/creep_70.yaml --out runs/creep_70 --max-wall-time 2h
-//   rockcreep run validation/cases/creep_70.yaml --out runs/creep_70 --resume
+//   rockcreep run validation/cases/creep_uniaxial_70.yaml --out runs/creep_uniaxial_70 --max-wall-time 2h
+//   rockcreep run validation/cases/creep_uniaxial_70.yaml --out runs/creep_uniaxial_70 --resume
 //   rockcreep pack validation/cases/ucs.yaml --out runs/ucs_packing.csv
 //   rockcreep case-keys > case-keys.md
 #include <iostream>

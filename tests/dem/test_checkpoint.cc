@@ -35,7 +35,6 @@ Config creep_config() {
   Stage ramp;
   ramp.kind = StageKind::LoadStress;
   ramp.target_axial_stress = 16e6;
-  ramp.axial_strain_rate = 0.5;
   Stage hold;
   hold.kind = StageKind::Hold;
   hold.duration = 1e12;
