@@ -8,6 +8,7 @@
 #include <set>
 #include <sstream>
 
+#include "coupling/case.h"
 #include "coupling/cli.h"
 #include "coupling/hdf5_table.h"
 #include "dem/checkpoint.h"
@@ -206,6 +207,24 @@ TEST(coupling_Checkpoint, MaxWallTimeOptionIsChecked) {
     EXPECT_NE(r.err.find("--max-wall-time"), std::string::npos) << r.err;
   }
   EXPECT_FALSE(fs::exists(dir / "r"));
+}
+
+TEST(coupling_Checkpoint, CaseHashIsThatOfTheResolvedCase) {
+  // A run folder's case.yaml resumes the run as well as the case file it came from; run control does not
+  // enter the hash, a value that changes results does.
+  int checked = 0;
+  for (const auto &e : fs::directory_iterator(testing::source_dir() / "validation/cases")) {
+    if (e.path().extension() != ".yaml") continue;
+    const Case c = load_case(e.path());
+    EXPECT_EQ(case_hash(parse_case(resolved_yaml(c), e.path())), case_hash(c)) << e.path();
+    Case k = c;
+    k.dem.solver.threads = 7, k.dem.solver.max_wall_time = 60, k.dem.solver.checkpoint_interval = 1;
+    EXPECT_EQ(case_hash(k), case_hash(c));
+    k.dem.specimen.seed += 1;
+    EXPECT_NE(case_hash(k), case_hash(c));
+    ++checked;
+  }
+  EXPECT_GE(checked, 4);
 }
 
 // ---- The codecs cover every field ----------------------------------------------------------------------
