@@ -242,7 +242,7 @@ TEST(coupling_Checkpoint, CodecsNameEveryField) {
       {"dem/config.h", "Material"},        {"dem/config.h", "Specimen"},
       {"dem/config.h", "Genesis"},         {"dem/config.h", "Solver"},
       {"dem/config.h", "Stage"},           {"dem/config.h", "Output"},
-      {"dem/contact_law.h", "BondParams"},
+      {"dem/contact_law.h", "BondParams"}, {"dem/records.h", "CrackGrowthPoint"},
   };
   // Left out of the fingerprint on purpose: they change no result (dem/checkpoint.h).
   const std::set<std::string> run_control = {"Solver::threads", "Solver::checkpoint_interval",
