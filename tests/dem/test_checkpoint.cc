@@ -81,6 +81,11 @@ void expect_same_run(const Result &a, const Recorder &ra, const Result &b, const
   EXPECT_EQ(a.cracks_shear, b.cracks_shear);
   EXPECT_EQ(a.min_axial_strain_rate, b.min_axial_strain_rate);
   EXPECT_EQ(a.secondary_lateral_strain_rate, b.secondary_lateral_strain_rate);
+  EXPECT_EQ(a.creep_cracks_before_collapse, b.creep_cracks_before_collapse);
+  ASSERT_EQ(a.crack_growth.size(), b.crack_growth.size());
+  for (std::size_t i = 0; i < a.crack_growth.size(); ++i)
+    EXPECT_EQ(a.crack_growth[i].tensile + a.crack_growth[i].shear,
+              b.crack_growth[i].tensile + b.crack_growth[i].shear);
   ASSERT_EQ(ra.samples.size(), rb.samples.size());
   for (std::size_t i = 0; i < ra.samples.size(); ++i) {
     const HistorySample &x = ra.samples[i], &y = rb.samples[i];
