@@ -204,6 +204,8 @@ class Simulation {
     gauge_rho0_ = s.gauge_rho0;
     for (std::size_t g : gauge_)
       if (g >= engine_.balls().size()) throw CheckpointError("corrupt: a gauge ball is out of range");
+    if (hold_first_sample_ > samples_.size() || gauge_.size() != gauge_rho0_.size())
+      throw CheckpointError("corrupt: the checkpoint's records do not fit together");
     wall_before_ = s.wall_time;
     // The observer sees the whole run: what was reported before the checkpoint, then the rest.
     for (const HistorySample &h : samples_) obs_.on_sample(h);
