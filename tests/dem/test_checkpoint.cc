@@ -1,5 +1,6 @@
 // Checkpoints (dem/checkpoint.h): a creep run stopped and resumed from its checkpoint reaches the same
-// time to failure, bit for bit, with the same cracks and history samples as a run that never stopped;
+// time to failure, bit for bit, with the same cracks and history samples as a run that never stopped
+// (stopped in the hold, killed after a periodic checkpoint, stopped in a ramp);
 // the engine state continues bit-identically; malformed or foreign checkpoints are refused.
 #include <gtest/gtest.h>
 
@@ -48,6 +49,7 @@ struct Recorder : Observer {
   std::vector<Crack> cracks;
   std::vector<Snapshot> snapshots;
   int stop_after_hold_samples = -1;  // >= 0: ask for a stop once this many samples of the hold came
+  int stop_after_samples = -1;       // >= 0: ask for a stop once this many samples came
   int hold_samples = 0;
   std::int64_t keep_at_creep_step = -1;  // the checkpoint taken in the hold at this creep step
   std::optional<Checkpoint> kept, last;
@@ -60,7 +62,8 @@ struct Recorder : Observer {
   void on_crack(const Crack &c) override { cracks.push_back(c); }
   void on_snapshot(const Snapshot &s) override { snapshots.push_back(s); }
   bool stop_requested() override {
-    return stop_after_hold_samples >= 0 && hold_samples >= stop_after_hold_samples;
+    return (stop_after_hold_samples >= 0 && hold_samples >= stop_after_hold_samples) ||
+           (stop_after_samples >= 0 && static_cast<int>(samples.size()) >= stop_after_samples);
   }
   void on_checkpoint(const Checkpoint &c) override {
     ++checkpoints;
@@ -160,6 +163,22 @@ TEST(Checkpoint, StoppedCreepRunResumesToTheSameTimeToFailureBitwise) {
   const Result d = resume(two, third, *whole.kept);
   std::printf("resumed from step 25: %.1f s\n", seconds_since(t0));
   expect_same_run(a, whole, d, third);
+}
+
+TEST(Checkpoint, RunStoppedInARampRestartsTheRampToTheSameResult) {
+  const Config cfg = creep_config();
+  Recorder whole;
+  const Result a = run(cfg, whole);
+  // Stopped a few samples into the ramp: the checkpoint is the one of the ramp's start.
+  Recorder first;
+  first.stop_after_samples = 4;
+  EXPECT_EQ(run(cfg, first).status, RunStatus::Stopped);
+  ASSERT_TRUE(first.last);
+  EXPECT_FALSE(first.last->simulation.in_hold);
+  EXPECT_EQ(first.last->simulation.next_stage, 0);
+  Recorder second;
+  const Result c = resume(cfg, second, decode_checkpoint(encode_checkpoint(*first.last)));
+  expect_same_run(a, whole, c, second);
 }
 
 TEST(Checkpoint, EngineStateContinuesBitIdentically) {
