@@ -38,7 +38,8 @@ class Writer {
 
   template <class T>
   void block(const T *p, std::size_t n) {
-    out.append(reinterpret_cast<const char *>(p), n * sizeof(T));
+    if (n > 0)
+      out.append(reinterpret_cast<const char *>(p), n * sizeof(T));  // an empty vector's data() may be null
   }
   template <class T>
   void operator()(const T &v) {
@@ -79,6 +80,7 @@ class Reader {
   void block(T *p, std::size_t n) {
     if (static_cast<std::size_t>(end_ - p_) / sizeof(T) < n)
       throw CheckpointError("corrupt: the state ends early");
+    if (n == 0) return;  // an empty vector's data() may be null
     std::memcpy(static_cast<void *>(p), p_, n * sizeof(T));
     p_ += n * sizeof(T);
   }
