@@ -207,6 +207,17 @@ TEST(coupling_Checkpoint, MaxWallTimeOptionIsChecked) {
     EXPECT_NE(r.err.find("--max-wall-time"), std::string::npos) << r.err;
   }
   EXPECT_FALSE(fs::exists(dir / "r"));
+  const std::vector<std::pair<std::string, std::string>> good = {
+      {"90", "90 s"}, {"2h", "7200 s"}, {"30 min", "1800 s"}};
+  for (std::size_t k = 0; k < good.size(); ++k) {
+    const std::string out = (dir / ("ok" + std::to_string(k))).string();
+    const CliResult r =
+        cli({"run", creep_case().string(), "--out", out, "--max-wall-time", good[k].first}, env);
+    EXPECT_EQ(r.status, 1) << good[k].first << ": " << r.err;  // the fake engine stops with a checkpoint
+    EXPECT_NE(testing::read_text(fs::path(out) / "case.yaml").find("max_wall_time: " + good[k].second),
+              std::string::npos)
+        << good[k].first;
+  }
 }
 
 TEST(coupling_Checkpoint, CaseHashIsThatOfTheResolvedCase) {
