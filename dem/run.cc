@@ -79,12 +79,16 @@ class Simulation {
       generate();
       relax();
     }
-    for (std::size_t s = first_stage; s < cfg_.protocol.size() && !stopped_; ++s) {
+    for (std::size_t s = first_stage; s < cfg_.protocol.size(); ++s) {
       stage_ = static_cast<int>(s);
       engine_.stage = stage_;
       const Stage &st = cfg_.protocol[s];
       const bool continued = hold_.started;  // a hold resumed from a checkpoint inside it
       if (!continued) checkpoint(false);     // every stage can restart from its start
+      if (stopped_) {                        // the stop came as the stage before ended: the run resumes here
+        interrupted_ = true;
+        break;
+      }
       log(std::string("stage ") + std::to_string(s) + ": " + stage_name(st.kind) +
           (st.name.empty() ? "" : " '" + st.name + "'") +
           (continued
@@ -105,8 +109,14 @@ class Simulation {
           hold(st);
           break;
       }
+      // A hold cut short by a stop says so; any other stage may have been cut short if a stop came in it.
+      const bool cut_short = st.kind == StageKind::Hold ? result_.status == RunStatus::Stopped : stopped_;
       sample();
       snapshot();
+      if (cut_short) {
+        interrupted_ = true;
+        break;
+      }
       if (result_.status == RunStatus::Failed) {
         log("macroscopic failure: the protocol ends here");
         break;
@@ -116,7 +126,8 @@ class Simulation {
     result_.steps = engine_.steps();
     result_.mechanical_time = engine_.time();
     result_.wall_time = wall_before_ + session_wall_time();
-    if (stopped_) result_.status = RunStatus::Stopped;
+    // A stop that came when there was nothing left to do (e.g. in the equilibration that failed) is moot.
+    if (interrupted_) result_.status = RunStatus::Stopped;
     log(format("done: %.0f steps, %.3g s mechanical time, %.1f s wall", static_cast<double>(result_.steps),
                result_.mechanical_time, result_.wall_time));
     return result_;
@@ -142,13 +153,14 @@ class Simulation {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   }
 
-  // Sets stopped_ when the observer asks for a stop or the wall-time limit has passed.
-  void poll_stop() {
+  // Sets stopped_ when the observer asks for a stop or (if `wall_limit`) the wall-time limit has passed.
+  void poll_stop(bool wall_limit = true) {
     if (stopped_) return;
     if (obs_.stop_requested()) {
       stopped_ = true;
       log("stop requested");
-    } else if (cfg_.solver.max_wall_time > 0 && session_wall_time() >= cfg_.solver.max_wall_time) {
+    } else if (wall_limit && cfg_.solver.max_wall_time > 0 &&
+               session_wall_time() >= cfg_.solver.max_wall_time) {
       stopped_ = true;
       log(format("wall-time limit of %.6g s reached: stopping", cfg_.solver.max_wall_time));
     }
@@ -479,9 +491,11 @@ class Simulation {
     if (!hold_.started) hold_first_sample_ = samples_.size();
     CreepHooks hooks;
     hooks.log = [this](const std::string &m) { log(m); };
-    // Checkpoints at creep-step boundaries: every checkpoint_interval s of wall time, and at a stop.
-    hooks.at_step_boundary = [this](const CreepLoopState &) {
-      poll_stop();
+    // Checkpoints at creep-step boundaries: every checkpoint_interval s of wall time, and at a stop. The
+    // wall-time limit waits for one creep step of this session, so that every session gets on.
+    const std::int64_t session_first_step = hold_.creep_steps;
+    hooks.at_step_boundary = [this, session_first_step](const CreepLoopState &ls) {
+      poll_stop(ls.creep_steps > session_first_step);
       if (stopped_ || checkpoint_due()) checkpoint(true);
     };
     hooks.stop_requested = [this]() { return stopped_; };
@@ -547,7 +561,8 @@ class Simulation {
   std::chrono::steady_clock::time_point start_, last_checkpoint_;
   double wall_before_ = 0;  // s of wall time of the sessions before the checkpoint this run resumed from
   int stage_ = 0;
-  bool stopped_ = false;
+  bool stopped_ = false;      // a stop was asked for (or the wall-time limit passed)
+  bool interrupted_ = false;  // ... and the run ended before its protocol did
   double sigma3_ = 0;
   double h0_ = 0, r0_ = 0, lateral_r0_ = 0, area0_ = 0;
   std::vector<std::size_t> gauge_;

@@ -163,6 +163,13 @@ TEST(Checkpoint, StoppedCreepRunResumesToTheSameTimeToFailureBitwise) {
   const Result d = resume(two, third, *whole.kept);
   std::printf("resumed from step 25: %.1f s\n", seconds_since(t0));
   expect_same_run(a, whole, d, third);
+  // A stop that comes with the hold's last sample (after the equilibration that failed) is moot: the run
+  // has finished, as the one that never stopped did.
+  Recorder late;
+  late.stop_after_hold_samples = whole.hold_samples - 1;  // the last one is the stage-end sample
+  const Result e = run(cfg, late);
+  EXPECT_EQ(e.status, RunStatus::Failed);
+  EXPECT_EQ(e.time_to_failure, a.time_to_failure);
 }
 
 TEST(Checkpoint, RunStoppedInARampRestartsTheRampToTheSameResult) {
