@@ -13,10 +13,13 @@
 // When the driver takes one (Observer::on_checkpoint):
 //   - at the start of every stage;
 //   - at creep-step boundaries of a hold, at least every Solver::checkpoint_interval s of wall time;
-//   - when the run stops (Observer::stop_requested, or Solver::max_wall_time) inside a hold.
+//   - when the run stops (Observer::stop_requested, or Solver::max_wall_time) inside a hold, at the next
+//     creep-step boundary (the wall-time limit lets each session take one creep step first, so that
+//     every session gets on).
 // Confinement, ramps and unloading are not checkpointed inside: a run stopped in one of them restarts that
-// stage from its start (the same results, some work repeated). A run stopped in genesis or in the
-// relaxation after bonding has no checkpoint yet and starts afresh.
+// stage from its start (the same results, some work repeated). Genesis does not look for stops: a stop
+// during it takes effect after the relaxation, with the checkpoint at the start of the first stage. A stop
+// that comes when nothing is left to do (in the equilibration that fails) is moot: the run ends as usual.
 //
 // File format, version 1 (native byte order, checked by a byte-order mark):
 //   offset  0  8 bytes  magic "RCKDEMCP"
