@@ -128,19 +128,19 @@ TEST(Checkpoint, StoppedCreepRunResumesToTheSameTimeToFailureBitwise) {
   const Result a = run(cfg, whole);
   std::printf("uninterrupted: %.1f s\n", seconds_since(t0));
   ASSERT_EQ(a.status, RunStatus::Failed);
-  ASSERT_GT(a.creep_steps, 60);
+  ASSERT_GT(a.creep_steps, 40);  // (the step count depends on the build's floating point: FMA or not)
   ASSERT_TRUE(whole.kept);
-  // A run asked to stop after 50 samples of the hold: it stops at the next creep-step boundary with a
+  // A run asked to stop after half the hold's samples: it stops at the next creep-step boundary with a
   // checkpoint, which goes through a file.
+  const int half = static_cast<int>(a.creep_steps / 2);
   Recorder first;
-  first.stop_after_hold_samples = 50;
+  first.stop_after_hold_samples = half;
   t0 = std::chrono::steady_clock::now();
   const Result b = run(cfg, first);
   std::printf("stopped: %.1f s\n", seconds_since(t0));
   EXPECT_EQ(b.status, RunStatus::Stopped);
   ASSERT_TRUE(first.last && first.last->simulation.in_hold);
-  EXPECT_EQ(first.last->simulation.creep.creep_steps,
-            50);  // the step under way when the stop came ends first
+  EXPECT_EQ(first.last->simulation.creep.creep_steps, half);  // the step under way ends first
   const auto file = scratch("stop") / "checkpoint.bin";
   write_checkpoint(file, *first.last);
   EXPECT_FALSE(std::filesystem::exists(file.string() + ".part"));
