@@ -10,6 +10,7 @@ rockcreep_add_test(NAME test_fem_cli
 target_compile_definitions(test_fem_cli PRIVATE
   ROCKCREEP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   ROCKCREEP_TEST_BINARY_DIR="${PROJECT_BINARY_DIR}")
+target_include_directories(test_fem_cli PRIVATE ${PROJECT_SOURCE_DIR}/tests/coupling)
 add_dependencies(test_fem_cli rockcreep)
 # Longer physics checks (3D creep to failure against the 0-D driver, mesh convergence): ctest -L long.
 rockcreep_add_test(NAME test_fem_long

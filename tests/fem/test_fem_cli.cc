@@ -20,21 +20,21 @@
 #include <string>
 
 #include "coupling/hdf5_table.h"
+#include "test_util.h"  // tests/coupling: paths, scratch folders, commands
 
 namespace fs = std::filesystem;
 using rockcreep::coupling::Hdf5Table;
+using rockcreep::coupling::testing::binary_dir;
+using rockcreep::coupling::testing::quoted;
+using rockcreep::coupling::testing::read_text;
+using rockcreep::coupling::testing::run_command;
+using rockcreep::coupling::testing::source_dir;
+using Command = rockcreep::coupling::testing::CommandResult;
+using Scratch = rockcreep::coupling::testing::ScratchDir;
 
 namespace {
 
-// The environment (set by ctest) wins over the paths compiled in.
-fs::path from_env(const char *name, const char *fallback) {
-  const char *env = std::getenv(name);
-  return env ? fs::path(env) : fs::path(fallback);
-}
-fs::path source_dir() { return from_env("ROCKCREEP_SOURCE_DIR", ROCKCREEP_TEST_SOURCE_DIR); }
-fs::path binary_dir() { return from_env("ROCKCREEP_BINARY_DIR", ROCKCREEP_TEST_BINARY_DIR); }
 fs::path data_dir() { return source_dir() / "tests" / "fem" / "data"; }
-std::string quoted(const fs::path &p) { return "'" + p.string() + "'"; }
 
 // OpenMPI refuses root without the first two; --oversubscribe, no core binding and yielding when idle
 // keep 2 ranks usable on a machine whose cores are busy with other work (busy-polling ranks pinned to
@@ -42,45 +42,6 @@ std::string quoted(const fs::path &p) { return "'" + p.string() + "'"; }
 const char *const kMpirun =
     "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe --bind-to none --mca "
     "mpi_yield_when_idle 1";
-
-struct Command {
-  int status = -1;
-  std::string output;
-};
-Command run_command(const std::string &command) {
-  Command r;
-  FILE *pipe = ::popen((command + " 2>&1").c_str(), "r");
-  if (!pipe) return r;
-  std::array<char, 4096> buf;
-  std::size_t n;
-  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
-  const int raw = ::pclose(pipe);
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  return r;
-}
-
-std::string read_text(const fs::path &p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-// A fresh folder per test, removed afterwards.
-struct Scratch {
-  fs::path path;
-  Scratch() {
-    const auto *info = ::testing::UnitTest::GetInstance()->current_test_info();
-    path = binary_dir() / "test_scratch" /
-           (std::string(info->test_suite_name()) + "." + info->name() + "." + std::to_string(::getpid()));
-    fs::remove_all(path);
-    fs::create_directories(path);
-  }
-  ~Scratch() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-};
 
 // `rockcreep run case --out out` on `ranks` MPI ranks (1: no mpirun, the ordinary command).
 Command rockcreep_run(const fs::path &case_file, const fs::path &out, int ranks) {
@@ -108,24 +69,24 @@ double rel(double a, double b) { return std::abs(a - b) / std::max(std::abs(b), 
 TEST(fem_Cli, TwoRanksMatchOneRank) {
   Scratch dir;
   const fs::path case_file = data_dir() / "mpi_creep_bonded.yaml";
-  const Command one = rockcreep_run(case_file, dir.path / "np1", 1);
+  const Command one = rockcreep_run(case_file, dir.path() / "np1", 1);
   ASSERT_EQ(one.status, 0) << one.output;
-  const Command two = rockcreep_run(case_file, dir.path / "np2", 2);
+  const Command two = rockcreep_run(case_file, dir.path() / "np2", 2);
   ASSERT_EQ(two.status, 0) << two.output;
 
-  EXPECT_NE(read_text(dir.path / "np2" / "run.log").find("fem: 2 MPI ranks"), std::string::npos);
+  EXPECT_NE(read_text(dir.path() / "np2" / "run.log").find("fem: 2 MPI ranks"), std::string::npos);
   // Rank 0 alone wrote the folder: every file is complete (no .part or .tmp left by a second writer).
-  for (const auto &e : fs::directory_iterator(dir.path / "np2")) {
+  for (const auto &e : fs::directory_iterator(dir.path() / "np2")) {
     const std::string name = e.path().filename().string();
     EXPECT_EQ(name.find(".part"), std::string::npos) << name;
     EXPECT_EQ(name.find(".tmp"), std::string::npos) << name;
   }
 
-  const Hdf5Table a = rockcreep::coupling::read_hdf5_table(dir.path / "np1" / "histories.h5", "fem");
-  const Hdf5Table b = rockcreep::coupling::read_hdf5_table(dir.path / "np2" / "histories.h5", "fem");
-  const double tf1 = summary_number(dir.path / "np1", "fem_time_to_failure_s");
-  const double tf2 = summary_number(dir.path / "np2", "fem_time_to_failure_s");
-  ASSERT_GT(tf1, 0) << read_text(dir.path / "np1" / "summary.json");
+  const Hdf5Table a = rockcreep::coupling::read_hdf5_table(dir.path() / "np1" / "histories.h5", "fem");
+  const Hdf5Table b = rockcreep::coupling::read_hdf5_table(dir.path() / "np2" / "histories.h5", "fem");
+  const double tf1 = summary_number(dir.path() / "np1", "fem_time_to_failure_s");
+  const double tf2 = summary_number(dir.path() / "np2", "fem_time_to_failure_s");
+  ASSERT_GT(tf1, 0) << read_text(dir.path() / "np1" / "summary.json");
   EXPECT_LT(rel(tf2, tf1), 1e-4) << "t_f: 1 rank " << tf1 << " s, 2 ranks " << tf2 << " s";
 
   const auto &t = a.data.at("time");
@@ -153,7 +114,7 @@ TEST(fem_Cli, TwoRanksMatchOneRank) {
     double lo[2], hi[2];
     for (int k = 0; k < 2; ++k) {
       const auto file =
-          rockcreep::coupling::open_h5_file(dir.path / (k == 0 ? "np1" : "np2") / "fem_fields-0001.h5");
+          rockcreep::coupling::open_h5_file(dir.path() / (k == 0 ? "np1" : "np2") / "fem_fields-0001.h5");
       std::vector<hsize_t> dims;
       const std::vector<double> v = rockcreep::coupling::read_dataset(file, name, dims);
       ASSERT_FALSE(v.empty()) << name;
@@ -174,12 +135,12 @@ TEST(fem_Cli, FieldsAreWrittenAndReadable) {
   std::string text = read_text(data_dir() / "mpi_creep_bonded.yaml");
   text.replace(text.find("bonded_ends: true"), 17, "bonded_ends: false");
   text.replace(text.find("{until: failure, max_duration: 10 d}"), 36, "{duration: 2000 s}");
-  const fs::path case_file = dir.path / "fields.yaml";
+  const fs::path case_file = dir.path() / "fields.yaml";
   std::ofstream(case_file) << text;
-  const Command r = rockcreep_run(case_file, dir.path / "run", 1);
+  const Command r = rockcreep_run(case_file, dir.path() / "run", 1);
   ASSERT_EQ(r.status, 0) << r.output;
 
-  const fs::path run = dir.path / "run";
+  const fs::path run = dir.path() / "run";
   const std::string xdmf = read_text(run / "fem_fields.xdmf");
   for (const char *name : {"displacement", "damage", "stress_xx", "stress_yz", "strain_xx", "strain_yy",
                            "equivalent_stress", "viscoplastic_strain"})
