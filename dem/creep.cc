@@ -42,20 +42,18 @@ PscParams psc_params(const Material &m) {
   return p;
 }
 
-CorrosionSurvey survey_corrosion(const Engine &engine, const PscParams &p, double area_cap) {
+CorrosionSurvey survey_corrosion(const Engine &engine, const PscParams &p, double area_cap, bool with_t_min) {
   CorrosionSurvey s;
-  s.t_min = s.t_floor = s.t_cap = std::numeric_limits<double>::infinity();
+  s.t_min = s.t_cap = std::numeric_limits<double>::infinity();
   const auto &in = engine.interactions();
   for (std::size_t k = 0; k < in.size(); ++k) {
     if (!in.bonded[k]) continue;
     const double sigma = bond_stress(in.bond[k]).sigma;
-    s.max_stress_ratio = std::max(s.max_stress_ratio, sigma / p.tensile_strength);
     if (sigma < p.activation_stress || sigma >= p.tensile_strength) continue;
     ++s.active;
     const BondState &b = in.bond[k];
-    s.t_min = std::min(s.t_min, psc_time_to_failure(p, b));
+    if (with_t_min) s.t_min = std::min(s.t_min, psc_time_to_failure(p, b));
     const double rate = psc_radius_rate(p, sigma);
-    s.t_floor = std::min(s.t_floor, (b.radius - p.min_radius_fraction * b.radius0) / rate);
     // R' = sqrt(R^2 - area_cap R0^2), or 0 when that is gone (the bond then breaks at its floor).
     const double r2 = b.radius * b.radius - area_cap * b.radius0 * b.radius0;
     s.t_cap = std::min(s.t_cap, (b.radius - (r2 > 0.0 ? std::sqrt(r2) : 0.0)) / rate);
@@ -128,7 +126,8 @@ CreepOutcome run_hold(Engine &engine, const PscParams &p, const CreepControl &c,
       out.status = c.until_failure ? RunStatus::TimeLimit : RunStatus::Completed;
       break;
     }
-    const CorrosionSurvey sv = survey_corrosion(engine, p, c.scheme.max_area_loss);
+    const bool t_min_rule = c.fixed_step <= 0.0 && c.scheme.max_area_loss <= 0.0;
+    const CorrosionSurvey sv = survey_corrosion(engine, p, c.scheme.max_area_loss, t_min_rule);
     if (sv.active == 0) {
       out.status = RunStatus::Stable;
       std::snprintf(buf, sizeof buf, "stable: no bond above the activation stress at creep time %.6g s",

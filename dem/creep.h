@@ -69,14 +69,14 @@ const CreepScheme &creep_scheme(const std::string &name);
 std::vector<std::string> creep_scheme_names();
 
 struct CorrosionSurvey {
-  int active = 0;               // bonds with sigma_a <= sigma < sigma_c
-  double t_min = 0;             // s, smallest estimated time to failure over them (inf if none)
-  double max_stress_ratio = 0;  // largest sigma/sigma_c over all bonds
-  double t_floor = 0;  // s, at fixed stress: the first time a corroding bond reaches its radius floor
-  double t_cap = 0;    // s, the longest step in which no corroding bond loses more than `area_cap` of its
-                       // original section area (R^2 - R'^2 <= area_cap R0^2) at fixed stress
+  int active = 0;    // bonds with sigma_a <= sigma < sigma_c
+  double t_min = 0;  // s, smallest estimated time to failure over them (inf if none, or not asked for)
+  double t_cap = 0;  // s, the longest step in which no corroding bond loses more than `area_cap` of its
+                     // original section area (R^2 - R'^2 <= area_cap R0^2) at fixed stress
 };
-CorrosionSurvey survey_corrosion(const Engine &engine, const PscParams &p, double area_cap = 0.1);
+// t_min (a bisection per bond) only when `with_t_min`: the reference step rule needs it, the capped one
+// does not.
+CorrosionSurvey survey_corrosion(const Engine &engine, const PscParams &p, double area_cap, bool with_t_min);
 
 // Corrodes every active bond of the engine over dt; breaks (and records) those under the radius floor.
 // Returns the number broken.
