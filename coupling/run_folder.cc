@@ -247,6 +247,8 @@ std::string summary_json(const RunSummary &s) {
     j.field("fem_secondary_lateral_strain_rate_per_s", r.secondary_lateral_strain_rate);
     j.field("fem_dofs", r.dofs);
     j.field("fem_steps", r.steps);
+    j.field("fem_newton_iterations", r.newton_iterations);
+    j.field("fem_linear_iterations", r.linear_iterations);
     j.field("fem_wall_time_s", r.wall_time);
     j.field("fem_history_samples", s.fem_samples);
   }

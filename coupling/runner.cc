@@ -389,7 +389,14 @@ RunOutcome run_case(const Case &c, const Engines &engines, const RunOptions &opt
       const fem::Result r = engines.fem_run(c.fem, recorder);
       summary.fem = r;
       summary.fem_samples = recorder.samples();
-      log->write("fem: finished after " + std::to_string(r.steps) + " steps");
+      char work[256];
+      std::snprintf(work, sizeof work,
+                    "fem: finished after %lld steps, %lld Newton and %lld Krylov iterations; wall time "
+                    "%.2f s (assembly %.2f s, AMG set-up %.2f s, Krylov %.2f s)",
+                    static_cast<long long>(r.steps), static_cast<long long>(r.newton_iterations),
+                    static_cast<long long>(r.linear_iterations), r.wall_time, r.assembly_time,
+                    r.preconditioner_time, r.krylov_time);
+      log->write(work);
     }
     histories->commit();
     if (cracks) cracks->commit();

@@ -6,6 +6,7 @@
 #include <deal.II/lac/full_matrix.h>
 #include <deal.II/lac/vector.h>
 
+#include <array>
 #include <cmath>
 
 #include "fem/cylinder_problem.h"
@@ -14,13 +15,85 @@ namespace rockcreep::fem {
 
 using namespace dealii;
 
+namespace {
+
+// The tangent as a plain array C[i][j][k][l], from the storage of SymmetricTensor<4> (a 6x6 table over
+// the independent index pairs 00, 11, 22, 01, 02, 12).
+void to_array(const Tangent &t, double (&c)[3][3][3][3]) {
+  static constexpr unsigned pair[3][3] = {{0, 3, 4}, {3, 1, 5}, {4, 5, 2}};
+  for (unsigned i = 0; i < 3; ++i)
+    for (unsigned j = 0; j < 3; ++j)
+      for (unsigned k = 0; k < 3; ++k)
+        for (unsigned l = 0; l < 3; ++l) c[i][j][k][l] = t.access_raw_entry(6 * pair[i][j] + pair[k][l]);
+}
+
+// Adds JxW * sym_grad(N_i) : C : sym_grad(N_j) to the cell matrix. Every shape function of the vector
+// element has one nonzero component c_i with scalar gradient g_i, so with the minor symmetries of C
+//     K_ij = sum_mn C[c_i][m][c_j][n] g_i[m] g_j[n].
+// For a symmetric tangent only the upper triangle is computed and mirrored.
+void add_tangent(const std::vector<Tensor<1, 3>> &grads, const std::vector<unsigned> &component,
+                 const double (&c)[3][3][3][3], double JxW, bool symmetric, FullMatrix<double> &cell_matrix,
+                 std::vector<std::array<double, 9>> &work) {
+  const unsigned n = grads.size();
+  for (unsigned i = 0; i < n; ++i) {  // work_i[d][p] = JxW sum_m g_i[m] C[c_i][m][d][p]
+    const unsigned ci = component[i];
+    for (unsigned d = 0; d < 3; ++d)
+      for (unsigned p = 0; p < 3; ++p)
+        work[i][3 * d + p] = JxW * (grads[i][0] * c[ci][0][d][p] + grads[i][1] * c[ci][1][d][p] +
+                                    grads[i][2] * c[ci][2][d][p]);
+  }
+  for (unsigned i = 0; i < n; ++i)
+    for (unsigned j = symmetric ? i : 0; j < n; ++j) {
+      const double *w = &work[i][3 * component[j]];
+      cell_matrix(i, j) += w[0] * grads[j][0] + w[1] * grads[j][1] + w[2] * grads[j][2];
+    }
+}
+
+// The cell's tangent matrix from the tangents stored at its quadrature points. A cell whose points all
+// have symmetric tangents gets only its upper triangle computed, then mirrored.
+class CellTangent {
+ public:
+  explicit CellTangent(const FiniteElement<3> &fe)
+      : n_(fe.n_dofs_per_cell()), grads_(n_), component_(n_), work_(n_) {
+    for (unsigned i = 0; i < n_; ++i) component_[i] = fe.system_to_component_index(i).first;
+  }
+  void compute(const FEValues<3> &fe_values, const std::vector<std::shared_ptr<QuadraturePointData>> &points,
+               FullMatrix<double> &cell_matrix) {
+    cell_matrix = 0;
+    bool symmetric = true;
+    for (const auto &p : points) symmetric = symmetric && p->symmetric;
+    double c[3][3][3][3];
+    for (unsigned q = 0; q < points.size(); ++q) {
+      for (unsigned i = 0; i < n_; ++i) grads_[i] = fe_values.shape_grad(i, q);
+      to_array(points[q]->tangent, c);
+      add_tangent(grads_, component_, c, fe_values.JxW(q), symmetric, cell_matrix, work_);
+    }
+    if (symmetric)
+      for (unsigned i = 0; i < n_; ++i)
+        for (unsigned j = 0; j < i; ++j) cell_matrix(i, j) = cell_matrix(j, i);
+  }
+
+ private:
+  unsigned n_;
+  std::vector<Tensor<1, 3>> grads_;
+  std::vector<unsigned> component_;
+  std::vector<std::array<double, 9>> work_;
+};
+
+}  // namespace
+
+// Residual (and, with `with_matrix`, the tangent) at the current iterate trial_ghosted_. At every
+// quadrature point the law advances from the accepted state; its stress, tangent and trial state are
+// kept in the point's history, so assemble_tangent() can build the matrix later without calling the
+// law again.
 AssemblyStats CylinderProblem::assemble_system(const Loads &loads, double dt,
-                                               const AffineConstraints<double> &constraints) {
-  system_matrix_ = 0;
+                                               const AffineConstraints<double> &constraints,
+                                               bool with_matrix) {
+  if (with_matrix) system_matrix_ = 0;
   system_rhs_ = 0;
   AssemblyStats stats;
 
-  FEValues<3> fe_values(mapping_, fe_, quadrature_, update_values | update_gradients | update_JxW_values);
+  FEValues<3> fe_values(mapping_, fe_, quadrature_, update_gradients | update_JxW_values);
   FEFaceValues<3> fe_face_values(mapping_, fe_, face_quadrature_,
                                  update_values | update_normal_vectors | update_JxW_values);
   const FEValuesExtractors::Vector displacement(0);
@@ -28,31 +101,38 @@ AssemblyStats CylinderProblem::assemble_system(const Loads &loads, double dt,
   FullMatrix<double> cell_matrix(dofs_per_cell, dofs_per_cell);
   Vector<double> cell_rhs(dofs_per_cell), cell_internal(dofs_per_cell);
   std::vector<types::global_dof_index> dof_indices(dofs_per_cell);
-  std::vector<SymmetricTensor<2, 3>> strain(n_q), sym_grad(dofs_per_cell), sym_grad_C(dofs_per_cell);
+  std::vector<SymmetricTensor<2, 3>> strain(n_q);
+  std::vector<unsigned> component(dofs_per_cell);
+  for (unsigned i = 0; i < dofs_per_cell; ++i) component[i] = fe_.system_to_component_index(i).first;
+  CellTangent cell_tangent(fe_);
   double force_scale_sq = 0;
 
   for (const auto &cell : dof_handler_.active_cell_iterators()) {
     if (!cell->is_locally_owned()) continue;
     fe_values.reinit(cell);
-    cell_matrix = 0;
     cell_rhs = 0;
     cell_internal = 0;
     fe_values[displacement].get_function_symmetric_gradients(trial_ghosted_, strain);
     const auto history = quadrature_point_history_.get_data(cell);
 
     for (unsigned q = 0; q < n_q; ++q) {
-      const LawUpdate up = law_.update(history[q]->old_state, strain[q], dt);
-      history[q]->new_state = up.state;
-      history[q]->stress = up.stress;
-      history[q]->equivalent_stress = up.equivalent_stress;
+      QuadraturePointData &point = *history[q];
+      const LawUpdate up = law_.update(point.old_state, strain[q], dt, point.flow_rate * dt);
+      if (dt > 0) point.flow_rate = up.viscoplastic_increment / dt;
+      point.new_state = up.state;
+      point.stress = up.stress;
+      point.tangent = up.tangent;
+      point.symmetric = up.symmetric;
+      point.equivalent_stress = up.equivalent_stress;
       stats.law_converged = stats.law_converged && up.converged;
-      stats.failed = stats.failed || up.failed;
       stats.symmetric = stats.symmetric && up.symmetric;
-      stats.max_inelastic_increment =
-          std::max(stats.max_inelastic_increment, up.viscoplastic_increment + up.primary_increment);
-      stats.max_damage_increment = std::max(stats.max_damage_increment, up.damage_increment);
-      stats.max_viscoplastic_increment =
-          std::max(stats.max_viscoplastic_increment, up.viscoplastic_increment);
+      // A point that had already reached critical damage is a crack: it carries little stress and its
+      // flow, however fast, is not what the step size should resolve.
+      if (point.old_state.damage < law_.material().critical_damage) {
+        stats.max_inelastic_increment =
+            std::max(stats.max_inelastic_increment, up.viscoplastic_increment + up.primary_increment);
+        stats.max_damage_increment = std::max(stats.max_damage_increment, up.damage_increment);
+      }
       stats.max_damage = std::max(stats.max_damage, up.state.damage);
 
       const double JxW = fe_values.JxW(q);
@@ -60,15 +140,14 @@ AssemblyStats CylinderProblem::assemble_system(const Loads &loads, double dt,
       stats.integral_damage += up.state.damage * JxW;
       stats.volume += JxW;
 
-      for (unsigned i = 0; i < dofs_per_cell; ++i) {
-        sym_grad[i] = fe_values[displacement].symmetric_gradient(i, q);
-        sym_grad_C[i] = sym_grad[i] * up.tangent;
-      }
-      for (unsigned i = 0; i < dofs_per_cell; ++i) {
-        cell_internal(i) += (sym_grad[i] * up.stress) * JxW;
-        for (unsigned j = 0; j < dofs_per_cell; ++j) cell_matrix(i, j) += (sym_grad_C[i] * sym_grad[j]) * JxW;
+      for (unsigned i = 0; i < dofs_per_cell; ++i) {  // sym_grad(N_i) : sigma
+        const Tensor<1, 3> g = fe_values.shape_grad(i, q);
+        const unsigned ci = component[i];
+        cell_internal(i) +=
+            (up.stress[ci][0] * g[0] + up.stress[ci][1] * g[1] + up.stress[ci][2] * g[2]) * JxW;
       }
     }
+    if (with_matrix) cell_tangent.compute(fe_values, history, cell_matrix);
     force_scale_sq += cell_internal.norm_sqr();
     cell_rhs -= cell_internal;
 
@@ -91,28 +170,53 @@ AssemblyStats CylinderProblem::assemble_system(const Loads &loads, double dt,
     }
 
     cell->get_dof_indices(dof_indices);
-    constraints.distribute_local_to_global(cell_matrix, cell_rhs, dof_indices, system_matrix_, system_rhs_);
+    if (with_matrix)
+      constraints.distribute_local_to_global(cell_matrix, cell_rhs, dof_indices, system_matrix_, system_rhs_);
+    else
+      constraints.distribute_local_to_global(cell_rhs, dof_indices, system_rhs_);
   }
-  system_matrix_.compress(VectorOperation::add);
+  if (with_matrix) system_matrix_.compress(VectorOperation::add);
   system_rhs_.compress(VectorOperation::add);
 
   // Global reductions of the statistics.
   stats.internal_force_scale = std::sqrt(Utilities::MPI::sum(force_scale_sq, comm_));
   stats.max_inelastic_increment = Utilities::MPI::max(stats.max_inelastic_increment, comm_);
   stats.max_damage_increment = Utilities::MPI::max(stats.max_damage_increment, comm_);
-  stats.max_viscoplastic_increment = Utilities::MPI::max(stats.max_viscoplastic_increment, comm_);
   stats.max_damage = Utilities::MPI::max(stats.max_damage, comm_);
   stats.integral_sigma_xx = Utilities::MPI::sum(stats.integral_sigma_xx, comm_);
   stats.integral_damage = Utilities::MPI::sum(stats.integral_damage, comm_);
   stats.volume = Utilities::MPI::sum(stats.volume, comm_);
   stats.law_converged = Utilities::MPI::min(stats.law_converged ? 1 : 0, comm_) == 1;
-  stats.failed = Utilities::MPI::max(stats.failed ? 1 : 0, comm_) == 1;
   stats.symmetric = Utilities::MPI::min(stats.symmetric ? 1 : 0, comm_) == 1;
   return stats;
 }
 
-// The trial state of every point becomes its accepted state.
-void CylinderProblem::accept_step() {
+// The tangent matrix from the tangents the last assemble_system() stored at the quadrature points
+// (homogeneous constraints: the right-hand side is not touched).
+void CylinderProblem::assemble_tangent(const AffineConstraints<double> &constraints) {
+  system_matrix_ = 0;
+  FEValues<3> fe_values(mapping_, fe_, quadrature_, update_gradients | update_JxW_values);
+  const unsigned dofs_per_cell = fe_.n_dofs_per_cell();
+  FullMatrix<double> cell_matrix(dofs_per_cell, dofs_per_cell);
+  std::vector<types::global_dof_index> dof_indices(dofs_per_cell);
+  CellTangent cell_tangent(fe_);
+  for (const auto &cell : dof_handler_.active_cell_iterators()) {
+    if (!cell->is_locally_owned()) continue;
+    fe_values.reinit(cell);
+    cell_tangent.compute(fe_values, quadrature_point_history_.get_data(cell), cell_matrix);
+    cell->get_dof_indices(dof_indices);
+    constraints.distribute_local_to_global(cell_matrix, dof_indices, system_matrix_);
+  }
+  system_matrix_.compress(VectorOperation::add);
+}
+
+// The trial state of every point becomes its accepted state; the step's increment is kept for the
+// predictor of the next step.
+void CylinderProblem::accept_step(double dt) {
+  last_increment_ = trial_;
+  last_increment_ -= solution_;
+  last_dt_ = dt;
+  predictor_valid_ = dt > 0;
   solution_ = trial_;
   solution_ghosted_ = solution_;
   for (const auto &cell : triangulation_.active_cell_iterators()) {

@@ -6,7 +6,8 @@
 //   end 1: u_x = 0;   end 2: traction -sigma1 n (stress control) or u_x = platen displacement;
 //   hull: traction -sigma3 n;   bonded ends: u_y = u_z = 0 on both ends;
 //   frictionless ends: rigid-body pins at end 1, u_y = u_z = 0 on the axis and u_z = 0 at (y, z) = (R, 0).
-// Each time step is a global Newton solve with the consistent tangent of the law at every quadrature point.
+// Each time step is a global Newton solve with the consistent tangent of the law at every quadrature point,
+// started from the last step's increment extrapolated to the new step.
 #pragma once
 
 #include <deal.II/base/conditional_ostream.h>
@@ -21,6 +22,8 @@
 #include <deal.II/lac/affine_constraints.h>
 #include <deal.II/lac/petsc_sparse_matrix.h>
 #include <deal.II/lac/petsc_vector.h>
+
+#include <petscksp.h>
 
 #include <memory>
 #include <string>
@@ -38,7 +41,10 @@ struct QuadraturePointData {
   LawState old_state;
   LawState new_state;
   Stress stress;                 // nominal stress of the trial state, Pa
+  Tangent tangent;               // its consistent tangent, Pa
+  bool symmetric = true;         // the tangent is major-symmetric
   double equivalent_stress = 0;  // Pa
+  double flow_rate = 0;          // 1/s, viscoplastic increment over dt of the last update (its next guess)
 };
 
 // Boundary loads at the end of a step.
@@ -54,13 +60,11 @@ struct AssemblyStats {
   double internal_force_scale = 0;  // sqrt(sum over cells |f_int,cell|^2), N
   double max_inelastic_increment = 0;
   double max_damage_increment = 0;
-  double max_viscoplastic_increment = 0;
   double max_damage = 0;
   double integral_sigma_xx = 0;  // Pa m^3 (continuum sign)
   double integral_damage = 0;    // m^3
   double volume = 0;             // m^3
   bool law_converged = true;
-  bool failed = false;    // some point reached critical damage
   bool symmetric = true;  // the tangent is symmetric everywhere
 };
 
@@ -72,9 +76,18 @@ struct Measurements {
   double max_damage = 0, mean_damage = 0;
 };
 
+// Work counters of a run (Result reports them).
+struct WorkCounters {
+  std::int64_t newton_iterations = 0, linear_iterations = 0;
+  double assembly_time = 0, preconditioner_time = 0, krylov_time = 0;  // s
+};
+
 class CylinderProblem {
  public:
   CylinderProblem(const Config &config, Observer &observer, MPI_Comm communicator);
+  ~CylinderProblem();
+  CylinderProblem(const CylinderProblem &) = delete;
+  CylinderProblem &operator=(const CylinderProblem &) = delete;
   Result run();
 
  private:
@@ -82,11 +95,14 @@ class CylinderProblem {
   void setup_system();
   void setup_quadrature_point_history();
   void find_pins();
+  void setup_linear_solver();
   dealii::AffineConstraints<double> make_constraints(const Loads &loads, bool homogeneous) const;
-  AssemblyStats assemble_system(const Loads &loads, double dt, const dealii::AffineConstraints<double> &c);
-  bool solve_linear(bool symmetric, unsigned &iterations);
+  AssemblyStats assemble_system(const Loads &loads, double dt, const dealii::AffineConstraints<double> &c,
+                                bool with_matrix);
+  void assemble_tangent(const dealii::AffineConstraints<double> &c);
+  bool solve_linear(bool symmetric, double tolerance, unsigned &iterations);
   bool solve_step(const Loads &loads, double dt, AssemblyStats &stats);
-  void accept_step();
+  void accept_step(double dt);
   Measurements measure(const AssemblyStats &stats) const;
   void output_results(const std::string &stem, unsigned index, double time);
   void emit_sample(std::int64_t step, double time, int stage, const Loads &loads, const Measurements &m);
@@ -114,9 +130,17 @@ class CylinderProblem {
   dealii::PETScWrappers::MPI::Vector trial_;          // Newton iterate (owned)
   dealii::PETScWrappers::MPI::Vector trial_ghosted_;  // Newton iterate (relevant, read-only)
   dealii::PETScWrappers::MPI::Vector solution_ghosted_;
+  // Predictor of a step: the last accepted increment over the last step, extrapolated linearly. Valid
+  // within a stage (a stage change alters how the loads evolve).
+  dealii::PETScWrappers::MPI::Vector last_increment_;
+  double last_dt_ = 0;
+  bool predictor_valid_ = false;
 
   dealii::CellDataStorage<typename dealii::Triangulation<3>::cell_iterator, QuadraturePointData>
       quadrature_point_history_;
+
+  KSP ksp_ = nullptr;  // Krylov solver with its AMG preconditioner, kept across solves
+  WorkCounters work_;
 
   std::vector<dealii::XDMFEntry> xdmf_entries_;  // one per field output so far
   unsigned output_index_ = 0;

@@ -50,7 +50,7 @@ Result CylinderProblem::run() {
   Loads loads;
   AssemblyStats stats;
   solve_step(loads, 0, stats);
-  accept_step();
+  accept_step(0);
   Measurements m = measure(stats);
   std::int64_t step = 0;
   double t = 0;
@@ -63,6 +63,7 @@ Result CylinderProblem::run() {
     const StagePlan plan = plan_stage(stage, loads.sigma1, loads.sigma3, m.axial_strain);
     const double t0 = t, platen0 = m.platen_displacement;
     if (stage.kind == StageKind::Hold || plan.ramp) dt = sv.initial_timestep;
+    predictor_valid_ = false;
     StageMonitor monitor(stage, plan, sv, t0, m.axial_strain, m.lateral_strain);
     observer_.on_message("fem: stage " + std::to_string(si) + " (" + stage.name + ")");
 
@@ -95,9 +96,10 @@ Result CylinderProblem::run() {
         continue;
       }
 
-      accept_step();
+      accept_step(h);
       t += h;
       ++step;
+      const double previous_axial_strain = m.axial_strain;
       m = measure(stats);
       loads = next;
       if (plan.strain_control) loads.sigma1 = m.axial_stress;
@@ -108,7 +110,12 @@ Result CylinderProblem::run() {
       StepOutcome o;
       o.time = t, o.dt = h;
       o.axial_stress = m.axial_stress, o.axial_strain = m.axial_strain, o.lateral_strain = m.lateral_strain;
-      o.failed = stats.failed || stats.max_viscoplastic_increment > sv.failure_strain_rate * h;
+      // Failure is a specimen-level event (a single point at critical damage, e.g. at a bonded-end corner
+      // where the stress is singular, would make t_f depend on the mesh): the mean damage reaching the
+      // critical one, or in a hold the axial creep rate running away past solver.failure_strain_rate.
+      const double axial_rate = (m.axial_strain - previous_axial_strain) / h;
+      o.failed = m.mean_damage >= config_.material.critical_damage ||
+                 (stage.kind == StageKind::Hold && axial_rate > sv.failure_strain_rate);
       o.inelastic_rate = stats.max_inelastic_increment / h;
       o.damage_growing = stats.max_damage_increment > 0;
       // Every rank must take the same decision: a stop request on any rank stops all.
@@ -124,6 +131,11 @@ Result CylinderProblem::run() {
     if (!stem.empty()) output_results(stem, output_index_++, t);
   }
   result.steps = step;
+  result.newton_iterations = work_.newton_iterations;
+  result.linear_iterations = work_.linear_iterations;
+  result.assembly_time = work_.assembly_time;
+  result.preconditioner_time = work_.preconditioner_time;
+  result.krylov_time = work_.krylov_time;
   result.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return result;
 }

@@ -60,6 +60,7 @@ void CylinderProblem::setup_system() {
   trial_.reinit(locally_owned_, comm_);
   trial_ghosted_.reinit(locally_owned_, locally_relevant_, comm_);
   solution_ghosted_.reinit(locally_owned_, locally_relevant_, comm_);
+  last_increment_.reinit(locally_owned_, comm_);
 }
 
 // Rigid-body pins for frictionless ends: at end 1 (already u_x = 0), the axis vertex gets u_y = u_z = 0
@@ -94,14 +95,14 @@ void CylinderProblem::setup_quadrature_point_history() {
     if (cell->is_locally_owned()) quadrature_point_history_.initialize(cell, quadrature_.size());
 }
 
-// Constraints of one Newton iteration. The first iteration of a step carries the change of the prescribed
-// values (inhomogeneous); the later ones are homogeneous. Values are increments of the accepted solution.
+// Constraints of one Newton iteration. The first iteration of a step carries what the prescribed values
+// still lack at the first iterate trial_ghosted_ (inhomogeneous); the later ones are homogeneous.
 AffineConstraints<double> CylinderProblem::make_constraints(const Loads &loads, bool homogeneous) const {
   AffineConstraints<double> c(locally_relevant_);
   auto fix = [&](types::global_dof_index dof, double value) {
     if (c.is_constrained(dof)) return;
     c.add_line(dof);
-    if (!homogeneous) c.set_inhomogeneity(dof, value - solution_ghosted_(dof));
+    if (!homogeneous) c.set_inhomogeneity(dof, value - trial_ghosted_(dof));
   };
   for (const auto dof : end1_axial_) fix(dof, 0);
   if (loads.strain_control)

@@ -1,11 +1,14 @@
 // Cylinder problem, part 3: Krylov solve of the linearised system and the global Newton iteration.
-#include <deal.II/lac/petsc_precondition.h>
-#include <deal.II/lac/petsc_solver.h>
-#include <deal.II/lac/solver_control.h>
+#include <deal.II/base/mpi.h>
+#include <deal.II/base/timer.h>
+#include <deal.II/dofs/dof_tools.h>
 
-#include <petscsys.h>
+#include <petscksp.h>
 
+#include <algorithm>
 #include <cmath>
+#include <map>
+#include <vector>
 
 #include "fem/cylinder_problem.h"
 
@@ -13,71 +16,156 @@ namespace rockcreep::fem {
 
 using namespace dealii;
 
-// CG where the tangent is symmetric (elastic, Kelvin-only points), GMRES otherwise; BoomerAMG in both.
-// The Krylov solve stops when the residual has dropped by solver.linear_tolerance from its start, in the
-// norm the solver monitors (CG: the preconditioned "natural" norm, whose scale is not that of the
-// residual, so no absolute threshold would do). Newton's own residual test decides the accuracy.
-// BoomerAMG as for 3D elasticity: HMIS coarsening with extended+i interpolation (at most 4 entries per
-// row) keeps the hierarchy light: on a 33,363-DoF cylinder a solve took 5 s instead of 13 s with the
-// default Falgout coarsening and classical interpolation (aggressive coarsening tripled the iterations).
-bool CylinderProblem::solve_linear(bool symmetric, unsigned &iterations) {
-  const double rhs_norm = system_rhs_.l2_norm();
-  newton_update_ = 0;
-  if (rhs_norm == 0) {
-    iterations = 0;
-    return true;
+namespace {
+// Adds the wall time of its scope to `sum`.
+struct ScopedTime {
+  explicit ScopedTime(double &sum) : sum(sum) {}
+  ~ScopedTime() { sum += timer.wall_time(); }
+  double &sum;
+  Timer timer;
+};
+}  // namespace
+
+// The Krylov solver: CG where the tangent is symmetric, GMRES(200) otherwise, preconditioned by
+// smoothed-aggregation AMG (PETSc GAMG) built on the rigid-body modes of the mesh. Each solve stops when
+// the residual has dropped by solver.linear_tolerance from its start, in the norm the solver monitors;
+// Newton's own residual test decides the accuracy. PETSC_OPTIONS in the environment overrides the
+// choices (e.g. PETSC_OPTIONS="-pc_type hypre" for BoomerAMG).
+void CylinderProblem::setup_linear_solver() {
+  Mat A = system_matrix_;
+  // Node-interleaved numbering (x, y, z of a support point consecutive) lets the AMG treat the three
+  // components of a node as one block; deal.II numbers an FESystem's dofs so, but check before relying.
+  std::map<types::global_dof_index, Point<3>> points;
+  DoFTools::map_dofs_to_support_points(mapping_, dof_handler_, points);
+  std::vector<int> component(locally_owned_.n_elements(), -1);
+  std::vector<types::global_dof_index> dof_indices(fe_.n_dofs_per_cell());
+  for (const auto &cell : dof_handler_.active_cell_iterators()) {
+    if (!cell->is_locally_owned()) continue;
+    cell->get_dof_indices(dof_indices);
+    for (unsigned i = 0; i < dof_indices.size(); ++i)
+      if (locally_owned_.is_element(dof_indices[i]))
+        component[locally_owned_.index_within_set(dof_indices[i])] =
+            static_cast<int>(fe_.system_to_component_index(i).first);
   }
-  ReductionControl control(5000, 0.0, config_.solver.linear_tolerance);
-  static const bool hypre_options = [] {
-    PetscOptionsSetValue(nullptr, "-pc_hypre_boomeramg_coarsen_type", "HMIS");
-    PetscOptionsSetValue(nullptr, "-pc_hypre_boomeramg_interp_type", "ext+i");
-    PetscOptionsSetValue(nullptr, "-pc_hypre_boomeramg_P_max", "4");
-    return true;
-  }();
-  (void)hypre_options;
-  PETScWrappers::PreconditionBoomerAMG::AdditionalData amg_data;
-  amg_data.symmetric_operator = symmetric;
-  amg_data.strong_threshold = 0.5;  // 3D elasticity
-  PETScWrappers::PreconditionBoomerAMG amg(system_matrix_, amg_data);
-  try {
-    if (symmetric) {
-      PETScWrappers::SolverCG solver(control, comm_);
-      solver.solve(system_matrix_, newton_update_, system_rhs_, amg);
-    } else {
-      PETScWrappers::SolverGMRES::AdditionalData gmres_data(200);
-      PETScWrappers::SolverGMRES solver(control, comm_, gmres_data);
-      solver.solve(system_matrix_, newton_update_, system_rhs_, amg);
-    }
-  } catch (const std::exception &) {
-    iterations = control.last_step();
-    return false;
+  bool interleaved = locally_owned_.is_contiguous() && component.size() % 3 == 0;
+  const types::global_dof_index first = interleaved ? *locally_owned_.begin() : 0;
+  for (std::size_t k = 0; interleaved && k < component.size(); ++k)
+    interleaved = component[k] == static_cast<int>(k % 3) &&
+                  points.at(first + k).distance(points.at(first + k - k % 3)) == 0;
+  interleaved = Utilities::MPI::min(interleaved ? 1 : 0, comm_) == 1;
+
+  KSPCreate(comm_, &ksp_);
+  KSPSetOperators(ksp_, A, A);
+  PC pc;
+  KSPGetPC(ksp_, &pc);
+  PCSetType(pc, PCGAMG);
+  if (interleaved) {
+    Vec coordinates;
+    VecCreateMPI(comm_, static_cast<PetscInt>(component.size()), PETSC_DETERMINE, &coordinates);
+    VecSetBlockSize(coordinates, 3);
+    PetscScalar *c;
+    VecGetArray(coordinates, &c);
+    for (std::size_t k = 0; k < component.size(); ++k) c[k] = points.at(first + k)[component[k]];
+    VecRestoreArray(coordinates, &c);
+    MatSetBlockSize(A, 3);
+    MatNullSpace rigid;
+    MatNullSpaceCreateRigidBody(coordinates, &rigid);
+    MatSetNearNullSpace(A, rigid);
+    MatNullSpaceDestroy(&rigid);
+    VecDestroy(&coordinates);
+  } else {
+    observer_.on_message("fem: dofs not node-interleaved: AMG without rigid-body modes");
   }
-  iterations = control.last_step();
-  return true;
+  KSPSetFromOptions(ksp_);
 }
 
-// One time step: Newton from the accepted solution to equilibrium at `loads` over `dt`. The first iterate
-// takes the change of the prescribed displacements; the residual is measured against the internal force.
+bool CylinderProblem::solve_linear(bool symmetric, double tolerance, unsigned &iterations) {
+  const double rhs_norm = system_rhs_.l2_norm();
+  newton_update_ = 0;
+  iterations = 0;
+  if (rhs_norm == 0) return true;
+  if (!ksp_) setup_linear_solver();
+  Mat A = system_matrix_;
+  KSPSetOperators(ksp_, A, A);
+  KSPSetType(ksp_, symmetric ? KSPCG : KSPGMRES);
+  if (!symmetric) {
+    KSPGMRESSetRestart(ksp_, 200);
+    KSPSetPCSide(ksp_, PC_RIGHT);
+  } else {
+    KSPSetPCSide(ksp_, PC_LEFT);
+  }
+  KSPSetNormType(ksp_, KSP_NORM_UNPRECONDITIONED);  // the tolerance is on the true residual
+  KSPSetTolerances(ksp_, tolerance, 0.0, PETSC_DEFAULT, 5000);
+  KSPSetFromOptions(ksp_);
+  {
+    const ScopedTime time(work_.preconditioner_time);
+    KSPSetUp(ksp_);
+    PC pc;
+    KSPGetPC(ksp_, &pc);
+    PCSetUp(pc);
+  }
+  PetscErrorCode error;
+  {
+    const ScopedTime time(work_.krylov_time);
+    error = KSPSolve(ksp_, system_rhs_, newton_update_);
+  }
+  PetscInt its = 0;
+  KSPGetIterationNumber(ksp_, &its);
+  KSPConvergedReason reason;
+  KSPGetConvergedReason(ksp_, &reason);
+  iterations = static_cast<unsigned>(its);
+  work_.linear_iterations += its;
+  return error == 0 && reason > 0;
+}
+
+CylinderProblem::~CylinderProblem() {
+  if (ksp_) KSPDestroy(&ksp_);
+}
+
+// One time step: Newton to equilibrium at `loads` over `dt`, from the accepted solution plus the last
+// step's increment scaled to dt (within a stage; a creep or ramp step then starts close to its answer).
+// The first iterate gets what the prescribed displacements still lack (inhomogeneous constraints, which
+// need residual and tangent assembled together); otherwise the residual is assembled first and the tangent
+// only when the residual has not yet converged. The residual is measured against the internal force. Each
+// Krylov solve is asked for at least solver.linear_tolerance and, near convergence, for ten times the
+// accuracy the Newton test needs (so a loose solve does not cost an extra Newton iteration).
 bool CylinderProblem::solve_step(const Loads &loads, double dt, AssemblyStats &stats) {
+  trial_ = solution_;
+  if (predictor_valid_ && dt > 0) trial_.add(dt / last_dt_, last_increment_);
+  trial_ghosted_ = trial_;
   const AffineConstraints<double> first = make_constraints(loads, false);
   const AffineConstraints<double> later = make_constraints(loads, true);
-  trial_ = solution_;
+  double lacking = 0;
+  for (const auto &line : first.get_lines())
+    if (locally_owned_.is_element(line.index)) lacking = std::max(lacking, std::abs(line.inhomogeneity));
+  const bool prescribed = Utilities::MPI::max(lacking, comm_) > 0;
+
   double previous = std::numeric_limits<double>::infinity();
   for (int it = 0; it <= config_.solver.max_newton_iterations; ++it) {
     trial_ghosted_ = trial_;
-    const AffineConstraints<double> &constraints = it == 0 ? first : later;
-    stats = assemble_system(loads, dt, constraints);
+    const bool homogeneous = it > 0 || !prescribed;
+    const AffineConstraints<double> &constraints = homogeneous ? later : first;
+    {
+      const ScopedTime time(work_.assembly_time);
+      stats = assemble_system(loads, dt, constraints, !homogeneous);
+    }
+    ++work_.newton_iterations;
     if (!stats.law_converged) return failure_reason_ = "local return map", false;
     const double residual = system_rhs_.l2_norm();
+    const double target = config_.solver.newton_tolerance * stats.internal_force_scale;
     if (!std::isfinite(residual)) return failure_reason_ = "non-finite residual", false;
-    if (it > 0) {
-      if (residual <= config_.solver.newton_tolerance * stats.internal_force_scale) return true;
+    if (homogeneous) {
+      if (residual <= target) return true;
       if (it > 3 && residual > 10 * previous) return failure_reason_ = "diverging", false;
+      const ScopedTime time(work_.assembly_time);
+      assemble_tangent(constraints);
     }
-    previous = it > 0 ? residual : previous;
+    previous = homogeneous ? residual : previous;
     if (it == config_.solver.max_newton_iterations) break;
     unsigned iterations = 0;
-    if (!solve_linear(stats.symmetric, iterations)) return failure_reason_ = "linear solver", false;
+    const double tolerance = std::clamp(0.1 * target / residual, 1e-12, config_.solver.linear_tolerance);
+    if (!solve_linear(stats.symmetric, tolerance, iterations))
+      return failure_reason_ = "linear solver", false;
     constraints.distribute(newton_update_);
     trial_ += newton_update_;
   }

@@ -12,16 +12,40 @@ using dealii::unit_symmetric_tensor;
 
 namespace {
 const Stress identity = unit_symmetric_tensor<3>();
+// The deviatoric projector as stored by SymmetricTensor<4> (see the tangent in update()).
+const struct DeviatorTable {
+  double v[6][6];
+  DeviatorTable() {
+    const Tangent P = dealii::deviator_tensor<3>();
+    for (unsigned a = 0; a < 6; ++a)
+      for (unsigned b = 0; b < 6; ++b) v[a][b] = P.access_raw_entry(6 * a + b);
+  }
+  const double *operator[](unsigned a) const { return v[a]; }
+} P_dev_raw;
 // A deviatoric trial stress below this (Pa) has no direction; flow is then switched off.
 constexpr double tiny_stress = 1e-6;
 // exp() argument cap: creep rates beyond exp(700) are meaningless and would overflow.
 constexpr double max_exponent = 700;
+
+// T_ijkl = T_klij to round-off (e.g. associated von Mises flow without damage growth), so that the global
+// tangent is symmetric and CG applies.
+bool major_symmetric(const Tangent &t) {
+  double scale = 0, asymmetry = 0;
+  for (unsigned a = 0; a < 6; ++a)
+    for (unsigned b = 0; b < 6; ++b) {
+      const double tab = t.access_raw_entry(6 * a + b), tba = t.access_raw_entry(6 * b + a);
+      scale = std::max(scale, std::abs(tab));
+      asymmetry = std::max(asymmetry, std::abs(tab - tba));
+    }
+  return asymmetry <= 1e-12 * scale;
+}
 }  // namespace
 
 ViscoplasticDamageLaw::ViscoplasticDamageLaw(const Material &material) : m_(material) {
   G_ = m_.youngs_modulus / (2 * (1 + m_.poisson_ratio));
   K_ = m_.youngs_modulus / (3 * (1 - 2 * m_.poisson_ratio));
   stiffness_ = 2 * G_ * dealii::deviator_tensor<3>() + K_ * outer_product(identity, identity);
+  critical_residual_ = std::pow(1 - m_.critical_damage, m_.damage_power + 1);
 }
 
 Strain ViscoplasticDamageLaw::elastic_strain(const Stress &stress) const {
@@ -42,6 +66,22 @@ double ViscoplasticDamageLaw::creep_rate(double s) const {
   if (m_.stress_law == CreepStressLaw::Exponential)
     return m_.creep_rate * std::expm1(std::min(m_.stress_sensitivity * x, max_exponent));
   return m_.creep_rate * std::pow(x, m_.creep_exponent);
+}
+
+void ViscoplasticDamageLaw::creep_rate_and_derivative(double s, double &rate, double &derivative) const {
+  rate = derivative = 0;
+  if (s <= m_.creep_threshold || m_.creep_rate == 0) return;
+  const double x = (s - m_.creep_threshold) / m_.reference_ucs;
+  if (m_.stress_law == CreepStressLaw::Exponential) {
+    const double bx = std::min(m_.stress_sensitivity * x, max_exponent);
+    const double e = std::exp(bx);
+    rate = m_.creep_rate * (bx < 1e-3 ? std::expm1(bx) : e - 1);  // e - 1 loses digits for small bx
+    derivative = m_.creep_rate * m_.stress_sensitivity / m_.reference_ucs * e;
+    return;
+  }
+  const double xn1 = std::pow(x, m_.creep_exponent - 1);
+  rate = m_.creep_rate * xn1 * x;
+  derivative = m_.creep_rate * m_.creep_exponent / m_.reference_ucs * xn1;
 }
 
 double ViscoplasticDamageLaw::creep_rate_derivative(double s) const {
@@ -89,7 +129,8 @@ LawRates ViscoplasticDamageLaw::rates(const Stress &effective_stress, const LawS
 // Damage then follows from the converged s with the stress frozen over the step, integrated exactly:
 //     (1 - D)^(k+1) = (1 - D^n)^(k+1) - (k+1) dt B(s).
 // ---------------------------------------------------------------------------------------------------
-LawUpdate ViscoplasticDamageLaw::update(const LawState &old, const Strain &strain, double dt) const {
+LawUpdate ViscoplasticDamageLaw::update(const LawState &old, const Strain &strain, double dt,
+                                        double guess) const {
   LawUpdate out;
   const double G = G_, K = K_, mu = m_.pressure_sensitivity, beta = m_.dilatancy;
 
@@ -117,11 +158,14 @@ LawUpdate ViscoplasticDamageLaw::update(const LawState &old, const Strain &strai
   if (dt > 0 && has_direction && creep_rate(s0) > 0) {
     double lo = 0, hi = q_trial / (3 * G);
     if (s_gamma < 0) hi = std::min(hi, (s0 - m_.creep_threshold) / (-s_gamma));
+    if (guess > 0 && guess < hi) dg = guess;
     out.converged = false;
     for (int it = 0; it < 200; ++it) {
       const double s = s_of(dg);
-      const double f = dg - dt * creep_rate(s);
-      const double fp = 1 - dt * creep_rate_derivative(s) * s_gamma;
+      double phi, dphi;
+      creep_rate_and_derivative(s, phi, dphi);
+      const double f = dg - dt * phi;
+      const double fp = 1 - dt * dphi * s_gamma;
       if (f < 0)
         lo = dg;
       else
@@ -158,13 +202,14 @@ LawUpdate ViscoplasticDamageLaw::update(const LawState &old, const Strain &strai
   if (B > 0) {
     const double k1 = m_.damage_power + 1;
     const double R = std::pow(1 - old.damage, k1) - k1 * dt * B;
-    const double R_critical = std::pow(1 - m_.critical_damage, k1);
-    if (R <= R_critical) {
+    if (R <= critical_residual_) {
       D = std::max(old.damage, m_.critical_damage);
       out.failed = true;
     } else {
-      D = 1 - std::pow(R, 1 / k1);
-      dD_ds = std::pow(R, 1 / k1 - 1) * dt * damage_drive_derivative(s);
+      const double root = std::pow(R, 1 / k1);  // 1 - D
+      D = 1 - root;
+      // dB/ds = m B / (s - s_th)
+      dD_ds = root / R * dt * m_.damage_exponent * B / (s - m_.creep_threshold);
     }
   }
   if (old.damage >= m_.critical_damage) out.failed = true;
@@ -172,30 +217,47 @@ LawUpdate ViscoplasticDamageLaw::update(const LawState &old, const Strain &strai
   out.damage_increment = D - old.damage;
   out.stress = (1 - D) * sigma_eff;
 
-  // Consistent tangent (LAW.md §4): implicit differentiation of the scalar equation, then the chain rule.
-  const Tangent P_dev = dealii::deviator_tensor<3>();
-  const Tangent IxI = outer_product(identity, identity);
-  Tangent d_sigma_eff;
-  Strain ds;  // total derivative of s with respect to the strain
+  // Consistent tangent (LAW.md §4): implicit differentiation of the scalar equation, then the chain rule,
+  //   T = (1 - D) [n (x) dq + k (P_dev - 3/2 n (x) n) - I (x) dp] - sigma_eff (x) dD/ds ds,
+  // k = 2G q_eff / q_trial (2G/h, n = 0 without a flow direction). Computed entry by entry on the
+  // storage of SymmetricTensor<4> (a 6x6 table over the independent index pairs ij, kl, on which outer
+  // products and sums act entrywise): the tensor-algebra form costs several times more.
+  Strain dq, dp, ds;  // derivatives of q_eff, p_eff and s with respect to the strain
+  double k;
   if (has_direction) {
     const Strain ds_partial = 3 * G / h * n_hat + mu * K * identity;
     Strain d_dg;
     if (dg > 0) {
-      const double g = dt * creep_rate_derivative(s);
+      double phi, dphi;
+      creep_rate_and_derivative(s, phi, dphi);
+      const double g = dt * dphi;
       d_dg = g / (1 - g * s_gamma) * ds_partial;
     }
-    const Strain dq = (3 * G * n_hat - 3 * G * d_dg) / h;
-    const Strain dp = -K * identity + K * beta * d_dg;
-    d_sigma_eff = outer_product(n_hat, dq) +
-                  q_eff * (2 * G / q_trial) * (P_dev - 1.5 * outer_product(n_hat, n_hat)) -
-                  outer_product(identity, dp);
+    dq = (3 * G * n_hat - 3 * G * d_dg) / h;
+    dp = -K * identity + K * beta * d_dg;
     ds = ds_partial + s_gamma * d_dg;
+    k = q_eff * (2 * G / q_trial);
   } else {
-    d_sigma_eff = 2 * G / h * P_dev + K * IxI;
+    dp = -K * identity;
     ds = mu * K * identity;
+    k = 2 * G / h;
   }
-  out.tangent = (1 - D) * d_sigma_eff - outer_product(sigma_eff, dD_ds * ds);
-  out.symmetric = dg == 0 && dD_ds == 0;
+  double n[6], dqr[6], dpr[6], dsr[6], sr[6];
+  for (unsigned a = 0; a < 6; ++a) {
+    n[a] = n_hat.access_raw_entry(a);
+    dqr[a] = dq.access_raw_entry(a);
+    dpr[a] = dp.access_raw_entry(a);
+    dsr[a] = dD_ds * ds.access_raw_entry(a);
+    sr[a] = sigma_eff.access_raw_entry(a);
+  }
+  for (unsigned a = 0; a < 6; ++a) {
+    const double id = a < 3 ? 1 : 0;
+    for (unsigned b = 0; b < 6; ++b)
+      out.tangent.access_raw_entry(6 * a + b) =
+          (1 - D) * (n[a] * dqr[b] + k * (P_dev_raw[a][b] - 1.5 * n[a] * n[b]) - id * dpr[b]) -
+          sr[a] * dsr[b];
+  }
+  out.symmetric = (dg == 0 && dD_ds == 0) || major_symmetric(out.tangent);
   return out;
 }
 

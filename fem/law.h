@@ -49,8 +49,10 @@ class ViscoplasticDamageLaw {
   explicit ViscoplasticDamageLaw(const Material &material);
 
   // One implicit step from `old` (end of the last accepted step) to total strain `strain` over `dt`.
-  // dt = 0 gives the instantaneous (elastic, damaged) response.
-  LawUpdate update(const LawState &old, const Strain &strain, double dt) const;
+  // dt = 0 gives the instantaneous (elastic, damaged) response. `guess` is where the scalar return map
+  // starts (a viscoplastic increment; the last one the point took, scaled to dt, saves most iterations);
+  // the answer does not depend on it.
+  LawUpdate update(const LawState &old, const Strain &strain, double dt, double guess = 0) const;
 
   // Rates at the effective stress `effective_stress` and state `state` (the continuous law).
   LawRates rates(const Stress &effective_stress, const LawState &state) const;
@@ -60,6 +62,8 @@ class ViscoplasticDamageLaw {
   // Secondary creep rate phi(s) of the viscoplastic multiplier, 1/s, and its derivative d phi / d s.
   double creep_rate(double s) const;
   double creep_rate_derivative(double s) const;
+  // Both at once (one exp or pow).
+  void creep_rate_and_derivative(double s, double &rate, double &derivative) const;
   // Damage driving function B(s) = damage_rate <(s - threshold)/reference_ucs>^m, 1/s, and dB/ds.
   double damage_drive(double s) const;
   double damage_drive_derivative(double s) const;
@@ -76,6 +80,7 @@ class ViscoplasticDamageLaw {
   Material m_;
   double G_, K_;
   Tangent stiffness_;
+  double critical_residual_;  // (1 - critical_damage)^(damage_power + 1)
 };
 
 }  // namespace rockcreep::fem

@@ -39,7 +39,8 @@ void pack(const Strain &e, double *y) {
 struct Context {
   const ViscoplasticDamageLaw *law;
   StagePlan plan;
-  double failure_rate;  // 1/s, runaway viscoplastic rate (solver.failure_strain_rate)
+  double failure_rate;  // 1/s, runaway axial creep rate of a hold (solver.failure_strain_rate)
+  bool hold;            // the stage is a hold (constant stress): the rate criterion applies
 };
 
 LawState state_of(const double *y) {
@@ -83,12 +84,21 @@ int rhs(sunrealtype, N_Vector yv, N_Vector ydotv, void *user) {
   return std::isfinite(yd[i_D]) && std::isfinite(yd[i_s1]) ? 0 : 1;
 }
 
-// Roots: critical damage, and the viscoplastic rate reaching solver.failure_strain_rate (runaway).
+// Roots: critical damage, and (in a hold) the axial creep rate reaching solver.failure_strain_rate
+// (runaway), the specimen-level criterion of the 3D model. Under constant stress the axial strain rate is
+// that of the viscoplastic and Kelvin strains plus the elastic strain growing with D (sigma~ = sigma/(1-D)).
 int failure_root(sunrealtype, N_Vector yv, sunrealtype *g, void *user) {
   const auto &ctx = *static_cast<Context *>(user);
   const double *y = N_VGetArrayPointer(yv);
   g[0] = y[i_D] - ctx.law->material().critical_damage;
-  g[1] = ctx.law->rates(effective_stress(y), state_of(y)).accumulated_viscoplastic_strain - ctx.failure_rate;
+  g[1] = -1;
+  if (ctx.hold) {
+    const Stress sigma_eff = effective_stress(y);
+    const LawRates r = ctx.law->rates(sigma_eff, state_of(y));
+    const double elastic = ctx.law->elastic_strain(sigma_eff)[0][0] * r.damage / (1 - y[i_D]);
+    const double shortening_rate = -(r.viscoplastic_strain[0][0] + r.primary_strain[0][0] + elastic);
+    g[1] = shortening_rate - ctx.failure_rate;
+  }
   return 0;
 }
 
@@ -143,7 +153,8 @@ Result run_material_point(const Config &config, Observer &observer, const Materi
     const Stage &stage = config.protocol[si];
     double *yp = N_VGetArrayPointer(y);
     const double strain_now = sample_of(law, yp, t, 0, 0).axial_strain;
-    Context ctx{&law, plan_stage(stage, yp[i_s1], yp[i_s3], strain_now), sv.failure_strain_rate};
+    Context ctx{&law, plan_stage(stage, yp[i_s1], yp[i_s3], strain_now), sv.failure_strain_rate,
+                stage.kind == StageKind::Hold};
     yp[i_s1] = ctx.plan.sigma1_start;  // a hold or a change of confinement applies its load at once
     yp[i_s3] = ctx.plan.sigma3_start;
     const double t0 = t;

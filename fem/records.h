@@ -32,6 +32,12 @@ struct Result {
   std::int64_t dofs = 0;
   std::int64_t steps = 0;
   double wall_time = 0;  // s
+  // Where the work went (all ranks do the same iterations; times are rank 0's).
+  std::int64_t newton_iterations = 0;  // global Newton iterations, rejected steps included
+  std::int64_t linear_iterations = 0;  // Krylov iterations summed over the Newton iterations
+  double assembly_time = 0;            // s, residual and tangent (the law at every quadrature point)
+  double preconditioner_time = 0;      // s, AMG set-up
+  double krylov_time = 0;              // s, Krylov iterations
 };
 
 class Observer {
