@@ -181,7 +181,7 @@ const Table<Case> &case_table() {
     number<Case>("fem.solver.linear_tolerance", Range::positive(), kEngine, "relative residual of the Krylov solver", fem_solver(&fem::Solver::linear_tolerance)),
     quantity<Case>("fem.solver.stable_strain_rate", D::StrainRate, Range::at_least(0), kEngine, "a hold creeping slower than this with no active flow is stable", fem_solver(&fem::Solver::stable_strain_rate)),
     integer<Case>("fem.solver.field_output_every", Range::at_least(0), kEngine, "write fields every N steps (0: at the end of each stage only)", fem_solver(&fem::Solver::field_output_every)),
-    quantity<Case>("fem.solver.failure_strain_rate", D::StrainRate, Range::positive(), kEngine, "viscoplastic rate at which a point runs away (tertiary failure)", fem_solver(&fem::Solver::failure_strain_rate)),
+    quantity<Case>("fem.solver.failure_strain_rate", D::StrainRate, Range::positive(), kEngine, "axial creep rate at which a hold has run away (tertiary failure)", fem_solver(&fem::Solver::failure_strain_rate)),
     integer<Case>("output.snapshots", Range::at_least(0), kEngine, "DEM snapshots (balls, bonds, cracks) spread over the run; 0: none", field(&Case::dem, &dem::Config::output, &dem::Output::snapshot_count)),
   });
   return t;

@@ -77,7 +77,10 @@ struct Solver {
   double linear_tolerance = 1e-6;     // residual reduction of each Krylov solve (Newton decides accuracy)
   double stable_strain_rate = 1e-14;  // 1/s, a hold creeping slower than this with no active flow is stable
   int field_output_every = 0;         // write fields every N steps (0: at the end of each stage only)
-  double failure_strain_rate = 1e-3;  // 1/s, viscoplastic rate at which a point runs away (tertiary failure)
+  // 1/s, axial creep rate at which a hold has run away (tertiary failure): 100x the fastest secondary rate
+  // the seed reports (1.1e-7 1/s at 90% UCS). On the 25,275-DoF benchmark t_f is 0.25% below that with
+  // 1e-3 1/s, at 55% of the steps: the runaway past 1e-5 1/s lasts seconds.
+  double failure_strain_rate = 1e-5;
 };
 
 struct Config {

@@ -93,6 +93,9 @@ TEST(fem_MaterialPoint, DamageTimeToFailureMatchesClosedForm) {
   c.material.damage_rate = 1e-6;
   c.material.damage_exponent = 4;
   c.material.damage_power = 2;
+  // The closed form is the time to D = D_c: the runaway-rate criterion (the elastic strain grows as
+  // 1/(1 - D)) must not end the hold first.
+  c.solver.failure_strain_rate = 1;
   c.protocol.push_back(load_stress(33e6, 0, 1e9));
   c.protocol.push_back(hold(std::numeric_limits<double>::infinity(), 0, true));
   Recorder rec;
