@@ -29,20 +29,21 @@ psc:                              # seed Eq. 5; beta2 and sigma_a of seed sectio
   beta2: 18.5
   activation_stress: 10 MPa
 
-fem:                              # elastic part from the lab test; the creep law awaits calibration to DEM
-  youngs_modulus: 12.4 GPa
+fem:                              # FEM law fitted by hand to the seed's reported DEM creep rates (as in
+                                  # validation/cases/fem_*.yaml); calibration to our DEM is a later issue
+  youngs_modulus: 12.4 GPa          # lab (seed section 3.2)
   poisson_ratio: 0.29
   stress_law: exponential
-  creep_rate: 1e-12 1/s
-  stress_sensitivity: 20
+  creep_rate: 1.355e-8 1/s          # secondary axial rates 7.3e-9, 3.3e-8, 1.13e-7 1/s at 70/80/90%
+  stress_sensitivity: 15            #   (seed: 5.79e-9, 3.32e-8, 1.10e-7)
   creep_exponent: 3
-  creep_threshold: 20 MPa
+  creep_threshold: 22 MPa           # s = 0.8 sigma_1 uniaxial: 0.62 UCS, so 50% and 60% stabilise
   pressure_sensitivity: 0.6
-  dilatancy: 0.3
+  dilatancy: 1.875                  # lateral rate 3x the axial one (seed: 2.6x to 6.5x)
   primary_modulus: 60 GPa
   primary_viscosity: 1e15 Pa s
-  damage_rate: 1e-7 1/s
-  damage_exponent: 6
+  damage_rate: 0.0035 1/s           # t_f ~ 1e4 s at 90% UCS
+  damage_exponent: 4
   damage_power: 2
   critical_damage: 0.9
   damage_enabled: true
