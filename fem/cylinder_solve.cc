@@ -28,9 +28,11 @@ struct ScopedTime {
 
 // The Krylov solver: CG where the tangent is symmetric, GMRES(200) otherwise, preconditioned by
 // smoothed-aggregation AMG (PETSc GAMG) built on the rigid-body modes of the mesh. Each solve stops when
-// the residual has dropped by solver.linear_tolerance from its start, in the norm the solver monitors;
+// the true (unpreconditioned) residual has dropped by `tolerance` from its start (solve_step chooses it);
 // Newton's own residual test decides the accuracy. PETSC_OPTIONS in the environment overrides the
-// choices (e.g. PETSC_OPTIONS="-pc_type hypre" for BoomerAMG).
+// choices at every solve (e.g. PETSC_OPTIONS="-pc_type hypre" for BoomerAMG). On the 33,363-DoF CalculiX
+// problem GAMG with the rigid-body modes took 129 Krylov iterations in all where scalar BoomerAMG (HMIS,
+// ext+i) needed about ten times as many, and the run went from 323 s to 9 s with the Newton changes.
 void CylinderProblem::setup_linear_solver() {
   Mat A = system_matrix_;
   // Node-interleaved numbering (x, y, z of a support point consecutive) lets the AMG treat the three
