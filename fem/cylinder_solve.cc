@@ -31,8 +31,8 @@ struct ScopedTime {
 // the true (unpreconditioned) residual has dropped by `tolerance` from its start (solve_step chooses it);
 // Newton's own residual test decides the accuracy. PETSC_OPTIONS in the environment overrides the
 // choices at every solve (e.g. PETSC_OPTIONS="-pc_type hypre" for BoomerAMG). On the 33,363-DoF CalculiX
-// problem GAMG with the rigid-body modes took 129 Krylov iterations in all where scalar BoomerAMG (HMIS,
-// ext+i) needed about ten times as many, and the run went from 323 s to 9 s with the Newton changes.
+// problem the run took 323 s with scalar BoomerAMG (HMIS, ext+i; three quarters of the time in its
+// smoother), 63 s with this GAMG, and 9 s with the Newton changes of solve_step on top.
 void CylinderProblem::setup_linear_solver() {
   Mat A = system_matrix_;
   // Node-interleaved numbering (x, y, z of a support point consecutive) lets the AMG treat the three
