@@ -100,7 +100,7 @@ class CylinderProblem {
   AssemblyStats assemble_system(const Loads &loads, double dt, const dealii::AffineConstraints<double> &c,
                                 bool with_matrix);
   void assemble_tangent(const dealii::AffineConstraints<double> &c);
-  bool solve_linear(bool symmetric, double tolerance, unsigned &iterations);
+  bool solve_linear(bool symmetric, double tolerance, bool reuse_preconditioner, unsigned &iterations);
   bool solve_step(const Loads &loads, double dt, AssemblyStats &stats);
   void accept_step(double dt);
   Measurements measure(const AssemblyStats &stats) const;

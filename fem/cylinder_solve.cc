@@ -81,7 +81,8 @@ void CylinderProblem::setup_linear_solver() {
   KSPSetFromOptions(ksp_);
 }
 
-bool CylinderProblem::solve_linear(bool symmetric, double tolerance, unsigned &iterations) {
+bool CylinderProblem::solve_linear(bool symmetric, double tolerance, bool reuse_preconditioner,
+                                   unsigned &iterations) {
   const double rhs_norm = system_rhs_.l2_norm();
   newton_update_ = 0;
   iterations = 0;
@@ -89,6 +90,7 @@ bool CylinderProblem::solve_linear(bool symmetric, double tolerance, unsigned &i
   if (!ksp_) setup_linear_solver();
   Mat A = system_matrix_;
   KSPSetOperators(ksp_, A, A);
+  KSPSetReusePreconditioner(ksp_, reuse_preconditioner ? PETSC_TRUE : PETSC_FALSE);
   KSPSetType(ksp_, symmetric ? KSPCG : KSPGMRES);
   if (!symmetric) {
     KSPGMRESSetRestart(ksp_, 200);
@@ -143,6 +145,7 @@ bool CylinderProblem::solve_step(const Loads &loads, double dt, AssemblyStats &s
   const bool prescribed = Utilities::MPI::max(lacking, comm_) > 0;
 
   double previous = std::numeric_limits<double>::infinity();
+  bool solved_in_step = false;
   for (int it = 0; it <= config_.solver.max_newton_iterations; ++it) {
     trial_ghosted_ = trial_;
     const bool homogeneous = it > 0 || !prescribed;
@@ -166,8 +169,11 @@ bool CylinderProblem::solve_step(const Loads &loads, double dt, AssemblyStats &s
     if (it == config_.solver.max_newton_iterations) break;
     unsigned iterations = 0;
     const double tolerance = std::clamp(0.1 * target / residual, 1e-12, config_.solver.linear_tolerance);
-    if (!solve_linear(stats.symmetric, tolerance, iterations))
+    // Later iterations of a step keep the AMG hierarchy of the step's first solve (the tangent changes
+    // little within a step); the matrix itself is always the current tangent.
+    if (!solve_linear(stats.symmetric, tolerance, solved_in_step, iterations))
       return failure_reason_ = "linear solver", false;
+    solved_in_step = true;
     constraints.distribute(newton_update_);
     trial_ += newton_update_;
   }
