@@ -84,26 +84,11 @@ void ViscoplasticDamageLaw::creep_rate_and_derivative(double s, double &rate, do
   derivative = m_.creep_rate * m_.creep_exponent / m_.reference_ucs * xn1;
 }
 
-double ViscoplasticDamageLaw::creep_rate_derivative(double s) const {
-  if (s <= m_.creep_threshold || m_.creep_rate == 0) return 0;
-  const double x = (s - m_.creep_threshold) / m_.reference_ucs;
-  if (m_.stress_law == CreepStressLaw::Exponential)
-    return m_.creep_rate * m_.stress_sensitivity / m_.reference_ucs *
-           std::exp(std::min(m_.stress_sensitivity * x, max_exponent));
-  return m_.creep_rate * m_.creep_exponent / m_.reference_ucs * std::pow(x, m_.creep_exponent - 1);
-}
-
 // B(s) = A_D <(s - s_th)/sigma_ref>^m (LAW.md eq. 7).
 double ViscoplasticDamageLaw::damage_drive(double s) const {
   if (!m_.damage_enabled || s <= m_.creep_threshold) return 0;
   const double x = (s - m_.creep_threshold) / m_.reference_ucs;
   return m_.damage_rate * std::pow(x, m_.damage_exponent);
-}
-
-double ViscoplasticDamageLaw::damage_drive_derivative(double s) const {
-  if (!m_.damage_enabled || s <= m_.creep_threshold) return 0;
-  const double x = (s - m_.creep_threshold) / m_.reference_ucs;
-  return m_.damage_rate * m_.damage_exponent / m_.reference_ucs * std::pow(x, m_.damage_exponent - 1);
 }
 
 LawRates ViscoplasticDamageLaw::rates(const Stress &effective_stress, const LawState &state) const {

@@ -59,14 +59,13 @@ class ViscoplasticDamageLaw {
 
   // Drucker-Prager equivalent stress s = q - mu p (p mean stress, compression positive), Pa.
   double equivalent_stress(const Stress &stress) const;
-  // Secondary creep rate phi(s) of the viscoplastic multiplier, 1/s, and its derivative d phi / d s.
+  // Secondary creep rate phi(s) of the viscoplastic multiplier, 1/s; with its derivative d phi / d s
+  // (one exp or pow for both).
   double creep_rate(double s) const;
-  double creep_rate_derivative(double s) const;
-  // Both at once (one exp or pow).
   void creep_rate_and_derivative(double s, double &rate, double &derivative) const;
-  // Damage driving function B(s) = damage_rate <(s - threshold)/reference_ucs>^m, 1/s, and dB/ds.
+  // Damage driving function B(s) = damage_rate <(s - threshold)/reference_ucs>^m, 1/s
+  // (dB/ds = m B / (s - threshold)).
   double damage_drive(double s) const;
-  double damage_drive_derivative(double s) const;
 
   // Undamaged elastic stiffness and compliance.
   const Tangent &elastic_tangent() const { return stiffness_; }
