@@ -223,6 +223,7 @@ const Table<Case> &material_table() {
     number<Case>("fem.damage_power", Range::at_least(0), kEngine, "damage acceleration power on 1/(1-D)", fem_material(&fem::Material::damage_power)),
     number<Case>("fem.critical_damage", Range::open(0, 1), kEngine, "damage at which a point has failed", fem_material(&fem::Material::critical_damage)),
     boolean<Case>("fem.damage_enabled", kEngine, "switch the damage law on or off", fem_material(&fem::Material::damage_enabled)),
+    quantity<Case>("fem.nonlocal_length", D::Length, Range::at_least(0), kEngine, "material length of the damage drive's gradient smoothing (0: local)", fem_material(&fem::Material::nonlocal_length)),
   });
   return t;
 }

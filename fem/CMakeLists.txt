@@ -31,6 +31,7 @@ add_library(rockcreep_fem
   cylinder_solve.cc
   cylinder_output.cc
   cylinder_run.cc
+  nonlocal_drive.cc
   material_point.cc
 )
 target_include_directories(rockcreep_fem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)

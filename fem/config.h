@@ -36,6 +36,10 @@ struct Material {
   double damage_power = 2.0;     // -
   double critical_damage = 0.9;  // D at which the point has failed
   bool damage_enabled = true;
+  // Material length of the damage drive (3D cylinder only): the drive is the equivalent stress smoothed
+  // by s_bar - l^2 lap(s_bar) = s (fem/LAW.md §2a), which makes t_f mesh-objective where the stress is
+  // not uniform (bonded ends). 0: local drive. The mesh should resolve it (cell size <= l).
+  double nonlocal_length = 0;  // m
 };
 
 struct Mesh {

@@ -117,7 +117,8 @@ AssemblyStats CylinderProblem::assemble_system(const Loads &loads, double dt,
 
     for (unsigned q = 0; q < n_q; ++q) {
       QuadraturePointData &point = *history[q];
-      const LawUpdate up = law_.update(point.old_state, strain[q], dt, point.flow_rate * dt);
+      const LawUpdate up =
+          law_.update(point.old_state, strain[q], dt, point.flow_rate * dt, point.drive_offset);
       if (dt > 0) point.flow_rate = up.viscoplastic_increment / dt;
       point.new_state = up.state;
       point.stress = up.stress;
@@ -222,6 +223,28 @@ void CylinderProblem::accept_step(double dt) {
   for (const auto &cell : triangulation_.active_cell_iterators()) {
     if (!cell->is_locally_owned()) continue;
     for (auto &point : quadrature_point_history_.get_data(cell)) point->old_state = point->new_state;
+  }
+  if (nonlocal_) update_drive_offsets();
+}
+
+// Nonlocal damage drive (fem/LAW.md §2a): smooths the equivalent stress of the accepted state and keeps
+// s_bar - s at every point. The next step's drive is s + (s_bar - s) with its own s: the offset lags by one
+// step, but a uniform field gets offset 0 and so exactly the local law.
+void CylinderProblem::update_drive_offsets() {
+  std::vector<double> s;
+  s.reserve(triangulation_.n_locally_owned_active_cells() * quadrature_.size());
+  for (const auto &cell : triangulation_.active_cell_iterators()) {
+    if (!cell->is_locally_owned()) continue;
+    for (const auto &point : quadrature_point_history_.get_data(cell)) s.push_back(point->equivalent_stress);
+  }
+  const std::vector<double> s_bar = nonlocal_->smooth(s);
+  std::size_t k = 0;
+  for (const auto &cell : triangulation_.active_cell_iterators()) {
+    if (!cell->is_locally_owned()) continue;
+    for (auto &point : quadrature_point_history_.get_data(cell)) {
+      point->drive_offset = s_bar[k] - s[k];
+      ++k;
+    }
   }
 }
 

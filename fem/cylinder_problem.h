@@ -31,6 +31,7 @@
 
 #include "fem/config.h"
 #include "fem/law.h"
+#include "fem/nonlocal_drive.h"
 #include "fem/records.h"
 
 namespace rockcreep::fem {
@@ -45,6 +46,7 @@ struct QuadraturePointData {
   bool symmetric = true;         // the tangent is major-symmetric
   double equivalent_stress = 0;  // Pa
   double flow_rate = 0;          // 1/s, viscoplastic increment over dt of the last update (its next guess)
+  double drive_offset = 0;       // Pa, s_bar - s at the last accepted state (nonlocal damage drive)
 };
 
 // Boundary loads at the end of a step.
@@ -103,6 +105,7 @@ class CylinderProblem {
   bool solve_linear(bool symmetric, double tolerance, bool reuse_preconditioner, unsigned &iterations);
   bool solve_step(const Loads &loads, double dt, AssemblyStats &stats);
   void accept_step(double dt);
+  void update_drive_offsets();
   Measurements measure(const AssemblyStats &stats) const;
   void output_results(const std::string &stem, unsigned index, double time);
   void emit_sample(std::int64_t step, double time, int stage, const Loads &loads, const Measurements &m);
@@ -140,6 +143,7 @@ class CylinderProblem {
       quadrature_point_history_;
 
   KSP ksp_ = nullptr;  // Krylov solver with its AMG preconditioner, kept across solves
+  std::unique_ptr<NonlocalDrive> nonlocal_;  // material.nonlocal_length > 0 only
   WorkCounters work_;
 
   std::vector<dealii::XDMFEntry> xdmf_entries_;  // one per field output so far

@@ -3,6 +3,7 @@
 #include <deal.II/dofs/dof_tools.h>
 #include <deal.II/fe/fe_q.h>
 #include <deal.II/grid/grid_generator.h>
+#include <deal.II/grid/grid_tools.h>
 #include <deal.II/grid/manifold_lib.h>
 #include <deal.II/lac/dynamic_sparsity_pattern.h>
 #include <deal.II/lac/sparsity_tools.h>
@@ -61,6 +62,16 @@ void CylinderProblem::setup_system() {
   trial_ghosted_.reinit(locally_owned_, locally_relevant_, comm_);
   solution_ghosted_.reinit(locally_owned_, locally_relevant_, comm_);
   last_increment_.reinit(locally_owned_, comm_);
+
+  const double length = config_.material.nonlocal_length;
+  if (length > 0 && config_.material.damage_enabled) {
+    nonlocal_ = std::make_unique<NonlocalDrive>(triangulation_, mapping_, config_.mesh.degree, quadrature_,
+                                                length, comm_);
+    const double h = Utilities::MPI::max(GridTools::maximal_cell_diameter(triangulation_, mapping_), comm_);
+    observer_.on_message("fem: nonlocal damage drive over " + std::to_string(1e3 * length) +
+                         " mm; largest cell diameter " + std::to_string(1e3 * h) + " mm" +
+                         (h > 2 * length ? " (too coarse to resolve it: refine the mesh)" : ""));
+  }
 }
 
 // Rigid-body pins for frictionless ends: at end 1 (already u_x = 0), the axis vertex gets u_y = u_z = 0

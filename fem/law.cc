@@ -115,7 +115,7 @@ LawRates ViscoplasticDamageLaw::rates(const Stress &effective_stress, const LawS
 //     (1 - D)^(k+1) = (1 - D^n)^(k+1) - (k+1) dt B(s).
 // ---------------------------------------------------------------------------------------------------
 LawUpdate ViscoplasticDamageLaw::update(const LawState &old, const Strain &strain, double dt,
-                                        double guess) const {
+                                        double guess, double drive_offset) const {
   LawUpdate out;
   const double G = G_, K = K_, mu = m_.pressure_sensitivity, beta = m_.dilatancy;
 
@@ -181,9 +181,11 @@ LawUpdate ViscoplasticDamageLaw::update(const LawState &old, const Strain &strai
   }
   out.equivalent_stress = s;
 
-  // Damage with the stress frozen over the step.
+  // Damage with the stress frozen over the step; its drive is s plus the nonlocal offset (a constant
+  // over the step, so dD/ds is unchanged).
   double D = old.damage, dD_ds = 0;
-  const double B = dt > 0 ? damage_drive(s) : 0;
+  const double s_drive = s + drive_offset;
+  const double B = dt > 0 ? damage_drive(s_drive) : 0;
   if (B > 0) {
     const double k1 = m_.damage_power + 1;
     const double R = std::pow(1 - old.damage, k1) - k1 * dt * B;
@@ -194,7 +196,7 @@ LawUpdate ViscoplasticDamageLaw::update(const LawState &old, const Strain &strai
       const double root = std::pow(R, 1 / k1);  // 1 - D
       D = 1 - root;
       // dB/ds = m B / (s - s_th)
-      dD_ds = root / R * dt * m_.damage_exponent * B / (s - m_.creep_threshold);
+      dD_ds = root / R * dt * m_.damage_exponent * B / (s_drive - m_.creep_threshold);
     }
   }
   if (old.damage >= m_.critical_damage) out.failed = true;

@@ -51,8 +51,10 @@ class ViscoplasticDamageLaw {
   // One implicit step from `old` (end of the last accepted step) to total strain `strain` over `dt`.
   // dt = 0 gives the instantaneous (elastic, damaged) response. `guess` is where the scalar return map
   // starts (a viscoplastic increment; the last one the point took, scaled to dt, saves most iterations);
-  // the answer does not depend on it.
-  LawUpdate update(const LawState &old, const Strain &strain, double dt, double guess = 0) const;
+  // the answer does not depend on it. `drive_offset` is added to the equivalent stress in the damage
+  // drive only: the nonlocal correction s_bar - s of the 3D cylinder (fem/LAW.md §2a), 0 for a local law.
+  LawUpdate update(const LawState &old, const Strain &strain, double dt, double guess = 0,
+                   double drive_offset = 0) const;
 
   // Rates at the effective stress `effective_stress` and state `state` (the continuous law).
   LawRates rates(const Stress &effective_stress, const LawState &state) const;

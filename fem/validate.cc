@@ -46,6 +46,8 @@ void check_material(const Material &m) {
   require(m.damage_power >= 0 && m.damage_power <= 100, "material.damage_power", m.damage_power, "[0, 100]");
   require(m.critical_damage > 0 && m.critical_damage < 1, "material.critical_damage", m.critical_damage,
           "(0, 1)");
+  require(m.nonlocal_length >= 0 && std::isfinite(m.nonlocal_length), "material.nonlocal_length",
+          m.nonlocal_length, ">= 0 m");
 }
 
 void check_mesh(const Mesh &m) {
