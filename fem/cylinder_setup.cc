@@ -9,6 +9,8 @@
 #include <deal.II/lac/sparsity_tools.h>
 
 #include <cmath>
+#include <iomanip>
+#include <sstream>
 
 #include "fem/cylinder_problem.h"
 
@@ -68,9 +70,14 @@ void CylinderProblem::setup_system() {
     nonlocal_ = std::make_unique<NonlocalDrive>(triangulation_, mapping_, config_.mesh.degree, quadrature_,
                                                 length, comm_);
     const double h = Utilities::MPI::max(GridTools::maximal_cell_diameter(triangulation_, mapping_), comm_);
-    observer_.on_message("fem: nonlocal damage drive over " + std::to_string(1e3 * length) +
-                         " mm; largest cell diameter " + std::to_string(1e3 * h) + " mm" +
-                         (h > 2 * length ? " (too coarse to resolve it: refine the mesh)" : ""));
+    std::ostringstream line;
+    line << std::setprecision(3) << "fem: nonlocal damage drive over " << 1e3 * length
+         << " mm; largest cell diameter " << 1e3 * h << " mm"
+         << (h > 2 * length ? " (too coarse to resolve it: refine the mesh)" : "");
+    observer_.on_message(line.str());
+  } else if (config_.mesh.bonded_ends && config_.material.damage_enabled) {
+    observer_.on_message("fem: bonded ends with a local damage drive: the time to failure depends on the "
+                         "mesh (set material.fem.nonlocal_length, fem/LAW.md §2a)");
   }
 }
 

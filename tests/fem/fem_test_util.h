@@ -34,6 +34,28 @@ inline Material fast_creep_material() {
   return m;
 }
 
+// The FEM law of validation/cases/fem_*.yaml, fitted by hand to the seed's creep rates (its UCS, with
+// frictionless ends, is 44.31 MPa; t_f at 80% of it 47,196 s).
+inline Material seed_fit_material() {
+  Material m;
+  m.youngs_modulus = 12.4e9;
+  m.poisson_ratio = 0.29;
+  m.reference_ucs = 47.27e6;
+  m.stress_law = CreepStressLaw::Exponential;
+  m.creep_rate = 1.355e-8;
+  m.stress_sensitivity = 15;
+  m.creep_threshold = 22e6;
+  m.pressure_sensitivity = 0.6;
+  m.dilatancy = 1.875;
+  m.primary_modulus = 60e9;
+  m.primary_viscosity = 1e15;
+  m.damage_rate = 0.0035;
+  m.damage_exponent = 4;
+  m.damage_power = 2;
+  m.critical_damage = 0.9;
+  return m;
+}
+
 // A coarse cylinder (40 cells, one refinement: the frictionless-end pins need it): enough for homogeneous
 // (frictionless-end) states, which Q1 represents exactly.
 inline Mesh coarse_mesh() {

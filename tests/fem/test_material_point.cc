@@ -108,6 +108,35 @@ TEST(fem_MaterialPoint, DamageTimeToFailureMatchesClosedForm) {
   EXPECT_LT(rel(r.time_to_failure, t_f), 1e-5) << r.time_to_failure << " vs " << t_f;
 }
 
+// The hold ends when the axial creep rate runs away past solver.failure_strain_rate (LAW.md §2). Tertiary
+// creep accelerates so steeply at the end that the default 1e-5 1/s gives nearly the t_f of a criterion ten
+// times higher and of the critical damage, at the stress levels of the validation cases. Measured:
+// 70%: 719,845 / 719,927 / 719,947 s (1e-5, 1e-4 1/s, D = D_c); 80%: 47,836 / 47,944 / 47,971 s;
+// 90%: 10,192 / 10,332 / 10,370 s (-1.7%: there the secondary rate, 1.1e-7 1/s, is only 90x below 1e-5).
+TEST(fem_MaterialPoint, TimeToFailureHardlyDependsOnTheRunawayRate) {
+  for (const double level : {0.7, 0.8, 0.9}) {
+    double tf[3];
+    const double rates[3] = {1e-5, 1e-4, 1e3};  // 1e3: only D = D_c ends the hold
+    for (int k = 0; k < 3; ++k) {
+      Config c;
+      c.material = seed_fit_material();
+      c.solver.failure_strain_rate = rates[k];
+      c.protocol.push_back(load_stress(level * 44.31e6));
+      c.protocol.push_back(hold(std::numeric_limits<double>::infinity(), 0, true));
+      Recorder rec;
+      const Result r = run_material_point(c, rec);
+      ASSERT_EQ(r.status, RunStatus::Failed) << level;
+      tf[k] = r.time_to_failure;
+    }
+    std::printf("%.0f%% UCS: t_f %.6g / %.6g s at 1e-5 / 1e-4 1/s, %.6g s at D = D_c\n", 100 * level, tf[0],
+                tf[1], tf[2]);
+    EXPECT_LT(tf[0], tf[1]) << level;  // a lower runaway rate is reached earlier
+    EXPECT_LT(tf[1], tf[2]) << level;
+    EXPECT_LT(rel(tf[0], tf[2]), level < 0.85 ? 0.005 : 0.02) << level;
+    EXPECT_LT(rel(tf[1], tf[2]), 0.005) << level;
+  }
+}
+
 TEST(fem_MaterialPoint, BelowThresholdTheHoldIsStable) {
   Config c = creep_config(CreepStressLaw::Power);
   c.material.creep_threshold = 40e6;
