@@ -6,6 +6,7 @@
 #include <deal.II/lac/full_matrix.h>
 #include <deal.II/lac/vector.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -210,13 +211,15 @@ void CylinderProblem::assemble_tangent(const AffineConstraints<double> &constrai
   system_matrix_.compress(VectorOperation::add);
 }
 
-// The trial state of every point becomes its accepted state; the step's increment is kept for the
-// predictor of the next step.
+// The trial state of every point becomes its accepted state; the step's increment and the one before are
+// kept for the predictor of the next step.
 void CylinderProblem::accept_step(double dt) {
+  previous_increment_.swap(last_increment_);
+  previous_dt_ = last_dt_;
   last_increment_ = trial_;
   last_increment_ -= solution_;
   last_dt_ = dt;
-  predictor_valid_ = dt > 0;
+  predictor_increments_ = dt > 0 ? std::min(predictor_increments_ + 1, 2u) : 0;
   solution_ = trial_;
   solution_ghosted_ = solution_;
   for (const auto &cell : triangulation_.active_cell_iterators()) {

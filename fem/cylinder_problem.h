@@ -130,11 +130,12 @@ class CylinderProblem {
   dealii::PETScWrappers::MPI::Vector trial_;          // Newton iterate (owned)
   dealii::PETScWrappers::MPI::Vector trial_ghosted_;  // Newton iterate (relevant, read-only)
   dealii::PETScWrappers::MPI::Vector solution_ghosted_;
-  // Predictor of a step: the last accepted increment over the last step, extrapolated linearly. Valid
-  // within a stage (a stage change alters how the loads evolve).
-  dealii::PETScWrappers::MPI::Vector last_increment_;
-  double last_dt_ = 0;
-  bool predictor_valid_ = false;
+  // Predictor of a step: the displacement extrapolated from the last accepted increments (quadratically
+  // through the last three accepted solutions where the stage has two increments, linearly where it has
+  // one). Valid within a stage (a stage change alters how the loads evolve).
+  dealii::PETScWrappers::MPI::Vector last_increment_, previous_increment_;
+  double last_dt_ = 0, previous_dt_ = 0;
+  unsigned predictor_increments_ = 0;  // how many of the two increments are valid in this stage
 
   dealii::CellDataStorage<typename dealii::Triangulation<3>::cell_iterator, QuadraturePointData>
       quadrature_point_history_;

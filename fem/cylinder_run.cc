@@ -63,7 +63,7 @@ Result CylinderProblem::run() {
     const StagePlan plan = plan_stage(stage, loads.sigma1, loads.sigma3, m.axial_strain);
     const double t0 = t, platen0 = m.platen_displacement;
     if (stage.kind == StageKind::Hold || plan.ramp) dt = sv.initial_timestep;
-    predictor_valid_ = false;
+    predictor_increments_ = 0;
     StageMonitor monitor(stage, plan, sv, t0, m.axial_strain, m.lateral_strain);
     observer_.on_message("fem: stage " + std::to_string(si) + " (" + stage.name + ")");
 

@@ -61,6 +61,7 @@ void CylinderProblem::setup_system() {
   trial_ghosted_.reinit(locally_owned_, locally_relevant_, comm_);
   solution_ghosted_.reinit(locally_owned_, locally_relevant_, comm_);
   last_increment_.reinit(locally_owned_, comm_);
+  previous_increment_.reinit(locally_owned_, comm_);
 }
 
 // Rigid-body pins for frictionless ends: at end 1 (already u_x = 0), the axis vertex gets u_y = u_z = 0

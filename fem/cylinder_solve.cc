@@ -126,8 +126,8 @@ CylinderProblem::~CylinderProblem() {
   if (ksp_) KSPDestroy(&ksp_);
 }
 
-// One time step: Newton to equilibrium at `loads` over `dt`, from the accepted solution plus the last
-// step's increment scaled to dt (within a stage; a creep or ramp step then starts close to its answer).
+// One time step: Newton to equilibrium at `loads` over `dt`, from the accepted solution extrapolated along
+// the last accepted steps (within a stage; a creep or ramp step then starts close to its answer).
 // The first iterate gets what the prescribed displacements still lack (inhomogeneous constraints, which
 // need residual and tangent assembled together); otherwise the residual is assembled first and the tangent
 // only when the residual has not yet converged. The residual is measured against the internal force. Each
@@ -135,7 +135,13 @@ CylinderProblem::~CylinderProblem() {
 // accuracy the Newton test needs (so a loose solve does not cost an extra Newton iteration).
 bool CylinderProblem::solve_step(const Loads &loads, double dt, AssemblyStats &stats) {
   trial_ = solution_;
-  if (predictor_valid_ && dt > 0) trial_.add(dt / last_dt_, last_increment_);
+  if (predictor_increments_ > 0 && dt > 0) trial_.add(dt / last_dt_, last_increment_);
+  if (predictor_increments_ > 1 && dt > 0) {
+    // Quadratic term: dt (dt + h1) times the second divided difference of the last three solutions,
+    // (du1 / h1 - du0 / h0) / (h1 + h0) (du1 over h1 the last increment, du0 over h0 the one before).
+    const double c = dt * (dt + last_dt_) / (last_dt_ + previous_dt_);
+    trial_.add(c / last_dt_, last_increment_, -c / previous_dt_, previous_increment_);
+  }
   trial_ghosted_ = trial_;
   const AffineConstraints<double> first = make_constraints(loads, false);
   const AffineConstraints<double> later = make_constraints(loads, true);
