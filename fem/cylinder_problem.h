@@ -100,7 +100,7 @@ class CylinderProblem {
   AssemblyStats assemble_system(const Loads &loads, double dt, const dealii::AffineConstraints<double> &c,
                                 bool with_matrix);
   void assemble_tangent(const dealii::AffineConstraints<double> &c);
-  bool solve_linear(bool symmetric, double tolerance, bool reuse_preconditioner, unsigned &iterations);
+  bool solve_linear(bool symmetric, double tolerance, unsigned &iterations);
   bool solve_step(const Loads &loads, double dt, AssemblyStats &stats);
   void accept_step(double dt);
   Measurements measure(const AssemblyStats &stats) const;
@@ -141,6 +141,9 @@ class CylinderProblem {
       quadrature_point_history_;
 
   KSP ksp_ = nullptr;  // Krylov solver with its AMG preconditioner, kept across solves
+  // Krylov iterations of the first solve with the current AMG hierarchy and of the last solve (0: no
+  // hierarchy yet); solve_linear rebuilds the hierarchy when the count has grown too far.
+  unsigned fresh_preconditioner_iterations_ = 0, last_iterations_ = 0;
   WorkCounters work_;
 
   std::vector<dealii::XDMFEntry> xdmf_entries_;  // one per field output so far

@@ -81,8 +81,12 @@ void CylinderProblem::setup_linear_solver() {
   KSPSetFromOptions(ksp_);
 }
 
-bool CylinderProblem::solve_linear(bool symmetric, double tolerance, bool reuse_preconditioner,
-                                   unsigned &iterations) {
+// The AMG hierarchy is kept across Newton iterations and time steps (the tangent changes slowly while
+// the specimen creeps) until a solve takes more than kRebuildGrowth times the Krylov iterations of the
+// first solve with it; the next solve then builds a new one. A solve that fails with a kept hierarchy is
+// repeated with a new one. The matrix is always the current tangent.
+bool CylinderProblem::solve_linear(bool symmetric, double tolerance, unsigned &iterations) {
+  constexpr double kRebuildGrowth = 1.5;
   const double rhs_norm = system_rhs_.l2_norm();
   newton_update_ = 0;
   iterations = 0;
@@ -90,7 +94,6 @@ bool CylinderProblem::solve_linear(bool symmetric, double tolerance, bool reuse_
   if (!ksp_) setup_linear_solver();
   Mat A = system_matrix_;
   KSPSetOperators(ksp_, A, A);
-  KSPSetReusePreconditioner(ksp_, reuse_preconditioner ? PETSC_TRUE : PETSC_FALSE);
   KSPSetType(ksp_, symmetric ? KSPCG : KSPGMRES);
   if (!symmetric) {
     KSPGMRESSetRestart(ksp_, 200);
@@ -101,25 +104,35 @@ bool CylinderProblem::solve_linear(bool symmetric, double tolerance, bool reuse_
   KSPSetNormType(ksp_, KSP_NORM_UNPRECONDITIONED);  // the tolerance is on the true residual
   KSPSetTolerances(ksp_, tolerance, 0.0, PETSC_DEFAULT, 5000);
   KSPSetFromOptions(ksp_);
-  {
-    const ScopedTime time(work_.preconditioner_time);
-    KSPSetUp(ksp_);
-    PC pc;
-    KSPGetPC(ksp_, &pc);
-    PCSetUp(pc);
+  bool reuse = fresh_preconditioner_iterations_ > 0 &&
+               last_iterations_ <= kRebuildGrowth * fresh_preconditioner_iterations_;
+  for (;;) {
+    KSPSetReusePreconditioner(ksp_, reuse ? PETSC_TRUE : PETSC_FALSE);
+    {
+      const ScopedTime time(work_.preconditioner_time);
+      KSPSetUp(ksp_);
+      PC pc;
+      KSPGetPC(ksp_, &pc);
+      PCSetUp(pc);
+    }
+    PetscErrorCode error;
+    {
+      const ScopedTime time(work_.krylov_time);
+      error = KSPSolve(ksp_, system_rhs_, newton_update_);
+    }
+    PetscInt its = 0;
+    KSPGetIterationNumber(ksp_, &its);
+    KSPConvergedReason reason;
+    KSPGetConvergedReason(ksp_, &reason);
+    iterations = static_cast<unsigned>(its);
+    work_.linear_iterations += its;
+    last_iterations_ = iterations;
+    if (!reuse) fresh_preconditioner_iterations_ = std::max(iterations, 1u);
+    if (error == 0 && reason > 0) return true;
+    if (!reuse) return false;
+    reuse = false;  // the kept hierarchy may no longer fit the tangent
+    newton_update_ = 0;
   }
-  PetscErrorCode error;
-  {
-    const ScopedTime time(work_.krylov_time);
-    error = KSPSolve(ksp_, system_rhs_, newton_update_);
-  }
-  PetscInt its = 0;
-  KSPGetIterationNumber(ksp_, &its);
-  KSPConvergedReason reason;
-  KSPGetConvergedReason(ksp_, &reason);
-  iterations = static_cast<unsigned>(its);
-  work_.linear_iterations += its;
-  return error == 0 && reason > 0;
 }
 
 CylinderProblem::~CylinderProblem() {
@@ -151,7 +164,6 @@ bool CylinderProblem::solve_step(const Loads &loads, double dt, AssemblyStats &s
   const bool prescribed = Utilities::MPI::max(lacking, comm_) > 0;
 
   double previous = std::numeric_limits<double>::infinity();
-  bool solved_in_step = false;
   for (int it = 0; it <= config_.solver.max_newton_iterations; ++it) {
     trial_ghosted_ = trial_;
     const bool homogeneous = it > 0 || !prescribed;
@@ -175,11 +187,8 @@ bool CylinderProblem::solve_step(const Loads &loads, double dt, AssemblyStats &s
     if (it == config_.solver.max_newton_iterations) break;
     unsigned iterations = 0;
     const double tolerance = std::clamp(0.1 * target / residual, 1e-12, config_.solver.linear_tolerance);
-    // Later iterations of a step keep the AMG hierarchy of the step's first solve (the tangent changes
-    // little within a step); the matrix itself is always the current tangent.
-    if (!solve_linear(stats.symmetric, tolerance, solved_in_step, iterations))
+    if (!solve_linear(stats.symmetric, tolerance, iterations))
       return failure_reason_ = "linear solver", false;
-    solved_in_step = true;
     constraints.distribute(newton_update_);
     trial_ += newton_update_;
   }
