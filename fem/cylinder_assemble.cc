@@ -192,22 +192,125 @@ AssemblyStats CylinderProblem::assemble_system(const Loads &loads, double dt,
   return stats;
 }
 
+// The positions of every cell-matrix entry in the local CSR arrays of system_matrix_ (its sparsity
+// pattern holds every coupling of a cell, so every entry of an owned row has one).
+void CylinderProblem::setup_tangent_layout() {
+  TangentLayout &layout = tangent_layout_;
+  Mat A = system_matrix_;
+  PetscBool mpi = PETSC_FALSE;
+  PetscObjectTypeCompare(reinterpret_cast<PetscObject>(A), MATMPIAIJ, &mpi);
+  const PetscInt *off_columns = nullptr;  // global column of each off-diagonal block column (sorted)
+  if (mpi)
+    MatMPIAIJGetSeqAIJ(A, &layout.diagonal, &layout.off_diagonal, &off_columns);
+  else
+    layout.diagonal = A;
+  AssertThrow(locally_owned_.is_contiguous(), ExcMessage("fem: owned dofs not contiguous"));
+  layout.first_row = locally_owned_.n_elements() ? *locally_owned_.begin() : 0;
+  layout.end_row = layout.first_row + locally_owned_.n_elements();
+
+  PetscInt n_rows = 0, n_off = 0;
+  const PetscInt *d_ia, *d_ja, *o_ia = nullptr, *o_ja = nullptr;
+  PetscBool done;
+  MatGetRowIJ(layout.diagonal, 0, PETSC_FALSE, PETSC_FALSE, &n_rows, &d_ia, &d_ja, &done);
+  AssertThrow(done, ExcMessage("fem: no CSR access to the tangent"));
+  if (layout.off_diagonal) {
+    MatGetRowIJ(layout.off_diagonal, 0, PETSC_FALSE, PETSC_FALSE, &n_rows, &o_ia, &o_ja, &done);
+    AssertThrow(done, ExcMessage("fem: no CSR access to the tangent"));
+    MatGetSize(layout.off_diagonal, nullptr, &n_off);
+  }
+  // The index of `column` in row `row` of a block's CSR arrays (columns sorted within a row).
+  auto find = [](const PetscInt *ia, const PetscInt *ja, PetscInt row, PetscInt column) {
+    const PetscInt *p = std::lower_bound(ja + ia[row], ja + ia[row + 1], column);
+    AssertThrow(p != ja + ia[row + 1] && *p == column, ExcMessage("fem: entry outside the sparsity pattern"));
+    return static_cast<PetscInt>(p - ja);
+  };
+
+  const unsigned n = fe_.n_dofs_per_cell();
+  std::vector<types::global_dof_index> dofs(n);
+  layout.position.clear();
+  for (const auto &cell : dof_handler_.active_cell_iterators()) {
+    if (!cell->is_locally_owned()) continue;
+    cell->get_dof_indices(dofs);
+    for (unsigned i = 0; i < n; ++i) {
+      const bool owned = dofs[i] >= layout.first_row && dofs[i] < layout.end_row;
+      const auto row = static_cast<PetscInt>(dofs[i] - layout.first_row);
+      for (unsigned j = 0; j < n; ++j) {
+        if (!owned) {
+          layout.position.push_back(0);
+        } else if (dofs[j] >= layout.first_row && dofs[j] < layout.end_row) {
+          layout.position.push_back(find(d_ia, d_ja, row, static_cast<PetscInt>(dofs[j] - layout.first_row)));
+        } else {
+          const PetscInt *c =
+              std::lower_bound(off_columns, off_columns + n_off, static_cast<PetscInt>(dofs[j]));
+          layout.position.push_back(-1 - find(o_ia, o_ja, row, static_cast<PetscInt>(c - off_columns)));
+        }
+      }
+    }
+  }
+  MatRestoreRowIJ(layout.diagonal, 0, PETSC_FALSE, PETSC_FALSE, &n_rows, &d_ia, &d_ja, &done);
+  if (layout.off_diagonal)
+    MatRestoreRowIJ(layout.off_diagonal, 0, PETSC_FALSE, PETSC_FALSE, &n_rows, &o_ia, &o_ja, &done);
+}
+
 // The tangent matrix from the tangents the last assemble_system() stored at the quadrature points
-// (homogeneous constraints: the right-hand side is not touched).
+// (homogeneous constraints: the right-hand side is not touched). Owned rows are added straight into the
+// matrix's value arrays at the positions of tangent_layout_; rows owned by another rank go through
+// MatSetValues (compress() sends them). As AffineConstraints::distribute_local_to_global does, the row
+// and column of a constrained dof are left out and its diagonal gets |K_ii| of every cell that holds it
+// (positive: the tangent's diagonal keeps at least 1 - critical_damage of the elastic one).
 void CylinderProblem::assemble_tangent(const AffineConstraints<double> &constraints) {
+  if (tangent_layout_.position.empty()) setup_tangent_layout();
+  const TangentLayout &layout = tangent_layout_;
   system_matrix_ = 0;
+  Mat A = system_matrix_;
+  PetscScalar *diagonal_values = nullptr, *off_values = nullptr;
+  MatSeqAIJGetArray(layout.diagonal, &diagonal_values);
+  if (layout.off_diagonal) MatSeqAIJGetArray(layout.off_diagonal, &off_values);
+
   FEValues<3> fe_values(mapping_, fe_, quadrature_, update_gradients | update_JxW_values);
-  const unsigned dofs_per_cell = fe_.n_dofs_per_cell();
-  FullMatrix<double> cell_matrix(dofs_per_cell, dofs_per_cell);
-  std::vector<types::global_dof_index> dof_indices(dofs_per_cell);
+  const unsigned n = fe_.n_dofs_per_cell();
+  FullMatrix<double> cell_matrix(n, n);
+  std::vector<types::global_dof_index> dof_indices(n);
+  std::vector<bool> constrained(n);
+  std::vector<PetscInt> columns(n);
+  std::vector<PetscScalar> values(n);
   CellTangent cell_tangent(fe_);
+  const PetscInt *position = layout.position.data();
   for (const auto &cell : dof_handler_.active_cell_iterators()) {
     if (!cell->is_locally_owned()) continue;
     fe_values.reinit(cell);
     cell_tangent.compute(fe_values, quadrature_point_history_.get_data(cell), cell_matrix);
     cell->get_dof_indices(dof_indices);
-    constraints.distribute_local_to_global(cell_matrix, dof_indices, system_matrix_);
+    for (unsigned i = 0; i < n; ++i) constrained[i] = constraints.is_constrained(dof_indices[i]);
+    for (unsigned i = 0; i < n; ++i, position += n) {
+      const bool owned = dof_indices[i] >= layout.first_row && dof_indices[i] < layout.end_row;
+      if (owned) {
+        if (constrained[i]) {
+          diagonal_values[position[i]] += std::abs(cell_matrix(i, i));
+          continue;
+        }
+        for (unsigned j = 0; j < n; ++j) {
+          if (constrained[j]) continue;
+          const PetscInt p = position[j];
+          if (p >= 0)
+            diagonal_values[p] += cell_matrix(i, j);
+          else
+            off_values[-1 - p] += cell_matrix(i, j);
+        }
+      } else {
+        unsigned m = 0;
+        for (unsigned j = 0; j < n; ++j) {
+          if (constrained[i] ? j != i : constrained[j]) continue;
+          columns[m] = static_cast<PetscInt>(dof_indices[j]);
+          values[m++] = constrained[i] ? std::abs(cell_matrix(i, i)) : cell_matrix(i, j);
+        }
+        const auto row = static_cast<PetscInt>(dof_indices[i]);
+        MatSetValues(A, 1, &row, static_cast<PetscInt>(m), columns.data(), values.data(), ADD_VALUES);
+      }
+    }
   }
+  MatSeqAIJRestoreArray(layout.diagonal, &diagonal_values);
+  if (layout.off_diagonal) MatSeqAIJRestoreArray(layout.off_diagonal, &off_values);
   system_matrix_.compress(VectorOperation::add);
 }
 

@@ -76,6 +76,17 @@ struct Measurements {
   double max_damage = 0, mean_damage = 0;
 };
 
+// Where each entry of each locally owned cell's matrix lies in the local value arrays of the PETSc AIJ
+// tangent (the diagonal block of the owned rows and, on several ranks, their off-diagonal block), so that
+// assemble_tangent adds cell matrices without MatSetValues. Built once: the sparsity pattern is fixed.
+struct TangentLayout {
+  Mat diagonal = nullptr, off_diagonal = nullptr;  // blocks of the owned rows (off_diagonal: none on 1 rank)
+  dealii::types::global_dof_index first_row = 0, end_row = 0;  // the owned rows
+  // Per owned cell in assembly order, row-major over the cell's (i, j): >= 0 the index into the diagonal
+  // block's values, < 0 -1 minus the index into the off-diagonal block's (rows owned elsewhere: unused).
+  std::vector<PetscInt> position;
+};
+
 // Work counters of a run (Result reports them).
 struct WorkCounters {
   std::int64_t newton_iterations = 0, linear_iterations = 0;
@@ -100,6 +111,7 @@ class CylinderProblem {
   AssemblyStats assemble_system(const Loads &loads, double dt, const dealii::AffineConstraints<double> &c,
                                 bool with_matrix);
   void assemble_tangent(const dealii::AffineConstraints<double> &c);
+  void setup_tangent_layout();
   bool solve_linear(bool symmetric, double tolerance, unsigned &iterations);
   bool solve_step(const Loads &loads, double dt, AssemblyStats &stats);
   void accept_step(double dt);
@@ -125,6 +137,7 @@ class CylinderProblem {
   std::vector<dealii::types::global_dof_index> pins_;      // rigid-body pins (frictionless ends)
 
   dealii::PETScWrappers::MPI::SparseMatrix system_matrix_;
+  TangentLayout tangent_layout_;
   dealii::PETScWrappers::MPI::Vector system_rhs_, newton_update_;
   dealii::PETScWrappers::MPI::Vector solution_;       // accepted displacement (owned)
   dealii::PETScWrappers::MPI::Vector trial_;          // Newton iterate (owned)
