@@ -6,6 +6,7 @@
 #include <deal.II/lac/full_matrix.h>
 #include <deal.II/lac/vector.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -27,35 +28,46 @@ void to_array(const Tangent &t, double (&c)[3][3][3][3]) {
         for (unsigned l = 0; l < 3; ++l) c[i][j][k][l] = t.access_raw_entry(6 * pair[i][j] + pair[k][l]);
 }
 
-// Adds JxW * sym_grad(N_i) : C : sym_grad(N_j) to the cell matrix. Every shape function of the vector
-// element has one nonzero component c_i with scalar gradient g_i, so with the minor symmetries of C
-//     K_ij = sum_mn C[c_i][m][c_j][n] g_i[m] g_j[n].
-// For a symmetric tangent only the upper triangle is computed and mirrored.
-void add_tangent(const std::vector<Tensor<1, 3>> &grads, const std::vector<unsigned> &component,
-                 const double (&c)[3][3][3][3], double JxW, bool symmetric, FullMatrix<double> &cell_matrix,
-                 std::vector<std::array<double, 9>> &work) {
+// Adds JxW * sym_grad(N_i) : C : sym_grad(N_j) to the cell matrix. The dofs of the vector element come
+// in triples (x, y, z components) of one scalar shape function a with gradient g_a, so with the minor
+// symmetries of C the 3x3 block of the scalar functions a, b is
+//     K_(3a+c)(3b+d) = sum_mn C[c][m][d][n] g_a[m] g_b[n],
+// summed as w_a[c][d][n] = JxW sum_m g_a[m] C[c][m][d][n], then K = sum_n w_a[c][d][n] g_b[n] (fixed-size
+// inner loops the compiler unrolls). For a symmetric tangent only the blocks b >= a are computed.
+void add_tangent(const std::vector<Tensor<1, 3>> &grads, const double (&c)[3][3][3][3], double JxW,
+                 bool symmetric, FullMatrix<double> &cell_matrix, std::vector<std::array<double, 27>> &work) {
   const unsigned n = grads.size();
-  for (unsigned i = 0; i < n; ++i) {  // work_i[d][p] = JxW sum_m g_i[m] C[c_i][m][d][p]
-    const unsigned ci = component[i];
-    for (unsigned d = 0; d < 3; ++d)
-      for (unsigned p = 0; p < 3; ++p)
-        work[i][3 * d + p] = JxW * (grads[i][0] * c[ci][0][d][p] + grads[i][1] * c[ci][1][d][p] +
-                                    grads[i][2] * c[ci][2][d][p]);
+  for (unsigned a = 0; a < n; ++a) {
+    const Tensor<1, 3> &g = grads[a];
+    double *w = work[a].data();
+    for (unsigned k = 0; k < 3; ++k)
+      for (unsigned d = 0; d < 3; ++d)
+        for (unsigned p = 0; p < 3; ++p)
+          w[9 * k + 3 * d + p] = JxW * (g[0] * c[k][0][d][p] + g[1] * c[k][1][d][p] + g[2] * c[k][2][d][p]);
   }
-  for (unsigned i = 0; i < n; ++i)
-    for (unsigned j = symmetric ? i : 0; j < n; ++j) {
-      const double *w = &work[i][3 * component[j]];
-      cell_matrix(i, j) += w[0] * grads[j][0] + w[1] * grads[j][1] + w[2] * grads[j][2];
+  for (unsigned a = 0; a < n; ++a) {
+    const double *w = work[a].data();
+    for (unsigned b = symmetric ? a : 0; b < n; ++b) {
+      const Tensor<1, 3> &g = grads[b];
+      for (unsigned k = 0; k < 3; ++k) {
+        double *row = &cell_matrix(3 * a + k, 3 * b);
+        for (unsigned d = 0; d < 3; ++d)
+          row[d] += w[9 * k + 3 * d] * g[0] + w[9 * k + 3 * d + 1] * g[1] + w[9 * k + 3 * d + 2] * g[2];
+      }
     }
+  }
 }
 
 // The cell's tangent matrix from the tangents stored at its quadrature points. A cell whose points all
-// have symmetric tangents gets only its upper triangle computed, then mirrored.
+// have symmetric tangents gets only its upper triangle computed, then mirrored. Needs the dofs numbered
+// in (x, y, z) triples of one scalar shape function, as FESystem numbers FE_Q of degree 1 and 2.
 class CellTangent {
  public:
-  explicit CellTangent(const FiniteElement<3> &fe)
-      : n_(fe.n_dofs_per_cell()), grads_(n_), component_(n_), work_(n_) {
-    for (unsigned i = 0; i < n_; ++i) component_[i] = fe.system_to_component_index(i).first;
+  explicit CellTangent(const FiniteElement<3> &fe) : n_(fe.n_dofs_per_cell()), grads_(n_ / 3), work_(n_ / 3) {
+    for (unsigned i = 0; i < n_; ++i)
+      AssertThrow(
+          fe.system_to_component_index(i).first == i % 3 && fe.system_to_base_index(i).second == i / 3,
+          ExcMessage("fem: cell dofs not in (x, y, z) triples"));
   }
   void compute(const FEValues<3> &fe_values, const std::vector<std::shared_ptr<QuadraturePointData>> &points,
                FullMatrix<double> &cell_matrix) {
@@ -64,9 +76,9 @@ class CellTangent {
     for (const auto &p : points) symmetric = symmetric && p->symmetric;
     double c[3][3][3][3];
     for (unsigned q = 0; q < points.size(); ++q) {
-      for (unsigned i = 0; i < n_; ++i) grads_[i] = fe_values.shape_grad(i, q);
+      for (unsigned a = 0; a < grads_.size(); ++a) grads_[a] = fe_values.shape_grad(3 * a, q);
       to_array(points[q]->tangent, c);
-      add_tangent(grads_, component_, c, fe_values.JxW(q), symmetric, cell_matrix, work_);
+      add_tangent(grads_, c, fe_values.JxW(q), symmetric, cell_matrix, work_);
     }
     if (symmetric)
       for (unsigned i = 0; i < n_; ++i)
@@ -75,9 +87,8 @@ class CellTangent {
 
  private:
   unsigned n_;
-  std::vector<Tensor<1, 3>> grads_;
-  std::vector<unsigned> component_;
-  std::vector<std::array<double, 9>> work_;
+  std::vector<Tensor<1, 3>> grads_;  // of the scalar shape functions at one quadrature point
+  std::vector<std::array<double, 27>> work_;
 };
 
 }  // namespace
@@ -192,32 +203,137 @@ AssemblyStats CylinderProblem::assemble_system(const Loads &loads, double dt,
   return stats;
 }
 
+// The positions of every cell-matrix entry in the local CSR arrays of system_matrix_ (its sparsity
+// pattern holds every coupling of a cell, so every entry of an owned row has one).
+void CylinderProblem::setup_tangent_layout() {
+  TangentLayout &layout = tangent_layout_;
+  Mat A = system_matrix_;
+  PetscBool mpi = PETSC_FALSE;
+  PetscObjectTypeCompare(reinterpret_cast<PetscObject>(A), MATMPIAIJ, &mpi);
+  const PetscInt *off_columns = nullptr;  // global column of each off-diagonal block column (sorted)
+  if (mpi)
+    MatMPIAIJGetSeqAIJ(A, &layout.diagonal, &layout.off_diagonal, &off_columns);
+  else
+    layout.diagonal = A;
+  AssertThrow(locally_owned_.is_contiguous(), ExcMessage("fem: owned dofs not contiguous"));
+  layout.first_row = locally_owned_.n_elements() ? *locally_owned_.begin() : 0;
+  layout.end_row = layout.first_row + locally_owned_.n_elements();
+
+  PetscInt n_rows = 0, n_off = 0;
+  const PetscInt *d_ia, *d_ja, *o_ia = nullptr, *o_ja = nullptr;
+  PetscBool done;
+  MatGetRowIJ(layout.diagonal, 0, PETSC_FALSE, PETSC_FALSE, &n_rows, &d_ia, &d_ja, &done);
+  AssertThrow(done, ExcMessage("fem: no CSR access to the tangent"));
+  if (layout.off_diagonal) {
+    MatGetRowIJ(layout.off_diagonal, 0, PETSC_FALSE, PETSC_FALSE, &n_rows, &o_ia, &o_ja, &done);
+    AssertThrow(done, ExcMessage("fem: no CSR access to the tangent"));
+    MatGetSize(layout.off_diagonal, nullptr, &n_off);
+  }
+  // The index of `column` in row `row` of a block's CSR arrays (columns sorted within a row).
+  auto find = [](const PetscInt *ia, const PetscInt *ja, PetscInt row, PetscInt column) {
+    const PetscInt *p = std::lower_bound(ja + ia[row], ja + ia[row + 1], column);
+    AssertThrow(p != ja + ia[row + 1] && *p == column, ExcMessage("fem: entry outside the sparsity pattern"));
+    return static_cast<PetscInt>(p - ja);
+  };
+
+  const unsigned n = fe_.n_dofs_per_cell();
+  std::vector<types::global_dof_index> dofs(n);
+  layout.position.clear();
+  for (const auto &cell : dof_handler_.active_cell_iterators()) {
+    if (!cell->is_locally_owned()) continue;
+    cell->get_dof_indices(dofs);
+    for (unsigned i = 0; i < n; ++i) {
+      const bool owned = dofs[i] >= layout.first_row && dofs[i] < layout.end_row;
+      const auto row = static_cast<PetscInt>(dofs[i] - layout.first_row);
+      for (unsigned j = 0; j < n; ++j) {
+        if (!owned) {
+          layout.position.push_back(0);
+        } else if (dofs[j] >= layout.first_row && dofs[j] < layout.end_row) {
+          layout.position.push_back(find(d_ia, d_ja, row, static_cast<PetscInt>(dofs[j] - layout.first_row)));
+        } else {
+          const PetscInt *c =
+              std::lower_bound(off_columns, off_columns + n_off, static_cast<PetscInt>(dofs[j]));
+          layout.position.push_back(-1 - find(o_ia, o_ja, row, static_cast<PetscInt>(c - off_columns)));
+        }
+      }
+    }
+  }
+  MatRestoreRowIJ(layout.diagonal, 0, PETSC_FALSE, PETSC_FALSE, &n_rows, &d_ia, &d_ja, &done);
+  if (layout.off_diagonal)
+    MatRestoreRowIJ(layout.off_diagonal, 0, PETSC_FALSE, PETSC_FALSE, &n_rows, &o_ia, &o_ja, &done);
+}
+
 // The tangent matrix from the tangents the last assemble_system() stored at the quadrature points
-// (homogeneous constraints: the right-hand side is not touched).
+// (homogeneous constraints: the right-hand side is not touched). Owned rows are added straight into the
+// matrix's value arrays at the positions of tangent_layout_; rows owned by another rank go through
+// MatSetValues (compress() sends them). As AffineConstraints::distribute_local_to_global does, the row
+// and column of a constrained dof are left out and its diagonal gets |K_ii| of every cell that holds it
+// (positive: the tangent's diagonal keeps at least 1 - critical_damage of the elastic one).
 void CylinderProblem::assemble_tangent(const AffineConstraints<double> &constraints) {
+  if (tangent_layout_.position.empty()) setup_tangent_layout();
+  const TangentLayout &layout = tangent_layout_;
   system_matrix_ = 0;
+  Mat A = system_matrix_;
+  PetscScalar *diagonal_values = nullptr, *off_values = nullptr;
+  MatSeqAIJGetArray(layout.diagonal, &diagonal_values);
+  if (layout.off_diagonal) MatSeqAIJGetArray(layout.off_diagonal, &off_values);
+
   FEValues<3> fe_values(mapping_, fe_, quadrature_, update_gradients | update_JxW_values);
-  const unsigned dofs_per_cell = fe_.n_dofs_per_cell();
-  FullMatrix<double> cell_matrix(dofs_per_cell, dofs_per_cell);
-  std::vector<types::global_dof_index> dof_indices(dofs_per_cell);
+  const unsigned n = fe_.n_dofs_per_cell();
+  FullMatrix<double> cell_matrix(n, n);
+  std::vector<types::global_dof_index> dof_indices(n);
+  std::vector<bool> constrained(n);
+  std::vector<PetscInt> columns(n);
+  std::vector<PetscScalar> values(n);
   CellTangent cell_tangent(fe_);
+  const PetscInt *position = layout.position.data();
   for (const auto &cell : dof_handler_.active_cell_iterators()) {
     if (!cell->is_locally_owned()) continue;
     fe_values.reinit(cell);
     cell_tangent.compute(fe_values, quadrature_point_history_.get_data(cell), cell_matrix);
     cell->get_dof_indices(dof_indices);
-    constraints.distribute_local_to_global(cell_matrix, dof_indices, system_matrix_);
+    for (unsigned i = 0; i < n; ++i) constrained[i] = constraints.is_constrained(dof_indices[i]);
+    for (unsigned i = 0; i < n; ++i, position += n) {
+      const bool owned = dof_indices[i] >= layout.first_row && dof_indices[i] < layout.end_row;
+      if (owned) {
+        if (constrained[i]) {
+          diagonal_values[position[i]] += std::abs(cell_matrix(i, i));
+          continue;
+        }
+        for (unsigned j = 0; j < n; ++j) {
+          if (constrained[j]) continue;
+          const PetscInt p = position[j];
+          if (p >= 0)
+            diagonal_values[p] += cell_matrix(i, j);
+          else
+            off_values[-1 - p] += cell_matrix(i, j);
+        }
+      } else {
+        unsigned m = 0;
+        for (unsigned j = 0; j < n; ++j) {
+          if (constrained[i] ? j != i : constrained[j]) continue;
+          columns[m] = static_cast<PetscInt>(dof_indices[j]);
+          values[m++] = constrained[i] ? std::abs(cell_matrix(i, i)) : cell_matrix(i, j);
+        }
+        const auto row = static_cast<PetscInt>(dof_indices[i]);
+        MatSetValues(A, 1, &row, static_cast<PetscInt>(m), columns.data(), values.data(), ADD_VALUES);
+      }
+    }
   }
+  MatSeqAIJRestoreArray(layout.diagonal, &diagonal_values);
+  if (layout.off_diagonal) MatSeqAIJRestoreArray(layout.off_diagonal, &off_values);
   system_matrix_.compress(VectorOperation::add);
 }
 
-// The trial state of every point becomes its accepted state; the step's increment is kept for the
-// predictor of the next step.
+// The trial state of every point becomes its accepted state; the step's increment and the one before are
+// kept for the predictor of the next step.
 void CylinderProblem::accept_step(double dt) {
+  previous_increment_.swap(last_increment_);
+  previous_dt_ = last_dt_;
   last_increment_ = trial_;
   last_increment_ -= solution_;
   last_dt_ = dt;
-  predictor_valid_ = dt > 0;
+  predictor_increments_ = dt > 0 ? std::min(predictor_increments_ + 1, 2u) : 0;
   solution_ = trial_;
   solution_ghosted_ = solution_;
   for (const auto &cell : triangulation_.active_cell_iterators()) {

@@ -78,6 +78,17 @@ struct Measurements {
   double max_damage = 0, mean_damage = 0;
 };
 
+// Where each entry of each locally owned cell's matrix lies in the local value arrays of the PETSc AIJ
+// tangent (the diagonal block of the owned rows and, on several ranks, their off-diagonal block), so that
+// assemble_tangent adds cell matrices without MatSetValues. Built once: the sparsity pattern is fixed.
+struct TangentLayout {
+  Mat diagonal = nullptr, off_diagonal = nullptr;  // blocks of the owned rows (off_diagonal: none on 1 rank)
+  dealii::types::global_dof_index first_row = 0, end_row = 0;  // the owned rows
+  // Per owned cell in assembly order, row-major over the cell's (i, j): >= 0 the index into the diagonal
+  // block's values, < 0 -1 minus the index into the off-diagonal block's (rows owned elsewhere: unused).
+  std::vector<PetscInt> position;
+};
+
 // Work counters of a run (Result reports them).
 struct WorkCounters {
   std::int64_t newton_iterations = 0, linear_iterations = 0;
@@ -102,7 +113,8 @@ class CylinderProblem {
   AssemblyStats assemble_system(const Loads &loads, double dt, const dealii::AffineConstraints<double> &c,
                                 bool with_matrix);
   void assemble_tangent(const dealii::AffineConstraints<double> &c);
-  bool solve_linear(bool symmetric, double tolerance, bool reuse_preconditioner, unsigned &iterations);
+  void setup_tangent_layout();
+  bool solve_linear(bool symmetric, double tolerance, unsigned &iterations);
   bool solve_step(const Loads &loads, double dt, AssemblyStats &stats);
   void accept_step(double dt);
   void update_drive_offsets();
@@ -128,22 +140,27 @@ class CylinderProblem {
   std::vector<dealii::types::global_dof_index> pins_;      // rigid-body pins (frictionless ends)
 
   dealii::PETScWrappers::MPI::SparseMatrix system_matrix_;
+  TangentLayout tangent_layout_;
   dealii::PETScWrappers::MPI::Vector system_rhs_, newton_update_;
   dealii::PETScWrappers::MPI::Vector solution_;       // accepted displacement (owned)
   dealii::PETScWrappers::MPI::Vector trial_;          // Newton iterate (owned)
   dealii::PETScWrappers::MPI::Vector trial_ghosted_;  // Newton iterate (relevant, read-only)
   dealii::PETScWrappers::MPI::Vector solution_ghosted_;
-  // Predictor of a step: the last accepted increment over the last step, extrapolated linearly. Valid
-  // within a stage (a stage change alters how the loads evolve).
-  dealii::PETScWrappers::MPI::Vector last_increment_;
-  double last_dt_ = 0;
-  bool predictor_valid_ = false;
+  // Predictor of a step: the displacement extrapolated from the last accepted increments (quadratically
+  // through the last three accepted solutions where the stage has two increments, linearly where it has
+  // one). Valid within a stage (a stage change alters how the loads evolve).
+  dealii::PETScWrappers::MPI::Vector last_increment_, previous_increment_;
+  double last_dt_ = 0, previous_dt_ = 0;
+  unsigned predictor_increments_ = 0;  // how many of the two increments are valid in this stage
 
   dealii::CellDataStorage<typename dealii::Triangulation<3>::cell_iterator, QuadraturePointData>
       quadrature_point_history_;
 
   KSP ksp_ = nullptr;  // Krylov solver with its AMG preconditioner, kept across solves
   std::unique_ptr<NonlocalDrive> nonlocal_;  // material.nonlocal_length > 0 only
+  // Krylov iterations of the first solve with the current AMG hierarchy and of the last solve (0: no
+  // hierarchy yet); solve_linear rebuilds the hierarchy when the count has grown too far.
+  unsigned fresh_preconditioner_iterations_ = 0, last_iterations_ = 0;
   WorkCounters work_;
 
   std::vector<dealii::XDMFEntry> xdmf_entries_;  // one per field output so far

@@ -64,6 +64,7 @@ void CylinderProblem::setup_system() {
   trial_ghosted_.reinit(locally_owned_, locally_relevant_, comm_);
   solution_ghosted_.reinit(locally_owned_, locally_relevant_, comm_);
   last_increment_.reinit(locally_owned_, comm_);
+  previous_increment_.reinit(locally_owned_, comm_);
 
   const double length = config_.material.nonlocal_length;
   if (length > 0 && config_.material.damage_enabled) {
