@@ -7,7 +7,7 @@
 //   hull: traction -sigma3 n;   bonded ends: u_y = u_z = 0 on both ends;
 //   frictionless ends: rigid-body pins at end 1, u_y = u_z = 0 on the axis and u_z = 0 at (y, z) = (R, 0).
 // Each time step is a global Newton solve with the consistent tangent of the law at every quadrature point,
-// started from the last step's increment extrapolated to the new step.
+// started from the last accepted solutions extrapolated (quadratically) to the new step.
 #pragma once
 
 #include <deal.II/base/conditional_ostream.h>
