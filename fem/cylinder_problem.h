@@ -156,7 +156,7 @@ class CylinderProblem {
   dealii::CellDataStorage<typename dealii::Triangulation<3>::cell_iterator, QuadraturePointData>
       quadrature_point_history_;
 
-  KSP ksp_ = nullptr;  // Krylov solver with its AMG preconditioner, kept across solves
+  KSP ksp_ = nullptr;                        // Krylov solver with its AMG preconditioner, kept across solves
   std::unique_ptr<NonlocalDrive> nonlocal_;  // material.nonlocal_length > 0 only
   // Krylov iterations of the first solve with the current AMG hierarchy and of the last solve (0: no
   // hierarchy yet); solve_linear rebuilds the hierarchy when the count has grown too far.

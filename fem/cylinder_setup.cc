@@ -77,8 +77,9 @@ void CylinderProblem::setup_system() {
          << (h > 2 * length ? " (too coarse to resolve it: refine the mesh)" : "");
     observer_.on_message(line.str());
   } else if (config_.mesh.bonded_ends && config_.material.damage_enabled) {
-    observer_.on_message("fem: bonded ends with a local damage drive: the time to failure depends on the "
-                         "mesh (set material.fem.nonlocal_length, fem/LAW.md §2a)");
+    observer_.on_message(
+        "fem: bonded ends with a local damage drive: the time to failure depends on the "
+        "mesh (set material.fem.nonlocal_length, fem/LAW.md §2a)");
   }
 }
 

@@ -114,8 +114,8 @@ LawRates ViscoplasticDamageLaw::rates(const Stress &effective_stress, const LawS
 // Damage then follows from the converged s with the stress frozen over the step, integrated exactly:
 //     (1 - D)^(k+1) = (1 - D^n)^(k+1) - (k+1) dt B(s).
 // ---------------------------------------------------------------------------------------------------
-LawUpdate ViscoplasticDamageLaw::update(const LawState &old, const Strain &strain, double dt,
-                                        double guess, double drive_offset) const {
+LawUpdate ViscoplasticDamageLaw::update(const LawState &old, const Strain &strain, double dt, double guess,
+                                        double drive_offset) const {
   LawUpdate out;
   const double G = G_, K = K_, mu = m_.pressure_sensitivity, beta = m_.dilatancy;
 

@@ -20,7 +20,11 @@ using namespace dealii;
 NonlocalDrive::NonlocalDrive(const parallel::distributed::Triangulation<3> &triangulation,
                              const Mapping<3> &mapping, unsigned degree, const Quadrature<3> &quadrature,
                              double length, MPI_Comm communicator)
-    : mapping_(mapping), fe_(degree), dof_handler_(triangulation), quadrature_(quadrature), comm_(communicator) {
+    : mapping_(mapping),
+      fe_(degree),
+      dof_handler_(triangulation),
+      quadrature_(quadrature),
+      comm_(communicator) {
   dof_handler_.distribute_dofs(fe_);
   const IndexSet owned = dof_handler_.locally_owned_dofs();
   IndexSet relevant;
@@ -71,7 +75,8 @@ std::vector<double> NonlocalDrive::smooth(const std::vector<double> &values) {
     fe_values.reinit(cell);
     cell_rhs = 0;
     for (unsigned q = 0; q < n_q; ++q, ++k)
-      for (unsigned i = 0; i < n; ++i) cell_rhs(i) += fe_values.shape_value(i, q) * values[k] * fe_values.JxW(q);
+      for (unsigned i = 0; i < n; ++i)
+        cell_rhs(i) += fe_values.shape_value(i, q) * values[k] * fe_values.JxW(q);
     cell->get_dof_indices(dofs);
     rhs_.add(dofs, cell_rhs);
   }

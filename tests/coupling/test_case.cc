@@ -263,7 +263,8 @@ TEST(coupling_Case, EveryMaterialKeyReachesItsField) {
       "0.5,\n"
       "        dilatancy: 0.2, primary_modulus: 50 GPa, primary_viscosity: 2e15 Pa s, damage_rate: 2e-7 "
       "1/s,\n"
-      "        damage_exponent: 5, damage_power: 3, critical_damage: 0.8, damage_enabled: false}\n"
+      "        damage_exponent: 5, damage_power: 3, critical_damage: 0.8, damage_enabled: false,\n"
+      "        nonlocal_length: 4 mm}\n"
       "protocol: [{ramp: {axial_strain_rate: 0.05 1/s}}]\n",
       "m.yaml");
   const dem::Material &d = c.dem.material;
@@ -303,6 +304,7 @@ TEST(coupling_Case, EveryMaterialKeyReachesItsField) {
   EXPECT_DOUBLE_EQ(f.damage_power, 3);
   EXPECT_DOUBLE_EQ(f.critical_damage, 0.8);
   EXPECT_FALSE(f.damage_enabled);
+  EXPECT_DOUBLE_EQ(f.nonlocal_length, 4e-3);
 }
 
 TEST(coupling_Case, ProtocolOfCreepStagesWithUcsFractions) {

@@ -41,8 +41,8 @@ double time_to_failure(int refinements, double nonlocal_length) {
 
 }  // namespace
 
-// Measured (Release, 6 min on 1 core): nonlocal 4,511 / 4,468 / 4,436 s (changes 0.97%, 0.73%); local
-// 3,320 / 2,628 s on the first two meshes (26%).
+// Measured (Release, 3.6 min on a quiet machine): nonlocal 4,511 / 4,468 / 4,436 s (changes 0.97%, 0.73%);
+// local 3,320 / 2,628 s on the first two meshes (26%).
 TEST(fem_MeshConvergence, TimeToFailureConvergesWithNonlocalDamage) {
   const double l = 0.006;
   const double tf1 = time_to_failure(1, l), tf2 = time_to_failure(2, l), tf3 = time_to_failure(3, l);

@@ -45,4 +45,7 @@ TEST(fem_Validate, BadFieldsAreNamed) {
   c = good();
   c.material.critical_damage = 1;
   expect_error_naming(c, "material.critical_damage");
+  c = good();
+  c.material.nonlocal_length = -1e-3;
+  expect_error_naming(c, "material.nonlocal_length");
 }

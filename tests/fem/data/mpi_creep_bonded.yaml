@@ -1,8 +1,8 @@
 # Creep to failure of a coarse cylinder with bonded ends (a non-homogeneous stress field), run by
 # tests/fem/test_fem_cli.cc on 1 and on 2 MPI ranks: the histories must agree within solver tolerance.
 # The creep law is fast (power law, strong damage) and the step caps loose, so that failure comes after
-# 26 steps: every step on 2 ranks costs many collectives, slow on a loaded machine. The damage drive is
-# nonlocal (fem/LAW.md §2a), so the Helmholtz smoothing runs on 2 ranks too.
+# about 50 steps: every step on 2 ranks costs many collectives, slow on a loaded machine. The damage drive
+# is nonlocal (fem/LAW.md §2a), so the Helmholtz smoothing runs on 2 ranks too.
 name: mpi_creep_bonded
 engine: fem
 specimen: {diameter: 50 mm, height: 100 mm}
