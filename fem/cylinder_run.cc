@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 
 #include "fem/cylinder.h"
@@ -58,6 +59,7 @@ Result CylinderProblem::run() {
 
   double dt = sv.initial_timestep;
   bool stop = false;
+  auto last_progress = std::chrono::steady_clock::now();
   for (std::size_t si = 0; si < config_.protocol.size() && !stop; ++si) {
     const Stage &stage = config_.protocol[si];
     const StagePlan plan = plan_stage(stage, loads.sigma1, loads.sigma3, m.axial_strain);
@@ -104,6 +106,19 @@ Result CylinderProblem::run() {
       loads = next;
       if (plan.strain_control) loads.sigma1 = m.axial_stress;
       emit_sample(step, t, static_cast<int>(si), loads, m);
+      // Progress: a line every 5 s of wall time.
+      const auto now = std::chrono::steady_clock::now();
+      if (std::chrono::duration<double>(now - last_progress).count() >= 5.0) {
+        last_progress = now;
+        char line[256];
+        std::snprintf(
+            line, sizeof line,
+            "fem: t = %.6g s (stage %zu, %.6g s into it), step %lld, dt %.3g s, axial strain %.5f%%, "
+            "lateral %.5f%%, axial rate %.3g 1/s, mean damage %.4f, max %.4f",
+            t, si, t - t0, static_cast<long long>(step), h, 100 * m.axial_strain, 100 * m.lateral_strain,
+            (m.axial_strain - previous_axial_strain) / h, m.mean_damage, m.max_damage);
+        observer_.on_message(line);
+      }
       if (!stem.empty() && sv.field_output_every > 0 && step % sv.field_output_every == 0)
         output_results(stem, output_index_++, t);
 
