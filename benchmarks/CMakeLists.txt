@@ -15,5 +15,6 @@ if(ROCKCREEP_WITH_FEM AND fem_benchmarks)
     get_filename_component(name ${src} NAME_WE)
     add_executable(bench_${name} ${src})
     target_link_libraries(bench_${name} PRIVATE rockcreep_fem benchmark::benchmark)
+    target_include_directories(bench_${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/fem)  # shared test materials
   endforeach()
 endif()

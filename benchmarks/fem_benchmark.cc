@@ -12,6 +12,7 @@
 #include "fem/law.h"
 #include "fem/material_point.h"
 #include "fem/run.h"
+#include "fem_test_util.h"  // tests/fem: the seed-fitted law of validation/cases/fem_*.yaml
 
 using namespace rockcreep::fem;
 
@@ -19,16 +20,7 @@ namespace {
 
 Config seed_fit_creep(double sigma1) {
   Config c;
-  Material &m = c.material;
-  m.stress_law = CreepStressLaw::Exponential;
-  m.creep_rate = 1.355e-8;
-  m.stress_sensitivity = 15;
-  m.creep_threshold = 22e6;
-  m.pressure_sensitivity = 0.6;
-  m.dilatancy = 1.875;
-  m.damage_rate = 0.0035;
-  m.damage_exponent = 4;
-  m.damage_power = 2;
+  c.material = testing::seed_fit_material();
   c.solver.initial_timestep = 1;
   c.solver.max_timestep = 86400;
   Stage load;
