@@ -22,11 +22,12 @@ const std::vector<Unit> kStressRate = {{"Pa/s", 1}, {"kPa/s", 1e3}, {"MPa/s", 1e
 const std::vector<Unit> kDensity = {{"kg/m^3", 1}, {"kg/m3", 1}, {"g/cm^3", 1e3}, {"g/cm3", 1e3}};
 const std::vector<Unit> kVelocity = {{"m/s", 1}, {"mm/s", 1e-3}, {"mm/min", 1e-3 / 60}, {"um/s", 1e-6}};
 const std::vector<Unit> kViscosity = {{"Pa s", 1}, {"MPa s", 1e6}, {"GPa s", 1e9}, {"GPa h", 1e9 * 3600}};
+const std::vector<Unit> kAngle = {{"rad", 1}, {"deg", 3.14159265358979323846 / 180}};
 // clang-format on
 
 const Dimension kAllDimensions[] = {Dimension::Length,     Dimension::Stress,     Dimension::Time,
                                     Dimension::StrainRate, Dimension::StressRate, Dimension::Density,
-                                    Dimension::Velocity,   Dimension::Viscosity};
+                                    Dimension::Velocity,   Dimension::Viscosity,  Dimension::Angle};
 
 std::string trim(const std::string &s) {
   std::size_t b = 0, e = s.size();
@@ -90,6 +91,8 @@ std::string example(Dimension d) {
       return "8e-15 m/s";
     case Dimension::Viscosity:
       return "1e15 Pa s";
+    case Dimension::Angle:
+      return "40 deg";
   }
   return "";
 }
@@ -118,6 +121,8 @@ const std::vector<Unit> &units_of(Dimension d) {
       return kVelocity;
     case Dimension::Viscosity:
       return kViscosity;
+    case Dimension::Angle:
+      return kAngle;
   }
   return kDimensionless;
 }
@@ -149,6 +154,8 @@ const char *dimension_name(Dimension d) {
       return "velocity";
     case Dimension::Viscosity:
       return "viscosity";
+    case Dimension::Angle:
+      return "angle";
   }
   return "?";
 }

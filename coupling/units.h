@@ -20,7 +20,8 @@ enum class Dimension {
   StressRate,     // Pa/s
   Density,        // kg/m^3
   Velocity,       // m/s
-  Viscosity       // Pa s
+  Viscosity,      // Pa s
+  Angle           // rad
 };
 
 // A unit and its factor to SI: value_SI = number * factor.

@@ -26,7 +26,7 @@ template <class T>
 constexpr bool kBlock = std::is_arithmetic_v<T> || std::is_same_v<T, Vec3> || std::is_same_v<T, BondState> ||
                         std::is_same_v<T, std::array<int, 2>>;
 static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 is written as three doubles");
-static_assert(sizeof(BondState) == 10 * sizeof(double),
+static_assert(sizeof(BondState) == 12 * sizeof(double),
               "BondState is written byte for byte: a new member must be a double (or update this codec)");
 static_assert(sizeof(std::array<int, 2>) == 2 * sizeof(int));
 
@@ -138,6 +138,8 @@ void fields(IO &io, T &r, std::enable_if_t<std::is_same_v<std::remove_const_t<T>
   io(r.density), io(r.radius_min), io(r.radius_ratio), io(r.contact_modulus), io(r.contact_kratio);
   io(r.friction), io(r.platen_friction), io(r.lateral_wall_friction), io(r.bond_modulus), io(r.bond_kratio);
   io(r.bond_radius_multiplier), io(r.bond_tensile_strength), io(r.bond_shear_strength);
+  io(r.bond_tensile_strength_sd), io(r.bond_shear_strength_sd), io(r.bond_strength_truncation);
+  io(r.bond_friction_angle);
   io(r.psc_beta1), io(r.psc_beta2), io(r.psc_activation_stress), io(r.reference_ucs);
 }
 
@@ -214,7 +216,7 @@ void fields(IO &io, T &r, std::enable_if_t<std::is_same_v<std::remove_const_t<T>
 
 template <class IO, class T>
 void fields(IO &io, T &r, std::enable_if_t<std::is_same_v<std::remove_const_t<T>, BondParams>, int> = 0) {
-  io(r.kn_per_area), io(r.ks_per_area), io(r.tensile_strength), io(r.shear_strength);
+  io(r.kn_per_area), io(r.ks_per_area), io(r.tensile_strength), io(r.shear_strength), io(r.friction_tan);
 }
 
 // The configuration's fingerprint: every field that can change a result (not: threads, checkpoint_interval,

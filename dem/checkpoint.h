@@ -52,7 +52,7 @@ struct CheckpointError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-constexpr std::uint32_t kCheckpointVersion = 1;
+constexpr std::uint32_t kCheckpointVersion = 2;
 
 // The protocol driver's state at a resumable point (dem/run.cc's Simulation).
 struct SimulationState {

@@ -11,6 +11,7 @@
 // physical balls do not change (tested).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 
 #include "dem/vec3.h"
@@ -53,12 +54,16 @@ struct LinearContactResult {
 //   dMbt = -kbar_s J dtheta_t  dMbb = -kbar_n I dtheta_b
 // Peripheral stresses (seed Eq. 2, moment-contribution factor 1):
 //   sigma = Fbn/A + |Mbb| Rbar/I   (tension positive)      tau = |Fbs|/A + |Mbt| Rbar/J
-// sigma >= sigma_c breaks the bond in tension; otherwise tau >= tau_c breaks it in shear.
+// sigma >= sigma_c breaks the bond in tension; otherwise tau >= tau_c breaks it in shear, where
+//   tau_c = c - sigma_n tan(phi),   sigma_n = min(Fbn/A, sigma_c)   (PFC5 linearpbond; tension positive),
+// c the cohesion and phi the bond friction angle (phi = 0: tau_c = c, the PFC4 form of seed Table 2).
+// Each bond may carry its own sigma_c and c (strength scatter); zero there means the BondParams' value.
 struct BondParams {
   double kn_per_area = 0;       // Pa/m
   double ks_per_area = 0;       // Pa/m
-  double tensile_strength = 0;  // Pa
-  double shear_strength = 0;    // Pa
+  double tensile_strength = 0;  // Pa, sigma_c of a bond that carries none of its own
+  double shear_strength = 0;    // Pa, cohesion c of a bond that carries none of its own
+  double friction_tan = 0;      // tan(phi), phi the bond friction angle
 };
 
 struct BondState {
@@ -68,6 +73,8 @@ struct BondState {
   Vec3 shear_force;         // N, on j, in the contact plane
   double twist_moment = 0;  // N m, about n, on j
   Vec3 bend_moment;         // N m, on j, in the contact plane
+  double tensile_strength = 0;  // Pa, this bond's sigma_c (0: BondParams::tensile_strength)
+  double cohesion = 0;          // Pa, this bond's c (0: BondParams::shear_strength)
 };
 
 enum class BondBreak { None = 0, Tensile = 1, Shear = 2 };
@@ -85,6 +92,22 @@ struct BondStress {
   double sigma = 0;  // Pa, max tensile stress on the periphery (tension positive)
   double tau = 0;    // Pa, max shear stress on the periphery
 };
+
+// The strengths one bond has: its own where it carries them, the parameters' otherwise.
+struct BondStrength {
+  double tensile = 0;   // Pa, sigma_c
+  double cohesion = 0;  // Pa, c
+};
+inline BondStrength bond_strength(const BondParams &p, const BondState &s) {
+  return {s.tensile_strength > 0.0 ? s.tensile_strength : p.tensile_strength,
+          s.cohesion > 0.0 ? s.cohesion : p.shear_strength};
+}
+
+// Shear strength tau_c = c - min(normal_stress, sigma_c) tan(phi) of a bond whose normal force over its
+// area is normal_stress (tension positive).
+inline double bond_shear_strength(const BondStrength &b, double friction_tan, double normal_stress) {
+  return b.cohesion - std::min(normal_stress, b.tensile) * friction_tan;
+}
 
 // --- Definitions (inline: they sit in the innermost loop) ---
 
@@ -135,10 +158,13 @@ inline BondBreak bond_update(const BondParams &p, BondState &s, const ContactKin
   s.bend_moment -= (p.kn_per_area * c.inertia) * k.dtheta_bend;
   // Strength checks of Eq. 2 without square roots: sigma >= sigma_c <=> |Mb| R/I >= sigma_c - Fn/A, and
   // tau >= tau_c <=> |Fs|/A >= tau_c - |Mt| R/J; both sides squared where the right one is positive.
-  const double rem_t = p.tensile_strength - s.normal_force / c.area;
+  const BondStrength b = bond_strength(p, s);
+  const double normal_stress = s.normal_force / c.area;
+  const double rem_t = b.tensile - normal_stress;
   const double mb = s.radius / c.inertia;
   if (rem_t <= 0.0 || norm2(s.bend_moment) * mb * mb >= rem_t * rem_t) return BondBreak::Tensile;
-  const double rem_s = p.shear_strength - std::fabs(s.twist_moment) * s.radius / c.polar;
+  const double rem_s =
+      bond_shear_strength(b, p.friction_tan, normal_stress) - std::fabs(s.twist_moment) * s.radius / c.polar;
   if (rem_s <= 0.0 || norm2(s.shear_force) >= rem_s * rem_s * c.area * c.area) return BondBreak::Shear;
   return BondBreak::None;
 }

@@ -39,6 +39,7 @@ PscParams psc_params(const Material &m) {
   p.activation_stress = m.psc_activation_stress;
   p.tensile_strength = m.bond_tensile_strength;
   p.shear_strength = m.bond_shear_strength;
+  p.friction_tan = std::tan(m.bond_friction_angle);
   return p;
 }
 
@@ -48,12 +49,13 @@ CorrosionSurvey survey_corrosion(const Engine &engine, const PscParams &p, doubl
   const auto &in = engine.interactions();
   for (std::size_t k = 0; k < in.size(); ++k) {
     if (!in.bonded[k]) continue;
-    const double sigma = bond_stress(in.bond[k]).sigma;
-    if (sigma < p.activation_stress || sigma >= p.tensile_strength) continue;
-    ++s.active;
     const BondState &b = in.bond[k];
+    const double sigma = bond_stress(b).sigma;
+    const double sigma_c = psc_strength(p, b).tensile;
+    if (sigma < p.activation_stress || sigma >= sigma_c) continue;
+    ++s.active;
     if (with_t_min) s.t_min = std::min(s.t_min, psc_time_to_failure(p, b));
-    const double rate = psc_radius_rate(p, sigma);
+    const double rate = psc_radius_rate(p, sigma, sigma_c);
     // R' = sqrt(R^2 - area_cap R0^2), or 0 when that is gone (the bond then breaks at its floor).
     const double r2 = b.radius * b.radius - area_cap * b.radius0 * b.radius0;
     s.t_cap = std::min(s.t_cap, (b.radius - (r2 > 0.0 ? std::sqrt(r2) : 0.0)) / rate);

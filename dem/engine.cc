@@ -10,6 +10,8 @@
 #include <omp.h>
 #endif
 
+#include "dem/random.h"
+
 namespace rockcreep::dem {
 
 namespace {
@@ -34,6 +36,7 @@ Engine::Engine(const Material &material, const Solver &solver) : mat_(material),
   bond_.kn_per_area = 0;  // depends on R1+R2: set per bond (see bond_params / interaction_forces)
   bond_.tensile_strength = mat_.bond_tensile_strength;
   bond_.shear_strength = mat_.bond_shear_strength;
+  bond_.friction_tan = std::tan(mat_.bond_friction_angle);
   skin_ = solver_.skin_factor * mat_.radius_min;
   density_scale_ = solver_.density_scale;
   set_threads(solver_.threads);
@@ -193,8 +196,12 @@ void Engine::sort_spatially() {
   forces_valid_ = false;
 }
 
-int Engine::install_bonds(double gap) {
+int Engine::install_bonds(double gap, std::uint64_t strength_seed) {
   if (need_rebuild_) rebuild_neighbours();
+  // Strengths are drawn in interaction order from their own stream, so the same specimen and seed give
+  // the same bonds whatever else draws random numbers.
+  Random rng(strength_seed ^ 0xB0A7D5C7E1F20311ULL);
+  const double trunc = mat_.bond_strength_truncation;
   int installed = 0;
   for (std::size_t k = 0; k < inter_.size(); ++k) {
     if (inter_.bonded[k]) continue;
@@ -203,6 +210,8 @@ int Engine::install_bonds(double gap) {
     if (d - balls_.radius[i] - balls_.radius[j] > gap) continue;
     BondState s;
     s.radius = s.radius0 = mat_.bond_radius_multiplier * std::min(balls_.radius[i], balls_.radius[j]);
+    s.tensile_strength = rng.truncated_normal(mat_.bond_tensile_strength, mat_.bond_tensile_strength_sd, trunc);
+    s.cohesion = rng.truncated_normal(mat_.bond_shear_strength, mat_.bond_shear_strength_sd, trunc);
     inter_.bonded[k] = 1;
     inter_.bond[k] = s;
     ++installed;

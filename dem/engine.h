@@ -95,8 +95,10 @@ class Engine {
   void scale_radii(double factor);
   void remove_balls(const std::vector<std::uint8_t> &remove);  // drops interactions of removed balls
   void sort_spatially();  // reorders balls along cells for memory locality (once, before bonding)
-  // Bonds every pair with surface gap <= gap (m). Returns the number of bonds installed.
-  int install_bonds(double gap);
+  // Bonds every pair with surface gap <= gap (m), each with strengths drawn from the material's
+  // distributions (Material::bond_tensile_strength and its sd, ...) with `strength_seed`. Returns the
+  // number of bonds installed.
+  int install_bonds(double gap, std::uint64_t strength_seed = 1);
   void set_timestep(double dt) { dt_ = dt; }
   double critical_timestep() const;  // estimate from masses and stiffnesses (no safety factor)
   double choose_timestep();          // safety x critical (or the fixed one); sets and returns it

@@ -28,17 +28,6 @@ double mean_wall_stress(const Engine &e) {
 }
 }  // namespace
 
-Random::Random(std::uint64_t seed) : state_(seed * 0x9E3779B97F4A7C15ULL + 0x632BE59BD9B4E019ULL) {}
-
-double Random::uniform() {
-  // splitmix64: a fixed, documented generator, so a seed gives the same specimen everywhere.
-  std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ULL);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  z ^= z >> 31;
-  return static_cast<double>(z >> 11) * 0x1.0p-53;
-}
-
 namespace {
 
 // Random sequential placement without overlap at radius `factor` x nominal.
@@ -232,7 +221,8 @@ GenesisReport build_specimen(Engine &engine, const Config &cfg,
   const int contacts = engine.contact_count();
   rep.coordination = engine.balls().size() ? 2.0 * contacts / engine.balls().size() : 0.0;
   if (install_bonds)
-    rep.bonds = engine.install_bonds(g.bond_gap_tolerance * m.radius_min * cfg.specimen.resolution_scale);
+    rep.bonds = engine.install_bonds(g.bond_gap_tolerance * m.radius_min * cfg.specimen.resolution_scale,
+                                     cfg.specimen.seed);
   engine.set_friction(m.friction, m.platen_friction, m.lateral_wall_friction);
   rep.steps = engine.steps() - start_steps;
   log(fmt("genesis: %.0f balls, porosity %.4f, coordination %.3f, %.0f bonds",

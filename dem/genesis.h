@@ -13,6 +13,7 @@
 
 #include "dem/config.h"
 #include "dem/engine.h"
+#include "dem/random.h"
 
 namespace rockcreep::dem {
 
@@ -31,15 +32,5 @@ struct GenesisReport {
 // zero friction until bonding. `log` receives progress lines.
 GenesisReport build_specimen(Engine &engine, const Config &config,
                              const std::function<void(const std::string &)> &log, bool install_bonds = true);
-
-// Deterministic uniform [0,1) from a 64-bit generator (independent of the standard library's distributions).
-class Random {
- public:
-  explicit Random(std::uint64_t seed);
-  double uniform();
-
- private:
-  std::uint64_t state_;
-};
 
 }  // namespace rockcreep::dem

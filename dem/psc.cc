@@ -18,15 +18,17 @@ BondStress stress_at_radius(const BondState &s, double r) {
   return st;
 }
 
+// Does the bond meet its tensile or its (friction-dependent) shear strength at radius r?
 bool fails_at(const PscParams &p, const BondState &s, double r) {
   const BondStress st = stress_at_radius(s, r);
-  return st.sigma >= p.tensile_strength || st.tau >= p.shear_strength;
+  const BondStrength b = psc_strength(p, s);
+  return st.sigma >= b.tensile ||
+         st.tau >= bond_shear_strength(b, p.friction_tan, s.normal_force / (kPi * r * r));
 }
 }  // namespace
 
 double psc_time_to_failure(const PscParams &p, const BondState &s) {
-  const double sigma = bond_stress(s).sigma;
-  const double rate = psc_radius_rate(p, sigma);
+  const double rate = psc_radius_rate(p, s);
   if (rate <= 0.0) return std::numeric_limits<double>::infinity();
   const double r_floor = p.min_radius_fraction * s.radius0;
   if (s.radius <= r_floor) return 0.0;
@@ -49,8 +51,7 @@ double psc_time_to_failure(const PscParams &p, const BondState &s) {
 }
 
 PscOutcome psc_corrode(const PscParams &p, BondState &s, double dt) {
-  const double sigma = bond_stress(s).sigma;
-  const double rate = psc_radius_rate(p, sigma);
+  const double rate = psc_radius_rate(p, s);
   if (rate <= 0.0 || dt <= 0.0) return PscOutcome::Intact;
   const double r_new = s.radius - rate * dt;
   if (r_new < p.min_radius_fraction * s.radius0) {

@@ -16,25 +16,41 @@
 
 namespace rockcreep::dem {
 
+// sigma_c in the exponent is the bond's own tensile strength where it carries one (strength scatter), as
+// Itasca's psc.fis does; tensile_strength and shear_strength here stand for bonds that carry none.
 struct PscParams {
   double beta1 = 8e-15;             // m/s, rate constant of diameter loss
   double beta2 = 18.5;              // -, stress sensitivity
   double activation_stress = 10e6;  // Pa, sigma_a: no corrosion below
-  double tensile_strength = 55e6;   // Pa, sigma_c
-  double shear_strength = 30e6;     // Pa, tau_c
+  double tensile_strength = 55e6;   // Pa, sigma_c of a bond without its own
+  double shear_strength = 30e6;     // Pa, cohesion c of a bond without its own
+  double friction_tan = 0;          // tan(phi) of the bond shear strength c - sigma tan(phi)
   double min_radius_fraction = 0.01;
 };
 
-// Radius loss rate (m/s, >= 0) of a bond at peripheral tensile stress sigma.
+// The strengths of bond s (its own, or the parameters').
+inline BondStrength psc_strength(const PscParams &p, const BondState &s) {
+  return {s.tensile_strength > 0.0 ? s.tensile_strength : p.tensile_strength,
+          s.cohesion > 0.0 ? s.cohesion : p.shear_strength};
+}
+
+// Radius loss rate (m/s, >= 0) of a bond of tensile strength sigma_c at peripheral tensile stress sigma.
+inline double psc_radius_rate(const PscParams &p, double sigma, double sigma_c) {
+  if (sigma < p.activation_stress || sigma >= sigma_c) return 0.0;
+  return 0.5 * p.beta1 * std::exp(p.beta2 * sigma / sigma_c);
+}
 inline double psc_radius_rate(const PscParams &p, double sigma) {
-  if (sigma < p.activation_stress || sigma >= p.tensile_strength) return 0.0;
-  return 0.5 * p.beta1 * std::exp(p.beta2 * sigma / p.tensile_strength);
+  return psc_radius_rate(p, sigma, p.tensile_strength);
+}
+// ... of bond s at its present stress.
+inline double psc_radius_rate(const PscParams &p, const BondState &s) {
+  return psc_radius_rate(p, bond_stress(s).sigma, psc_strength(p, s).tensile);
 }
 
 // Is the bond corroding (sigma_a <= sigma < sigma_c)?
 inline bool psc_active(const PscParams &p, const BondState &s) {
   const double sigma = bond_stress(s).sigma;
-  return sigma >= p.activation_stress && sigma < p.tensile_strength;
+  return sigma >= p.activation_stress && sigma < psc_strength(p, s).tensile;
 }
 
 // Estimated time to failure of one bond: its radius shrinks at the current rate, with its forces and
@@ -48,7 +64,8 @@ enum class PscOutcome { Intact, Broken };
 // Returns Broken when the radius falls below the minimum fraction of its original.
 PscOutcome psc_corrode(const PscParams &p, BondState &s, double dt);
 
-// Time for a bond at constant stress sigma to corrode from radius r0 to r1 (exact under fixed stress).
+// Time for a bond (of the parameters' sigma_c) at constant stress sigma to corrode from radius r0 to r1
+// (exact under fixed stress).
 inline double psc_time_between(const PscParams &p, double sigma, double r0, double r1) {
   const double rate = psc_radius_rate(p, sigma);
   return rate > 0.0 ? (r0 - r1) / rate : 1e300;

@@ -591,6 +591,20 @@ void validate(const Config &c) {
   require(m.bond_tensile_strength > 0, "material.dem.bond_tensile_strength", "> 0 Pa",
           m.bond_tensile_strength);
   require(m.bond_shear_strength > 0, "material.dem.bond_shear_strength", "> 0 Pa", m.bond_shear_strength);
+  require(m.bond_strength_truncation > 0 && m.bond_strength_truncation <= 10,
+          "material.dem.bond_strength_truncation", "in (0, 10] standard deviations", m.bond_strength_truncation);
+  require(m.bond_tensile_strength_sd >= 0 &&
+              m.bond_tensile_strength_sd * m.bond_strength_truncation < m.bond_tensile_strength,
+          "material.dem.bond_tensile_strength_sd",
+          ">= 0 Pa and below bond_tensile_strength / bond_strength_truncation (every drawn strength > 0)",
+          m.bond_tensile_strength_sd);
+  require(m.bond_shear_strength_sd >= 0 &&
+              m.bond_shear_strength_sd * m.bond_strength_truncation < m.bond_shear_strength,
+          "material.dem.bond_shear_strength_sd",
+          ">= 0 Pa and below bond_shear_strength / bond_strength_truncation (every drawn strength > 0)",
+          m.bond_shear_strength_sd);
+  require(m.bond_friction_angle >= 0 && m.bond_friction_angle < 0.5 * kPi, "material.dem.bond_friction_angle",
+          "in [0, 90) degrees", m.bond_friction_angle);
   require(m.psc_beta1 >= 0, "material.psc.beta1", ">= 0 m/s", m.psc_beta1);
   require(m.psc_beta2 >= 0, "material.psc.beta2", ">= 0", m.psc_beta2);
   require(m.psc_activation_stress >= 0, "material.psc.activation_stress", ">= 0 Pa", m.psc_activation_stress);
