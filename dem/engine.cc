@@ -210,7 +210,8 @@ int Engine::install_bonds(double gap, std::uint64_t strength_seed) {
     if (d - balls_.radius[i] - balls_.radius[j] > gap) continue;
     BondState s;
     s.radius = s.radius0 = mat_.bond_radius_multiplier * std::min(balls_.radius[i], balls_.radius[j]);
-    s.tensile_strength = rng.truncated_normal(mat_.bond_tensile_strength, mat_.bond_tensile_strength_sd, trunc);
+    s.tensile_strength =
+        rng.truncated_normal(mat_.bond_tensile_strength, mat_.bond_tensile_strength_sd, trunc);
     s.cohesion = rng.truncated_normal(mat_.bond_shear_strength, mat_.bond_shear_strength_sd, trunc);
     inter_.bonded[k] = 1;
     inter_.bond[k] = s;

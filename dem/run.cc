@@ -592,7 +592,8 @@ void validate(const Config &c) {
           m.bond_tensile_strength);
   require(m.bond_shear_strength > 0, "material.dem.bond_shear_strength", "> 0 Pa", m.bond_shear_strength);
   require(m.bond_strength_truncation > 0 && m.bond_strength_truncation <= 10,
-          "material.dem.bond_strength_truncation", "in (0, 10] standard deviations", m.bond_strength_truncation);
+          "material.dem.bond_strength_truncation", "in (0, 10] standard deviations",
+          m.bond_strength_truncation);
   require(m.bond_tensile_strength_sd >= 0 &&
               m.bond_tensile_strength_sd * m.bond_strength_truncation < m.bond_tensile_strength,
           "material.dem.bond_tensile_strength_sd",

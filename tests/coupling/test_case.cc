@@ -256,7 +256,10 @@ TEST(coupling_Case, EveryMaterialKeyReachesItsField) {
       "  dem: {radius_min: 1.5 mm, radius_ratio: 1.5, contact_modulus: 8 GPa, contact_kratio: 2.5, friction: "
       "0.4,\n"
       "        platen_friction: 0.2, lateral_wall_friction: 0.1, bond_modulus: 7 GPa, bond_kratio: 2.6,\n"
-      "        bond_radius_multiplier: 0.9, bond_tensile_strength: 60 MPa, bond_shear_strength: 35 MPa}\n"
+      "        bond_radius_multiplier: 0.9, bond_tensile_strength: 60 MPa, bond_shear_strength: 35 MPa,\n"
+      "        bond_tensile_strength_sd: 6 MPa, bond_shear_strength_sd: 3.5 MPa, bond_strength_truncation: "
+      "2.5,\n"
+      "        bond_friction_angle: 40 deg}\n"
       "  psc: {beta1: 9e-15 m/s, beta2: 19, activation_stress: 11 MPa}\n"
       "  fem: {youngs_modulus: 13 GPa, poisson_ratio: 0.25, stress_law: power, creep_rate: 2e-12 1/s,\n"
       "        stress_sensitivity: 21, creep_exponent: 4, creep_threshold: 21 MPa, pressure_sensitivity: "
@@ -283,6 +286,10 @@ TEST(coupling_Case, EveryMaterialKeyReachesItsField) {
   EXPECT_DOUBLE_EQ(d.bond_radius_multiplier, 0.9);
   EXPECT_DOUBLE_EQ(d.bond_tensile_strength, 60e6);
   EXPECT_DOUBLE_EQ(d.bond_shear_strength, 35e6);
+  EXPECT_DOUBLE_EQ(d.bond_tensile_strength_sd, 6e6);
+  EXPECT_DOUBLE_EQ(d.bond_shear_strength_sd, 3.5e6);
+  EXPECT_DOUBLE_EQ(d.bond_strength_truncation, 2.5);
+  EXPECT_DOUBLE_EQ(d.bond_friction_angle, 40 * 3.14159265358979323846 / 180);
   EXPECT_DOUBLE_EQ(d.psc_beta1, 9e-15);
   EXPECT_DOUBLE_EQ(d.psc_beta2, 19);
   EXPECT_DOUBLE_EQ(d.psc_activation_stress, 11e6);

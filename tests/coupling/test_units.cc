@@ -38,7 +38,9 @@ INSTANTIATE_TEST_SUITE_P(
         Example{"2650 kg/m^3", Dimension::Density, 2650}, Example{"8e-15 m/s", Dimension::Velocity, 8e-15},
         Example{"1e15 Pa s", Dimension::Viscosity, 1e15}, Example{"  20  MPa ", Dimension::Stress, 20e6},
         Example{"50mm", Dimension::Length, 0.05}, Example{"-3 mm", Dimension::Length, -0.003},
-        Example{"0.36", Dimension::Dimensionless, 0.36}, Example{"18.5", Dimension::Dimensionless, 18.5}));
+        Example{"0.36", Dimension::Dimensionless, 0.36}, Example{"18.5", Dimension::Dimensionless, 18.5},
+        Example{"40 deg", Dimension::Angle, 40 * 3.14159265358979323846 / 180},
+        Example{"0.5 rad", Dimension::Angle, 0.5}));
 
 TEST(coupling_Units, EveryDeclaredUnitScalesByItsFactor) {
   for (Dimension d : {Dimension::Length, Dimension::Stress, Dimension::Time, Dimension::StrainRate,

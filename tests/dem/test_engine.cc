@@ -276,3 +276,62 @@ TEST(Servo, PlatensHoldTheirTarget) {
   EXPECT_NEAR(sb, 2e6, 0.01 * 2e6);
   EXPECT_NEAR(st, 2e6, 0.01 * 2e6);
 }
+
+namespace {
+// Strengths of the bonds of a 14^3 simple-cubic lattice (7,644 bonds) installed with `seed`.
+std::vector<std::pair<double, double>> lattice_strengths(const Material &m, std::uint64_t seed) {
+  Solver s;
+  s.threads = 1;
+  Engine e(m, s);
+  const double r = 1e-3;
+  const int n = 14;
+  int id = 0;
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) e.add_ball({(2 * i + 1) * r, (2 * j + 1) * r, (2 * k + 1) * r}, r, id++);
+  e.walls().lateral.active = e.walls().bottom.active = e.walls().top.active = false;
+  e.install_bonds(1e-12, seed);
+  std::vector<std::pair<double, double>> out;
+  const auto &in = e.interactions();
+  for (std::size_t q = 0; q < in.size(); ++q)
+    if (in.bonded[q]) out.emplace_back(in.bond[q].tensile_strength, in.bond[q].cohesion);
+  return out;
+}
+}  // namespace
+
+TEST(BondStrength, DrawnFromTruncatedNormalsWithTheMaterialsMeanAndSpread) {
+  Material m;
+  m.bond_tensile_strength = 55e6, m.bond_tensile_strength_sd = 11e6;
+  m.bond_shear_strength = 30e6, m.bond_shear_strength_sd = 3e6;
+  m.bond_strength_truncation = 2;
+  const auto b = lattice_strengths(m, 7);
+  ASSERT_EQ(b.size(), 3u * 14 * 14 * 13);
+  double st = 0, sc = 0, st2 = 0, sc2 = 0;
+  for (const auto &[t, c] : b) {
+    ASSERT_GE(t, 55e6 - 2 * 11e6);
+    ASSERT_LE(t, 55e6 + 2 * 11e6);
+    ASSERT_GE(c, 30e6 - 2 * 3e6);
+    ASSERT_LE(c, 30e6 + 2 * 3e6);
+    st += t, sc += c, st2 += t * t, sc2 += c * c;
+  }
+  const double n = static_cast<double>(b.size());
+  const double mt = st / n, mc = sc / n;
+  const double sdt = std::sqrt(st2 / n - mt * mt), sdc = std::sqrt(sc2 / n - mc * mc);
+  // A normal truncated at +-2 sd keeps its mean; its sd is 0.8796 of the untruncated one.
+  const double shrink = 0.8796;
+  EXPECT_NEAR(mt, 55e6, 4 * shrink * 11e6 / std::sqrt(n));
+  EXPECT_NEAR(mc, 30e6, 4 * shrink * 3e6 / std::sqrt(n));
+  EXPECT_NEAR(sdt, shrink * 11e6, 0.04 * shrink * 11e6);
+  EXPECT_NEAR(sdc, shrink * 3e6, 0.04 * shrink * 3e6);
+  // Seeded: the same seed gives the same bonds, another seed others.
+  EXPECT_EQ(lattice_strengths(m, 7), b);
+  EXPECT_NE(lattice_strengths(m, 8), b);
+}
+
+TEST(BondStrength, NoSpreadGivesEveryBondTheMean) {
+  Material m;
+  for (const auto &[t, c] : lattice_strengths(m, 1)) {
+    ASSERT_EQ(t, m.bond_tensile_strength);
+    ASSERT_EQ(c, m.bond_shear_strength);
+  }
+}

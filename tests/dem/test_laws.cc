@@ -143,3 +143,56 @@ TEST(LinearContact, RotateIntoPlaneKeepsMagnitudeAndPlane) {
   const Vec3 n2 = Vec3{0.01, 0.02, 1.0} * (1.0 / std::sqrt(1.0 + 0.0005));
   EXPECT_NEAR(norm(rotate_into_plane(v, n2, 0.01)), 2.0, 2e-6);
 }
+
+// Bond friction angle (PFC5 linearpbond): tau_c = c - sigma tan(phi), sigma = Fbn/A capped at sigma_c.
+TEST(BondLaw, FrictionAngleRaisesShearStrengthUnderCompression) {
+  auto p = params();
+  p.friction_tan = std::tan(40.0 * kPi / 180.0);
+  const double r = 2e-3;
+  const auto c = bond_section(r);
+  const double sigma_n = -20e6;  // compression across the bond
+  const double tau_c = p.shear_strength - sigma_n * p.friction_tan;
+  ASSERT_GT(tau_c, p.shear_strength);
+  // Equal shear increments, starting from a compressive normal force.
+  auto s = fresh(r);
+  s.normal_force = sigma_n * c.area;
+  ContactKinematics k;
+  k.normal = {0, 0, 1};
+  const double inc = 0.0051;                    // fraction of tau_c per increment (1/inc is not an integer)
+  k.dus = {inc * tau_c / p.ks_per_area, 0, 0};  // |dFs|/A = ks dus
+  int n = 0;
+  while (bond_update(p, s, k) == BondBreak::None) ASSERT_LT(++n, 1000);
+  // It broke at the first increment with |Fs|/A >= tau_c (increment n+1 counted from 1).
+  EXPECT_EQ(n + 1, static_cast<int>(std::ceil(1.0 / inc)));
+  EXPECT_GE(bond_stress(s).tau, tau_c * (1 - 1e-12));
+  EXPECT_LT(bond_stress(s).tau - inc * tau_c, tau_c);
+  // Without friction the same bond breaks at c.
+  auto q = fresh(r);
+  q.normal_force = sigma_n * c.area;
+  p.friction_tan = 0;
+  int m = 0;
+  while (bond_update(p, q, k) == BondBreak::None) ASSERT_LT(++m, 1000);
+  EXPECT_EQ(m + 1, static_cast<int>(std::ceil(p.shear_strength / (inc * tau_c))));
+}
+
+TEST(BondLaw, FrictionLowersShearStrengthInTensionCappedAtTheTensileStrength) {
+  auto p = params();
+  p.friction_tan = std::tan(30.0 * kPi / 180.0);
+  BondStrength b{55e6, 30e6};
+  EXPECT_DOUBLE_EQ(bond_shear_strength(b, p.friction_tan, 10e6), 30e6 - 10e6 * p.friction_tan);
+  EXPECT_DOUBLE_EQ(bond_shear_strength(b, p.friction_tan, 80e6), 30e6 - 55e6 * p.friction_tan);  // capped
+  EXPECT_DOUBLE_EQ(bond_shear_strength(b, 0.0, -40e6), 30e6);
+}
+
+TEST(BondLaw, ABondsOwnStrengthsOverrideTheParameters) {
+  const auto p = params();
+  auto s = fresh(2e-3);
+  s.tensile_strength = 30e6;  // weaker than the parameters' 55 MPa
+  ContactKinematics k;
+  k.normal = {1, 0, 0};
+  k.dun = 1e-5;  // +22.5 MPa per increment: 45 MPa after two, above this bond's 30 MPa
+  EXPECT_EQ(bond_update(p, s, k), BondBreak::None);
+  EXPECT_EQ(bond_update(p, s, k), BondBreak::Tensile);
+  EXPECT_DOUBLE_EQ(bond_strength(p, fresh(2e-3)).tensile, 55e6);
+  EXPECT_DOUBLE_EQ(bond_strength(p, s).tensile, 30e6);
+}

@@ -196,3 +196,37 @@ TEST(CreepRates, CrackGrowthAgainstNormalisedTime) {
   EXPECT_EQ(before, 100);
   EXPECT_TRUE(crack_growth(s, 1, 0.0).empty());  // no failure, no table
 }
+
+TEST(PscLaw, EachBondsOwnTensileStrengthIsInTheExponent) {
+  PscParams p;
+  BondState s = loaded_bond(2e-3, 0.5 * 40e6 * kPi * 4e-6);  // sigma = 20 MPa
+  s.tensile_strength = 40e6;
+  EXPECT_DOUBLE_EQ(psc_radius_rate(p, s), 0.5 * p.beta1 * std::exp(p.beta2 * 0.5));
+  s.tensile_strength = 0;  // none of its own: the parameters' 55 MPa
+  EXPECT_DOUBLE_EQ(psc_radius_rate(p, s), 0.5 * p.beta1 * std::exp(p.beta2 * 20e6 / 55e6));
+  // At or above its own strength a bond does not corrode (it breaks in the strength check).
+  s.tensile_strength = 20e6;
+  EXPECT_EQ(psc_radius_rate(p, s), 0.0);
+  EXPECT_FALSE(psc_active(p, s));
+}
+
+TEST(PscLaw, TimeToFailureUsesTheFrictionDependentShearStrength) {
+  // A bond in bending (sigma from the moment) with a compressive normal force and a shear force: as R
+  // shrinks, tau = |Fs|/(pi R^2) meets tau_c = c - (Fn/(pi R^2)) tan(phi) (Fn < 0) at
+  // R*^2 = (|Fs| + Fn tan(phi))/(pi c), before the bending stress reaches sigma_c.
+  PscParams p;
+  p.friction_tan = std::tan(40.0 * kPi / 180.0);
+  const double r = 2e-3, a = kPi * r * r;
+  const double fn = -10e6 * a, fs = 0.95 * (p.shear_strength - (fn / a) * p.friction_tan) * a;
+  // Bending moment giving sigma = Fn/A + |M| R/I = 20 MPa (active, well below sigma_c).
+  const double inertia = 0.25 * kPi * r * r * r * r, mb = (20e6 - fn / a) * inertia / r;
+  const BondState s = loaded_bond(r, fn, {fs, 0, 0}, 0, {0, mb, 0});
+  const double rstar = std::sqrt((fs + fn * p.friction_tan) / (kPi * p.shear_strength));
+  ASSERT_LT(rstar, r);
+  // The bending stress at R*: sigma = Fn/(pi R*^2) + 4|M|/(pi R*^3), below sigma_c, so shear comes first.
+  ASSERT_LT(fn / (kPi * rstar * rstar) + 4 * mb / (kPi * rstar * rstar * rstar), p.tensile_strength);
+  const double expected = (r - rstar) / psc_radius_rate(p, 20e6);
+  EXPECT_NEAR(psc_time_to_failure(p, s), expected, 1e-9 * expected);
+  p.friction_tan = 0;  // without friction tau_c = c is met sooner
+  EXPECT_LT(psc_time_to_failure(p, s), 0.5 * expected);
+}

@@ -171,6 +171,12 @@ TEST(Config, BadValuesNameTheField) {
   c = small_config();
   c.specimen.packing = Packing{{{0, 0, 0.01}}, {-1e-3}};
   expect_error(c, "specimen.packing");
+  c = small_config();
+  c.material.bond_tensile_strength_sd = 0.6 * c.material.bond_tensile_strength;  // 2 sd below the mean < 0
+  expect_error(c, "material.dem.bond_tensile_strength_sd");
+  c = small_config();
+  c.material.bond_friction_angle = 2.0;  // rad: above 90 degrees
+  expect_error(c, "material.dem.bond_friction_angle");
   EXPECT_NO_THROW(validate(small_config()));
 }
 
