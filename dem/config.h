@@ -14,27 +14,27 @@ namespace rockcreep::dem {
 
 // Micro-parameters of the bonded-particle material (seed Table 2 as defaults).
 struct Material {
-  double density = 2650.0;              // kg/m^3, grain density of the balls
-  double radius_min = 2.0e-3;           // m, Rmin
-  double radius_ratio = 1.25;           // Rmax/Rmin (radii uniform in [Rmin, Rmax])
-  double contact_modulus = 9.0e9;       // Pa, E* of the linear contact: kn = A E*/L
-  double contact_kratio = 2.2;          // kappa* = kn/ks
-  double friction = 0.3;                // ball-ball Coulomb coefficient
-  double platen_friction = 0.15;        // ball-platen Coulomb coefficient
-  double lateral_wall_friction = 0;     // ball-confining-wall Coulomb coefficient
-  double bond_modulus = 9.0e9;          // Pa, parallel-bond modulus Ebar*: kbar_n = Ebar*/(R1+R2)
-  double bond_kratio = 2.2;             // kappabar* = kbar_n/kbar_s
-  double bond_radius_multiplier = 1;    // lambdabar: Rbar = lambdabar min(R1,R2)
+  double density = 2650.0;            // kg/m^3, grain density of the balls
+  double radius_min = 2.0e-3;         // m, Rmin
+  double radius_ratio = 1.25;         // Rmax/Rmin (radii uniform in [Rmin, Rmax])
+  double contact_modulus = 9.0e9;     // Pa, E* of the linear contact: kn = A E*/L
+  double contact_kratio = 2.2;        // kappa* = kn/ks
+  double friction = 0.3;              // ball-ball Coulomb coefficient
+  double platen_friction = 0.15;      // ball-platen Coulomb coefficient
+  double lateral_wall_friction = 0;   // ball-confining-wall Coulomb coefficient
+  double bond_modulus = 9.0e9;        // Pa, parallel-bond modulus Ebar*: kbar_n = Ebar*/(R1+R2)
+  double bond_kratio = 2.2;           // kappabar* = kbar_n/kbar_s
+  double bond_radius_multiplier = 1;  // lambdabar: Rbar = lambdabar min(R1,R2)
   // Bond strengths (PFC5 linearpbond). Each bond draws its own tensile strength sigmabar_c and cohesion cbar
   // from a normal distribution (mean, standard deviation), truncated to mean +- truncation x sd, when it is
   // installed. Its shear strength is taubar_c = cbar - sigma tan(phibar), with sigma = Fbn/Abar (tension
   // positive) capped at the bond's sigmabar_c: compression across a bond raises its shear strength.
-  double bond_tensile_strength = 55e6;   // Pa, mean sigmabar_c
-  double bond_shear_strength = 30e6;     // Pa, mean cbar (= taubar_c when the friction angle is 0)
-  double bond_tensile_strength_sd = 0;   // Pa, standard deviation of sigmabar_c
-  double bond_shear_strength_sd = 0;     // Pa, standard deviation of cbar
-  double bond_strength_truncation = 2;   // draws beyond mean +- this many standard deviations are redrawn
-  double bond_friction_angle = 0;        // rad, phibar
+  double bond_tensile_strength = 55e6;  // Pa, mean sigmabar_c
+  double bond_shear_strength = 30e6;    // Pa, mean cbar (= taubar_c when the friction angle is 0)
+  double bond_tensile_strength_sd = 0;  // Pa, standard deviation of sigmabar_c
+  double bond_shear_strength_sd = 0;    // Pa, standard deviation of cbar
+  double bond_strength_truncation = 2;  // draws beyond mean +- this many standard deviations are redrawn
+  double bond_friction_angle = 0;       // rad, phibar
   // Parallel-bonded stress corrosion (seed Eq. 5): dD/dt = -beta1 exp(beta2 sigma/sigma_c), sigma >= sigma_a.
   double psc_beta1 = 8e-15;             // m/s
   double psc_beta2 = 18.5;              // -

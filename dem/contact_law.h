@@ -67,12 +67,12 @@ struct BondParams {
 };
 
 struct BondState {
-  double radius = 0;        // m, current Rbar (PSC shrinks it)
-  double radius0 = 0;       // m, Rbar at installation
-  double normal_force = 0;  // N, tension positive
-  Vec3 shear_force;         // N, on j, in the contact plane
-  double twist_moment = 0;  // N m, about n, on j
-  Vec3 bend_moment;         // N m, on j, in the contact plane
+  double radius = 0;            // m, current Rbar (PSC shrinks it)
+  double radius0 = 0;           // m, Rbar at installation
+  double normal_force = 0;      // N, tension positive
+  Vec3 shear_force;             // N, on j, in the contact plane
+  double twist_moment = 0;      // N m, about n, on j
+  Vec3 bend_moment;             // N m, on j, in the contact plane
   double tensile_strength = 0;  // Pa, this bond's sigma_c (0: BondParams::tensile_strength)
   double cohesion = 0;          // Pa, this bond's c (0: BondParams::shear_strength)
 };
