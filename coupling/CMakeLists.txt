@@ -2,6 +2,7 @@
 # deal.II reaches this library only through rockcreep_fem, and only when the FEM is built.
 add_library(rockcreep_coupling
   atomic_file.cc
+  calibrate.cc
   case.cc
   cli.cc
   hdf5_table.cc
@@ -15,7 +16,7 @@ add_library(rockcreep_coupling
   version.cc
 )
 target_include_directories(rockcreep_coupling PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(rockcreep_coupling PUBLIC rockcreep_dem yaml-cpp HDF5::HDF5)
+target_link_libraries(rockcreep_coupling PUBLIC rockcreep_dem rockcreep_validation yaml-cpp HDF5::HDF5)
 # The OpenMPI build of HDF5 (the one deal.II links) includes mpi.h from its headers.
 if(HDF5_IS_PARALLEL)
   find_package(MPI REQUIRED COMPONENTS C)

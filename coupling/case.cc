@@ -148,6 +148,8 @@ const Table<Case> &case_table() {
     number<Case>("dem.genesis.bond_gap_tolerance", Range::at_least(0), kEngine, "bond contacts whose surface gap <= this x Rmin", dem_genesis(&dem::Genesis::bond_gap_tolerance)),
     integer<Case>("dem.genesis.min_contacts", Range::at_least(0), kEngine, "balls with fewer contacts are floaters (removed)", dem_genesis(&dem::Genesis::min_contacts)),
     integer<Case>("dem.genesis.max_steps", Range::at_least(1), kEngine, "cap on the genesis cycling", dem_genesis(&dem::Genesis::max_steps)),
+    quantity<Case>("dem.genesis.contact_modulus", D::Stress, Range::positive(), kEngine, "E* of the linear contact during placement and compaction (genesis steps 1-2), so the packing does not depend on the material's stiffness", dem_genesis(&dem::Genesis::contact_modulus)),
+    number<Case>("dem.genesis.contact_kratio", Range::positive(), kEngine, "kappa* of the compaction contact", dem_genesis(&dem::Genesis::contact_kratio)),
     number<Case>("dem.solver.timestep_safety", Range::left_open(0, 1), kEngine, "time step = safety x critical estimate", dem_solver(&dem::Solver::timestep_safety)),
     quantity<Case>("dem.solver.fixed_timestep", D::Time, Range::at_least(0), kEngine, "> 0 overrides the estimate (must stay below it)", dem_solver(&dem::Solver::fixed_timestep)),
     number<Case>("dem.solver.local_damping", Range::right_open(0, 1), kEngine, "Cundall local damping alpha", dem_solver(&dem::Solver::local_damping)),
@@ -228,6 +230,7 @@ const Table<Case> &material_table() {
     number<Case>("fem.critical_damage", Range::open(0, 1), kEngine, "damage at which a point has failed", fem_material(&fem::Material::critical_damage)),
     boolean<Case>("fem.damage_enabled", kEngine, "switch the damage law on or off", fem_material(&fem::Material::damage_enabled)),
     quantity<Case>("fem.nonlocal_length", D::Length, Range::at_least(0), kEngine, "material length of the damage drive's gradient smoothing (0: local)", fem_material(&fem::Material::nonlocal_length)),
+    section<Case>("calibration", "mapping", kNone, "record written by `rockcreep calibrate` (targets, reached values, seeds); not read by the engines"),
   });
   return t;
 }
@@ -565,6 +568,45 @@ void print_case_keys(std::ostream &os) {
                       StageType::HoldDuration, StageType::HoldUntilFailure, StageType::Unload}) {
     print_key_docs(os, stage_table(t).title(), stage_table(t).docs(stage_defaults, yaml_name(t)));
   }
+}
+
+YAML::Node load_yaml_text(const std::string &text, const std::string &file) { return load_yaml(text, file); }
+
+std::string read_input_file(const std::filesystem::path &path, const std::string &file, int line,
+                            const std::string &key, const std::string &what) {
+  return read_text(path, file, line, key, what);
+}
+
+const KeySpec *material_key(const std::string &path) {
+  for (const auto &k : material_table().keys())
+    if (k.path == path && k.kind == ValueKind::Quantity) return &k;
+  return nullptr;
+}
+
+std::vector<std::string> material_number_keys() {
+  std::vector<std::string> out;
+  for (const auto &k : material_table().keys())
+    if (k.kind == ValueKind::Quantity) out.push_back(k.path);
+  return out;
+}
+
+namespace {
+const Key<Case> &material_number_key(const std::string &path) {
+  for (const auto &k : material_table().keys())
+    if (k.path == path && k.kind == ValueKind::Quantity) return k;
+  throw std::invalid_argument("'" + path + "' is not a number-valued material key");
+}
+}  // namespace
+
+double material_value(const Case &c, const std::string &path) {
+  const auto v = material_number_key(path).bind.get(c);
+  return v ? v->number : 0.0;
+}
+
+void set_material_value(Case &c, const std::string &path, double value) {
+  Value v;
+  v.number = value;
+  material_number_key(path).bind.set(c, v);
 }
 
 }  // namespace rockcreep::coupling

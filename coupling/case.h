@@ -75,4 +75,16 @@ std::string resolved_yaml(const Case &c);
 // Markdown documentation of every key (case file, material file, protocol stages).
 void print_case_keys(std::ostream &os);
 
+// YAML input helpers for other readers (calibration files); both throw CaseError naming `file`.
+YAML::Node load_yaml_text(const std::string &text, const std::string &file);
+std::string read_input_file(const std::filesystem::path &path, const std::string &file, int line,
+                            const std::string &key, const std::string &what);
+
+// Material keys by path ("dem.bond_modulus", "psc.beta1"), for tools that change a material (calibration).
+// material_key returns nullptr for a path that is not a number-valued material key.
+const KeySpec *material_key(const std::string &path);
+std::vector<std::string> material_number_keys();
+double material_value(const Case &c, const std::string &path);            // SI
+void set_material_value(Case &c, const std::string &path, double value);  // SI
+
 }  // namespace rockcreep::coupling

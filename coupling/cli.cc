@@ -2,9 +2,11 @@
 
 #include <cmath>
 #include <csignal>
+#include <filesystem>
 #include <map>
 #include <optional>
 
+#include "coupling/calibrate.h"
 #include "coupling/case.h"
 #include "coupling/packing.h"
 #include "coupling/units.h"
@@ -36,6 +38,8 @@ const char *const kMainHelp =
     "  run <case.yaml> --out DIR    run the case, write a run folder (--resume continues a stopped one)\n"
     "  check <case.yaml>            validate the case, print it resolved (every default, SI units)\n"
     "  pack <case.yaml> --out FILE  export the DEM packing (.csv or .h5)\n"
+    "  calibrate <targets.yaml> --out MATERIAL.yaml\n"
+    "                               fit DEM micro-parameters (and PSC values) to lab targets\n"
     "  case-keys                    print every case and material key (Markdown)\n"
     "\n"
     "options:\n"
@@ -79,6 +83,21 @@ const char *const kPackHelp =
     "Generates the case's specimen with the DEM genesis and exports the packing (ball centres and radii,\n"
     "m): CSV with header x_m,y_m,z_m,radius_m, or HDF5 with datasets centers (N x 3) and radii (N).\n";
 
+const char *const kCalibrateHelp =
+    "usage: rockcreep calibrate <targets.yaml> --out MATERIAL.yaml [--jobs N] [--force]\n"
+    "\n"
+    "Adjusts the free DEM micro-parameters of the calibration file until the mean over its packing seeds\n"
+    "of the simulated UCS, E, nu and friction angle (and optionally the tensile share of cracks) meet\n"
+    "the targets, then (with `creep` targets) fits the PSC parameters to secondary creep rates. Every\n"
+    "evaluation is logged (parameters, outputs, residuals). MATERIAL.yaml is the base material with the\n"
+    "calibrated values and a `calibration` record (targets, reached values, seeds); it is written only\n"
+    "when the calibration ends. The calibration file's keys: coupling/README.md, \"Calibration\".\n"
+    "\n"
+    "options:\n"
+    "  --out FILE   the material file to write (must not exist unless --force)\n"
+    "  --jobs N     DEM runs at a time, one thread each (default: optimizer.jobs, 2)\n"
+    "  --force      overwrite FILE\n";
+
 const char *const kCaseKeysHelp =
     "usage: rockcreep case-keys\n"
     "\n"
@@ -97,6 +116,7 @@ const std::map<std::string, Command> &commands() {
       {"run", {kRunHelp, {"--out", "--engine", "--threads", "--max-wall-time"}, {"--force", "--resume"}, 1}},
       {"check", {kCheckHelp, {"--engine"}, {}, 1}},
       {"pack", {kPackHelp, {"--out"}, {}, 1}},
+      {"calibrate", {kCalibrateHelp, {"--out", "--jobs"}, {"--force"}, 1}},
       {"case-keys", {kCaseKeysHelp, {}, {}, 0}},
   };
   return c;
@@ -252,6 +272,40 @@ int cmd_pack(const Parsed &p, std::ostream &err, const CliEnvironment &env) {
   return 0;
 }
 
+int cmd_calibrate(const Parsed &p, std::ostream &err, const CliEnvironment &env) {
+  const CalibrationSpec spec = load_calibration(p.positionals.at(0));
+  if (!p.values.count("--out"))
+    throw UsageError("calibrate: --out MATERIAL.yaml is required (see rockcreep calibrate --help)");
+  CalibrateOptions opts;
+  opts.out = p.values.at("--out");
+  if (std::filesystem::exists(opts.out) && !p.flags.count("--force"))
+    throw UsageError("calibrate: " + opts.out.string() + " exists (use --force to overwrite it)");
+  const auto parent = opts.out.parent_path();
+  if (!parent.empty() && !std::filesystem::is_directory(parent))
+    throw UsageError("calibrate: the folder of --out, " + parent.string() + ", does not exist");
+  if (p.values.count("--jobs")) {
+    opts.jobs = parse_threads(p.values.at("--jobs"));
+    if (opts.jobs < 1) throw UsageError("--jobs: expected an integer >= 1");
+  }
+  opts.log = [&err](const std::string &m) { err << "rockcreep: " << m << "\n" << std::flush; };
+  opts.stop = &stop_flag();
+  stop_flag().store(false);
+  if (env.install_signal_handlers) {
+    std::signal(SIGINT, on_stop_signal);
+    std::signal(SIGTERM, on_stop_signal);
+  }
+  const CalibrationResult r = calibrate(spec, opts);
+  if (env.install_signal_handlers) {
+    std::signal(SIGINT, SIG_DFL);
+    std::signal(SIGTERM, SIG_DFL);
+  }
+  err << "rockcreep: wrote " << opts.out.string() << " ("
+      << (r.strength_met ? "strength targets met" : "strength targets NOT met")
+      << (r.creep ? (r.creep_met ? ", creep targets met" : ", creep targets NOT met") : "") << ", "
+      << r.evaluations << " evaluations, " << static_cast<long long>(r.wall_time) << " s)\n";
+  return 0;
+}
+
 }  // namespace
 
 int run_cli(const std::vector<std::string> &args, std::ostream &out, std::ostream &err,
@@ -288,6 +342,7 @@ int run_cli(const std::vector<std::string> &args, std::ostream &out, std::ostrea
     if (name == "check") return cmd_check(p, out, err, env);
     if (name == "run") return cmd_run(p, err, env);
     if (name == "pack") return cmd_pack(p, err, env);
+    if (name == "calibrate") return cmd_calibrate(p, err, env);
     print_case_keys(out);
     return 0;
   } catch (const CaseError &e) {

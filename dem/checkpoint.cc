@@ -228,7 +228,7 @@ void fingerprint_fields(Writer &io, const Config &c) {
   if (s.packing) io(s.packing->centers), io(s.packing->radii);
   const Genesis &g = c.genesis;
   io(g.target_porosity), io(g.initial_radius_factor), io(g.isotropic_stress), io(g.isotropic_tolerance);
-  io(g.bond_gap_tolerance), io(g.min_contacts), io(g.max_steps);
+  io(g.bond_gap_tolerance), io(g.min_contacts), io(g.max_steps), io(g.contact_modulus), io(g.contact_kratio);
   const Solver &v = c.solver;
   io(v.timestep_safety), io(v.fixed_timestep), io(v.local_damping), io(v.density_scale), io(v.skin_factor);
   io(v.sample_interval), io(v.equilibrium_ratio), io(v.average_ratio), io(v.servo_gain);

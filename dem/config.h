@@ -68,6 +68,10 @@ struct Genesis {
   double bond_gap_tolerance = 0.02;    // install a bond where the surface gap <= this x Rmin
   int min_contacts = 3;                // balls with fewer contacts are floaters (removed)
   int max_steps = 400000;              // cap on the genesis cycling
+  // Linear contact of steps 1-2 (placement and compaction, frictionless), independent of the material's:
+  // Table 2's values.
+  double contact_modulus = 9.0e9;  // Pa
+  double contact_kratio = 2.2;
 };
 
 // Time stepping, damping and neighbour search.

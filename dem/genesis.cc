@@ -113,11 +113,10 @@ double genesis_timestep(const Engine &e, const std::vector<double> &target, doub
 
 }  // namespace
 
-GenesisReport build_specimen(Engine &engine, const Config &cfg,
-                             const std::function<void(const std::string &)> &log, bool install_bonds) {
-  GenesisReport rep;
-  const Material &m = cfg.material;
-  const Genesis &g = cfg.genesis;
+namespace {
+
+// The vessel: platens at z = 0 and z = H, lateral wall of the specimen's radius; frictionless.
+void set_vessel(Engine &engine, const Config &cfg) {
   const double R = 0.5 * cfg.specimen.diameter, H = cfg.specimen.height;
   Walls &w = engine.walls();
   w = Walls{};
@@ -126,37 +125,76 @@ GenesisReport build_specimen(Engine &engine, const Config &cfg,
   w.lateral.radius = R;
   engine.platen_area = kPi * R * R;
   engine.set_friction(0.0, 0.0, 0.0);  // frictionless compaction gives a dense, isotropic packing
+}
 
-  const std::int64_t start_steps = engine.steps();
+}  // namespace
+
+CompactedPacking compact_packing(const Config &cfg, const std::function<void(const std::string &)> &log) {
+  const Genesis &g = cfg.genesis;
+  // The compaction's own linear contact: the packing does not depend on the material's stiffnesses.
+  Material m = cfg.material;
+  m.contact_modulus = g.contact_modulus;
+  m.contact_kratio = g.contact_kratio;
+  Engine engine(m, cfg.solver);
+  set_vessel(engine, cfg);
+  const double f = g.initial_radius_factor;
+  place_balls(engine, cfg, f, log);
+  // Grow to full size over grow_steps, then settle. (Stopping the growth where the wall stress first
+  // passes the target is fooled by impacts on the walls: the packing is not yet jammed then.)
+  std::vector<double> target(engine.balls().size());
+  for (std::size_t b = 0; b < target.size(); ++b) target[b] = engine.balls().radius[b] / f;
+  engine.set_timestep(genesis_timestep(engine, target, cfg.solver.timestep_safety));
+  const int grow_steps = 2000;
+  const double per_step = std::pow(1.0 / f, 1.0 / grow_steps);
+  double size = f;
+  for (int s = 0; s < grow_steps; ++s) {
+    engine.scale_radii(per_step);
+    size *= per_step;
+    engine.step();
+  }
+  engine.equilibrate(
+      1e-2, std::max<std::int64_t>(0, std::min<std::int64_t>(20000, g.max_steps - engine.steps())), 500, 100);
+  log(fmt(
+      "genesis: grown to %.4f of full size, mean wall stress %.3g MPa (compaction contact E* %.3g GPa) after "
+      "%.0f steps",
+      size, mean_wall_stress(engine) / 1e6, g.contact_modulus / 1e9, static_cast<double>(engine.steps())));
+  CompactedPacking out;
+  out.steps = engine.steps();
+  out.radius_scale = size;
+  const Balls &b = engine.balls();
+  for (std::size_t i = 0; i < b.size(); ++i)
+    out.packing.centers.push_back(b.x[i]), out.packing.radii.push_back(b.radius[i]);
+  return out;
+}
+
+GenesisReport build_specimen(Engine &engine, const Config &cfg,
+                             const std::function<void(const std::string &)> &log, bool install_bonds) {
+  GenesisReport rep;
+  const Material &m = cfg.material;
+  const Genesis &g = cfg.genesis;
+  const double R = 0.5 * cfg.specimen.diameter, H = cfg.specimen.height;
+  set_vessel(engine, cfg);
+
+  // Steps 1-2 (or the user's packing), then the rest on the engine: a fresh specimen and one built from
+  // its exported packing are the same specimen.
+  std::int64_t compaction_steps = 0;
+  Packing compacted;
+  if (!cfg.specimen.packing) {
+    CompactedPacking c = compact_packing(cfg, log);
+    compaction_steps = c.steps;
+    rep.radius_scale = c.radius_scale;
+    compacted = std::move(c.packing);
+  }
+  const Packing &packing = cfg.specimen.packing ? *cfg.specimen.packing : compacted;
+  for (std::size_t b = 0; b < packing.centers.size(); ++b)
+    engine.add_ball(packing.centers[b], packing.radii[b], static_cast<std::int32_t>(b));
+  if (cfg.specimen.packing)
+    log("genesis: imported packing of " + std::to_string(packing.centers.size()) + " balls");
+  engine.set_timestep(genesis_timestep(engine, engine.balls().radius, cfg.solver.timestep_safety));
+
+  const std::int64_t start_steps = engine.steps() - compaction_steps;
   auto budget_left = [&]() { return g.max_steps - (engine.steps() - start_steps); };
 
-  if (cfg.specimen.packing) {
-    const Packing &p = *cfg.specimen.packing;
-    for (std::size_t b = 0; b < p.centers.size(); ++b)
-      engine.add_ball(p.centers[b], p.radii[b], static_cast<std::int32_t>(b));
-    log("genesis: imported packing of " + std::to_string(p.centers.size()) + " balls");
-    engine.set_timestep(genesis_timestep(engine, engine.balls().radius, cfg.solver.timestep_safety));
-  } else {
-    const double f = g.initial_radius_factor;
-    place_balls(engine, cfg, f, log);
-    // Grow to full size over grow_steps, then settle. (Stopping the growth where the wall stress first
-    // passes the target is fooled by impacts on the walls: the packing is not yet jammed then.)
-    std::vector<double> target(engine.balls().size());
-    for (std::size_t b = 0; b < target.size(); ++b) target[b] = engine.balls().radius[b] / f;
-    engine.set_timestep(genesis_timestep(engine, target, cfg.solver.timestep_safety));
-    const int grow_steps = 2000;
-    const double per_step = std::pow(1.0 / f, 1.0 / grow_steps);
-    double size = f;
-    for (int s = 0; s < grow_steps; ++s) {
-      engine.scale_radii(per_step);
-      size *= per_step;
-      engine.step();
-    }
-    rep.radius_scale = size;
-    engine.equilibrate(1e-2, std::min<std::int64_t>(20000, budget_left()), 500, 100);
-    log(fmt("genesis: grown to %.4f of full size, mean wall stress %.3g MPa after %.0f steps", size,
-            mean_wall_stress(engine) / 1e6, static_cast<double>(engine.steps() - start_steps)));
-  }
   rep.balls_placed = static_cast<int>(engine.balls().size());
 
   // Isotropic stress by uniform radius scaling (the vessel keeps its size). Newton-like: the mean stress

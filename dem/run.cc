@@ -133,17 +133,10 @@ class Simulation {
     return result_;
   }
 
+  // The packing of steps 1-2 of genesis (dem/genesis.h): importing it gives this same specimen.
   Packing packing_only() {
-    build_specimen(
-        engine_, cfg_, [this](const std::string &m) { log(m); }, false);
-    Packing p;
-    const auto &b = engine_.balls();
-    // Export in generation order (stable ids), not the engine's spatial order.
-    std::vector<std::size_t> order(b.size());
-    for (std::size_t i = 0; i < b.size(); ++i) order[i] = i;
-    std::sort(order.begin(), order.end(), [&](auto x, auto y) { return b.id[x] < b.id[y]; });
-    for (auto i : order) p.centers.push_back(b.x[i]), p.radii.push_back(b.radius[i]);
-    return p;
+    if (cfg_.specimen.packing) return *cfg_.specimen.packing;
+    return compact_packing(cfg_, [this](const std::string &m) { log(m); }).packing;
   }
 
  private:
@@ -650,6 +643,10 @@ void validate(const Config &c) {
   require(g.min_contacts >= 0 && g.min_contacts <= 12, "dem.genesis.min_contacts", "in [0, 12]",
           g.min_contacts);
   require(g.max_steps > 0, "dem.genesis.max_steps", "> 0", g.max_steps);
+  require(g.contact_modulus > 0 && std::isfinite(g.contact_modulus), "dem.genesis.contact_modulus", "> 0 Pa",
+          g.contact_modulus);
+  require(g.contact_kratio > 0 && std::isfinite(g.contact_kratio), "dem.genesis.contact_kratio", "> 0",
+          g.contact_kratio);
   const Solver &v = c.solver;
   require(v.timestep_safety > 0 && v.timestep_safety <= 1, "dem.solver.timestep_safety", "in (0, 1]",
           v.timestep_safety);

@@ -17,7 +17,8 @@ struct ConfigError : std::runtime_error {
 // Checks every field of the configuration; throws ConfigError naming the first bad one.
 void validate(const Config &config);
 
-// Runs genesis (or loads config.specimen.packing) and only returns the packing (no bonds).
+// The packing of genesis steps 1-2 (dem/genesis.h: compact_packing), or config.specimen.packing as given.
+// A run of the same configuration with this packing imported builds the same specimen, bitwise.
 Packing generate_packing(const Config &config, Observer &observer);
 
 // Genesis, bonding, then every stage of config.protocol. Reports through observer, checkpoints included

@@ -1,0 +1,996 @@
+#include "coupling/calibrate.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <mutex>
+#include <numeric>
+#include <sstream>
+#include <thread>
+
+#include "coupling/atomic_file.h"
+#include "coupling/version.h"
+#include "dem/run.h"
+#include "validation/mohr_coulomb.h"
+
+namespace rockcreep::coupling {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+
+std::string fmt(const char *f, double a = 0, double b = 0, double c = 0, double d = 0, double e = 0,
+                double g = 0, double h = 0) {
+  char buf[512];
+  std::snprintf(buf, sizeof buf, f, a, b, c, d, e, g, h);
+  return buf;
+}
+
+// ---- The calibration file ----------------------------------------------------------------------------
+
+using D = Dimension;
+
+// clang-format off
+const Table<CalibrationSpec> &calibration_table() {
+  static const Table<CalibrationSpec> t("Calibration file (`rockcreep calibrate`)", {
+    text<CalibrationSpec>("name", kEngine, "name of the calibrated material (default: the file's name)", field(&CalibrationSpec::name)),
+    file_path<CalibrationSpec>("base_case", kRequired, "case whose specimen, material and solver settings the runs use (its protocol is replaced)", Binding<CalibrationSpec>{[](CalibrationSpec &s, const Value &v) { s.base_case_file = v.text; }, [](const CalibrationSpec &s) -> std::optional<Value> { Value v; v.text = s.base_case_file.string(); return v; }}),
+    section<CalibrationSpec>("seeds", "list of integers", kNone, "packing seeds; every evaluation uses all of them (default [1, 2, 3])"),
+    section<CalibrationSpec>("free", "list", kNone, "free micro-parameters: material keys, or lists of keys moved by one factor"),
+    section<CalibrationSpec>("start", "mapping", kNone, "starting values of material keys (key: value with unit)"),
+    quantity<CalibrationSpec>("targets.ucs", D::Stress, Range::positive(), kEngine, "uniaxial compressive strength", field(&CalibrationSpec::ucs)),
+    quantity<CalibrationSpec>("targets.youngs_modulus", D::Stress, Range::positive(), kEngine, "Young's modulus at 50% of the peak", field(&CalibrationSpec::youngs_modulus)),
+    number<CalibrationSpec>("targets.poisson_ratio", Range::open(0, 0.5), kEngine, "Poisson's ratio at 50% of the peak", field(&CalibrationSpec::poisson_ratio)),
+    quantity<CalibrationSpec>("targets.friction_angle", D::Angle, Range::open(0, 1.5707963267948966), kEngine, "friction angle of the Mohr-Coulomb line through the peaks (ignored when targets.triaxial is given)", field(&CalibrationSpec::friction_angle)),
+    number<CalibrationSpec>("targets.tensile_crack_share", Range::closed(0, 1), kNone, "share of tensile cracks up to the uniaxial peak (default: not a target)", field(&CalibrationSpec::tensile_share)),
+    section<CalibrationSpec>("targets.triaxial", "list of {confining, peak}", kNone, "lab triaxial peaks: their Mohr-Coulomb line through the UCS target sets the friction angle target"),
+    section<CalibrationSpec>("confinements", "list of stresses", kNone, "confining pressures of the triaxial runs (default [5 MPa, 10 MPa])"),
+    number<CalibrationSpec>("tolerances.ucs", Range::positive(), kEngine, "relative", field(&CalibrationSpec::tol_ucs)),
+    number<CalibrationSpec>("tolerances.youngs_modulus", Range::positive(), kEngine, "relative", field(&CalibrationSpec::tol_youngs_modulus)),
+    number<CalibrationSpec>("tolerances.poisson_ratio", Range::positive(), kEngine, "absolute", field(&CalibrationSpec::tol_poisson_ratio)),
+    quantity<CalibrationSpec>("tolerances.friction_angle", D::Angle, Range::positive(), kEngine, "absolute", field(&CalibrationSpec::tol_friction_angle)),
+    number<CalibrationSpec>("tolerances.tensile_crack_share", Range::positive(), kEngine, "absolute", field(&CalibrationSpec::tol_tensile_share)),
+    integer<CalibrationSpec>("optimizer.max_evaluations", Range::closed(1, 1000), kEngine, "strength evaluations (each runs every seed and test) before giving up", field(&CalibrationSpec::max_evaluations)),
+    integer<CalibrationSpec>("optimizer.jobs", Range::closed(1, 256), kEngine, "DEM runs at a time, one thread each (`--jobs` overrides)", field(&CalibrationSpec::jobs)),
+    number<CalibrationSpec>("optimizer.jacobian_step", Range::open(0, 1), kEngine, "forward-difference step: ln-factor for multiplicative parameters, rad for angles", field(&CalibrationSpec::jacobian_step)),
+    number<CalibrationSpec>("optimizer.post_peak_fraction", Range::open(0, 1), kEngine, "strength runs stop when the stress falls below this fraction of the peak", field(&CalibrationSpec::post_peak_fraction)),
+    section<CalibrationSpec>("creep.levels", "list of numbers", kNone, "creep stress levels as fractions of the specimen's UCS (no creep step without them)"),
+    section<CalibrationSpec>("creep.axial_rates", "list of strain rates", kNone, "target secondary axial creep rate at each level"),
+    section<CalibrationSpec>("creep.free", "list", kNone, "free PSC keys (default [psc.beta1, psc.beta2])"),
+    section<CalibrationSpec>("creep.seeds", "list of integers", kNone, "seeds of the creep runs (default: the first of `seeds`)"),
+    number<CalibrationSpec>("creep.rate_factor", Range::positive(), kEngine, "success: every rate within this factor of its target", field(&CalibrationSpec::rate_factor)),
+    integer<CalibrationSpec>("creep.max_evaluations", Range::closed(1, 100), kEngine, "creep evaluations before giving up", field(&CalibrationSpec::creep_max_evaluations)),
+  });
+  return t;
+}
+// clang-format on
+
+[[noreturn]] void fail(const CalibrationSpec &s, const YAML::Node &n, const std::string &key,
+                       const std::string &what) {
+  throw CaseError(s.file.string(), line_of(n), key, what);
+}
+
+std::vector<std::uint64_t> read_seeds(const CalibrationSpec &s, const YAML::Node &n, const std::string &key) {
+  if (!n.IsSequence() || n.size() == 0) fail(s, n, key, "expected a non-empty list of seeds, e.g. [1, 2, 3]");
+  std::vector<std::uint64_t> out;
+  for (const auto &item : n) {
+    std::uint64_t v = 0;
+    try {
+      const std::string t = item.Scalar();
+      std::size_t used = 0;
+      const long long x = std::stoll(t, &used);
+      if (used != t.size() || x < 0) throw std::invalid_argument(t);
+      v = static_cast<std::uint64_t>(x);
+    } catch (const std::exception &) {
+      fail(s, item, key, "expected an integer >= 0, got '" + (item.IsScalar() ? item.Scalar() : "?") + "'");
+    }
+    if (std::find(out.begin(), out.end(), v) != out.end()) fail(s, item, key, "seed listed twice");
+    out.push_back(v);
+  }
+  return out;
+}
+
+double read_quantity(const CalibrationSpec &s, const YAML::Node &n, const std::string &key, Dimension d) {
+  if (!n.IsScalar()) fail(s, n, key, "expected a " + std::string(dimension_name(d)));
+  try {
+    return parse_quantity(n.Scalar(), d).value;
+  } catch (const UnitError &e) {
+    fail(s, n, key, e.what());
+  }
+}
+
+std::vector<double> read_quantities(const CalibrationSpec &s, const YAML::Node &n, const std::string &key,
+                                    Dimension d) {
+  if (!n.IsSequence() || n.size() == 0) fail(s, n, key, "expected a non-empty list");
+  std::vector<double> out;
+  for (std::size_t i = 0; i < n.size(); ++i)
+    out.push_back(read_quantity(s, n[i], key + "[" + std::to_string(i) + "]", d));
+  return out;
+}
+
+const KeySpec &free_key(const CalibrationSpec &s, const YAML::Node &n, const std::string &key) {
+  const std::string path = n.IsScalar() ? n.Scalar() : "";
+  const KeySpec *spec = material_key(path);
+  if (!spec || path.rfind("fem.", 0) == 0 || path == "reference_ucs" || path == "density") {
+    std::vector<std::string> names;
+    for (const auto &k : material_number_keys())
+      if (k.rfind("dem.", 0) == 0 || k.rfind("psc.", 0) == 0) names.push_back(k);
+    const std::string near = nearest(path, names);
+    fail(s, n, key,
+         "'" + path + "' is not a DEM or PSC material key" +
+             (near.empty() ? "" : " (did you mean '" + near + "'?)") +
+             "; e.g. dem.bond_modulus, dem.bond_friction_angle, psc.beta2");
+  }
+  return *spec;
+}
+
+FreeParameter read_free(const CalibrationSpec &s, const YAML::Node &n, const std::string &key) {
+  FreeParameter p;
+  std::vector<YAML::Node> items;
+  if (n.IsSequence()) {
+    for (const auto &i : n) items.push_back(i);
+  } else {
+    items.push_back(n);
+  }
+  if (items.empty()) fail(s, n, key, "an empty group");
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    const KeySpec &spec = free_key(s, items[i], key);
+    const bool additive = spec.dimension == Dimension::Angle;
+    if (i > 0 && additive != p.additive)
+      fail(s, items[i], key, "an angle cannot be tied to a key of another kind");
+    p.additive = additive;
+    if (std::find(p.keys.begin(), p.keys.end(), spec.path) != p.keys.end())
+      fail(s, items[i], key, "key listed twice");
+    p.keys.push_back(spec.path);
+    const double lo = additive ? std::max(0.0, spec.range.lo) : std::max(spec.range.lo, 0.0);
+    const double hi = additive ? std::min(80 * kDeg, spec.range.hi) : spec.range.hi;
+    p.lo = i == 0 ? lo : std::max(p.lo, lo);
+    p.hi = i == 0 ? hi : std::min(p.hi, hi);
+  }
+  return p;
+}
+
+}  // namespace
+
+std::string FreeParameter::name() const {
+  std::string n;
+  for (const auto &k : keys) n += (n.empty() ? "" : "+") + k;
+  return n;
+}
+
+CalibrationSpec load_calibration(const std::filesystem::path &file) {
+  CalibrationSpec s;
+  s.file = file;
+  s.name = file.stem().string();
+  const std::string text = read_input_file(file, file.string(), 1, "(file)", "calibration file");
+  const YAML::Node root = load_yaml_text(text, file.string());
+  if (root.IsNull()) throw CaseError(file.string(), 1, "(document)", "the calibration file is empty");
+  ReadContext ctx;
+  ctx.file = file.string();
+  ctx.base_dir = file.parent_path().string();
+  calibration_table().read(root, ctx, s);
+  s.base = load_case(s.base_case_file);
+  s.seeds =
+      root["seeds"].IsDefined() ? read_seeds(s, root["seeds"], "seeds") : std::vector<std::uint64_t>{1, 2, 3};
+  if (root["free"].IsDefined()) {
+    const YAML::Node f = root["free"];
+    if (!f.IsSequence()) fail(s, f, "free", "expected a list of material keys (or lists of keys)");
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      FreeParameter p = read_free(s, f[i], "free[" + std::to_string(i) + "]");
+      for (const auto &q : s.free)
+        for (const auto &k : p.keys)
+          if (std::find(q.keys.begin(), q.keys.end(), k) != q.keys.end())
+            fail(s, f[i], "free[" + std::to_string(i) + "]", "'" + k + "' is already free");
+      s.free.push_back(p);
+    }
+  }
+  if (root["start"].IsDefined()) {
+    const YAML::Node st = root["start"];
+    if (!st.IsMap()) fail(s, st, "start", "expected a mapping of material keys to values");
+    for (auto it = st.begin(); it != st.end(); ++it) {
+      const std::string key = "start." + it->first.Scalar();
+      const KeySpec &spec = free_key(s, it->first, key);
+      const double v = read_quantity(s, it->second, key, spec.dimension);
+      if (!spec.range.contains(v)) fail(s, it->second, key, "must be " + spec.range.describe(spec.dimension));
+      set_material_value(s.base, spec.path, v);
+      s.start[spec.path] = v;
+    }
+  }
+  const YAML::Node targets = root["targets"];
+  if (targets.IsDefined() && targets["triaxial"].IsDefined()) {
+    const YAML::Node tx = targets["triaxial"];
+    if (!tx.IsSequence() || tx.size() == 0)
+      fail(s, tx, "targets.triaxial", "expected a list of {confining, peak}");
+    for (std::size_t i = 0; i < tx.size(); ++i) {
+      const std::string key = "targets.triaxial[" + std::to_string(i) + "]";
+      if (!tx[i].IsMap() || !tx[i]["confining"] || !tx[i]["peak"])
+        fail(s, tx[i], key, "expected {confining: <stress>, peak: <stress>}");
+      s.triaxial_peaks.push_back({read_quantity(s, tx[i]["confining"], key + ".confining", D::Stress),
+                                  read_quantity(s, tx[i]["peak"], key + ".peak", D::Stress)});
+    }
+    std::vector<double> s3{0.0}, s1{s.ucs};
+    for (const auto &[a, b] : s.triaxial_peaks) s3.push_back(a), s1.push_back(b);
+    try {
+      s.friction_angle = validation::fit_mohr_coulomb(s3, s1).friction_angle;
+    } catch (const std::invalid_argument &e) {
+      fail(s, tx, "targets.triaxial", std::string("no friction angle from these peaks: ") + e.what());
+    }
+  }
+  if (root["confinements"].IsDefined()) {
+    s.confinements = read_quantities(s, root["confinements"], "confinements", D::Stress);
+    for (double c : s.confinements)
+      if (!(c > 0)) fail(s, root["confinements"], "confinements", "every confining pressure must be > 0");
+  }
+  const YAML::Node creep = root["creep"];
+  if (creep.IsDefined() && creep.IsMap()) {
+    if (creep["levels"].IsDefined()) {
+      s.creep_levels = read_quantities(s, creep["levels"], "creep.levels", D::Dimensionless);
+      for (double l : s.creep_levels)
+        if (!(l > 0 && l < 1)) fail(s, creep["levels"], "creep.levels", "every level must be in (0, 1)");
+      if (!creep["axial_rates"].IsDefined())
+        fail(s, creep, "creep.axial_rates", "is required with creep.levels");
+      s.creep_axial_rates = read_quantities(s, creep["axial_rates"], "creep.axial_rates", D::StrainRate);
+      if (s.creep_axial_rates.size() != s.creep_levels.size())
+        fail(s, creep["axial_rates"], "creep.axial_rates", "needs one rate per level");
+      for (double r : s.creep_axial_rates)
+        if (!(r > 0)) fail(s, creep["axial_rates"], "creep.axial_rates", "every rate must be > 0");
+    }
+    if (creep["free"].IsDefined()) {
+      const YAML::Node f = creep["free"];
+      if (!f.IsSequence() || f.size() == 0) fail(s, f, "creep.free", "expected a list of psc keys");
+      s.creep_free.clear();
+      for (std::size_t i = 0; i < f.size(); ++i) {
+        const std::string key = "creep.free[" + std::to_string(i) + "]";
+        const KeySpec &spec = free_key(s, f[i], key);
+        if (spec.path.rfind("psc.", 0) != 0) fail(s, f[i], key, "creep calibration frees psc keys only");
+        s.creep_free.push_back(spec.path);
+      }
+    }
+    s.creep_seeds = creep["seeds"].IsDefined() ? read_seeds(s, creep["seeds"], "creep.seeds")
+                                               : std::vector<std::uint64_t>{s.seeds.front()};
+  }
+  if (s.free.empty() && s.creep_levels.empty())
+    throw CaseError(s.file.string(), line_of(root), "free",
+                    "nothing to calibrate: give `free` keys or `creep` targets");
+  // The engines check the starting configuration before anything runs.
+  try {
+    dem::validate(s.base.dem);
+  } catch (const dem::ConfigError &e) {
+    throw CaseError(s.file.string(), line_of(root["start"].IsDefined() ? root["start"] : root), "start",
+                    std::string("the starting material is not valid: ") + e.what());
+  }
+  return s;
+}
+
+// ---- Running the tests --------------------------------------------------------------------------------
+
+namespace {
+
+// A DEM run without a run folder: keeps what a calibration needs.
+class QuietObserver : public dem::Observer {
+ public:
+  explicit QuietObserver(const std::atomic<bool> *stop) : stop_(stop) {}
+  void on_sample(const dem::HistorySample &h) override {
+    if (h.axial_stress > peak_) {
+      peak_ = h.axial_stress;
+      const double total = static_cast<double>(h.cracks_tensile + h.cracks_shear);
+      share_at_peak_ = total > 0 ? h.cracks_tensile / total : 0.0;
+    }
+  }
+  bool stop_requested() override { return stop_ && stop_->load(); }
+  double share_at_peak() const { return share_at_peak_; }
+
+ private:
+  const std::atomic<bool> *stop_;
+  double peak_ = -1e300, share_at_peak_ = 0;
+};
+
+struct StrengthRun {
+  double peak = 0, youngs_modulus = 0, poisson_ratio = 0, tensile_share = 0;
+};
+
+dem::Config run_config(const Case &c, std::uint64_t seed, const std::optional<dem::Packing> &packing) {
+  dem::Config cfg = c.dem;
+  cfg.specimen.seed = seed;
+  cfg.specimen.packing = packing;
+  cfg.solver.threads = 1;
+  cfg.solver.max_wall_time = 0;
+  cfg.output.snapshot_count = 0;
+  return cfg;
+}
+
+double ramp_rate(const Case &c) {
+  for (const auto &st : c.dem.protocol)
+    if (st.kind == dem::StageKind::LoadStrain) return st.axial_strain_rate;
+  return 0.5;
+}
+
+StrengthRun strength_run(const Case &c, std::uint64_t seed, const std::optional<dem::Packing> &packing,
+                         double confining, double post_peak, const std::atomic<bool> *stop) {
+  dem::Config cfg = run_config(c, seed, packing);
+  cfg.protocol.clear();
+  if (confining > 0) {
+    dem::Stage conf;
+    conf.kind = dem::StageKind::Confine;
+    conf.confining_pressure = confining;
+    cfg.protocol.push_back(conf);
+  }
+  dem::Stage ramp;
+  ramp.kind = dem::StageKind::LoadStrain;
+  ramp.axial_strain_rate = ramp_rate(c);
+  ramp.post_peak_fraction = post_peak;
+  ramp.max_axial_strain = 0.05;
+  cfg.protocol.push_back(ramp);
+  QuietObserver obs(stop);
+  const dem::Result r = dem::run(cfg, obs);
+  if (r.status == dem::RunStatus::Stopped) throw std::runtime_error("calibration stopped");
+  return {r.peak_axial_stress, r.youngs_modulus, r.poisson_ratio, obs.share_at_peak()};
+}
+
+struct CreepRun {
+  double axial_rate = 0, lateral_rate = 0, time_to_failure = -1;
+  bool failed = false;
+};
+
+CreepRun creep_run(const Case &c, std::uint64_t seed, const std::optional<dem::Packing> &packing,
+                   double stress, const std::atomic<bool> *stop) {
+  dem::Config cfg = run_config(c, seed, packing);
+  cfg.protocol.clear();
+  dem::Stage ramp;
+  ramp.kind = dem::StageKind::LoadStress;
+  ramp.target_axial_stress = stress;
+  ramp.stress_rate = 1e6;
+  dem::Stage hold;
+  hold.kind = dem::StageKind::Hold;
+  hold.target_axial_stress = stress;
+  hold.until_failure = true;
+  hold.duration = 1000 * 31557600.0;
+  cfg.protocol = {ramp, hold};
+  QuietObserver obs(stop);
+  const dem::Result r = dem::run(cfg, obs);
+  if (r.status == dem::RunStatus::Stopped) throw std::runtime_error("calibration stopped");
+  return {r.secondary_axial_strain_rate, r.secondary_lateral_strain_rate, r.time_to_failure,
+          r.status == dem::RunStatus::Failed};
+}
+
+// Runs the tasks `jobs` at a time; the first exception is rethrown after all have ended.
+void run_parallel(std::vector<std::function<void()>> &tasks, int jobs) {
+  std::size_t next = 0;
+  std::mutex m;
+  std::exception_ptr error;
+  auto worker = [&]() {
+    for (;;) {
+      std::size_t k;
+      {
+        std::lock_guard<std::mutex> lock(m);
+        if (next >= tasks.size() || error) return;
+        k = next++;
+      }
+      try {
+        tasks[k]();
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(m);
+        if (!error) error = std::current_exception();
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int j = 0; j < std::max(1, std::min<int>(jobs, static_cast<int>(tasks.size()))); ++j)
+    pool.emplace_back(worker);
+  for (auto &t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+}
+
+double mean(const std::vector<double> &v) {
+  return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / v.size();
+}
+double sample_sd(const std::vector<double> &v) {
+  if (v.size() < 2) return 0.0;
+  const double m = mean(v);
+  double s = 0;
+  for (double x : v) s += (x - m) * (x - m);
+  return std::sqrt(s / (v.size() - 1));
+}
+
+using Packings = std::map<std::uint64_t, std::optional<dem::Packing>>;
+
+StrengthOutcome evaluate_strength(const CalibrationSpec &spec, const Case &c, const Packings &packings,
+                                  int jobs, const std::atomic<bool> *stop) {
+  const std::size_t ns = spec.seeds.size(), nt = 1 + spec.confinements.size();
+  std::vector<StrengthRun> runs(ns * nt);
+  std::vector<std::function<void()>> tasks;
+  // Longest first (triaxial), so the pool ends together.
+  for (std::size_t t = nt; t-- > 0;)
+    for (std::size_t k = 0; k < ns; ++k)
+      tasks.push_back([&, k, t]() {
+        const std::uint64_t seed = spec.seeds[k];
+        const double conf = t == 0 ? 0.0 : spec.confinements[t - 1];
+        runs[k * nt + t] = strength_run(c, seed, packings.at(seed), conf, spec.post_peak_fraction, stop);
+      });
+  run_parallel(tasks, jobs);
+  StrengthOutcome o;
+  std::vector<double> shares, cohesions;
+  o.peaks.assign(spec.confinements.size(), 0.0);
+  for (std::size_t k = 0; k < ns; ++k) {
+    const StrengthRun &u = runs[k * nt];
+    o.seed_ucs.push_back(u.peak);
+    o.seed_youngs_modulus.push_back(u.youngs_modulus);
+    o.seed_poisson_ratio.push_back(u.poisson_ratio);
+    shares.push_back(u.tensile_share);
+    std::vector<double> s3{0.0}, s1{u.peak};
+    for (std::size_t t = 1; t < nt; ++t) {
+      s3.push_back(spec.confinements[t - 1]);
+      s1.push_back(runs[k * nt + t].peak);
+      o.peaks[t - 1] += runs[k * nt + t].peak / ns;
+    }
+    double phi = 0, coh = 0;
+    try {
+      const auto fit = validation::fit_mohr_coulomb(s3, s1);
+      phi = fit.friction_angle, coh = fit.cohesion;
+    } catch (const std::invalid_argument &) {
+      phi = 0, coh = 0;  // peaks that do not rise with confinement: no friction
+    }
+    o.seed_friction_angle.push_back(phi);
+    cohesions.push_back(coh);
+  }
+  o.ucs = mean(o.seed_ucs), o.ucs_sd = sample_sd(o.seed_ucs);
+  o.youngs_modulus = mean(o.seed_youngs_modulus), o.youngs_modulus_sd = sample_sd(o.seed_youngs_modulus);
+  o.poisson_ratio = mean(o.seed_poisson_ratio), o.poisson_ratio_sd = sample_sd(o.seed_poisson_ratio);
+  o.friction_angle = mean(o.seed_friction_angle), o.friction_angle_sd = sample_sd(o.seed_friction_angle);
+  o.cohesion = mean(cohesions);
+  o.tensile_share = mean(shares);
+  return o;
+}
+
+std::vector<double> strength_residuals(const CalibrationSpec &s, const StrengthOutcome &o) {
+  std::vector<double> r = {(o.ucs - s.ucs) / (s.tol_ucs * s.ucs),
+                           (o.youngs_modulus - s.youngs_modulus) / (s.tol_youngs_modulus * s.youngs_modulus),
+                           (o.poisson_ratio - s.poisson_ratio) / s.tol_poisson_ratio,
+                           (o.friction_angle - s.friction_angle) / s.tol_friction_angle};
+  if (s.tensile_share >= 0) r.push_back((o.tensile_share - s.tensile_share) / s.tol_tensile_share);
+  return r;
+}
+
+std::string describe_strength(const StrengthOutcome &o) {
+  return fmt(
+      "UCS %.2f MPa, E %.2f GPa, nu %.3f, friction angle %.1f deg, cohesion %.2f MPa, tensile share %.2f",
+      o.ucs / 1e6, o.youngs_modulus / 1e9, o.poisson_ratio, o.friction_angle / kDeg, o.cohesion / 1e6,
+      o.tensile_share);
+}
+
+double norm2(const std::vector<double> &r) {
+  double s = 0;
+  for (double x : r) s += x * x;
+  return s;
+}
+bool all_within(const std::vector<double> &r) {
+  return std::all_of(r.begin(), r.end(), [](double x) { return std::fabs(x) <= 1.0; });
+}
+
+// Solves A x = b (n x n, row-major) by Gaussian elimination with partial pivoting; false if singular.
+bool solve_linear(std::vector<double> a, std::vector<double> b, std::vector<double> &x) {
+  const std::size_t n = b.size();
+  for (std::size_t c = 0; c < n; ++c) {
+    std::size_t p = c;
+    for (std::size_t r = c + 1; r < n; ++r)
+      if (std::fabs(a[r * n + c]) > std::fabs(a[p * n + c])) p = r;
+    if (std::fabs(a[p * n + c]) < 1e-300) return false;
+    if (p != c) {
+      for (std::size_t k = 0; k < n; ++k) std::swap(a[c * n + k], a[p * n + k]);
+      std::swap(b[c], b[p]);
+    }
+    for (std::size_t r = c + 1; r < n; ++r) {
+      const double f = a[r * n + c] / a[c * n + c];
+      for (std::size_t k = c; k < n; ++k) a[r * n + k] -= f * a[c * n + k];
+      b[r] -= f * b[c];
+    }
+  }
+  x.assign(n, 0.0);
+  for (std::size_t c = n; c-- > 0;) {
+    double s = b[c];
+    for (std::size_t k = c + 1; k < n; ++k) s -= a[c * n + k] * x[k];
+    x[c] = s / a[c * n + c];
+  }
+  return true;
+}
+
+// ---- Trust-region Levenberg-Marquardt with Broyden updates ----------------------------------------------
+
+struct Problem {
+  std::size_t n = 0;                                                          // parameters
+  std::vector<double> lo, hi;                                                 // bounds on x
+  std::vector<double> fd_step;                                                // forward-difference steps
+  std::function<std::vector<double>(const std::vector<double> &)> residuals;  // one evaluation each
+  std::function<bool(const std::vector<double> &)> done;                      // success test on residuals
+};
+
+struct Solution {
+  std::vector<double> x, r;
+  int evaluations = 0;
+};
+
+// The LM step for J dx ~ -r within |dx_j| <= radius (damping raised until it fits).
+std::vector<double> lm_step(const std::vector<std::vector<double>> &J, const std::vector<double> &r,
+                            std::size_t n, double radius) {
+  const std::size_t m = r.size();
+  std::vector<double> jtj(n * n, 0.0), jtr(n, 0.0);
+  for (std::size_t i = 0; i < m; ++i)
+    for (std::size_t a = 0; a < n; ++a) {
+      jtr[a] -= J[i][a] * r[i];
+      for (std::size_t b = 0; b < n; ++b) jtj[a * n + b] += J[i][a] * J[i][b];
+    }
+  double trace = 0;
+  for (std::size_t a = 0; a < n; ++a) trace += jtj[a * n + a];
+  double mu = 1e-9 * std::max(trace / n, 1e-12);
+  std::vector<double> dx;
+  for (int it = 0; it < 200; ++it, mu *= 3.0) {
+    std::vector<double> a = jtj;
+    for (std::size_t k = 0; k < n; ++k) a[k * n + k] += mu;
+    if (!solve_linear(a, jtr, dx)) continue;
+    double big = 0;
+    for (double v : dx) big = std::max(big, std::fabs(v));
+    if (big <= radius) return dx;
+  }
+  double big = 0;
+  for (double v : dx) big = std::max(big, std::fabs(v));
+  for (double &v : dx) v *= big > 0 ? radius / big : 0.0;
+  return dx;
+}
+
+Solution minimise(const Problem &p, std::vector<double> x, int max_evaluations,
+                  const std::function<void(const std::string &)> &log) {
+  Solution best;
+  auto clamp = [&](std::vector<double> v) {
+    for (std::size_t j = 0; j < p.n; ++j) v[j] = std::clamp(v[j], p.lo[j], p.hi[j]);
+    return v;
+  };
+  x = clamp(x);
+  std::vector<double> r = p.residuals(x);
+  ++best.evaluations;
+  best.x = x, best.r = r;
+  if (p.done(r) || p.n == 0) return best;
+  const std::size_t m = r.size();
+  std::vector<std::vector<double>> J(m, std::vector<double>(p.n, 0.0));
+  auto jacobian = [&]() {
+    for (std::size_t j = 0; j < p.n && best.evaluations < max_evaluations; ++j) {
+      std::vector<double> xj = x;
+      double h = p.fd_step[j];
+      if (xj[j] + h > p.hi[j]) h = -h;  // step back from an upper bound
+      xj[j] += h;
+      const std::vector<double> rj = p.residuals(xj);
+      ++best.evaluations;
+      for (std::size_t i = 0; i < m; ++i) J[i][j] = (rj[i] - r[i]) / h;
+      if (norm2(rj) < norm2(best.r)) best.x = xj, best.r = rj;
+      if (p.done(rj)) return true;
+    }
+    return false;
+  };
+  log("calibrate: Jacobian by forward differences (" + std::to_string(p.n) + " evaluations)");
+  if (jacobian()) return best;
+  double radius = 0.5;
+  int rejected = 0;
+  while (best.evaluations < max_evaluations && radius > 1e-3) {
+    std::vector<double> dx = lm_step(J, r, p.n, radius);
+    std::vector<double> xn = clamp(x);
+    for (std::size_t j = 0; j < p.n; ++j) xn[j] = std::clamp(x[j] + dx[j], p.lo[j], p.hi[j]);
+    for (std::size_t j = 0; j < p.n; ++j) dx[j] = xn[j] - x[j];
+    double dd = 0;
+    for (double v : dx) dd += v * v;
+    if (dd == 0) break;  // pinned at the bounds
+    // Predicted decrease, for the trust-region ratio.
+    std::vector<double> pred(m);
+    for (std::size_t i = 0; i < m; ++i) {
+      pred[i] = r[i];
+      for (std::size_t j = 0; j < p.n; ++j) pred[i] += J[i][j] * dx[j];
+    }
+    const std::vector<double> rn = p.residuals(xn);
+    ++best.evaluations;
+    // Broyden: J += (rn - r - J dx) dx^T / (dx^T dx).
+    for (std::size_t i = 0; i < m; ++i) {
+      const double miss = rn[i] - pred[i];
+      for (std::size_t j = 0; j < p.n; ++j) J[i][j] += miss * dx[j] / dd;
+    }
+    const double actual = norm2(r) - norm2(rn), predicted = norm2(r) - norm2(pred);
+    const double rho = predicted > 0 ? actual / predicted : -1;
+    if (actual > 0) {
+      x = xn, r = rn, rejected = 0;
+      if (norm2(r) < norm2(best.r)) best.x = x, best.r = r;
+      if (p.done(r)) break;
+      if (rho > 0.5) radius = std::min(1.0, 2 * radius);
+      if (rho < 0.25) radius *= 0.5;
+    } else {
+      radius *= 0.5;
+      if (++rejected == 2 && best.evaluations + static_cast<int>(p.n) < max_evaluations) {
+        log("calibrate: two steps rejected; the Jacobian is measured again at the best point");
+        rejected = 0;
+        if (jacobian()) break;
+      }
+    }
+  }
+  return best;
+}
+
+// ---- Parameters <-> material -----------------------------------------------------------------------------
+
+// Rounds to 4 significant digits: the values written to the material file are those evaluated.
+double round4(double v) {
+  if (v == 0 || !std::isfinite(v)) return v;
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return std::strtod(buf, nullptr);
+}
+
+// For multiplicative parameters x = ln(value/start) of the group's first key; every key of the group gets
+// start x exp(x). Angles: x = value (rad).
+Case apply(const Case &base, const std::vector<FreeParameter> &free,
+           const std::map<std::string, double> &start, const std::vector<double> &x) {
+  Case c = base;
+  for (std::size_t j = 0; j < free.size(); ++j)
+    for (const auto &k : free[j].keys) {
+      const double v = free[j].additive ? x[j] : start.at(k) * std::exp(x[j]);
+      const double shown = free[j].additive ? round4(v / kDeg) * kDeg : round4(v);
+      set_material_value(c, k, shown);
+    }
+  return c;
+}
+
+std::string describe_parameters(const Case &c, const std::vector<FreeParameter> &free) {
+  std::string out;
+  for (const auto &p : free)
+    for (const auto &k : p.keys) {
+      const KeySpec *spec = material_key(k);
+      const double v = material_value(c, k);
+      std::string t;
+      if (spec->dimension == Dimension::Angle)
+        t = fmt("%.4g deg", v / kDeg);
+      else if (spec->dimension == Dimension::Stress)
+        t = v >= 1e9 ? fmt("%.4g GPa", v / 1e9) : fmt("%.4g MPa", v / 1e6);
+      else if (spec->dimension == Dimension::Velocity)
+        t = fmt("%.4g m/s", v);
+      else
+        t = fmt("%.4g", v);
+      out += (out.empty() ? "" : ", ") + k.substr(k.find('.') + 1) + " " + t;
+    }
+  return out;
+}
+
+std::string describe_residuals(const std::vector<double> &r) {
+  std::string out = "residuals (miss/tolerance)";
+  for (double v : r) out += fmt(" %+.2f", v);
+  return out + fmt(", |r| %.3g", std::sqrt(norm2(r)));
+}
+
+Packings make_packings(const Case &c, const std::vector<std::uint64_t> &seeds, int jobs,
+                       const std::atomic<bool> *stop) {
+  Packings out;
+  std::vector<std::function<void()>> tasks;
+  std::mutex m;
+  for (auto seed : seeds) {
+    out[seed] = std::nullopt;
+    tasks.push_back([&, seed]() {
+      QuietObserver obs(stop);
+      dem::Packing p = dem::generate_packing(run_config(c, seed, std::nullopt), obs);
+      std::lock_guard<std::mutex> lock(m);
+      out[seed] = std::move(p);
+    });
+  }
+  run_parallel(tasks, jobs);
+  return out;
+}
+
+std::string today() {
+  const std::time_t t = std::time(nullptr);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%d", std::gmtime(&t));
+  return buf;
+}
+
+double wall_now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+}  // namespace
+
+// ---- The calibration ------------------------------------------------------------------------------------
+
+CalibrationResult calibrate(const CalibrationSpec &spec, const CalibrateOptions &opts) {
+  const double t0 = wall_now();
+  auto log = [&](const std::string &m) {
+    if (opts.log) opts.log(m + fmt(" [%.0f s]", wall_now() - t0));
+  };
+  const int jobs = opts.jobs > 0 ? opts.jobs : spec.jobs;
+  CalibrationResult res;
+
+  // Strength: packings once per seed (starting material), then the optimiser.
+  std::map<std::string, double> start;
+  for (const auto &p : spec.free)
+    for (const auto &k : p.keys) start[k] = material_value(spec.base, k);
+  std::vector<double> x0(spec.free.size());
+  Problem prob;
+  prob.n = spec.free.size();
+  for (std::size_t j = 0; j < prob.n; ++j) {
+    const FreeParameter &p = spec.free[j];
+    const double s = start.at(p.keys.front());
+    if (p.additive) {
+      x0[j] = s;
+      prob.lo.push_back(p.lo), prob.hi.push_back(p.hi);
+    } else {
+      x0[j] = 0;
+      // Bounds of every key of the group, as ln-factors of its start.
+      double lo = -std::log(1e3), hi = std::log(1e3);
+      for (const auto &k : p.keys) {
+        const double sk = start.at(k);
+        if (p.lo > 0) lo = std::max(lo, std::log(p.lo / sk));
+        if (std::isfinite(p.hi)) hi = std::min(hi, std::log(p.hi / sk));
+      }
+      prob.lo.push_back(lo), prob.hi.push_back(hi);
+    }
+    prob.fd_step.push_back(spec.jacobian_step);
+  }
+  Case current = spec.base;
+  if (!spec.free.empty()) {
+    log("calibrate: " + std::to_string(spec.seeds.size()) + " packings (genesis once per seed)");
+    const Packings packings = make_packings(spec.base, spec.seeds, jobs, opts.stop);
+    int evaluation = 0;
+    prob.residuals = [&](const std::vector<double> &x) {
+      const Case c = apply(spec.base, spec.free, start, x);
+      const StrengthOutcome o = evaluate_strength(spec, c, packings, jobs, opts.stop);
+      const std::vector<double> r = strength_residuals(spec, o);
+      log(fmt("calibrate: evaluation %.0f: ", ++evaluation) + describe_parameters(c, spec.free));
+      log("calibrate:   " + describe_strength(o) + "; " + describe_residuals(r));
+      return r;
+    };
+    prob.done = all_within;
+    const Solution sol = minimise(prob, x0, spec.max_evaluations, log);
+    res.evaluations = sol.evaluations;
+    current = apply(spec.base, spec.free, start, sol.x);
+    log("calibrate: best after " + std::to_string(sol.evaluations) +
+        " evaluations: " + describe_parameters(current, spec.free) + "; " + describe_residuals(sol.r));
+  }
+  // Confirmation with a fresh genesis of every seed.
+  Packings fresh;
+  for (auto seed : spec.seeds) fresh[seed] = std::nullopt;
+  res.strength = evaluate_strength(spec, current, fresh, jobs, opts.stop);
+  const std::vector<double> rc = strength_residuals(spec, res.strength);
+  res.strength_met = all_within(rc);
+  log("calibrate: confirmed with fresh genesis: " + describe_strength(res.strength) + "; " +
+      describe_residuals(rc) + (res.strength_met ? " (targets met)" : " (targets NOT met)"));
+  for (const auto &p : spec.free)
+    for (const auto &k : p.keys) res.values[k] = material_value(current, k);
+
+  // Creep: beta1 in closed form (rates scale exactly with it), the other PSC keys by the optimiser.
+  if (!spec.creep_levels.empty()) {
+    const double ucs = res.strength.ucs;
+    const Packings packings = make_packings(current, spec.creep_seeds, jobs, opts.stop);
+    const bool beta1_free =
+        std::find(spec.creep_free.begin(), spec.creep_free.end(), "psc.beta1") != spec.creep_free.end();
+    std::vector<FreeParameter> others;
+    for (const auto &k : spec.creep_free) {
+      if (k == "psc.beta1") continue;
+      FreeParameter p;
+      p.keys = {k};
+      const KeySpec *ks = material_key(k);
+      p.lo = std::max(ks->range.lo, 0.0), p.hi = ks->range.hi;
+      others.push_back(p);
+    }
+    std::map<std::string, double> cstart;
+    for (const auto &p : others)
+      cstart[p.keys.front()] = std::max(material_value(current, p.keys.front()), 1e-30);
+    const std::size_t nl = spec.creep_levels.size();
+    double beta1 = material_value(current, "psc.beta1");
+    const double beta1_base = beta1;
+    int evaluation = 0;
+    auto evaluate = [&](const Case &c) {
+      const std::size_t ns = spec.creep_seeds.size();
+      std::vector<CreepRun> runs(nl * ns);
+      std::vector<std::function<void()>> tasks;
+      for (std::size_t l = 0; l < nl; ++l)
+        for (std::size_t k = 0; k < ns; ++k)
+          tasks.push_back([&, l, k]() {
+            const auto seed = spec.creep_seeds[k];
+            runs[l * ns + k] = creep_run(c, seed, packings.at(seed), spec.creep_levels[l] * ucs, opts.stop);
+          });
+      run_parallel(tasks, jobs);
+      CreepOutcome o;
+      for (std::size_t l = 0; l < nl; ++l) {
+        std::vector<double> a, lat, tf;
+        int failed = 0;
+        for (std::size_t k = 0; k < ns; ++k) {
+          const CreepRun &u = runs[l * ns + k];
+          a.push_back(std::max(u.axial_rate, 1e-300)), lat.push_back(u.lateral_rate);
+          if (u.failed) tf.push_back(u.time_to_failure), ++failed;
+        }
+        // Rates span decades between seeds: geometric means.
+        double la = 0;
+        for (double v : a) la += std::log(v);
+        o.axial_rates.push_back(std::exp(la / ns));
+        o.lateral_rates.push_back(mean(lat));
+        o.times_to_failure.push_back(tf.empty() ? -1 : mean(tf));
+        o.failed.push_back(failed);
+      }
+      return o;
+    };
+    auto misfits = [&](const CreepOutcome &o) {
+      std::vector<double> d;
+      for (std::size_t l = 0; l < nl; ++l)
+        d.push_back(std::log(o.axial_rates[l] / spec.creep_axial_rates[l]) / std::log(spec.rate_factor));
+      return d;
+    };
+    // The closed-form beta1: the shift that zeroes the mean log misfit.
+    auto beta1_shift = [&](const std::vector<double> &d) {
+      return beta1_free ? std::exp(-mean(d) * std::log(spec.rate_factor)) : 1.0;
+    };
+    auto scaled = [](CreepOutcome o, double f) {
+      for (auto &v : o.axial_rates) v *= f;
+      for (auto &v : o.lateral_rates) v *= f;
+      for (auto &v : o.times_to_failure)
+        if (v > 0) v /= f;
+      return o;
+    };
+    Problem cp;
+    cp.n = others.size();
+    std::vector<double> cx0(cp.n, 0.0);
+    for (std::size_t j = 0; j < cp.n; ++j) {
+      const double s = cstart.at(others[j].keys.front());
+      cp.lo.push_back(others[j].lo > 0 ? std::log(others[j].lo / s) : -std::log(1e3));
+      cp.hi.push_back(std::isfinite(others[j].hi) ? std::log(others[j].hi / s) : std::log(1e3));
+      cp.lo.back() = std::max(cp.lo.back(), -std::log(10.0));
+      cp.hi.back() = std::min(cp.hi.back(), std::log(10.0));
+      cp.fd_step.push_back(spec.jacobian_step);
+    }
+    std::map<std::vector<double>, std::pair<CreepOutcome, double>> seen;  // x -> (outcome, beta1 shift)
+    cp.residuals = [&](const std::vector<double> &x) {
+      Case c = apply(current, others, cstart, x);
+      set_material_value(c, "psc.beta1", beta1);
+      const CreepOutcome o = evaluate(c);
+      const std::vector<double> d = misfits(o);
+      const double f = beta1_shift(d);
+      seen[x] = {o, f};
+      std::vector<double> r;
+      for (double v : d) r.push_back(v + std::log(f) / std::log(spec.rate_factor));
+      std::string line = fmt("calibrate: creep evaluation %.0f: ", ++evaluation) +
+                         describe_parameters(c, others) + fmt(" beta1 %.4g m/s ->", beta1) +
+                         fmt(" %.4g m/s;", round4(beta1 * f));
+      for (std::size_t l = 0; l < nl; ++l)
+        line += fmt(" %.0f%%: axial %.3g (target %.3g) lateral %.3g 1/s, failed %.0f;",
+                    100 * spec.creep_levels[l], o.axial_rates[l] * f, spec.creep_axial_rates[l],
+                    o.lateral_rates[l] * f, o.failed[l]);
+      log(line + " " + describe_residuals(r));
+      return r;
+    };
+    cp.done = all_within;
+    const Solution sol = minimise(cp, cx0, spec.creep_max_evaluations, log);
+    const auto &[outcome, shift] = seen.at(sol.x);
+    current = apply(current, others, cstart, sol.x);
+    const double beta1_evaluated = beta1;
+    beta1 = round4(beta1 * shift);
+    set_material_value(current, "psc.beta1", beta1);
+    // The rates at the written beta1, by the exact scaling.
+    res.creep = scaled(outcome, beta1 / beta1_evaluated);
+    res.creep_met = all_within(sol.r);
+    res.beta1_ratio = beta1 / beta1_base;
+    for (const auto &p : others) res.values[p.keys.front()] = material_value(current, p.keys.front());
+    res.values["psc.beta1"] = beta1;
+    std::string line =
+        "calibrate: creep: beta1 " + fmt("%.4g m/s (x%.4g of the start)", beta1, res.beta1_ratio);
+    for (std::size_t l = 0; l < nl; ++l)
+      line += fmt("; %.0f%%: axial %.3g lateral %.3g 1/s (lateral/axial %.2f)", 100 * spec.creep_levels[l],
+                  res.creep->axial_rates[l], res.creep->lateral_rates[l],
+                  res.creep->lateral_rates[l] / res.creep->axial_rates[l]);
+    log(line + (res.creep_met ? " (targets met)" : " (targets NOT met)"));
+  }
+  res.material = current;
+  res.wall_time = wall_now() - t0;
+  if (!opts.out.empty()) write_file_atomically(opts.out, calibrated_material_yaml(spec, res));
+  return res;
+}
+
+// ---- The material file ---------------------------------------------------------------------------------
+
+namespace {
+
+std::string pretty(double v, Dimension d) {
+  switch (d) {
+    case Dimension::Angle:
+      return fmt("%.4g deg", v / kDeg);
+    case Dimension::Stress:
+      return std::fabs(v) >= 1e9 ? fmt("%.4g GPa", v / 1e9) : fmt("%.4g MPa", v / 1e6);
+    case Dimension::Velocity:
+      return fmt("%.4g m/s", v);
+    case Dimension::StrainRate:
+      return fmt("%.4g 1/s", v);
+    case Dimension::Time:
+      return fmt("%.4g s", v);
+    default:
+      return fmt("%.4g", v);
+  }
+}
+
+void set_path(YAML::Node root, const std::string &path, const std::string &value) {
+  const auto dot = path.find('.');
+  if (dot == std::string::npos) {
+    root[path] = value;
+    return;
+  }
+  YAML::Node sub = root[path.substr(0, dot)];
+  sub[path.substr(dot + 1)] = value;
+}
+
+}  // namespace
+
+std::string calibrated_material_yaml(const CalibrationSpec &spec, const CalibrationResult &res) {
+  YAML::Node root;
+  const Case &base = spec.base;
+  if (!base.material_file.empty()) {
+    root = load_yaml_text(
+        read_input_file(base.material_file, base.material_file.string(), 1, "material", "material file"),
+        base.material_file.string());
+  }
+  root["name"] = spec.name;
+  // Every free key (and any started elsewhere) as the run had it.
+  for (const auto &[k, v] : res.values) set_path(root, k, pretty(v, material_key(k)->dimension));
+  for (const auto &p : spec.free)
+    for (const auto &k : p.keys)
+      set_path(root, k, pretty(material_value(res.material, k), material_key(k)->dimension));
+  // Start values of keys that were not free are part of the material too.
+  for (const auto &[k, v] : spec.start)
+    if (!res.values.count(k)) set_path(root, k, pretty(v, material_key(k)->dimension));
+  YAML::Node rec;
+  rec["tool"] = std::string("rockcreep ") + version() + " calibrate";
+  rec["date"] = today();
+  rec["calibration_file"] = spec.file.string();
+  rec["base_case"] = spec.base_case_file.string();
+  rec["specimen"] = fmt("%.4g x %.4g mm, resolution %.3g", base.dem.specimen.diameter * 1e3,
+                        base.dem.specimen.height * 1e3, base.dem.specimen.resolution_scale);
+  for (auto s : spec.seeds) rec["seeds"].push_back(s);
+  for (const auto &p : spec.free) rec["free"].push_back(p.name());
+  YAML::Node t = rec["targets"];
+  t["ucs"] = pretty(spec.ucs, Dimension::Stress);
+  t["youngs_modulus"] = pretty(spec.youngs_modulus, Dimension::Stress);
+  t["poisson_ratio"] = fmt("%.3g", spec.poisson_ratio);
+  t["friction_angle"] = pretty(spec.friction_angle, Dimension::Angle);
+  if (spec.tensile_share >= 0) t["tensile_crack_share"] = fmt("%.3g", spec.tensile_share);
+  const StrengthOutcome &o = res.strength;
+  YAML::Node r = rec["reached"];
+  r["ucs"] = fmt("%.2f MPa (sd %.2f)", o.ucs / 1e6, o.ucs_sd / 1e6);
+  r["youngs_modulus"] = fmt("%.2f GPa (sd %.2f)", o.youngs_modulus / 1e9, o.youngs_modulus_sd / 1e9);
+  r["poisson_ratio"] = fmt("%.3f (sd %.3f)", o.poisson_ratio, o.poisson_ratio_sd);
+  r["friction_angle"] = fmt("%.1f deg (sd %.1f)", o.friction_angle / kDeg, o.friction_angle_sd / kDeg);
+  r["cohesion"] = fmt("%.2f MPa", o.cohesion / 1e6);
+  r["tensile_crack_share"] = fmt("%.2f", o.tensile_share);
+  for (std::size_t i = 0; i < spec.confinements.size(); ++i)
+    r["triaxial_peaks"][fmt("%.4g MPa", spec.confinements[i] / 1e6)] = fmt("%.2f MPa", o.peaks[i] / 1e6);
+  rec["strength_targets_met"] = res.strength_met;
+  rec["evaluations"] = res.evaluations;
+  if (res.creep) {
+    YAML::Node c = rec["creep"];
+    for (std::size_t l = 0; l < spec.creep_levels.size(); ++l) {
+      YAML::Node row;
+      row["level"] = fmt("%.2f UCS", spec.creep_levels[l]);
+      row["target_axial_rate"] = pretty(spec.creep_axial_rates[l], Dimension::StrainRate);
+      row["axial_rate"] = pretty(res.creep->axial_rates[l], Dimension::StrainRate);
+      row["lateral_rate"] = pretty(res.creep->lateral_rates[l], Dimension::StrainRate);
+      row["lateral_to_axial"] = fmt("%.2f", res.creep->lateral_rates[l] / res.creep->axial_rates[l]);
+      row["time_to_failure"] = res.creep->times_to_failure[l] > 0
+                                   ? pretty(res.creep->times_to_failure[l], Dimension::Time)
+                                   : "none";
+      c["levels"].push_back(row);
+    }
+    for (auto s : spec.creep_seeds) c["seeds"].push_back(s);
+    c["beta1_relative_to_start"] = fmt("%.4g", res.beta1_ratio);
+    c["targets_met"] = res.creep_met;
+  }
+  rec["wall_time"] = fmt("%.0f s", res.wall_time);
+  root["calibration"] = rec;
+  YAML::Emitter e;
+  e << root;
+  return "# Written by `rockcreep calibrate " + spec.file.string() +
+         "`: the base material with the calibrated\n# micro-parameters; `calibration` records the targets, "
+         "the values reached (means over the seeds) and how.\n" +
+         std::string(e.c_str()) + "\n";
+}
+
+}  // namespace rockcreep::coupling

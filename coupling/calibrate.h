@@ -1,0 +1,130 @@
+// `rockcreep calibrate`: DEM micro-parameters to lab strength targets, then PSC parameters to creep
+// targets, written out as a material file.
+//
+// A calibration file names a base case (its specimen, material and solver settings; its protocol is
+// replaced), the packing seeds, the free micro-parameters and the targets:
+//
+//   name: xu2024_sandstone_calibrated
+//   base_case: ../cases/ucs.yaml
+//   seeds: [1, 2, 3]
+//   free: [[dem.contact_modulus, dem.bond_modulus], [dem.contact_kratio, dem.bond_kratio],
+//          [dem.bond_tensile_strength, dem.bond_shear_strength], dem.bond_friction_angle]
+//   start: {dem.bond_friction_angle: 40 deg}
+//   targets: {ucs: 47.27 MPa, youngs_modulus: 12.4 GPa, poisson_ratio: 0.29, friction_angle: 35 deg}
+//   confinements: [5 MPa, 10 MPa]
+//   creep: {levels: [0.7, 0.8, 0.9], axial_rates: [5.79e-9 1/s, 3.32e-8 1/s, 1.10e-7 1/s]}
+//
+// Strength step. A free parameter is one material key or a list of keys moved together by one factor (so
+// their ratio stays). Each evaluation runs, for every seed, a uniaxial test and one triaxial test per
+// confinement on that seed's packing (generated once, with the starting material) and takes means over
+// the seeds: UCS, E and nu at 50% of the peak, the friction angle of the Mohr-Coulomb line through the
+// mean peaks, and the tensile share of the cracks formed up to the uniaxial peak. Residuals are the
+// misses divided by their tolerances, so |r| <= 1 for every target is success.
+//
+// The optimiser is a trust-region Levenberg-Marquardt on those residuals with a Jacobian from one
+// forward difference per free parameter at the start and Broyden rank-one updates after every step; every
+// step costs one evaluation. Multiplicative keys (moduli, strengths, ratios) move in log space, angles in
+// radians. The same seeds in every evaluation make the objective deterministic, so differences measure
+// the parameters, not the packing. The result is confirmed with a fresh genesis of every seed (the values
+// reported as reached come from those runs).
+//
+// Creep step (optional): with the calibrated micro-parameters, creep at `levels` x the specimen's own UCS
+// (the confirmed mean) until failure; residuals log(rate/target)/log(rate_factor) on the secondary axial
+// rates. Creep time scales exactly as 1/beta1, so beta1 is solved in closed form for any beta2 (and
+// sigma_a, if free) and the optimiser works on the others, as the seed advises: sigma_a first, then beta1
+// and beta2.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "coupling/case.h"
+
+namespace rockcreep::coupling {
+
+struct FreeParameter {
+  std::vector<std::string> keys;  // material key paths moved together ("dem.bond_modulus")
+  bool additive = false;          // angles: x = value; otherwise x = ln(value / start)
+  double lo = 0, hi = 0;          // bounds on each key's value (SI)
+  std::string name() const;       // "dem.contact_modulus+dem.bond_modulus"
+};
+
+struct CalibrationSpec {
+  std::string name;
+  std::filesystem::path file;
+  std::filesystem::path base_case_file;
+  Case base;  // the base case, start overrides applied
+  std::vector<std::uint64_t> seeds;
+  std::vector<FreeParameter> free;
+  std::map<std::string, double> start;  // material keys the file's `start` sets (SI)
+  // Strength targets (SI; friction angle in rad). tensile_share < 0: not a target.
+  double ucs = 47.27e6, youngs_modulus = 12.4e9, poisson_ratio = 0.29, friction_angle = 0.6108652381980153;
+  double tensile_share = -1;
+  std::vector<double> confinements = {5e6, 10e6};
+  std::vector<std::pair<double, double>> triaxial_peaks;  // lab (sigma3, sigma1): the friction angle target
+  // Tolerances: ucs and youngs_modulus relative, the others absolute.
+  double tol_ucs = 0.02, tol_youngs_modulus = 0.03, tol_poisson_ratio = 0.02,
+         tol_friction_angle = 0.05235987755982988;
+  double tol_tensile_share = 0.05;
+  int max_evaluations = 24;
+  int jobs = 2;
+  double jacobian_step = 0.1;
+  double post_peak_fraction = 0.9;
+  // Creep targets.
+  std::vector<double> creep_levels;       // fractions of the specimen's UCS
+  std::vector<double> creep_axial_rates;  // 1/s, secondary axial rate at each level
+  std::vector<std::string> creep_free = {"psc.beta1", "psc.beta2"};
+  std::vector<std::uint64_t> creep_seeds;  // default: the first seed
+  double rate_factor = 2;                  // success: every rate within this factor
+  int creep_max_evaluations = 8;
+};
+
+// Reads a calibration file; throws CaseError naming file, line and key.
+CalibrationSpec load_calibration(const std::filesystem::path &file);
+
+// What one evaluation measured (means over seeds; spreads as sample standard deviations).
+struct StrengthOutcome {
+  double ucs = 0, youngs_modulus = 0, poisson_ratio = 0, friction_angle = 0, cohesion = 0;
+  double tensile_share = 0;
+  double ucs_sd = 0, youngs_modulus_sd = 0, poisson_ratio_sd = 0, friction_angle_sd = 0;
+  std::vector<double> peaks;  // mean peak axial stress per confinement
+  std::vector<double> seed_ucs, seed_youngs_modulus, seed_poisson_ratio, seed_friction_angle;
+};
+
+struct CreepOutcome {
+  std::vector<double> axial_rates, lateral_rates, times_to_failure;  // per level, means over seeds
+  std::vector<int> failed;                                           // seeds that failed, per level
+};
+
+struct CalibrationResult {
+  std::map<std::string, double> values;  // every free key's calibrated value (SI)
+  StrengthOutcome strength;              // confirmed with fresh genesis
+  bool strength_met = false;
+  int evaluations = 0;
+  std::optional<CreepOutcome> creep;
+  bool creep_met = false;
+  double beta1_ratio = 1;  // calibrated beta1 / the base material's
+  double wall_time = 0;    // s
+  Case material;           // the base case with the calibrated material
+};
+
+struct CalibrateOptions {
+  std::filesystem::path out;  // material file to write
+  int jobs = 0;               // 0: the spec's
+  std::function<void(const std::string &)> log;
+  const std::atomic<bool> *stop = nullptr;
+};
+
+// Runs the calibration and writes the material file (atomically) with a `calibration:` record.
+CalibrationResult calibrate(const CalibrationSpec &spec, const CalibrateOptions &options);
+
+// The material file text: the base material with the calibrated values and the record.
+std::string calibrated_material_yaml(const CalibrationSpec &spec, const CalibrationResult &result);
+
+}  // namespace rockcreep::coupling
