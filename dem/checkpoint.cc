@@ -168,8 +168,8 @@ void fields(IO &io, T &r,
 
 template <class IO, class T>
 void fields(IO &io, T &r, std::enable_if_t<std::is_same_v<std::remove_const_t<T>, Result>, int> = 0) {
-  io(r.status), io(r.balls), io(r.bonds_installed), io(r.floaters_removed), io(r.porosity),
-      io(r.coordination);
+  io(r.status), io(r.balls), io(r.bonds_installed), io(r.floaters_grown), io(r.floaters_removed);
+  io(r.floater_growth), io(r.porosity), io(r.porosity_interior), io(r.coordination), io(r.bond_coordination);
   io(r.timestep), io(r.peak_axial_stress), io(r.axial_strain_at_peak), io(r.confining_stress);
   io(r.youngs_modulus), io(r.poisson_ratio), io(r.time_to_failure), io(r.creep_steps);
   io(r.creep_mechanical_steps), io(r.min_axial_strain_rate), io(r.secondary_axial_strain_rate);
@@ -226,7 +226,7 @@ void fingerprint_fields(Writer &io, const Config &c) {
   if (s.packing) io(s.packing->centers), io(s.packing->radii);
   const Genesis &g = c.genesis;
   io(g.target_porosity), io(g.initial_radius_factor), io(g.isotropic_stress), io(g.isotropic_tolerance);
-  io(g.bond_gap_tolerance), io(g.min_contacts), io(g.max_steps);
+  io(g.bond_gap_tolerance), io(g.min_contacts), io(g.floaters), io(g.floater_max_growth), io(g.max_steps);
   const Solver &v = c.solver;
   io(v.timestep_safety), io(v.fixed_timestep), io(v.local_damping), io(v.density_scale), io(v.skin_factor);
   io(v.sample_interval), io(v.equilibrium_ratio), io(v.average_ratio), io(v.servo_gain);

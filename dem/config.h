@@ -51,6 +51,11 @@ struct Specimen {
   std::optional<Packing> packing;  // if set, genesis skips placement and compaction
 };
 
+// What genesis does with a floater (a ball with fewer than Genesis::min_contacts contacts, walls included).
+// Grow: raise its radius until it touches enough neighbours (Potyondy & Cundall 2004), and remove it only if
+// it still floats at Genesis::floater_max_growth x its own radius. Delete: remove it.
+enum class FloaterTreatment { Grow, Delete };
+
 // Specimen genesis after Potyondy & Cundall (2004).
 struct Genesis {
   double target_porosity = 0.36;       // sets the ball count: N = (1-n) V / mean ball volume
@@ -58,8 +63,10 @@ struct Genesis {
   double isotropic_stress = 0.5e6;     // Pa, locked-in stress installed by radius scaling (~1% UCS)
   double isotropic_tolerance = 0.1;    // relative tolerance on the installed isotropic stress
   double bond_gap_tolerance = 0.02;    // install a bond where the surface gap <= this x Rmin
-  int min_contacts = 3;                // balls with fewer contacts are floaters (removed)
-  int max_steps = 400000;              // cap on the genesis cycling
+  int min_contacts = 3;                // balls with fewer contacts (walls included) are floaters
+  FloaterTreatment floaters = FloaterTreatment::Grow;  // grown to contact, or removed
+  double floater_max_growth = 1.5;  // Grow: a floater's radius stays <= this x its radius before growing
+  int max_steps = 400000;           // cap on the genesis cycling
 };
 
 // Time stepping, damping and neighbour search.

@@ -122,6 +122,117 @@ double genesis_timestep(const Engine &e, const std::vector<double> &target, doub
   return safety * dt;
 }
 
+// Step 4, Delete: remove every floater; removing one can make another, so repeat (at most 10 passes).
+void delete_floaters(Engine &engine, const Genesis &g, GenesisReport &rep,
+                     const std::function<std::int64_t()> &budget_left) {
+  int removed = 0;
+  for (int pass = 0; pass < 10; ++pass) {
+    engine.compute_forces();
+    const auto c = engine.contacts_per_ball(true);
+    std::vector<std::uint8_t> remove(c.size(), 0);
+    int count = 0;
+    for (std::size_t b = 0; b < c.size(); ++b)
+      if (c[b] < g.min_contacts) remove[b] = 1, ++count;
+    if (count == 0) break;
+    engine.remove_balls(remove);
+    removed += count;
+  }
+  rep.floaters_removed += removed;
+  if (removed > 0)
+    engine.equilibrate(5e-3, std::min<std::int64_t>(5000, std::max<std::int64_t>(budget_left(), 100)), 200,
+                       50);
+}
+
+// Step 4, Grow (Potyondy & Cundall 2004): a floater's radius is raised in passes until it has min_contacts
+// contacts (walls included). In a pass each floater grows by at most kGrowthPerPass of its radius, and by no
+// more than it needs to reach its (min_contacts - contacts)-th nearest non-touching neighbour in the
+// Verlet list, or wall, plus the packing's mean contact overlap (so a new contact carries a force like the
+// others rather than a spike); then the packing equilibrates briefly (the grown ball settles in its cage
+// and may lose a contact, to grow again in the next pass). A floater that still floats at
+// floater_max_growth x its original radius is removed; removing it can make its neighbours floaters, which
+// then grow in turn. All of it is serial, in ball order: the specimen stays a function of the seed alone.
+void grow_floaters(Engine &engine, const Genesis &g, GenesisReport &rep,
+                   const std::function<std::int64_t()> &budget_left) {
+  constexpr double kGrowthPerPass = 0.02;
+  constexpr int kMaxPasses = 200;
+  const Balls &b = engine.balls();
+  const Walls &w = engine.walls();
+  // Radii before growth and whether a ball has grown, by stable id (ids index the placed packing).
+  std::int32_t max_id = 0;
+  for (auto id : b.id) max_id = std::max(max_id, id);
+  std::vector<double> r0(static_cast<std::size_t>(max_id) + 1, 0.0);
+  std::vector<std::uint8_t> grown(r0.size(), 0);
+  for (std::size_t i = 0; i < b.size(); ++i) r0[b.id[i]] = b.radius[i];
+
+  engine.compute_forces();
+  double overlap = 0.0;
+  int loaded = 0;
+  {
+    const Interactions &in = engine.interactions();
+    for (std::size_t k = 0; k < in.size(); ++k) {
+      const double o = b.radius[in.i[k]] + b.radius[in.j[k]] - norm(b.x[in.j[k]] - b.x[in.i[k]]);
+      if (o > 0.0) overlap += o, ++loaded;
+    }
+  }
+  // A ball grown to touch exactly would not count the contact (contacts are overlaps): keep a floor.
+  overlap = std::max(loaded > 0 ? overlap / loaded : 0.0, 1e-6 * engine.max_radius());
+
+  int pass = 0;
+  for (; pass < kMaxPasses && budget_left() > 0; ++pass) {
+    if (pass > 0) engine.compute_forces();
+    const std::vector<int> c = engine.contacts_per_ball(true);
+    const std::size_t n = c.size();
+    std::vector<std::uint8_t> floater(n, 0), remove(n, 0);
+    int floaters = 0, removals = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (c[i] >= g.min_contacts) continue;
+      floater[i] = 1, ++floaters;
+      if (b.radius[i] >= g.floater_max_growth * r0[b.id[i]] * (1.0 - 1e-12)) remove[i] = 1, ++removals;
+    }
+    if (floaters == 0) break;
+    // Gaps from each growing floater to its non-touching neighbours and to the vessel walls.
+    std::vector<std::vector<double>> gaps(n);
+    const Interactions &in = engine.interactions();
+    for (std::size_t k = 0; k < in.size(); ++k) {
+      const auto i = in.i[k], j = in.j[k];
+      if (!(floater[i] && !remove[i]) && !(floater[j] && !remove[j])) continue;
+      const double gap = norm(b.x[j] - b.x[i]) - b.radius[i] - b.radius[j];
+      if (gap <= 0.0) continue;
+      if (floater[i] && !remove[i]) gaps[i].push_back(gap);
+      if (floater[j] && !remove[j]) gaps[j].push_back(gap);
+    }
+    std::vector<std::pair<std::size_t, double>> growth;  // ball, new radius
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!floater[i] || remove[i]) continue;
+      const double r = b.radius[i], rho = std::hypot(b.x[i].x, b.x[i].y);
+      for (double gap : {b.x[i].z - w.bottom.z - r, w.top.z - b.x[i].z - r, w.lateral.radius - rho - r})
+        if (gap > 0.0) gaps[i].push_back(gap);
+      std::sort(gaps[i].begin(), gaps[i].end());
+      const std::size_t needed = static_cast<std::size_t>(g.min_contacts - c[i]);
+      double target = r * (1.0 + kGrowthPerPass);
+      if (gaps[i].size() >= needed) target = std::min(target, r + gaps[i][needed - 1] + overlap);
+      target = std::min(target, g.floater_max_growth * r0[b.id[i]]);
+      growth.emplace_back(i, target);
+    }
+    for (const auto &[i, r] : growth) {
+      engine.set_radius(i, r);
+      grown[b.id[i]] = 1;
+    }
+    if (removals > 0) {
+      engine.remove_balls(remove);
+      rep.floaters_removed += removals;
+    }
+    engine.equilibrate(1e-3, std::min<std::int64_t>(1000, std::max<std::int64_t>(budget_left(), 100)), 100,
+                       50);
+  }
+  // Out of passes or steps: whatever still floats goes, as with Delete.
+  if (pass == kMaxPasses || budget_left() <= 0) delete_floaters(engine, g, rep, budget_left);
+  double growth_sum = 0.0;
+  for (std::size_t i = 0; i < b.size(); ++i)
+    if (grown[b.id[i]]) growth_sum += b.radius[i] / r0[b.id[i]], ++rep.floaters_grown;
+  rep.floater_growth = rep.floaters_grown > 0 ? growth_sum / rep.floaters_grown : 1.0;
+}
+
 }  // namespace
 
 GenesisReport build_specimen(Engine &engine, const Config &cfg,
@@ -205,27 +316,23 @@ GenesisReport build_specimen(Engine &engine, const Config &cfg,
   log(fmt("genesis: isotropic stress %.4g MPa (target %.4g) after %.0f radius updates, radius scale %.5f",
           p / 1e6, sigma0 / 1e6, iterations, rep.radius_scale));
 
-  // Floaters: fewer than min_contacts contacts (walls included). Removing one can make another.
-  for (int pass = 0; pass < 10; ++pass) {
-    engine.compute_forces();
-    const auto c = engine.contacts_per_ball(true);
-    std::vector<std::uint8_t> remove(c.size(), 0);
-    int count = 0;
-    for (std::size_t b = 0; b < c.size(); ++b)
-      if (c[b] < g.min_contacts) remove[b] = 1, ++count;
-    if (count == 0) break;
-    engine.remove_balls(remove);
-    rep.floaters_removed += count;
+  if (g.floaters == FloaterTreatment::Grow) {
+    grow_floaters(engine, g, rep, budget_left);
+    log(fmt("genesis: %.0f floaters grown to %.0f contacts (mean radius x %.4f), %.0f removed",
+            rep.floaters_grown, g.min_contacts, rep.floater_growth, rep.floaters_removed) +
+        fmt(" (still floating at %.3g x their radius); mean wall stress %.4g MPa", g.floater_max_growth,
+            mean_wall_stress(engine) / 1e6));
+  } else {
+    delete_floaters(engine, g, rep, budget_left);
+    log("genesis: removed " + std::to_string(rep.floaters_removed) + " floaters (< " +
+        std::to_string(g.min_contacts) + " contacts)");
   }
-  if (rep.floaters_removed > 0)
-    engine.equilibrate(5e-3, std::min<std::int64_t>(5000, std::max<std::int64_t>(budget_left(), 100)), 200,
-                       50);
-  log("genesis: removed " + std::to_string(rep.floaters_removed) + " floaters (< " +
-      std::to_string(g.min_contacts) + " contacts)");
 
   double vb = 0.0;
   for (double r : engine.balls().radius) vb += 4.0 / 3.0 * kPi * r * r * r;
   rep.porosity = 1.0 - vb / (kPi * R * R * H);
+  const double rmax_nominal = m.radius_min * cfg.specimen.resolution_scale * m.radius_ratio;
+  rep.porosity_interior = interior_porosity(engine.balls(), R, H, 2.0 * rmax_nominal);
 
   engine.sort_spatially();
   engine.compute_forces();
@@ -233,11 +340,93 @@ GenesisReport build_specimen(Engine &engine, const Config &cfg,
   rep.coordination = engine.balls().size() ? 2.0 * contacts / engine.balls().size() : 0.0;
   if (install_bonds)
     rep.bonds = engine.install_bonds(g.bond_gap_tolerance * m.radius_min * cfg.specimen.resolution_scale);
+  rep.bond_coordination = engine.balls().size() ? 2.0 * rep.bonds / engine.balls().size() : 0.0;
   engine.set_friction(m.friction, m.platen_friction, m.lateral_wall_friction);
   rep.steps = engine.steps() - start_steps;
-  log(fmt("genesis: %.0f balls, porosity %.4f, coordination %.3f, %.0f bonds",
-          static_cast<double>(engine.balls().size()), rep.porosity, rep.coordination, rep.bonds));
+  log(fmt("genesis: %.0f balls, porosity %.4f (interior %.4f), coordination %.3f",
+          static_cast<double>(engine.balls().size()), rep.porosity, rep.porosity_interior, rep.coordination) +
+      fmt(", %.0f bonds (bond coordination %.3f)", rep.bonds, rep.bond_coordination));
   return rep;
+}
+
+// ---- Ball volume in a cylindrical region -------------------------------------------------------------
+
+namespace {
+
+// Area common to two discs of radii a and b whose centres are d apart.
+double disc_overlap_area(double a, double b, double d) {
+  if (a <= 0.0 || b <= 0.0 || d >= a + b) return 0.0;
+  if (d <= std::fabs(a - b)) return kPi * std::min(a, b) * std::min(a, b);
+  const double ca = std::clamp((d * d + a * a - b * b) / (2.0 * d * a), -1.0, 1.0);
+  const double cb = std::clamp((d * d + b * b - a * a) / (2.0 * d * b), -1.0, 1.0);
+  const double k = (-d + a + b) * (d + a - b) * (d - a + b) * (d + a + b);
+  return a * a * std::acos(ca) + b * b * std::acos(cb) - 0.5 * std::sqrt(std::max(k, 0.0));
+}
+
+// Nodes and weights of n-point Gauss-Legendre quadrature on [-1, 1] (Newton on the Legendre polynomial).
+struct GaussLegendre {
+  std::vector<double> x, w;
+  explicit GaussLegendre(int n) : x(n), w(n) {
+    for (int i = 0; i < n; ++i) {
+      double z = std::cos(kPi * (i + 0.75) / (n + 0.5)), dp = 0.0;
+      for (int it = 0; it < 100; ++it) {
+        double p0 = 1.0, p1 = 0.0;
+        for (int j = 1; j <= n; ++j) {
+          const double p2 = p1;
+          p1 = p0;
+          p0 = ((2.0 * j - 1.0) * z * p1 - (j - 1.0) * p2) / j;
+        }
+        dp = n * (z * p0 - p1) / (z * z - 1.0);
+        const double dz = p0 / dp;
+        z -= dz;
+        if (std::fabs(dz) < 1e-15) break;
+      }
+      x[i] = z;
+      w[i] = 2.0 / ((1.0 - z * z) * dp * dp);
+    }
+  }
+};
+
+}  // namespace
+
+double sphere_volume_in_cylinder(const Vec3 &c, double r, double radius, double z0, double z1) {
+  const double lo = std::max(c.z - r, z0), hi = std::min(c.z + r, z1);
+  if (!(hi > lo) || r <= 0.0 || radius <= 0.0) return 0.0;
+  const double d = std::hypot(c.x, c.y);
+  // The slice at height z is a disc of radius a(z) = sqrt(r^2 - (z - c.z)^2) at distance d from the axis.
+  // Its overlap with the cylinder's section changes form where a(z) = |radius - d| or radius + d: cut there,
+  // and integrate each smooth piece (split in four) with 16-point Gauss-Legendre.
+  std::vector<double> cuts{lo, hi};
+  for (double a : {std::fabs(radius - d), radius + d}) {
+    if (a >= r) continue;
+    const double h = std::sqrt(r * r - a * a);
+    for (double z : {c.z - h, c.z + h})
+      if (z > lo && z < hi) cuts.push_back(z);
+  }
+  std::sort(cuts.begin(), cuts.end());
+  static const GaussLegendre gl(16);
+  constexpr int kSplit = 4;
+  double v = 0.0;
+  for (std::size_t p = 0; p + 1 < cuts.size(); ++p) {
+    const double step = (cuts[p + 1] - cuts[p]) / kSplit;
+    for (int s = 0; s < kSplit; ++s) {
+      const double mid = cuts[p] + (s + 0.5) * step, half = 0.5 * step;
+      for (std::size_t q = 0; q < gl.x.size(); ++q) {
+        const double z = mid + half * gl.x[q], dz = z - c.z;
+        v += half * gl.w[q] * disc_overlap_area(std::sqrt(std::max(r * r - dz * dz, 0.0)), radius, d);
+      }
+    }
+  }
+  return v;
+}
+
+double interior_porosity(const Balls &balls, double R, double H, double shell) {
+  const double radius = R - shell, z0 = shell, z1 = H - shell;
+  if (radius <= 0.0 || z1 <= z0) return 0.0;
+  double v = 0.0;
+  for (std::size_t b = 0; b < balls.size(); ++b)
+    v += sphere_volume_in_cylinder(balls.x[b], balls.radius[b], radius, z0, z1);
+  return 1.0 - v / (kPi * radius * radius * (z1 - z0));
 }
 
 }  // namespace rockcreep::dem

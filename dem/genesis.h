@@ -2,7 +2,10 @@
 //   1. place N balls at random (no overlaps) at a fraction of their size, N from the target porosity;
 //   2. grow them to full size and cycle frictionless to a dense packing;
 //   3. install a low isotropic stress by scaling all radii together (the vessel keeps its size);
-//   4. remove floaters (balls with fewer than min_contacts contacts, walls included);
+//   4. floaters (balls with fewer than min_contacts contacts, walls included): grow each one in small
+//      radius increments, with a short equilibration after each, until it has min_contacts contacts, and
+//      remove those that still float at the growth cap (Genesis::floaters = Grow, the default); or remove
+//      them all (Delete);
 //   5. install parallel bonds wherever the surface gap <= bond_gap_tolerance x Rmin.
 // A user's packing (Specimen::packing) replaces steps 1-2.
 #pragma once
@@ -17,11 +20,18 @@
 namespace rockcreep::dem {
 
 struct GenesisReport {
-  int balls_placed = 0;
-  int floaters_removed = 0;
+  int balls_placed = 0;       // balls before step 4; the specimen has balls_placed - floaters_removed
+  int floaters_grown = 0;     // floaters that grew to min_contacts contacts (and stay)
+  int floaters_removed = 0;   // floaters removed (Delete: all of them; Grow: those still floating at the cap)
+  double floater_growth = 1;  // mean of final / original radius over the grown floaters (1 if none)
   int bonds = 0;
-  double porosity = 0;          // 1 - ball volume / vessel volume
-  double coordination = 0;      // mean ball-ball contacts per ball at bonding
+  double porosity = 0;           // 1 - ball volume / vessel volume (the whole specimen)
+  double porosity_interior = 0;  // the same in the interior cylinder (see interior_porosity)
+  // Coordination numbers at bonding, walls excluded. `coordination` = 2 x (ball-ball pairs that overlap,
+  // i.e. carry a normal force) / balls; `bond_coordination` = 2 x (bonds installed) / balls, which also
+  // counts the pairs within the bond gap tolerance that do not touch.
+  double coordination = 0;
+  double bond_coordination = 0;
   double radius_scale = 1;      // final radius / nominal radius (step 3)
   double isotropic_stress = 0;  // Pa, mean wall stress reached in step 3
   std::int64_t steps = 0;
@@ -31,6 +41,17 @@ struct GenesisReport {
 // zero friction until bonding. `log` receives progress lines.
 GenesisReport build_specimen(Engine &engine, const Config &config,
                              const std::function<void(const std::string &)> &log, bool install_bonds = true);
+
+// Volume of the part of a sphere (centre c, radius r) inside the cylinder {hypot(x, y) <= radius,
+// z0 <= z <= z1} (axis z). Integrates the exact area of each horizontal slice (circle-circle intersection)
+// over z by Gauss-Legendre quadrature on the pieces where that area is smooth; exact where the slice lies
+// wholly inside or outside, relative error far below 1e-6 elsewhere.
+double sphere_volume_in_cylinder(const Vec3 &c, double r, double radius, double z0, double z1);
+
+// Porosity of the specimen's interior: the cylinder of radius R - shell from z = shell to H - shell (axis z,
+// bottom at z = 0), ball volume cut exactly by its boundary (sphere_volume_in_cylinder). Genesis uses
+// shell = 2 x the material's Rmax, which leaves out the looser packing against the vessel walls.
+double interior_porosity(const Balls &balls, double R, double H, double shell);
 
 // Deterministic uniform [0,1) from a 64-bit generator (independent of the standard library's distributions).
 class Random {

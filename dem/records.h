@@ -68,10 +68,14 @@ struct Result {
   // Specimen
   int balls = 0;
   int bonds_installed = 0;
-  int floaters_removed = 0;
-  double porosity = 0;
-  double coordination = 0;  // mean contacts per ball at bonding
-  double timestep = 0;      // s
+  int floaters_grown = 0;        // floaters grown to contact in genesis (dem/genesis.h)
+  int floaters_removed = 0;      // floaters removed in genesis
+  double floater_growth = 1;     // mean final / original radius of the grown floaters
+  double porosity = 0;           // whole specimen: 1 - ball volume / cylinder volume
+  double porosity_interior = 0;  // interior cylinder, 2 Rmax in from the lateral surface and both ends
+  double coordination = 0;       // 2 x ball-ball contacts (overlapping pairs) / balls, at bonding
+  double bond_coordination = 0;  // 2 x bonds installed / balls
+  double timestep = 0;           // s
   // Compression
   double peak_axial_stress = 0;  // Pa (UCS for an unconfined test)
   double axial_strain_at_peak = 0;

@@ -238,9 +238,13 @@ class Simulation {
     const GenesisReport g = build_specimen(engine_, cfg_, [this](const std::string &m) { log(m); });
     result_.balls = static_cast<int>(engine_.balls().size());
     result_.bonds_installed = g.bonds;
+    result_.floaters_grown = g.floaters_grown;
     result_.floaters_removed = g.floaters_removed;
+    result_.floater_growth = g.floater_growth;
     result_.porosity = g.porosity;
+    result_.porosity_interior = g.porosity_interior;
     result_.coordination = g.coordination;
+    result_.bond_coordination = g.bond_coordination;
     const double dt = engine_.choose_timestep();
     result_.timestep = dt;
     log(format("time step %.4g s (critical estimate %.4g s x safety %.2f)", dt, engine_.critical_timestep(),
@@ -558,6 +562,8 @@ class Simulation {
   std::vector<Snapshot> snapshots_;     // every snapshot reported (checkpoints carry them)
   CreepLoopState hold_;                 // the creep loop of the hold in progress (run_hold runs on it)
   std::size_t hold_first_sample_ = 0;   // index in samples_ of the hold's first sample
+  std::size_t hold_equilibration_first_crack_ =
+      0;  // index in cracks_ where the hold's last equilibration began
   std::chrono::steady_clock::time_point start_, last_checkpoint_;
   double wall_before_ = 0;  // s of wall time of the sessions before the checkpoint this run resumed from
   int stage_ = 0;
@@ -634,6 +640,10 @@ void validate(const Config &c) {
           "in [0, 1]", g.bond_gap_tolerance);
   require(g.min_contacts >= 0 && g.min_contacts <= 12, "dem.genesis.min_contacts", "in [0, 12]",
           g.min_contacts);
+  require(g.floaters == FloaterTreatment::Grow || g.floaters == FloaterTreatment::Delete,
+          "dem.genesis.floaters", "grow (0) or delete (1)", static_cast<double>(g.floaters));
+  require(g.floater_max_growth >= 1 && g.floater_max_growth <= 3, "dem.genesis.floater_max_growth",
+          "in [1, 3]", g.floater_max_growth);
   require(g.max_steps > 0, "dem.genesis.max_steps", "> 0", g.max_steps);
   const Solver &v = c.solver;
   require(v.timestep_safety > 0 && v.timestep_safety <= 1, "dem.solver.timestep_safety", "in (0, 1]",

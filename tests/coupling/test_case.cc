@@ -439,6 +439,27 @@ TEST(coupling_CaseErrors, WrongType) {
   EXPECT_EQ(case_error(minimal_case("output: {snapshots: many}\n")).key(), "output.snapshots");
 }
 
+TEST(coupling_Case, GenesisFloatersGrowByDefaultOrAreDeleted) {
+  const Case grow = parse_case(minimal_case(), "x.yaml");
+  EXPECT_EQ(grow.dem.genesis.floaters, dem::FloaterTreatment::Grow);
+  const Case del =
+      parse_case(minimal_case("dem: {genesis: {floaters: delete, floater_max_growth: 1.2}}\n"), "x.yaml");
+  EXPECT_EQ(del.dem.genesis.floaters, dem::FloaterTreatment::Delete);
+  EXPECT_DOUBLE_EQ(del.dem.genesis.floater_max_growth, 1.2);
+  // The resolved case says which, and reads back the same.
+  const std::string resolved = resolved_yaml(del);
+  EXPECT_TRUE(contains(resolved, "floaters: delete")) << resolved;
+  EXPECT_EQ(parse_case(resolved, "x.yaml").dem.genesis.floaters, dem::FloaterTreatment::Delete);
+  EXPECT_TRUE(contains(resolved_yaml(grow), "floaters: grow"));
+  // A misspelled value names the key and the choices.
+  const CaseError e = case_error(minimal_case("dem: {genesis: {floaters: remove}}\n"));
+  EXPECT_EQ(e.key(), "dem.genesis.floaters");
+  EXPECT_TRUE(contains(e.message(), "grow")) << e.what();
+  EXPECT_TRUE(contains(e.message(), "delete")) << e.what();
+  EXPECT_EQ(case_error(minimal_case("dem: {genesis: {floater_max_growth: 5}}\n")).key(),
+            "dem.genesis.floater_max_growth");
+}
+
 TEST(coupling_CaseErrors, MissingRequiredValue) {
   const CaseError no_protocol = case_error("name: x\nmaterial: {reference_ucs: 40 MPa}\n");
   EXPECT_EQ(no_protocol.key(), "protocol");

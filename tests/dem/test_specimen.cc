@@ -77,6 +77,101 @@ TEST(Genesis, PackingIsDenseInsideTheVesselAndReportsItself) {
   EXPECT_FALSE(log.empty());
 }
 
+TEST(Genesis, FloatersGrowToContactOrAreRemovedAndTheCountsAddUp) {
+  for (FloaterTreatment t : {FloaterTreatment::Grow, FloaterTreatment::Delete}) {
+    Config cfg = small_config();
+    cfg.genesis.floaters = t;
+    Engine e(cfg.material, cfg.solver);
+    const GenesisReport r = build_specimen(e, cfg, [](const std::string &) {});
+    const char *name = t == FloaterTreatment::Grow ? "grow" : "delete";
+    std::printf(
+        "%s: %d placed, %d grown (mean radius x %.4f), %d removed; porosity %.4f, interior %.4f; "
+        "coordination %.3f, bond coordination %.3f\n",
+        name, r.balls_placed, r.floaters_grown, r.floater_growth, r.floaters_removed, r.porosity,
+        r.porosity_interior, r.coordination, r.bond_coordination);
+    EXPECT_EQ(static_cast<int>(e.balls().size()), r.balls_placed - r.floaters_removed) << name;
+    for (int k : e.contacts_per_ball(true)) EXPECT_GE(k, cfg.genesis.min_contacts) << name;
+    EXPECT_DOUBLE_EQ(r.bond_coordination, 2.0 * r.bonds / static_cast<double>(e.balls().size())) << name;
+    EXPECT_EQ(r.bonds, e.bond_count()) << name;
+    // Every touching pair is bonded, and so are the pairs within the gap tolerance that do not touch.
+    EXPECT_GE(r.bond_coordination, r.coordination) << name;
+    // The looser packing against the walls is left out of the interior.
+    EXPECT_LT(r.porosity_interior, r.porosity) << name;
+    EXPECT_GT(r.porosity_interior, 0.25) << name;
+    if (t == FloaterTreatment::Grow) {
+      EXPECT_GT(r.floaters_grown, 0);
+      EXPECT_GT(r.floater_growth, 1.0);
+      EXPECT_LE(r.floater_growth, cfg.genesis.floater_max_growth);
+    } else {
+      EXPECT_EQ(r.floaters_grown, 0);
+      EXPECT_EQ(r.floater_growth, 1.0);
+      EXPECT_GT(r.floaters_removed, 0);
+    }
+  }
+}
+
+TEST(Genesis, FloatersGrownTheSameOnOneAndTwoThreads) {
+  Config c1 = small_config(), c2 = small_config();
+  c2.solver.threads = 2;
+  Engine e1(c1.material, c1.solver), e2(c2.material, c2.solver);
+  const GenesisReport r1 = build_specimen(e1, c1, [](const std::string &) {});
+  const GenesisReport r2 = build_specimen(e2, c2, [](const std::string &) {});
+  EXPECT_EQ(r1.floaters_grown, r2.floaters_grown);
+  EXPECT_EQ(r1.floaters_removed, r2.floaters_removed);
+  EXPECT_EQ(r1.floater_growth, r2.floater_growth);
+  EXPECT_EQ(r1.porosity_interior, r2.porosity_interior);
+  ASSERT_EQ(e1.balls().size(), e2.balls().size());
+  for (std::size_t b = 0; b < e1.balls().size(); ++b) {
+    ASSERT_EQ(e1.balls().radius[b], e2.balls().radius[b]);
+    ASSERT_EQ(e1.balls().x[b].x, e2.balls().x[b].x);
+    ASSERT_EQ(e1.balls().x[b].z, e2.balls().x[b].z);
+  }
+}
+
+TEST(Genesis, SphereVolumeInsideACylinderMatchesKnownCases) {
+  const double r = 1e-3, v = 4.0 / 3.0 * kPi * r * r * r;
+  // Wholly inside, wholly outside.
+  EXPECT_NEAR(sphere_volume_in_cylinder({1e-3, 2e-3, 5e-3}, r, 10e-3, 0.0, 20e-3), v, 1e-12 * v);
+  EXPECT_EQ(sphere_volume_in_cylinder({0, 0, 25e-3}, r, 10e-3, 0.0, 20e-3), 0.0);
+  EXPECT_EQ(sphere_volume_in_cylinder({12e-3, 0, 5e-3}, r, 10e-3, 0.0, 20e-3), 0.0);
+  // Cut in half by an end plane; a cap of height h by the other: pi h^2 (3r - h) / 3.
+  EXPECT_NEAR(sphere_volume_in_cylinder({0, 0, 2e-3}, r, 10e-3, 2e-3, 20e-3), 0.5 * v, 1e-12 * v);
+  const double h = 0.3e-3;
+  EXPECT_NEAR(sphere_volume_in_cylinder({0, 0, 20e-3 - r + h}, r, 10e-3, 0.0, 20e-3),
+              v - kPi * h * h * (3 * r - h) / 3.0, 1e-12 * v);
+  // Coaxial with a narrower cylinder: the sphere less the ring outside, 4/3 pi (r^2 - a^2)^(3/2) outside.
+  const double a = 0.6e-3;
+  EXPECT_NEAR(sphere_volume_in_cylinder({0, 0, 5e-3}, r, a, 0.0, 20e-3),
+              v - 4.0 / 3.0 * kPi * std::pow(r * r - a * a, 1.5), 1e-9 * v);
+  // Centred on the lateral surface of a cylinder much wider than the ball: half, less a curvature term
+  // of order r / radius.
+  EXPECT_NEAR(sphere_volume_in_cylinder({1.0, 0, 5e-3}, r, 1.0, 0.0, 20e-3), 0.5 * v, 1e-3 * v);
+  // Cut by the lateral surface and an end plane at once: against a fixed-seed Monte-Carlo estimate
+  // (4e6 points in the cube around the ball: standard error ~ 3e-4 of the ball's volume).
+  const Vec3 c{4.6e-3, 0.5e-3, 0.4e-3};
+  const double radius = 5e-3, z0 = 0.0, z1 = 20e-3;
+  Random rng(11);
+  const int n = 4000000;
+  int inside = 0;
+  for (int k = 0; k < n; ++k) {
+    const Vec3 p{c.x + r * (2 * rng.uniform() - 1), c.y + r * (2 * rng.uniform() - 1),
+                 c.z + r * (2 * rng.uniform() - 1)};
+    if (norm2(p - c) <= r * r && std::hypot(p.x, p.y) <= radius && p.z >= z0 && p.z <= z1) ++inside;
+  }
+  const double mc = 8 * r * r * r * inside / static_cast<double>(n);
+  const double exact = sphere_volume_in_cylinder(c, r, radius, z0, z1);
+  EXPECT_NEAR(exact, mc, 2e-3 * v);
+  EXPECT_GT(exact, 0.1 * v);
+  EXPECT_LT(exact, 0.6 * v);
+  // The interior porosity of two balls: one inside, one cut in half by the interior's end.
+  Balls b;
+  b.x = {{0, 0, 10e-3}, {0, 0, 2e-3}};
+  b.radius = {r, r};
+  const double R = 6e-3, H = 20e-3, shell = 2e-3;
+  const double interior = kPi * (R - shell) * (R - shell) * (H - 2 * shell);
+  EXPECT_NEAR(interior_porosity(b, R, H, shell), 1.0 - 1.5 * v / interior, 1e-12);
+}
+
 TEST(Determinism, OneAndTwoThreadsGiveIdenticalStates) {
   // One bonded specimen, copied; each copy is crushed fast enough to break bonds, on 1 and on 2 threads.
   const Config cfg = small_config();
