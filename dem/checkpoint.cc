@@ -174,7 +174,9 @@ void fields(IO &io, T &r, std::enable_if_t<std::is_same_v<std::remove_const_t<T>
   io(r.youngs_modulus), io(r.poisson_ratio), io(r.time_to_failure), io(r.creep_steps);
   io(r.creep_mechanical_steps), io(r.min_axial_strain_rate), io(r.secondary_axial_strain_rate);
   io(r.min_lateral_strain_rate), io(r.secondary_lateral_strain_rate), io(r.crack_growth);
-  io(r.creep_cracks_before_collapse), io(r.cracks_tensile), io(r.cracks_shear);
+  io(r.creep_cracks_before_collapse), io(r.creep_cracks_tensile_before_collapse);
+  io(r.creep_cracks_shear_before_collapse), io(r.collapse_cracks_tensile), io(r.collapse_cracks_shear);
+  io(r.cracks_tensile), io(r.cracks_shear);
   io(r.steps), io(r.mechanical_time), io(r.wall_time);
 }
 

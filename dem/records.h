@@ -92,7 +92,12 @@ struct Result {
   // Crack growth of the hold that failed vs t/t_f = 0, 0.05, ..., 1 (dem/creep_rates.h); empty if none
   // failed. The point at 1 includes the collapse (the equilibration that did not converge).
   std::vector<CrackGrowthPoint> crack_growth;
-  std::int64_t creep_cracks_before_collapse = 0;  // cracks of that hold before the collapse
+  // Cracks of that hold (crack records of its stage) by when they formed: from the hold's start up to t_f,
+  // i.e. before the equilibration that did not converge (corrosion breaks of the last creep step
+  // included), and during that equilibration (the collapse). before + collapse = the hold's cracks, per mode.
+  std::int64_t creep_cracks_before_collapse = 0;  // tensile + shear before the collapse
+  std::int64_t creep_cracks_tensile_before_collapse = 0, creep_cracks_shear_before_collapse = 0;
+  std::int64_t collapse_cracks_tensile = 0, collapse_cracks_shear = 0;
   // Cracks
   std::int64_t cracks_tensile = 0, cracks_shear = 0;
   // Cost

@@ -499,6 +499,8 @@ class Simulation {
     // wall-time limit waits for one creep step of this session, so that every session gets on.
     const std::int64_t session_first_step = hold_.creep_steps;
     hooks.at_step_boundary = [this, session_first_step](const CreepLoopState &ls) {
+      // The next equilibration starts here: should it fail, the cracks from here on are the collapse's.
+      hold_equilibration_first_crack_ = cracks_.size();
       poll_stop(ls.creep_steps > session_first_step);
       if (stopped_ || checkpoint_due()) checkpoint(true);
     };
@@ -538,7 +540,8 @@ class Simulation {
       result_.time_to_failure = out.elapsed;
       result_.crack_growth =
           crack_growth(std::vector<HistorySample>(samples_.begin() + hold_first_sample_, samples_.end()),
-                       stage_, out.elapsed, 20, &result_.creep_cracks_before_collapse);
+                       stage_, out.elapsed, 20);
+      count_collapse_cracks();
     }
     result_.status = out.status;  // the run's status is that of its last hold
     log(std::string("hold done (") + to_string(out.status) +
@@ -546,6 +549,29 @@ class Simulation {
             "): creep time %.6g s, %.0f creep steps, %.0f mechanical steps, longest equilibration %.0f steps",
             out.elapsed, static_cast<double>(out.creep_steps), static_cast<double>(out.mechanical_steps),
             static_cast<double>(out.longest_equilibration)));
+  }
+
+  // Cracks of the hold stage_ that failed, by mode, before and during the collapse (Result says which).
+  void count_collapse_cracks() {
+    Result &r = result_;
+    r.creep_cracks_tensile_before_collapse = r.creep_cracks_shear_before_collapse = 0;
+    r.collapse_cracks_tensile = r.collapse_cracks_shear = 0;
+    for (std::size_t k = 0; k < cracks_.size(); ++k) {
+      if (cracks_[k].stage != stage_) continue;
+      const bool tensile = cracks_[k].mode == CrackMode::Tensile;
+      if (k < hold_equilibration_first_crack_)
+        ++(tensile ? r.creep_cracks_tensile_before_collapse : r.creep_cracks_shear_before_collapse);
+      else
+        ++(tensile ? r.collapse_cracks_tensile : r.collapse_cracks_shear);
+    }
+    r.creep_cracks_before_collapse =
+        r.creep_cracks_tensile_before_collapse + r.creep_cracks_shear_before_collapse;
+    log(format(
+        "cracks of the hold: %.0f tensile and %.0f shear up to t_f = %.6g s, then %.0f tensile and %.0f "
+        "shear in the collapse",
+        static_cast<double>(r.creep_cracks_tensile_before_collapse),
+        static_cast<double>(r.creep_cracks_shear_before_collapse), r.time_to_failure,
+        static_cast<double>(r.collapse_cracks_tensile), static_cast<double>(r.collapse_cracks_shear)));
   }
 
   void report() {

@@ -316,6 +316,28 @@ TEST(Creep, HoldAtHighStressCreepsAndCracksInCreepTime) {
       EXPECT_GT(creep_cracks, 0) << scheme;
       EXPECT_GT(res.time_to_failure, 0.0) << scheme;
     }
+    if (res.status == RunStatus::Failed) {
+      // The hold's cracks by mode, before and during the collapse, add up to the hold's records.
+      std::int64_t tensile = 0, shear = 0;
+      for (const auto &cr : r.cracks)
+        if (cr.stage == 1) ++(cr.mode == CrackMode::Tensile ? tensile : shear);
+      EXPECT_EQ(res.creep_cracks_tensile_before_collapse + res.collapse_cracks_tensile, tensile) << scheme;
+      EXPECT_EQ(res.creep_cracks_shear_before_collapse + res.collapse_cracks_shear, shear) << scheme;
+      EXPECT_EQ(res.creep_cracks_before_collapse,
+                res.creep_cracks_tensile_before_collapse + res.creep_cracks_shear_before_collapse)
+          << scheme;
+      EXPECT_GT(res.collapse_cracks_tensile + res.collapse_cracks_shear, 0) << scheme;
+      // Cracks before the collapse are older than t_f; the collapse's are at t_f (creep time stands still).
+      const double t_end = r.samples.back().creep_time;
+      int at_end = 0;
+      for (const auto &cr : r.cracks) at_end += cr.stage == 1 && cr.creep_time == t_end;
+      EXPECT_GE(at_end, res.collapse_cracks_tensile + res.collapse_cracks_shear) << scheme;
+      std::printf("%s: hold cracks %lld tensile + %lld shear before the collapse, %lld + %lld in it\n",
+                  scheme, static_cast<long long>(res.creep_cracks_tensile_before_collapse),
+                  static_cast<long long>(res.creep_cracks_shear_before_collapse),
+                  static_cast<long long>(res.collapse_cracks_tensile),
+                  static_cast<long long>(res.collapse_cracks_shear));
+    }
     tf[which++] = res.time_to_failure;
     EXPECT_NEAR(in_hold.front().axial_stress, 16e6, 0.02 * 16e6) << scheme;
   }
