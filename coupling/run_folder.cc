@@ -193,10 +193,14 @@ std::string summary_json(const RunSummary &s) {
     j.field("youngs_modulus_pa", r.youngs_modulus);
     j.field("poisson_ratio", r.poisson_ratio);
     j.field("porosity", r.porosity);
+    j.field("porosity_interior", r.porosity_interior);  // 2 Rmax in from the lateral surface and the ends
     j.field("balls", r.balls);
     j.field("bonds", r.bonds_installed);
+    j.field("floaters_grown", r.floaters_grown);
     j.field("floaters_removed", r.floaters_removed);
-    j.field("coordination", r.coordination);
+    j.field("floater_radius_growth", r.floater_growth);  // mean final / original radius of grown floaters
+    j.field("coordination", r.coordination);             // 2 x ball-ball contacts / balls, at bonding
+    j.field("bond_coordination", r.bond_coordination);   // 2 x bonds / balls
     j.field("timestep_s", r.timestep);
     j.field("cracks_tensile", r.cracks_tensile);
     j.field("cracks_shear", r.cracks_shear);
@@ -215,6 +219,10 @@ std::string summary_json(const RunSummary &s) {
     // Cracks of the hold that failed vs normalised creep time (seed Fig. 13); the last point includes
     // the collapse.
     j.field("creep_cracks_before_collapse", r.creep_cracks_before_collapse);
+    j.field("creep_cracks_tensile_before_collapse", r.creep_cracks_tensile_before_collapse);
+    j.field("creep_cracks_shear_before_collapse", r.creep_cracks_shear_before_collapse);
+    j.field("collapse_cracks_tensile", r.collapse_cracks_tensile);
+    j.field("collapse_cracks_shear", r.collapse_cracks_shear);
     j.key("crack_growth");
     j.begin_array();
     for (const auto &g : r.crack_growth) {

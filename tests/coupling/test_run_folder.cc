@@ -75,7 +75,17 @@ dem::Result fake_dem_run(const FakeDem &spec, dem::Observer &o) {
   r.balls = 321;
   r.bonds_installed = 1234;
   r.porosity = 0.36;
+  r.porosity_interior = 0.34;
   r.coordination = 5.5;
+  r.bond_coordination = 6.25;
+  r.floaters_grown = 12;
+  r.floaters_removed = 3;
+  r.floater_growth = 1.04;
+  r.creep_cracks_tensile_before_collapse = 7;
+  r.creep_cracks_shear_before_collapse = 2;
+  r.creep_cracks_before_collapse = 9;
+  r.collapse_cracks_tensile = 30;
+  r.collapse_cracks_shear = 11;
   r.peak_axial_stress = 47e6;
   r.youngs_modulus = 12e9;
   r.poisson_ratio = 0.25;
@@ -240,6 +250,13 @@ TEST(coupling_RunFolder, SummaryJsonHasHeadlineNumbersWithUnits) {
       "assert d['ucs_pa'] == 47e6 and d['youngs_modulus_pa'] == 12e9 and d['poisson_ratio'] == 0.25\n"
       "assert d['balls'] == 321 and d['bonds'] == 1234 and d['porosity'] == 0.36 and d['coordination'] == "
       "5.5\n"
+      "assert d['porosity_interior'] == 0.34 and d['bond_coordination'] == 6.25\n"
+      "assert d['floaters_grown'] == 12 and d['floaters_removed'] == 3 and d['floater_radius_growth'] == "
+      "1.04\n"
+      "assert d['creep_cracks_tensile_before_collapse'] == 7 and d['creep_cracks_shear_before_collapse'] == "
+      "2\n"
+      "assert d['creep_cracks_before_collapse'] == 9\n"
+      "assert d['collapse_cracks_tensile'] == 30 and d['collapse_cracks_shear'] == 11\n"
       "assert d['cracks_tensile'] + d['cracks_shear'] == 5 == d['cracks_total']\n"
       "assert d['time_to_failure_s'] is None and d['steps'] == 2000 and d['wall_time_s'] >= 0\n"
       "assert d['history_samples'] == 20 and d['snapshots'] == 2\n"

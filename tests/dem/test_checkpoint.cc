@@ -85,6 +85,19 @@ void expect_same_run(const Result &a, const Recorder &ra, const Result &b, const
   EXPECT_EQ(a.min_axial_strain_rate, b.min_axial_strain_rate);
   EXPECT_EQ(a.secondary_lateral_strain_rate, b.secondary_lateral_strain_rate);
   EXPECT_EQ(a.creep_cracks_before_collapse, b.creep_cracks_before_collapse);
+  EXPECT_EQ(a.creep_cracks_tensile_before_collapse, b.creep_cracks_tensile_before_collapse);
+  EXPECT_EQ(a.creep_cracks_shear_before_collapse, b.creep_cracks_shear_before_collapse);
+  EXPECT_EQ(a.collapse_cracks_tensile, b.collapse_cracks_tensile);
+  EXPECT_EQ(a.collapse_cracks_shear, b.collapse_cracks_shear);
+  // Genesis numbers come from the checkpoint's copy of the result in the resumed run.
+  EXPECT_EQ(a.balls, b.balls);
+  EXPECT_EQ(a.floaters_grown, b.floaters_grown);
+  EXPECT_EQ(a.floaters_removed, b.floaters_removed);
+  EXPECT_EQ(a.floater_growth, b.floater_growth);
+  EXPECT_EQ(a.porosity, b.porosity);
+  EXPECT_EQ(a.porosity_interior, b.porosity_interior);
+  EXPECT_EQ(a.coordination, b.coordination);
+  EXPECT_EQ(a.bond_coordination, b.bond_coordination);
   ASSERT_EQ(a.crack_growth.size(), b.crack_growth.size());
   for (std::size_t i = 0; i < a.crack_growth.size(); ++i)
     EXPECT_EQ(a.crack_growth[i].tensile + a.crack_growth[i].shear,
@@ -269,6 +282,10 @@ TEST(Checkpoint, FingerprintSeesResultsNotRunControl) {
   c = base, c.material.psc_beta2 = 18.6;
   EXPECT_NE(config_fingerprint(c), f);
   c = base, c.solver.creep_scheme = "reference";
+  EXPECT_NE(config_fingerprint(c), f);
+  c = base, c.genesis.floaters = FloaterTreatment::Delete;
+  EXPECT_NE(config_fingerprint(c), f);
+  c = base, c.genesis.floater_max_growth = 1.2;
   EXPECT_NE(config_fingerprint(c), f);
   c = base, c.protocol[0].target_axial_stress = 17e6;
   EXPECT_NE(config_fingerprint(c), f);
