@@ -44,8 +44,8 @@ GenesisReport build_specimen(Engine &engine, const Config &config,
 
 // Volume of the part of a sphere (centre c, radius r) inside the cylinder {hypot(x, y) <= radius,
 // z0 <= z <= z1} (axis z). Integrates the exact area of each horizontal slice (circle-circle intersection)
-// over z by Gauss-Legendre quadrature on the pieces where that area is smooth; exact where the slice lies
-// wholly inside or outside, relative error far below 1e-6 elsewhere.
+// over z by Gauss-Legendre quadrature on the pieces where that area is smooth: exact (to rounding) where
+// every slice lies wholly inside or outside, and within 1e-6 of the ball's volume where the boundary cuts it.
 double sphere_volume_in_cylinder(const Vec3 &c, double r, double radius, double z0, double z1);
 
 // Porosity of the specimen's interior: the cylinder of radius R - shell from z = shell to H - shell (axis z,
