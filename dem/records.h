@@ -68,10 +68,14 @@ struct Result {
   // Specimen
   int balls = 0;
   int bonds_installed = 0;
-  int floaters_removed = 0;
-  double porosity = 0;
-  double coordination = 0;  // mean contacts per ball at bonding
-  double timestep = 0;      // s
+  int floaters_grown = 0;        // floaters grown to contact in genesis (dem/genesis.h)
+  int floaters_removed = 0;      // floaters removed in genesis
+  double floater_growth = 1;     // mean final / original radius of the grown floaters
+  double porosity = 0;           // whole specimen: 1 - ball volume / cylinder volume
+  double porosity_interior = 0;  // interior cylinder, 2 Rmax in from the lateral surface and both ends
+  double coordination = 0;       // 2 x ball-ball contacts (overlapping pairs) / balls, at bonding
+  double bond_coordination = 0;  // 2 x bonds installed / balls
+  double timestep = 0;           // s
   // Compression
   double peak_axial_stress = 0;  // Pa (UCS for an unconfined test)
   double axial_strain_at_peak = 0;
@@ -88,7 +92,12 @@ struct Result {
   // Crack growth of the hold that failed vs t/t_f = 0, 0.05, ..., 1 (dem/creep_rates.h); empty if none
   // failed. The point at 1 includes the collapse (the equilibration that did not converge).
   std::vector<CrackGrowthPoint> crack_growth;
-  std::int64_t creep_cracks_before_collapse = 0;  // cracks of that hold before the collapse
+  // Cracks of that hold (crack records of its stage) by when they formed: from the hold's start up to t_f,
+  // i.e. before the equilibration that did not converge (corrosion breaks of the last creep step
+  // included), and during that equilibration (the collapse). before + collapse = the hold's cracks, per mode.
+  std::int64_t creep_cracks_before_collapse = 0;  // tensile + shear before the collapse
+  std::int64_t creep_cracks_tensile_before_collapse = 0, creep_cracks_shear_before_collapse = 0;
+  std::int64_t collapse_cracks_tensile = 0, collapse_cracks_shear = 0;
   // Cracks
   std::int64_t cracks_tensile = 0, cracks_shear = 0;
   // Cost

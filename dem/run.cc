@@ -231,9 +231,13 @@ class Simulation {
     const GenesisReport g = build_specimen(engine_, cfg_, [this](const std::string &m) { log(m); });
     result_.balls = static_cast<int>(engine_.balls().size());
     result_.bonds_installed = g.bonds;
+    result_.floaters_grown = g.floaters_grown;
     result_.floaters_removed = g.floaters_removed;
+    result_.floater_growth = g.floater_growth;
     result_.porosity = g.porosity;
+    result_.porosity_interior = g.porosity_interior;
     result_.coordination = g.coordination;
+    result_.bond_coordination = g.bond_coordination;
     const double dt = engine_.choose_timestep();
     result_.timestep = dt;
     log(format("time step %.4g s (critical estimate %.4g s x safety %.2f)", dt, engine_.critical_timestep(),
@@ -488,6 +492,8 @@ class Simulation {
     // wall-time limit waits for one creep step of this session, so that every session gets on.
     const std::int64_t session_first_step = hold_.creep_steps;
     hooks.at_step_boundary = [this, session_first_step](const CreepLoopState &ls) {
+      // The next equilibration starts here: should it fail, the cracks from here on are the collapse's.
+      hold_equilibration_first_crack_ = cracks_.size();
       poll_stop(ls.creep_steps > session_first_step);
       if (stopped_ || checkpoint_due()) checkpoint(true);
     };
@@ -527,7 +533,8 @@ class Simulation {
       result_.time_to_failure = out.elapsed;
       result_.crack_growth =
           crack_growth(std::vector<HistorySample>(samples_.begin() + hold_first_sample_, samples_.end()),
-                       stage_, out.elapsed, 20, &result_.creep_cracks_before_collapse);
+                       stage_, out.elapsed, 20);
+      count_collapse_cracks();
     }
     result_.status = out.status;  // the run's status is that of its last hold
     log(std::string("hold done (") + to_string(out.status) +
@@ -535,6 +542,29 @@ class Simulation {
             "): creep time %.6g s, %.0f creep steps, %.0f mechanical steps, longest equilibration %.0f steps",
             out.elapsed, static_cast<double>(out.creep_steps), static_cast<double>(out.mechanical_steps),
             static_cast<double>(out.longest_equilibration)));
+  }
+
+  // Cracks of the hold stage_ that failed, by mode, before and during the collapse (Result says which).
+  void count_collapse_cracks() {
+    Result &r = result_;
+    r.creep_cracks_tensile_before_collapse = r.creep_cracks_shear_before_collapse = 0;
+    r.collapse_cracks_tensile = r.collapse_cracks_shear = 0;
+    for (std::size_t k = 0; k < cracks_.size(); ++k) {
+      if (cracks_[k].stage != stage_) continue;
+      const bool tensile = cracks_[k].mode == CrackMode::Tensile;
+      if (k < hold_equilibration_first_crack_)
+        ++(tensile ? r.creep_cracks_tensile_before_collapse : r.creep_cracks_shear_before_collapse);
+      else
+        ++(tensile ? r.collapse_cracks_tensile : r.collapse_cracks_shear);
+    }
+    r.creep_cracks_before_collapse =
+        r.creep_cracks_tensile_before_collapse + r.creep_cracks_shear_before_collapse;
+    log(format(
+        "cracks of the hold: %.0f tensile and %.0f shear up to t_f = %.6g s, then %.0f tensile and %.0f "
+        "shear in the collapse",
+        static_cast<double>(r.creep_cracks_tensile_before_collapse),
+        static_cast<double>(r.creep_cracks_shear_before_collapse), r.time_to_failure,
+        static_cast<double>(r.collapse_cracks_tensile), static_cast<double>(r.collapse_cracks_shear)));
   }
 
   void report() {
@@ -551,6 +581,8 @@ class Simulation {
   std::vector<Snapshot> snapshots_;     // every snapshot reported (checkpoints carry them)
   CreepLoopState hold_;                 // the creep loop of the hold in progress (run_hold runs on it)
   std::size_t hold_first_sample_ = 0;   // index in samples_ of the hold's first sample
+  std::size_t hold_equilibration_first_crack_ =
+      0;  // index in cracks_ where the hold's last equilibration began
   std::chrono::steady_clock::time_point start_, last_checkpoint_;
   double wall_before_ = 0;  // s of wall time of the sessions before the checkpoint this run resumed from
   int stage_ = 0;
@@ -642,6 +674,10 @@ void validate(const Config &c) {
           "in [0, 1]", g.bond_gap_tolerance);
   require(g.min_contacts >= 0 && g.min_contacts <= 12, "dem.genesis.min_contacts", "in [0, 12]",
           g.min_contacts);
+  require(g.floaters == FloaterTreatment::Grow || g.floaters == FloaterTreatment::Delete,
+          "dem.genesis.floaters", "grow (0) or delete (1)", static_cast<double>(g.floaters));
+  require(g.floater_max_growth >= 1 && g.floater_max_growth <= 3, "dem.genesis.floater_max_growth",
+          "in [1, 3]", g.floater_max_growth);
   require(g.max_steps > 0, "dem.genesis.max_steps", "> 0", g.max_steps);
   require(g.contact_modulus > 0 && std::isfinite(g.contact_modulus), "dem.genesis.contact_modulus", "> 0 Pa",
           g.contact_modulus);
