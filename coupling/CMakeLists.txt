@@ -7,6 +7,7 @@ add_library(rockcreep_coupling
   cli.cc
   hdf5_table.cc
   json.cc
+  least_squares.cc
   packing.cc
   run_folder.cc
   runner.cc

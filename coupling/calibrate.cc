@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "coupling/atomic_file.h"
+#include "coupling/least_squares.h"
 #include "coupling/version.h"
 #include "dem/run.h"
 #include "validation/mohr_coulomb.h"
@@ -470,149 +471,6 @@ bool all_within(const std::vector<double> &r) {
   return std::all_of(r.begin(), r.end(), [](double x) { return std::fabs(x) <= 1.0; });
 }
 
-// Solves A x = b (n x n, row-major) by Gaussian elimination with partial pivoting; false if singular.
-bool solve_linear(std::vector<double> a, std::vector<double> b, std::vector<double> &x) {
-  const std::size_t n = b.size();
-  for (std::size_t c = 0; c < n; ++c) {
-    std::size_t p = c;
-    for (std::size_t r = c + 1; r < n; ++r)
-      if (std::fabs(a[r * n + c]) > std::fabs(a[p * n + c])) p = r;
-    if (std::fabs(a[p * n + c]) < 1e-300) return false;
-    if (p != c) {
-      for (std::size_t k = 0; k < n; ++k) std::swap(a[c * n + k], a[p * n + k]);
-      std::swap(b[c], b[p]);
-    }
-    for (std::size_t r = c + 1; r < n; ++r) {
-      const double f = a[r * n + c] / a[c * n + c];
-      for (std::size_t k = c; k < n; ++k) a[r * n + k] -= f * a[c * n + k];
-      b[r] -= f * b[c];
-    }
-  }
-  x.assign(n, 0.0);
-  for (std::size_t c = n; c-- > 0;) {
-    double s = b[c];
-    for (std::size_t k = c + 1; k < n; ++k) s -= a[c * n + k] * x[k];
-    x[c] = s / a[c * n + c];
-  }
-  return true;
-}
-
-// ---- Trust-region Levenberg-Marquardt with Broyden updates ----------------------------------------------
-
-struct Problem {
-  std::size_t n = 0;                                                          // parameters
-  std::vector<double> lo, hi;                                                 // bounds on x
-  std::vector<double> fd_step;                                                // forward-difference steps
-  std::function<std::vector<double>(const std::vector<double> &)> residuals;  // one evaluation each
-  std::function<bool(const std::vector<double> &)> done;                      // success test on residuals
-};
-
-struct Solution {
-  std::vector<double> x, r;
-  int evaluations = 0;
-};
-
-// The LM step for J dx ~ -r within |dx_j| <= radius (damping raised until it fits).
-std::vector<double> lm_step(const std::vector<std::vector<double>> &J, const std::vector<double> &r,
-                            std::size_t n, double radius) {
-  const std::size_t m = r.size();
-  std::vector<double> jtj(n * n, 0.0), jtr(n, 0.0);
-  for (std::size_t i = 0; i < m; ++i)
-    for (std::size_t a = 0; a < n; ++a) {
-      jtr[a] -= J[i][a] * r[i];
-      for (std::size_t b = 0; b < n; ++b) jtj[a * n + b] += J[i][a] * J[i][b];
-    }
-  double trace = 0;
-  for (std::size_t a = 0; a < n; ++a) trace += jtj[a * n + a];
-  double mu = 1e-9 * std::max(trace / n, 1e-12);
-  std::vector<double> dx;
-  for (int it = 0; it < 200; ++it, mu *= 3.0) {
-    std::vector<double> a = jtj;
-    for (std::size_t k = 0; k < n; ++k) a[k * n + k] += mu;
-    if (!solve_linear(a, jtr, dx)) continue;
-    double big = 0;
-    for (double v : dx) big = std::max(big, std::fabs(v));
-    if (big <= radius) return dx;
-  }
-  double big = 0;
-  for (double v : dx) big = std::max(big, std::fabs(v));
-  for (double &v : dx) v *= big > 0 ? radius / big : 0.0;
-  return dx;
-}
-
-Solution minimise(const Problem &p, std::vector<double> x, int max_evaluations,
-                  const std::function<void(const std::string &)> &log) {
-  Solution best;
-  auto clamp = [&](std::vector<double> v) {
-    for (std::size_t j = 0; j < p.n; ++j) v[j] = std::clamp(v[j], p.lo[j], p.hi[j]);
-    return v;
-  };
-  x = clamp(x);
-  std::vector<double> r = p.residuals(x);
-  ++best.evaluations;
-  best.x = x, best.r = r;
-  if (p.done(r) || p.n == 0) return best;
-  const std::size_t m = r.size();
-  std::vector<std::vector<double>> J(m, std::vector<double>(p.n, 0.0));
-  auto jacobian = [&]() {
-    for (std::size_t j = 0; j < p.n && best.evaluations < max_evaluations; ++j) {
-      std::vector<double> xj = x;
-      double h = p.fd_step[j];
-      if (xj[j] + h > p.hi[j]) h = -h;  // step back from an upper bound
-      xj[j] += h;
-      const std::vector<double> rj = p.residuals(xj);
-      ++best.evaluations;
-      for (std::size_t i = 0; i < m; ++i) J[i][j] = (rj[i] - r[i]) / h;
-      if (norm2(rj) < norm2(best.r)) best.x = xj, best.r = rj;
-      if (p.done(rj)) return true;
-    }
-    return false;
-  };
-  log("calibrate: Jacobian by forward differences (" + std::to_string(p.n) + " evaluations)");
-  if (jacobian()) return best;
-  double radius = 0.5;
-  int rejected = 0;
-  while (best.evaluations < max_evaluations && radius > 1e-3) {
-    std::vector<double> dx = lm_step(J, r, p.n, radius);
-    std::vector<double> xn = clamp(x);
-    for (std::size_t j = 0; j < p.n; ++j) xn[j] = std::clamp(x[j] + dx[j], p.lo[j], p.hi[j]);
-    for (std::size_t j = 0; j < p.n; ++j) dx[j] = xn[j] - x[j];
-    double dd = 0;
-    for (double v : dx) dd += v * v;
-    if (dd == 0) break;  // pinned at the bounds
-    // Predicted decrease, for the trust-region ratio.
-    std::vector<double> pred(m);
-    for (std::size_t i = 0; i < m; ++i) {
-      pred[i] = r[i];
-      for (std::size_t j = 0; j < p.n; ++j) pred[i] += J[i][j] * dx[j];
-    }
-    const std::vector<double> rn = p.residuals(xn);
-    ++best.evaluations;
-    // Broyden: J += (rn - r - J dx) dx^T / (dx^T dx).
-    for (std::size_t i = 0; i < m; ++i) {
-      const double miss = rn[i] - pred[i];
-      for (std::size_t j = 0; j < p.n; ++j) J[i][j] += miss * dx[j] / dd;
-    }
-    const double actual = norm2(r) - norm2(rn), predicted = norm2(r) - norm2(pred);
-    const double rho = predicted > 0 ? actual / predicted : -1;
-    if (actual > 0) {
-      x = xn, r = rn, rejected = 0;
-      if (norm2(r) < norm2(best.r)) best.x = x, best.r = r;
-      if (p.done(r)) break;
-      if (rho > 0.5) radius = std::min(1.0, 2 * radius);
-      if (rho < 0.25) radius *= 0.5;
-    } else {
-      radius *= 0.5;
-      if (++rejected == 2 && best.evaluations + static_cast<int>(p.n) < max_evaluations) {
-        log("calibrate: two steps rejected; the Jacobian is measured again at the best point");
-        rejected = 0;
-        if (jacobian()) break;
-      }
-    }
-  }
-  return best;
-}
-
 // ---- Parameters <-> material -----------------------------------------------------------------------------
 
 // Rounds to 4 significant digits: the values written to the material file are those evaluated.
@@ -709,7 +567,7 @@ CalibrationResult calibrate(const CalibrationSpec &spec, const CalibrateOptions 
   for (const auto &p : spec.free)
     for (const auto &k : p.keys) start[k] = material_value(spec.base, k);
   std::vector<double> x0(spec.free.size());
-  Problem prob;
+  LeastSquaresProblem prob;
   prob.n = spec.free.size();
   for (std::size_t j = 0; j < prob.n; ++j) {
     const FreeParameter &p = spec.free[j];
@@ -744,7 +602,7 @@ CalibrationResult calibrate(const CalibrationSpec &spec, const CalibrateOptions 
       return r;
     };
     prob.done = all_within;
-    const Solution sol = minimise(prob, x0, spec.max_evaluations, log);
+    const LeastSquaresSolution sol = minimise(prob, x0, spec.max_evaluations, log);
     res.evaluations = sol.evaluations;
     current = apply(spec.base, spec.free, start, sol.x);
     log("calibrate: best after " + std::to_string(sol.evaluations) +
@@ -830,7 +688,7 @@ CalibrationResult calibrate(const CalibrationSpec &spec, const CalibrateOptions 
         if (v > 0) v /= f;
       return o;
     };
-    Problem cp;
+    LeastSquaresProblem cp;
     cp.n = others.size();
     std::vector<double> cx0(cp.n, 0.0);
     for (std::size_t j = 0; j < cp.n; ++j) {
@@ -862,7 +720,7 @@ CalibrationResult calibrate(const CalibrationSpec &spec, const CalibrateOptions 
       return r;
     };
     cp.done = all_within;
-    const Solution sol = minimise(cp, cx0, spec.creep_max_evaluations, log);
+    const LeastSquaresSolution sol = minimise(cp, cx0, spec.creep_max_evaluations, log);
     const auto &[outcome, shift] = seen.at(sol.x);
     current = apply(current, others, cstart, sol.x);
     const double beta1_evaluated = beta1;

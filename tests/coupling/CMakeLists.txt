@@ -9,6 +9,8 @@ rockcreep_add_test(NAME test_coupling
     test_run_folder.cc
     test_cli.cc
     test_checkpoint.cc
+    test_calibrate.cc
+    test_least_squares.cc
   LIBS rockcreep_coupling
   TIMEOUT 120
 )

@@ -1,0 +1,37 @@
+// Bounded nonlinear least squares for expensive, derivative-free residuals (DEM calibration).
+//
+// Trust-region Levenberg-Marquardt: the Jacobian comes from one forward difference per parameter at the
+// start point and is kept up to date by Broyden's rank-one update after every step, so each step costs
+// one evaluation of the residuals. A step minimises |r + J dx|^2 + mu |dx|^2 with mu raised until every
+// |dx_j| fits the trust radius (0.5 at the start, at most 1); the radius doubles after a step that
+// achieved more than half the predicted decrease and halves after a poor or rejected one. Two rejected
+// steps in a row measure the Jacobian again at the current point. Parameters are clamped to their bounds.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace rockcreep::coupling {
+
+struct LeastSquaresProblem {
+  std::size_t n = 0;            // parameters
+  std::vector<double> lo, hi;   // bounds on each parameter
+  std::vector<double> fd_step;  // forward-difference step of each parameter
+  std::function<std::vector<double>(const std::vector<double> &)> residuals;  // one evaluation per call
+  std::function<bool(const std::vector<double> &)> done;                      // success test on residuals
+};
+
+struct LeastSquaresSolution {
+  std::vector<double> x, r;  // the best point evaluated and its residuals
+  int evaluations = 0;
+};
+
+// Minimises |residuals(x)|^2 from x0 with at most max_evaluations evaluations; stops early when done(r).
+LeastSquaresSolution minimise(const LeastSquaresProblem &problem, std::vector<double> x0, int max_evaluations,
+                              const std::function<void(const std::string &)> &log = {});
+
+// Solves A x = b (n x n, row-major) by Gaussian elimination with partial pivoting; false if singular.
+bool solve_linear(std::vector<double> a, std::vector<double> b, std::vector<double> &x);
+
+}  // namespace rockcreep::coupling

@@ -1,0 +1,90 @@
+// The bounded least-squares optimiser of `rockcreep calibrate` on problems with known answers.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "coupling/least_squares.h"
+
+using namespace rockcreep::coupling;
+
+namespace {
+LeastSquaresProblem problem(std::size_t n, double lo, double hi,
+                            std::function<std::vector<double>(const std::vector<double> &)> f, double tol) {
+  LeastSquaresProblem p;
+  p.n = n;
+  p.lo.assign(n, lo), p.hi.assign(n, hi), p.fd_step.assign(n, 1e-3);
+  p.residuals = std::move(f);
+  p.done = [tol](const std::vector<double> &r) {
+    for (double v : r)
+      if (std::fabs(v) > tol) return false;
+    return true;
+  };
+  return p;
+}
+}  // namespace
+
+TEST(coupling_LeastSquares, SolvesALinearSystem) {
+  std::vector<double> x;
+  ASSERT_TRUE(solve_linear({2, 1, 1, 3}, {3, 5}, x));
+  EXPECT_NEAR(x[0], 0.8, 1e-14);
+  EXPECT_NEAR(x[1], 1.4, 1e-14);
+  EXPECT_FALSE(solve_linear({1, 2, 2, 4}, {1, 2}, x));  // singular
+}
+
+TEST(coupling_LeastSquares, LinearResidualsTakeOneStepAfterTheJacobian) {
+  // r = A x - b, square and well conditioned: forward differences give the exact Jacobian, so the first
+  // step lands on the solution (if it fits the trust radius: the start is within 0.5 of it).
+  const auto p = problem(
+      2, -10, 10,
+      [](const std::vector<double> &x) {
+        return std::vector<double>{2 * x[0] + x[1] - 1.1, x[0] - x[1] + 0.4};
+      },
+      1e-9);
+  const auto s = minimise(p, {0.2, 0.3}, 20);
+  EXPECT_NEAR(s.x[0], 0.7 / 3, 1e-9);
+  EXPECT_NEAR(s.x[1], 1.1 - 1.4 / 3, 1e-9);
+  EXPECT_EQ(s.evaluations, 4);  // start, two differences, one step
+}
+
+TEST(coupling_LeastSquares, NonlinearRootsWithBroydenUpdates) {
+  // r = (x0^2 - 2, exp(x1) - 3): the root (sqrt 2, ln 3), from a start 1 away in each parameter.
+  const auto p = problem(
+      2, -5, 5,
+      [](const std::vector<double> &x) {
+        return std::vector<double>{x[0] * x[0] - 2, std::exp(x[1]) - 3};
+      },
+      1e-8);
+  const auto s = minimise(p, {0.5, 0.1}, 40);
+  EXPECT_NEAR(s.x[0], std::sqrt(2.0), 1e-6);
+  EXPECT_NEAR(s.x[1], std::log(3.0), 1e-6);
+  EXPECT_LT(s.evaluations, 40);
+}
+
+TEST(coupling_LeastSquares, MoreParametersThanTargetsAndBounds) {
+  // One target, two parameters: any x0 + x1 = 1 solves it; the damped step finds one. With x1 bounded
+  // at 0.2 and x0 at 0.3 the sum cannot pass 0.5: the best point sits on both bounds.
+  const auto f = [](const std::vector<double> &x) { return std::vector<double>{x[0] + x[1] - 1}; };
+  const auto s = minimise(problem(2, -3, 3, f, 1e-9), {0, 0}, 20);
+  EXPECT_NEAR(s.x[0] + s.x[1], 1.0, 1e-8);
+  auto bounded = problem(2, -3, 3, f, 1e-9);
+  bounded.hi = {0.3, 0.2};
+  const auto b = minimise(bounded, {0, 0}, 20);
+  EXPECT_NEAR(b.x[0], 0.3, 1e-12);
+  EXPECT_NEAR(b.x[1], 0.2, 1e-12);
+  EXPECT_NEAR(b.r[0], -0.5, 1e-12);
+}
+
+TEST(coupling_LeastSquares, StopsAtTheEvaluationBudgetWithTheBestPointSeen) {
+  int calls = 0;
+  const auto p = problem(
+      1, -10, 10,
+      [&](const std::vector<double> &x) {
+        ++calls;
+        return std::vector<double>{std::atan(x[0] - 3)};  // flat far away: slow progress
+      },
+      1e-12);
+  const auto s = minimise(p, {-9}, 5);
+  EXPECT_EQ(calls, 5);
+  EXPECT_EQ(s.evaluations, 5);
+  EXPECT_GT(s.x[0], -9);  // it moved towards the root
+}
