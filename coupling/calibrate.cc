@@ -587,6 +587,8 @@ CalibrationResult calibrate(const CalibrationSpec &spec, const CalibrateOptions 
       prob.lo.push_back(lo), prob.hi.push_back(hi);
     }
     prob.fd_step.push_back(spec.jacobian_step);
+    // A trust-region unit of 1 in ln (a factor e) and 0.25 rad (14 degrees) for angles.
+    prob.scale.push_back(p.additive ? 0.25 : 1.0);
   }
   Case current = spec.base;
   if (!spec.free.empty()) {
@@ -613,9 +615,12 @@ CalibrationResult calibrate(const CalibrationSpec &spec, const CalibrateOptions 
   for (auto seed : spec.seeds) fresh[seed] = std::nullopt;
   res.strength = evaluate_strength(spec, current, fresh, jobs, opts.stop);
   const std::vector<double> rc = strength_residuals(spec, res.strength);
+  res.strength_fitted = !spec.free.empty();
   res.strength_met = all_within(rc);
-  log("calibrate: confirmed with fresh genesis: " + describe_strength(res.strength) + "; " +
-      describe_residuals(rc) + (res.strength_met ? " (targets met)" : " (targets NOT met)"));
+  log("calibrate: " +
+      std::string(res.strength_fitted ? "confirmed with fresh genesis: " : "strength (nothing free): ") +
+      describe_strength(res.strength) + "; " + describe_residuals(rc) +
+      (res.strength_met ? " (targets met)" : " (targets NOT met)"));
   for (const auto &p : spec.free)
     for (const auto &k : p.keys) res.values[k] = material_value(current, k);
 
@@ -821,7 +826,16 @@ std::string calibrated_material_yaml(const CalibrationSpec &spec, const Calibrat
   r["tensile_crack_share"] = fmt("%.2f", o.tensile_share);
   for (std::size_t i = 0; i < spec.confinements.size(); ++i)
     r["triaxial_peaks"][fmt("%.4g MPa", spec.confinements[i] / 1e6)] = fmt("%.2f MPa", o.peaks[i] / 1e6);
-  rec["strength_targets_met"] = res.strength_met;
+  if (res.strength_fitted) rec["strength_targets_met"] = res.strength_met;
+  for (std::size_t k = 0; k < spec.seeds.size() && k < o.seed_ucs.size(); ++k) {
+    YAML::Node row;
+    row["seed"] = spec.seeds[k];
+    row["ucs"] = fmt("%.2f MPa", o.seed_ucs[k] / 1e6);
+    row["youngs_modulus"] = fmt("%.2f GPa", o.seed_youngs_modulus[k] / 1e9);
+    row["poisson_ratio"] = fmt("%.3f", o.seed_poisson_ratio[k]);
+    row["friction_angle"] = fmt("%.1f deg", o.seed_friction_angle[k] / kDeg);
+    rec["reached_per_seed"].push_back(row);
+  }
   rec["evaluations"] = res.evaluations;
   if (res.creep) {
     YAML::Node c = rec["creep"];

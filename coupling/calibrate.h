@@ -24,7 +24,7 @@
 // The optimiser is a trust-region Levenberg-Marquardt on those residuals with a Jacobian from one
 // forward difference per free parameter at the start and Broyden rank-one updates after every step; every
 // step costs one evaluation. Multiplicative keys (moduli, strengths, ratios) move in log space, angles in
-// radians. The same seeds in every evaluation make the objective deterministic, so differences measure
+// radians (a trust-region unit of 0.25 rad against 1 in ln). The same seeds in every evaluation make the objective deterministic, so differences measure
 // the parameters, not the packing. The result is confirmed with a fresh genesis of every seed (the values
 // reported as reached come from those runs).
 //
@@ -105,6 +105,7 @@ struct CreepOutcome {
 struct CalibrationResult {
   std::map<std::string, double> values;  // every free key's calibrated value (SI)
   StrengthOutcome strength;              // confirmed with fresh genesis
+  bool strength_fitted = false;          // false: no free micro-parameters (strength only measured)
   bool strength_met = false;
   int evaluations = 0;
   std::optional<CreepOutcome> creep;

@@ -300,7 +300,9 @@ int cmd_calibrate(const Parsed &p, std::ostream &err, const CliEnvironment &env)
     std::signal(SIGTERM, SIG_DFL);
   }
   err << "rockcreep: wrote " << opts.out.string() << " ("
-      << (r.strength_met ? "strength targets met" : "strength targets NOT met")
+      << (!r.strength_fitted ? "strength not fitted"
+          : r.strength_met   ? "strength targets met"
+                             : "strength targets NOT met")
       << (r.creep ? (r.creep_met ? ", creep targets met" : ", creep targets NOT met") : "") << ", "
       << r.evaluations << " evaluations, " << static_cast<long long>(r.wall_time) << " s)\n";
   return 0;

@@ -54,32 +54,37 @@ double norm2(const std::vector<double> &r) {
   return s;
 }
 
-// The LM step for J dx ~ -r within |dx_j| <= radius (damping raised until it fits).
+// The LM step for J dx ~ -r within |dx_j| <= radius x scale_j (damping raised until it fits), computed in
+// the scaled parameters dx_j / scale_j.
 std::vector<double> lm_step(const std::vector<std::vector<double>> &J, const std::vector<double> &r,
-                            std::size_t n, double radius) {
-  const std::size_t m = r.size();
+                            const std::vector<double> &scale, double radius) {
+  const std::size_t m = r.size(), n = scale.size();
   std::vector<double> jtj(n * n, 0.0), jtr(n, 0.0);
   for (std::size_t i = 0; i < m; ++i)
     for (std::size_t a = 0; a < n; ++a) {
-      jtr[a] -= J[i][a] * r[i];
-      for (std::size_t b = 0; b < n; ++b) jtj[a * n + b] += J[i][a] * J[i][b];
+      jtr[a] -= J[i][a] * scale[a] * r[i];
+      for (std::size_t b = 0; b < n; ++b) jtj[a * n + b] += J[i][a] * scale[a] * J[i][b] * scale[b];
     }
   double trace = 0;
   for (std::size_t a = 0; a < n; ++a) trace += jtj[a * n + a];
   double mu = 1e-9 * std::max(trace / n, 1e-12);
-  std::vector<double> dx;
-  for (int it = 0; it < 200; ++it, mu *= 3.0) {
+  std::vector<double> dy;
+  bool fits = false;
+  for (int it = 0; it < 200 && !fits; ++it, mu *= 3.0) {
     std::vector<double> a = jtj;
     for (std::size_t k = 0; k < n; ++k) a[k * n + k] += mu;
-    if (!solve_linear(a, jtr, dx)) continue;
+    if (!solve_linear(a, jtr, dy)) continue;
     double big = 0;
-    for (double v : dx) big = std::max(big, std::fabs(v));
-    if (big <= radius) return dx;
+    for (double v : dy) big = std::max(big, std::fabs(v));
+    fits = big <= radius;
   }
-  double big = 0;
-  for (double v : dx) big = std::max(big, std::fabs(v));
-  for (double &v : dx) v *= big > 0 ? radius / big : 0.0;
-  return dx;
+  if (!fits) {
+    double big = 0;
+    for (double v : dy) big = std::max(big, std::fabs(v));
+    for (double &v : dy) v *= big > 0 ? radius / big : 0.0;
+  }
+  for (std::size_t a = 0; a < n; ++a) dy[a] *= scale[a];
+  return dy;
 }
 
 }  // namespace
@@ -120,7 +125,8 @@ LeastSquaresSolution minimise(const LeastSquaresProblem &p, std::vector<double> 
   double radius = 0.5;
   int rejected = 0;
   while (best.evaluations < max_evaluations && radius > 1e-3) {
-    std::vector<double> dx = lm_step(J, r, p.n, radius);
+    std::vector<double> dx =
+        lm_step(J, r, p.scale.size() == p.n ? p.scale : std::vector<double>(p.n, 1.0), radius);
     std::vector<double> xn = clamp(x);
     for (std::size_t j = 0; j < p.n; ++j) xn[j] = std::clamp(x[j] + dx[j], p.lo[j], p.hi[j]);
     for (std::size_t j = 0; j < p.n; ++j) dx[j] = xn[j] - x[j];

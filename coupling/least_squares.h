@@ -2,9 +2,9 @@
 //
 // Trust-region Levenberg-Marquardt: the Jacobian comes from one forward difference per parameter at the
 // start point and is kept up to date by Broyden's rank-one update after every step, so each step costs
-// one evaluation of the residuals. A step minimises |r + J dx|^2 + mu |dx|^2 with mu raised until every
-// |dx_j| fits the trust radius (0.5 at the start, at most 1); the radius doubles after a step that
-// achieved more than half the predicted decrease and halves after a poor or rejected one. Two rejected
+// one evaluation of the residuals. A step minimises |r + J dx|^2 + mu |dx/scale|^2 with mu raised until
+// every |dx_j| fits the trust radius x scale_j (radius 0.5 at the start, at most 1); it doubles after a step
+// that achieved more than half the predicted decrease and halves after a poor or rejected one. Two rejected
 // steps in a row measure the Jacobian again at the current point. Parameters are clamped to their bounds.
 #pragma once
 
@@ -18,6 +18,7 @@ struct LeastSquaresProblem {
   std::size_t n = 0;            // parameters
   std::vector<double> lo, hi;   // bounds on each parameter
   std::vector<double> fd_step;  // forward-difference step of each parameter
+  std::vector<double> scale;    // trust-region unit of each parameter (empty: 1 for all)
   std::function<std::vector<double>(const std::vector<double> &)> residuals;  // one evaluation per call
   std::function<bool(const std::vector<double> &)> done;                      // success test on residuals
 };

@@ -88,3 +88,24 @@ TEST(coupling_LeastSquares, StopsAtTheEvaluationBudgetWithTheBestPointSeen) {
   EXPECT_EQ(s.evaluations, 5);
   EXPECT_GT(s.x[0], -9);  // it moved towards the root
 }
+
+TEST(coupling_LeastSquares, TrustRegionStepsAreMeasuredInEachParametersScale) {
+  // A linear target 2 away: with a unit of 0.1 for the parameter, the first step after the Jacobian may
+  // move it by at most 0.5 x 0.1 (the starting radius); the radius grows as the steps keep paying.
+  std::vector<double> seen;
+  auto p = problem(
+      1, -10, 10,
+      [&](const std::vector<double> &x) {
+        seen.push_back(x[0]);
+        return std::vector<double>{x[0] - 2};
+      },
+      1e-9);
+  p.scale = {0.1};
+  const auto s = minimise(p, {0}, 40);
+  ASSERT_GE(seen.size(), 4u);
+  // Start, forward difference, first step: within the radius, and not far inside it (the damping grows by
+  // factors of 3 until the step fits).
+  EXPECT_LE(seen[2], 0.05 + 1e-12);
+  EXPECT_GT(seen[2], 0.05 / 4);
+  EXPECT_NEAR(s.x[0], 2.0, 1e-9);
+}
