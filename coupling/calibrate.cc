@@ -57,6 +57,7 @@ const Table<CalibrationSpec> &calibration_table() {
     integer<CalibrationSpec>("optimizer.max_evaluations", Range::closed(1, 1000), kEngine, "strength evaluations (each runs every seed and test) before giving up", field(&CalibrationSpec::max_evaluations)),
     integer<CalibrationSpec>("optimizer.jobs", Range::closed(1, 256), kEngine, "DEM runs at a time, one thread each (`--jobs` overrides)", field(&CalibrationSpec::jobs)),
     number<CalibrationSpec>("optimizer.jacobian_step", Range::open(0, 1), kEngine, "forward-difference step: ln-factor for multiplicative parameters, rad for angles", field(&CalibrationSpec::jacobian_step)),
+    integer<CalibrationSpec>("optimizer.jacobian_seeds", Range::closed(0, 1000), kEngine, "the forward differences of the Jacobian run on the first N seeds only (0: all)", field(&CalibrationSpec::jacobian_seeds)),
     number<CalibrationSpec>("optimizer.post_peak_fraction", Range::open(0, 1), kEngine, "strength runs stop when the stress falls below this fraction of the peak", field(&CalibrationSpec::post_peak_fraction)),
     section<CalibrationSpec>("creep.levels", "list of numbers", kNone, "creep stress levels as fractions of the specimen's UCS (no creep step without them)"),
     section<CalibrationSpec>("creep.axial_rates", "list of strain rates", kNone, "target secondary axial creep rate at each level"),
@@ -399,8 +400,9 @@ double sample_sd(const std::vector<double> &v) {
 using Packings = std::map<std::uint64_t, std::optional<dem::Packing>>;
 
 StrengthOutcome evaluate_strength(const CalibrationSpec &spec, const Case &c, const Packings &packings,
-                                  int jobs, const std::atomic<bool> *stop) {
-  const std::size_t ns = spec.seeds.size(), nt = 1 + spec.confinements.size();
+                                  int jobs, const std::atomic<bool> *stop, std::size_t seed_count = 0) {
+  const std::size_t ns = seed_count > 0 ? std::min(seed_count, spec.seeds.size()) : spec.seeds.size();
+  const std::size_t nt = 1 + spec.confinements.size();
   std::vector<StrengthRun> runs(ns * nt);
   std::vector<std::function<void()>> tasks;
   // Longest first (triaxial), so the pool ends together.
@@ -594,31 +596,48 @@ CalibrationResult calibrate(const CalibrationSpec &spec, const CalibrateOptions 
   if (!spec.free.empty()) {
     log("calibrate: " + std::to_string(spec.seeds.size()) + " packings (genesis once per seed)");
     const Packings packings = make_packings(spec.base, spec.seeds, jobs, opts.stop);
-    int evaluation = 0;
+    int evaluation = 0, jacobian_evaluation = 0;
+    std::map<std::vector<double>, StrengthOutcome> outcomes;
     prob.residuals = [&](const std::vector<double> &x) {
       const Case c = apply(spec.base, spec.free, start, x);
       const StrengthOutcome o = evaluate_strength(spec, c, packings, jobs, opts.stop);
+      outcomes[x] = o;
       const std::vector<double> r = strength_residuals(spec, o);
       log(fmt("calibrate: evaluation %.0f: ", ++evaluation) + describe_parameters(c, spec.free));
       log("calibrate:   " + describe_strength(o) + "; " + describe_residuals(r));
       return r;
     };
+    if (spec.jacobian_seeds > 0 && static_cast<std::size_t>(spec.jacobian_seeds) < spec.seeds.size()) {
+      prob.jacobian_residuals = [&](const std::vector<double> &x) {
+        const Case c = apply(spec.base, spec.free, start, x);
+        const StrengthOutcome o = evaluate_strength(spec, c, packings, jobs, opts.stop, spec.jacobian_seeds);
+        const std::vector<double> r = strength_residuals(spec, o);
+        log(fmt("calibrate: difference %.0f", ++jacobian_evaluation) +
+            fmt(" (%.0f seeds): ", spec.jacobian_seeds) + describe_parameters(c, spec.free));
+        log("calibrate:   " + describe_strength(o) + "; " + describe_residuals(r));
+        return r;
+      };
+    }
     prob.done = all_within;
     const LeastSquaresSolution sol = minimise(prob, x0, spec.max_evaluations, log);
     res.evaluations = sol.evaluations;
+    res.jacobian_evaluations = sol.jacobian_evaluations;
     current = apply(spec.base, spec.free, start, sol.x);
-    log("calibrate: best after " + std::to_string(sol.evaluations) +
-        " evaluations: " + describe_parameters(current, spec.free) + "; " + describe_residuals(sol.r));
+    // Every evaluation builds the specimens a fresh run builds (genesis steps 1-2 do not depend on the
+    // micro-parameters, and the rest runs as in a fresh run), so the best evaluation is the result.
+    res.strength = outcomes.at(sol.x);
+  } else {
+    Packings fresh;
+    for (auto seed : spec.seeds) fresh[seed] = std::nullopt;
+    res.strength = evaluate_strength(spec, current, fresh, jobs, opts.stop);
   }
-  // Confirmation with a fresh genesis of every seed.
-  Packings fresh;
-  for (auto seed : spec.seeds) fresh[seed] = std::nullopt;
-  res.strength = evaluate_strength(spec, current, fresh, jobs, opts.stop);
   const std::vector<double> rc = strength_residuals(spec, res.strength);
   res.strength_fitted = !spec.free.empty();
   res.strength_met = all_within(rc);
   log("calibrate: " +
-      std::string(res.strength_fitted ? "confirmed with fresh genesis: " : "strength (nothing free): ") +
+      (res.strength_fitted ? "best after " + std::to_string(res.evaluations) +
+                                 " evaluations: " + describe_parameters(current, spec.free) + "; "
+                           : std::string("strength (nothing free): ")) +
       describe_strength(res.strength) + "; " + describe_residuals(rc) +
       (res.strength_met ? " (targets met)" : " (targets NOT met)"));
   for (const auto &p : spec.free)
@@ -837,6 +856,7 @@ std::string calibrated_material_yaml(const CalibrationSpec &spec, const Calibrat
     rec["reached_per_seed"].push_back(row);
   }
   rec["evaluations"] = res.evaluations;
+  rec["jacobian_evaluations"] = res.jacobian_evaluations;
   if (res.creep) {
     YAML::Node c = rec["creep"];
     for (std::size_t l = 0; l < spec.creep_levels.size(); ++l) {

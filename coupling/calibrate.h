@@ -16,20 +16,21 @@
 //
 // Strength step. A free parameter is one material key or a list of keys moved together by one factor (so
 // their ratio stays). Each evaluation runs, for every seed, a uniaxial test and one triaxial test per
-// confinement on that seed's packing (generated once, with the starting material) and takes means over
-// the seeds: UCS, E and nu at 50% of the peak, the friction angle of the Mohr-Coulomb line through the
-// mean peaks, and the tensile share of the cracks formed up to the uniaxial peak. Residuals are the
-// misses divided by their tolerances, so |r| <= 1 for every target is success.
+// confinement on that seed's packing (genesis steps 1-2, once: they do not depend on the micro-parameters,
+// so every evaluation builds the specimens a fresh run builds) and takes means over the seeds: UCS, E and
+// nu at 50% of the peak, the friction angle of the Mohr-Coulomb line through (0, UCS) and each seed's
+// peaks (mean over the seeds), and the tensile share of the cracks formed up to the uniaxial peak. Residuals
+// are the misses divided by their tolerances, so |r| <= 1 for every target is success.
 //
-// The optimiser is a trust-region Levenberg-Marquardt on those residuals with a Jacobian from one
-// forward difference per free parameter at the start and Broyden rank-one updates after every step; every
-// step costs one evaluation. Multiplicative keys (moduli, strengths, ratios) move in log space, angles in
-// radians (a trust-region unit of 0.25 rad against 1 in ln). The same seeds in every evaluation make the objective deterministic, so differences measure
-// the parameters, not the packing. The result is confirmed with a fresh genesis of every seed (the values
-// reported as reached come from those runs).
+// The optimiser (coupling/least_squares.h) is a trust-region Levenberg-Marquardt on those residuals with
+// a Jacobian from one forward difference per free parameter at the start (on the first
+// optimizer.jacobian_seeds seeds: the same seeds make differences smooth) and Broyden rank-one updates
+// after every step; every step costs one evaluation. Multiplicative keys (moduli, strengths, ratios) move
+// in log space, angles in radians (a trust-region unit of 0.25 rad against 1 in ln). The best
+// evaluation is the result.
 //
 // Creep step (optional): with the calibrated micro-parameters, creep at `levels` x the specimen's own UCS
-// (the confirmed mean) until failure; residuals log(rate/target)/log(rate_factor) on the secondary axial
+// (the calibrated mean) until failure; residuals log(rate/target)/log(rate_factor) on the secondary axial
 // rates. Creep time scales exactly as 1/beta1, so beta1 is solved in closed form for any beta2 (and
 // sigma_a, if free) and the optimiser works on the others, as the seed advises: sigma_a first, then beta1
 // and beta2.
@@ -75,6 +76,7 @@ struct CalibrationSpec {
   int max_evaluations = 24;
   int jobs = 2;
   double jacobian_step = 0.1;
+  int jacobian_seeds = 1;  // forward differences on the first N seeds (0: all)
   double post_peak_fraction = 0.9;
   // Creep targets.
   std::vector<double> creep_levels;       // fractions of the specimen's UCS
@@ -104,10 +106,11 @@ struct CreepOutcome {
 
 struct CalibrationResult {
   std::map<std::string, double> values;  // every free key's calibrated value (SI)
-  StrengthOutcome strength;              // confirmed with fresh genesis
+  StrengthOutcome strength;              // of the best evaluation
   bool strength_fitted = false;          // false: no free micro-parameters (strength only measured)
   bool strength_met = false;
-  int evaluations = 0;
+  int evaluations = 0;           // on every seed
+  int jacobian_evaluations = 0;  // forward differences on optimizer.jacobian_seeds seeds
   std::optional<CreepOutcome> creep;
   bool creep_met = false;
   double beta1_ratio = 1;  // calibrated beta1 / the base material's

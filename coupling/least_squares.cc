@@ -107,6 +107,20 @@ LeastSquaresSolution minimise(const LeastSquaresProblem &p, std::vector<double> 
   const std::size_t m = r.size();
   std::vector<std::vector<double>> J(m, std::vector<double>(p.n, 0.0));
   auto jacobian = [&]() {
+    if (p.jacobian_residuals) {  // differences of the cheaper residuals, about x
+      const std::vector<double> r0 = p.jacobian_residuals(x);
+      ++best.jacobian_evaluations;
+      for (std::size_t j = 0; j < p.n; ++j) {
+        std::vector<double> xj = x;
+        double h = p.fd_step[j];
+        if (xj[j] + h > p.hi[j]) h = -h;
+        xj[j] += h;
+        const std::vector<double> rj = p.jacobian_residuals(xj);
+        ++best.jacobian_evaluations;
+        for (std::size_t i = 0; i < m; ++i) J[i][j] = (rj[i] - r0[i]) / h;
+      }
+      return false;
+    }
     for (std::size_t j = 0; j < p.n && best.evaluations < max_evaluations; ++j) {
       std::vector<double> xj = x;
       double h = p.fd_step[j];
@@ -120,7 +134,8 @@ LeastSquaresSolution minimise(const LeastSquaresProblem &p, std::vector<double> 
     }
     return false;
   };
-  log("calibrate: Jacobian by forward differences (" + std::to_string(p.n) + " evaluations)");
+  log("calibrate: Jacobian by forward differences (" + std::to_string(p.n + (p.jacobian_residuals ? 1 : 0)) +
+      (p.jacobian_residuals ? " cheaper" : "") + " evaluations)");
   if (jacobian()) return best;
   double radius = 0.5;
   int rejected = 0;
@@ -156,7 +171,8 @@ LeastSquaresSolution minimise(const LeastSquaresProblem &p, std::vector<double> 
       if (rho < 0.25) radius *= 0.5;
     } else {
       radius *= 0.5;
-      if (++rejected == 2 && best.evaluations + static_cast<int>(p.n) < max_evaluations) {
+      const int cost = p.jacobian_residuals ? 0 : static_cast<int>(p.n);
+      if (++rejected == 2 && best.evaluations + cost < max_evaluations) {
         log("calibrate: two steps rejected; the Jacobian is measured again at the best point");
         rejected = 0;
         if (jacobian()) break;

@@ -21,11 +21,15 @@ struct LeastSquaresProblem {
   std::vector<double> scale;    // trust-region unit of each parameter (empty: 1 for all)
   std::function<std::vector<double>(const std::vector<double> &)> residuals;  // one evaluation per call
   std::function<bool(const std::vector<double> &)> done;                      // success test on residuals
+  // Optional: cheaper residuals of the same definition (e.g. fewer samples) for the forward differences,
+  // taken about the current point; they do not count as evaluations and never become the solution.
+  std::function<std::vector<double>(const std::vector<double> &)> jacobian_residuals;
 };
 
 struct LeastSquaresSolution {
   std::vector<double> x, r;  // the best point evaluated and its residuals
   int evaluations = 0;
+  int jacobian_evaluations = 0;  // of jacobian_residuals
 };
 
 // Minimises |residuals(x)|^2 from x0 with at most max_evaluations evaluations; stops early when done(r).

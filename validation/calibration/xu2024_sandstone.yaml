@@ -1,14 +1,14 @@
 # Calibration of the bonded-particle sandstone to the lab's dry 50 x 100 mm specimen (seed section 3.2:
 # UCS 47.27 MPa, E 12.4 GPa, nu 0.29) and a sandstone friction angle of 35 degrees, then of the PSC
 # parameters to the seed's secondary axial creep rates at 70/80/90% of UCS (seed section 4).
-#   rockcreep calibrate validation/calibration/xu2024_sandstone.yaml --out validation/materials/xu2024_sandstone_calibrated.yaml
+#   rockcreep calibrate validation/calibration/xu2024_sandstone.yaml --out validation/materials/xu2024_sandstone.yaml
 # Table 2 does not list the bond modulus, stiffness ratio or friction angle; they are free here, with the
 # contact's modulus and stiffness ratio tied to the bond's (PFC practice). The bond tensile strength and
 # cohesion are free apart, for the fifth target: the seed's tensile cracks dominate (section 4), so the
 # share of tensile cracks up to the uniaxial peak is held at 0.7 +- 0.1. The friction angle is that of the
 # line through the uniaxial peak and the peak at 10 MPa of confinement.
-name: xu2024_sandstone_calibrated
-base_case: ../cases/ucs.yaml
+name: xu2024_sandstone
+base_case: ucs_table2.yaml
 seeds: [1, 2, 3]
 free:
   - [dem.contact_modulus, dem.bond_modulus]
@@ -16,23 +16,25 @@ free:
   - dem.bond_tensile_strength
   - dem.bond_shear_strength
   - dem.bond_friction_angle
-start:                      # from single-key trials on Table 2 (DESIGN.md, DEM calibration notes)
-  dem.contact_modulus: 17.6 GPa
-  dem.bond_modulus: 17.6 GPa
-  dem.contact_kratio: 5
-  dem.bond_kratio: 5
-  dem.bond_tensile_strength: 45 MPa
-  dem.bond_shear_strength: 45 MPa
-  dem.bond_friction_angle: 40 deg
+start:                      # near the optimum: the best point of a calibration from Table 2 (moduli
+                            # 17.6 GPa, ratios 5, strengths 45/45 MPa, 40 deg; 9 evaluations) and a
+                            # secant step on its UCS and tensile share
+  dem.contact_modulus: 18.44 GPa
+  dem.bond_modulus: 18.44 GPa
+  dem.contact_kratio: 5.608
+  dem.bond_kratio: 5.608
+  dem.bond_tensile_strength: 37.5 MPa
+  dem.bond_shear_strength: 50 MPa
+  dem.bond_friction_angle: 60 deg
 targets: {ucs: 47.27 MPa, youngs_modulus: 12.4 GPa, poisson_ratio: 0.29, friction_angle: 35 deg,
           tensile_crack_share: 0.7}
 tolerances: {ucs: 0.02, youngs_modulus: 0.03, poisson_ratio: 0.02, friction_angle: 3 deg,
              tensile_crack_share: 0.1}
 confinements: [10 MPa]
-optimizer: {max_evaluations: 16, jobs: 2}
+optimizer: {max_evaluations: 5, jobs: 2, jacobian_seeds: 1}
 creep:
   levels: [0.7, 0.8, 0.9]
   axial_rates: [5.79e-9 1/s, 3.32e-8 1/s, 1.10e-7 1/s]   # seed section 4 (its DEM)
   free: [psc.beta1, psc.beta2]
   seeds: [1]
-  max_evaluations: 5
+  max_evaluations: 3

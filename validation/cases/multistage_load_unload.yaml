@@ -4,7 +4,7 @@
 name: multistage_load_unload
 engine: dem
 specimen: {diameter: 50 mm, height: 100 mm, seed: 1}
-material: ../materials/xu2024_sandstone_calibrated.yaml
+material: ../materials/xu2024_sandstone.yaml
 ucs: 44.31 MPa  # the default DEM specimen's own UCS (validation/cases/ucs.yaml, seed 1)
 protocol:
   - ramp: {axial_stress: 0.6 UCS}

@@ -4,7 +4,7 @@
 name: triaxial_creep_5_50
 engine: dem
 specimen: {diameter: 50 mm, height: 100 mm, seed: 1}
-material: ../materials/xu2024_sandstone_calibrated.yaml
+material: ../materials/xu2024_sandstone.yaml
 protocol:
   - confine: {pressure: 5 MPa}
   - ramp: {axial_stress: 50 MPa}

@@ -6,7 +6,7 @@ specimen:
   diameter: 20 mm
   height: 40 mm
   seed: 7
-material: ../../../validation/materials/xu2024_sandstone.yaml
+material: ../../../validation/materials/xu2024_sandstone_table2.yaml
 protocol:
   - ramp: {axial_stress: 16 MPa, rate: 1 MPa/s}
   - hold: {until: failure, max_duration: 1e12 s}

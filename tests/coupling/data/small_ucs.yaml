@@ -6,7 +6,7 @@ specimen:
   height: 40 mm
   resolution: 1
   seed: 7
-material: ../../../validation/materials/xu2024_sandstone.yaml
+material: ../../../validation/materials/xu2024_sandstone_table2.yaml
 protocol:
   - ramp: {axial_strain_rate: 0.5 1/s, post_peak_fraction: 0.7}
 dem:

@@ -2,7 +2,7 @@
 name: tiny_fem
 engine: fem
 specimen: {diameter: 50 mm, height: 100 mm}
-material: ../../../validation/materials/xu2024_sandstone.yaml
+material: ../../../validation/materials/xu2024_sandstone_table2.yaml
 protocol:
   - ramp: {axial_stress: 0.7 UCS, rate: 1 MPa/s}
   - hold: {duration: 1 h}

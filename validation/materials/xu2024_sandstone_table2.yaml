@@ -1,12 +1,7 @@
-# Dry sandstone of the reference study with the PSC rate constant beta1 calibrated for rockcreep's DEM.
-# Everything but beta1 is xu2024_sandstone.yaml (keep the two in step). With the seed's beta1 = 8e-15
-# m/s the default DEM specimen (seed 1) creeps ~1.8e4 times slower than the seed's PFC model: secondary
-# axial rates 3.2e-13, 1.25e-12, 8.9e-12 1/s at 70/80/90% of UCS against the seed's 5.79e-9, 3.32e-8,
-# 1.10e-7 1/s (our bonds carry lower stresses than PFC's at the same UCS). In the PSC loop creep time
-# scales exactly as 1/beta1 (the mechanical equilibria do not depend on it), so beta1 x 1.81e4 (the
-# geometric mean of the three ratios) gives the seed's rates within a factor 1.5 at all three levels;
-# beta2 = 18.5 already gives the seed's stress sensitivity (x 28 from 70 to 90% UCS against x 19).
-name: xu2024_sandstone_calibrated
+# Dry sandstone of the reference study (Xu et al. 2024, ../../shared/seed): seed Table 2 micro-parameters
+# (validation/data/seed/table2_micro_parameters.csv), PSC values of seed section 3.3, lab UCS/E/nu.
+# `rockcreep case-keys` documents every key.
+name: xu2024_sandstone_table2
 reference_ucs: 47.27 MPa          # lab UCS, dry 50 x 100 mm (seed section 3.2)
 density: 2650 kg/m^3
 
@@ -24,8 +19,8 @@ dem:
   bond_tensile_strength: 55 MPa   # Table 2
   bond_shear_strength: 30 MPa     # Table 2
 
-psc:                              # seed Eq. 5; beta2 and sigma_a of seed section 3.3
-  beta1: 1.45e-10 m/s            # seed 8e-15 x 1.81e4 (header)
+psc:                              # seed Eq. 5, calibrated in seed section 3.3
+  beta1: 8e-15 m/s
   beta2: 18.5
   activation_stress: 10 MPa
 
