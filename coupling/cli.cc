@@ -235,6 +235,28 @@ int cmd_check(const Parsed &p, std::ostream &out, std::ostream &err, const CliEn
   return 0;
 }
 
+// SIGINT/SIGTERM set stop_flag() while it lives (when the environment asks for handlers); the defaults
+// come back when it goes, also on an exception.
+class StopSignals {
+ public:
+  explicit StopSignals(bool install) : installed_(install) {
+    stop_flag().store(false);
+    if (!installed_) return;
+    std::signal(SIGINT, on_stop_signal);
+    std::signal(SIGTERM, on_stop_signal);
+  }
+  ~StopSignals() {
+    if (!installed_) return;
+    std::signal(SIGINT, SIG_DFL);
+    std::signal(SIGTERM, SIG_DFL);
+  }
+  StopSignals(const StopSignals &) = delete;
+  StopSignals &operator=(const StopSignals &) = delete;
+
+ private:
+  bool installed_;
+};
+
 int cmd_run(const Parsed &p, std::ostream &err, const CliEnvironment &env) {
   Case c = load_with_overrides(p);
   if (!p.values.count("--out")) throw UsageError("run: --out DIR is required (see rockcreep run --help)");
@@ -244,15 +266,10 @@ int cmd_run(const Parsed &p, std::ostream &err, const CliEnvironment &env) {
   opts.resume = p.flags.count("--resume") > 0;
   opts.progress = [&err](const std::string &m) { err << "rockcreep: " << m << "\n" << std::flush; };
   opts.stop = &stop_flag();
-  stop_flag().store(false);
-  if (env.install_signal_handlers) {
-    std::signal(SIGINT, on_stop_signal);
-    std::signal(SIGTERM, on_stop_signal);
-  }
-  const RunOutcome outcome = run_case(c, env.engines, opts);
-  if (env.install_signal_handlers) {
-    std::signal(SIGINT, SIG_DFL);
-    std::signal(SIGTERM, SIG_DFL);
+  RunOutcome outcome;
+  {
+    const StopSignals signals(env.install_signal_handlers);
+    outcome = run_case(c, env.engines, opts);
   }
   if (outcome.exit_status != 0) {
     err << "rockcreep: run " << outcome.summary.status
@@ -289,15 +306,10 @@ int cmd_calibrate(const Parsed &p, std::ostream &err, const CliEnvironment &env)
   }
   opts.log = [&err](const std::string &m) { err << "rockcreep: " << m << "\n" << std::flush; };
   opts.stop = &stop_flag();
-  stop_flag().store(false);
-  if (env.install_signal_handlers) {
-    std::signal(SIGINT, on_stop_signal);
-    std::signal(SIGTERM, on_stop_signal);
-  }
-  const CalibrationResult r = calibrate(spec, opts);
-  if (env.install_signal_handlers) {
-    std::signal(SIGINT, SIG_DFL);
-    std::signal(SIGTERM, SIG_DFL);
+  CalibrationResult r;
+  {
+    const StopSignals signals(env.install_signal_handlers);
+    r = calibrate(spec, opts);
   }
   err << "rockcreep: wrote " << opts.out.string() << " ("
       << (!r.strength_fitted ? "strength not fitted"

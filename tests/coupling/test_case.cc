@@ -6,6 +6,7 @@
 #include <set>
 #include <sstream>
 
+#include "coupling/calibrate.h"
 #include "coupling/case.h"
 #include "test_util.h"
 
@@ -52,9 +53,9 @@ std::map<std::string, double> seed_table2() {
 TEST(coupling_CaseFiles, MaterialMatchesSeedTable2) {
   const std::map<std::string, double> t = seed_table2();
   ASSERT_GE(t.size(), 11u);
-  const Case c = load_case(source_dir() / "validation/cases/ucs.yaml");
+  const Case c = load_case(source_dir() / "validation/calibration/ucs_table2.yaml");
   const dem::Material &m = c.dem.material;
-  EXPECT_EQ(c.material_name, "xu2024_sandstone");
+  EXPECT_EQ(c.material_name, "xu2024_sandstone_table2");
   EXPECT_DOUBLE_EQ(m.radius_min, t.at("min_particle_radius"));
   EXPECT_DOUBLE_EQ(m.radius_ratio, t.at("max_to_min_radius_ratio"));
   EXPECT_DOUBLE_EQ(m.contact_modulus, t.at("particle_effective_modulus_Ec"));
@@ -103,18 +104,22 @@ TEST(coupling_CaseFiles, TriaxialCasesConfineThenRampWithPressureKept) {
   }
 }
 
+// The UCS the creep cases refer to: the calibrated default material's, the mean over its calibration seeds
+// (validation/materials/xu2024_sandstone.yaml, calibration.reached.ucs).
+constexpr double kDefaultSpecimenUcs = KDEFAULTUCS;
+
 TEST(coupling_CaseFiles, CreepUniaxialCasesHoldAtFractionsOfTheDemSpecimensUcs) {
   for (int p : {50, 60, 70, 75, 80, 85, 90}) {
     const Case c =
         load_case(source_dir() / ("validation/cases/creep_uniaxial_" + std::to_string(p) + ".yaml"));
-    EXPECT_DOUBLE_EQ(c.ucs, 44.31e6) << p;
+    EXPECT_DOUBLE_EQ(c.ucs, kDefaultSpecimenUcs) << p;
     EXPECT_DOUBLE_EQ(c.dem.material.reference_ucs, 47.27e6) << "the material keeps the lab UCS";
     ASSERT_EQ(c.dem.protocol.size(), 2u) << p;
     EXPECT_EQ(c.dem.protocol[0].kind, dem::StageKind::LoadStress);
-    EXPECT_NEAR(c.dem.protocol[0].target_axial_stress, p / 100.0 * 44.31e6, 1.0) << p;
+    EXPECT_NEAR(c.dem.protocol[0].target_axial_stress, p / 100.0 * kDefaultSpecimenUcs, 1.0) << p;
     EXPECT_EQ(c.dem.protocol[1].kind, dem::StageKind::Hold);
     EXPECT_TRUE(c.dem.protocol[1].until_failure);
-    EXPECT_NEAR(c.dem.protocol[1].target_axial_stress, p / 100.0 * 44.31e6, 1.0) << p;
+    EXPECT_NEAR(c.dem.protocol[1].target_axial_stress, p / 100.0 * kDefaultSpecimenUcs, 1.0) << p;
     EXPECT_DOUBLE_EQ(c.dem.protocol[1].duration, 1000 * 31557600.0) << "max_duration: 1000 yr";
     EXPECT_EQ(c.dem.solver.creep_scheme, "fast");
   }
@@ -155,32 +160,37 @@ TEST(coupling_CaseFiles, CreepSchemeIsOneOfTheRegisteredNames) {
   }
 }
 
-TEST(coupling_CaseFiles, CalibratedMaterialDiffersFromTheSeedsOnlyInBeta1) {
-  // xu2024_sandstone_calibrated.yaml repeats xu2024_sandstone.yaml with beta1 scaled: keep them in step.
+TEST(coupling_CaseFiles, DefaultMaterialIsTable2WithTheCalibratedKeys) {
+  // xu2024_sandstone.yaml is what `rockcreep calibrate validation/calibration/xu2024_sandstone.yaml` wrote:
+  // Table 2 (xu2024_sandstone_table2.yaml) in every key the calibration does not set, the calibrated values
+  // in the others, and the record of how they were reached.
   auto material_of = [](const std::string &file) {
-    const Case c = parse_case(
+    return parse_case(
         "material: ../../../validation/materials/" + file + "\nprotocol:\n  - ramp: {axial_stress: 10 MPa}\n",
         testing::data_dir() / "x.yaml");
-    std::string text, line;
-    std::istringstream in(resolved_yaml(c));
-    bool in_material = false;
-    while (std::getline(in, line)) {
-      if (line.rfind("material:", 0) == 0)
-        in_material = true;
-      else if (!line.empty() && line[0] != ' ')
-        in_material = false;
-      if (in_material && line.find("beta1:") == std::string::npos &&
-          line.find("name:") == std::string::npos && line.rfind("material:", 0) != 0)
-        text += line + "\n";
-    }
-    return std::make_pair(text, c.dem.material.psc_beta1);
   };
-  const auto seed = material_of("xu2024_sandstone.yaml");
-  const auto calibrated = material_of("xu2024_sandstone_calibrated.yaml");
-  EXPECT_GT(seed.first.size(), 500u);
-  EXPECT_EQ(seed.first, calibrated.first);
-  EXPECT_DOUBLE_EQ(seed.second, 8e-15);
-  EXPECT_NEAR(calibrated.second / seed.second, 1.81e4, 0.01e4);
+  const Case table2 = material_of("xu2024_sandstone_table2.yaml");
+  const Case calibrated = material_of("xu2024_sandstone.yaml");
+  EXPECT_EQ(calibrated.material_name, "xu2024_sandstone");
+  const CalibrationSpec spec =
+      load_calibration(source_dir() / "validation/calibration/xu2024_sandstone.yaml");
+  std::set<std::string> set_by_calibration(spec.creep_free.begin(), spec.creep_free.end());
+  for (const auto &p : spec.free) set_by_calibration.insert(p.keys.begin(), p.keys.end());
+  for (const auto &[k, v] : spec.start) set_by_calibration.insert(k);
+  int same = 0, differ = 0;
+  for (const std::string &k : material_number_keys()) {
+    if (set_by_calibration.count(k)) {
+      differ += material_value(calibrated, k) != material_value(table2, k);
+    } else {
+      EXPECT_DOUBLE_EQ(material_value(calibrated, k), material_value(table2, k)) << k;
+      ++same;
+    }
+  }
+  EXPECT_GT(same, 20);
+  EXPECT_GE(differ, 5);
+  const std::string text = testing::read_text(source_dir() / "validation/materials/xu2024_sandstone.yaml");
+  EXPECT_NE(text.find("calibration:"), std::string::npos);
+  EXPECT_NE(text.find("strength_targets_met: true"), std::string::npos);
 }
 
 TEST(coupling_CaseFiles, SmallTestCaseIsSmall) {
@@ -585,7 +595,7 @@ std::string without_comments(const std::string &yaml) {
 TEST(coupling_ResolvedCase, ReadsBackToTheSameConfiguration) {
   ScratchDir dir;
   const Case a = parse_case(
-      "material: ../../../validation/materials/xu2024_sandstone.yaml\n"
+      "material: ../../../validation/materials/xu2024_sandstone_table2.yaml\n"
       "engine: both\n"
       "protocol:\n"
       "  - confine: {pressure: 5 MPa}\n"
@@ -602,7 +612,7 @@ TEST(coupling_ResolvedCase, ReadsBackToTheSameConfiguration) {
   EXPECT_EQ(without_comments(resolved_yaml(b)), without_comments(text)) << "resolving is idempotent";
   EXPECT_EQ(b.engine, Engine::Both);
   EXPECT_EQ(b.dem.solver.threads, 2);
-  EXPECT_EQ(b.material_name, "xu2024_sandstone");
+  EXPECT_EQ(b.material_name, "xu2024_sandstone_table2");
   ASSERT_EQ(b.dem.protocol.size(), 3u);
   for (std::size_t i = 0; i < 3; ++i) {
     EXPECT_EQ(b.dem.protocol[i].kind, a.dem.protocol[i].kind);

@@ -16,25 +16,23 @@ free:
   - dem.bond_tensile_strength
   - dem.bond_shear_strength
   - dem.bond_friction_angle
-start:                      # near the optimum: the best point of a calibration from Table 2 (moduli
-                            # 17.6 GPa, ratios 5, strengths 45/45 MPa, 40 deg; 9 evaluations) and a
-                            # secant step on its UCS and tensile share
-  dem.contact_modulus: 18.44 GPa
-  dem.bond_modulus: 18.44 GPa
-  dem.contact_kratio: 5.608
-  dem.bond_kratio: 5.608
-  dem.bond_tensile_strength: 37.5 MPa
-  dem.bond_shear_strength: 50 MPa
-  dem.bond_friction_angle: 60 deg
+start:                      # near the optimum (see README, "The calibrated sandstone": how it was found)
+  dem.contact_modulus: 19.1 GPa
+  dem.bond_modulus: 19.1 GPa
+  dem.contact_kratio: 6.35
+  dem.bond_kratio: 6.35
+  dem.bond_tensile_strength: 40.1 MPa
+  dem.bond_shear_strength: 64.7 MPa
+  dem.bond_friction_angle: 62.8 deg
 targets: {ucs: 47.27 MPa, youngs_modulus: 12.4 GPa, poisson_ratio: 0.29, friction_angle: 35 deg,
           tensile_crack_share: 0.7}
 tolerances: {ucs: 0.02, youngs_modulus: 0.03, poisson_ratio: 0.02, friction_angle: 3 deg,
              tensile_crack_share: 0.1}
 confinements: [10 MPa]
-optimizer: {max_evaluations: 5, jobs: 2, jacobian_seeds: 1}
+optimizer: {max_evaluations: 8, jobs: 2, jacobian_seeds: 1}
 creep:
   levels: [0.7, 0.8, 0.9]
   axial_rates: [5.79e-9 1/s, 3.32e-8 1/s, 1.10e-7 1/s]   # seed section 4 (its DEM)
   free: [psc.beta1, psc.beta2]
   seeds: [1]
-  max_evaluations: 3
+  max_evaluations: 2
