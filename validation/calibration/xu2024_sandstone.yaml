@@ -21,8 +21,8 @@ start:                      # near the optimum (see README, "The calibrated sand
   dem.bond_modulus: 19.1 GPa
   dem.contact_kratio: 6.35
   dem.bond_kratio: 6.35
-  dem.bond_tensile_strength: 40.1 MPa
-  dem.bond_shear_strength: 64.7 MPa
+  dem.bond_tensile_strength: 38.5 MPa
+  dem.bond_shear_strength: 62.1 MPa
   dem.bond_friction_angle: 62.8 deg
 targets: {ucs: 47.27 MPa, youngs_modulus: 12.4 GPa, poisson_ratio: 0.29, friction_angle: 35 deg,
           tensile_crack_share: 0.7}
