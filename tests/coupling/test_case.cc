@@ -106,7 +106,7 @@ TEST(coupling_CaseFiles, TriaxialCasesConfineThenRampWithPressureKept) {
 
 // The UCS the creep cases refer to: the calibrated default material's, the mean over its calibration seeds
 // (validation/materials/xu2024_sandstone.yaml, calibration.reached.ucs).
-constexpr double kDefaultSpecimenUcs = KDEFAULTUCS;
+constexpr double kDefaultSpecimenUcs = 47.4e6;
 
 TEST(coupling_CaseFiles, CreepUniaxialCasesHoldAtFractionsOfTheDemSpecimensUcs) {
   for (int p : {50, 60, 70, 75, 80, 85, 90}) {
