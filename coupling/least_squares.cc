@@ -108,7 +108,7 @@ LeastSquaresSolution minimise(const LeastSquaresProblem &p, std::vector<double> 
   std::vector<std::vector<double>> J(m, std::vector<double>(p.n, 0.0));
   auto jacobian = [&]() {
     if (best.evaluations >= max_evaluations) return false;  // no step could follow
-    if (p.jacobian_residuals) {  // differences of the cheaper residuals, about x
+    if (p.jacobian_residuals) {                             // differences of the cheaper residuals, about x
       const std::vector<double> r0 = p.jacobian_residuals(x);
       ++best.jacobian_evaluations;
       for (std::size_t j = 0; j < p.n; ++j) {
