@@ -464,11 +464,6 @@ std::string describe_strength(const StrengthOutcome &o) {
       o.tensile_share);
 }
 
-double norm2(const std::vector<double> &r) {
-  double s = 0;
-  for (double x : r) s += x * x;
-  return s;
-}
 bool all_within(const std::vector<double> &r) {
   return std::all_of(r.begin(), r.end(), [](double x) { return std::fabs(x) <= 1.0; });
 }
@@ -812,11 +807,8 @@ std::string calibrated_material_yaml(const CalibrationSpec &spec, const Calibrat
         base.material_file.string());
   }
   root["name"] = spec.name;
-  // Every free key (and any started elsewhere) as the run had it.
+  // Every calibrated key (free strength keys and the PSC keys) as the runs had it.
   for (const auto &[k, v] : res.values) set_path(root, k, pretty(v, material_key(k)->dimension));
-  for (const auto &p : spec.free)
-    for (const auto &k : p.keys)
-      set_path(root, k, pretty(material_value(res.material, k), material_key(k)->dimension));
   // Start values of keys that were not free are part of the material too.
   for (const auto &[k, v] : spec.start)
     if (!res.values.count(k)) set_path(root, k, pretty(v, material_key(k)->dimension));

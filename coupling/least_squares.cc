@@ -46,13 +46,13 @@ struct Solution {
   int evaluations = 0;
 };
 
-namespace {
-
 double norm2(const std::vector<double> &r) {
   double s = 0;
   for (double x : r) s += x * x;
   return s;
 }
+
+namespace {
 
 // The LM step for J dx ~ -r within |dx_j| <= radius x scale_j (damping raised until it fits), computed in
 // the scaled parameters dx_j / scale_j.

@@ -36,6 +36,9 @@ struct LeastSquaresSolution {
 LeastSquaresSolution minimise(const LeastSquaresProblem &problem, std::vector<double> x0, int max_evaluations,
                               const std::function<void(const std::string &)> &log = {});
 
+// Sum of squares of the residuals.
+double norm2(const std::vector<double> &r);
+
 // Solves A x = b (n x n, row-major) by Gaussian elimination with partial pivoting; false if singular.
 bool solve_linear(std::vector<double> a, std::vector<double> b, std::vector<double> &x);
 

@@ -98,9 +98,12 @@ struct BondStrength {
   double tensile = 0;   // Pa, sigma_c
   double cohesion = 0;  // Pa, c
 };
+inline BondStrength bond_strength(const BondState &s, double tensile_default, double cohesion_default) {
+  return {s.tensile_strength > 0.0 ? s.tensile_strength : tensile_default,
+          s.cohesion > 0.0 ? s.cohesion : cohesion_default};
+}
 inline BondStrength bond_strength(const BondParams &p, const BondState &s) {
-  return {s.tensile_strength > 0.0 ? s.tensile_strength : p.tensile_strength,
-          s.cohesion > 0.0 ? s.cohesion : p.shear_strength};
+  return bond_strength(s, p.tensile_strength, p.shear_strength);
 }
 
 // Shear strength tau_c = c - min(normal_stress, sigma_c) tan(phi) of a bond whose normal force over its

@@ -30,8 +30,7 @@ struct PscParams {
 
 // The strengths of bond s (its own, or the parameters').
 inline BondStrength psc_strength(const PscParams &p, const BondState &s) {
-  return {s.tensile_strength > 0.0 ? s.tensile_strength : p.tensile_strength,
-          s.cohesion > 0.0 ? s.cohesion : p.shear_strength};
+  return bond_strength(s, p.tensile_strength, p.shear_strength);
 }
 
 // Radius loss rate (m/s, >= 0) of a bond of tensile strength sigma_c at peripheral tensile stress sigma.
