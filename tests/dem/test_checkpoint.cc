@@ -22,8 +22,8 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// The small specimen of the Creep tests (20 x 40 mm, seed 7): ramp to 16 MPa (~80% of its strength),
-// hold until failure with the fast scheme.
+// The small specimen of the Creep tests (20 x 40 mm, seed 7): ramp to 22 MPa (about 60% of its strength;
+// near 45% the creep of some packings arrests), hold until failure with the fast scheme.
 Config creep_config() {
   Config c;
   c.specimen.diameter = 0.02;
@@ -35,7 +35,7 @@ Config creep_config() {
   c.output.snapshot_count = 1;       // snapshots after each stage: replayed on resume too
   Stage ramp;
   ramp.kind = StageKind::LoadStress;
-  ramp.target_axial_stress = 16e6;
+  ramp.target_axial_stress = 22e6;
   Stage hold;
   hold.kind = StageKind::Hold;
   hold.duration = 1e12;
