@@ -9,6 +9,7 @@ add_library(rockcreep_coupling
   json.cc
   least_squares.cc
   packing.cc
+  report.cc
   run_folder.cc
   runner.cc
   schema.cc
@@ -23,7 +24,8 @@ if(HDF5_IS_PARALLEL)
   find_package(MPI REQUIRED COMPONENTS C)
   target_link_libraries(rockcreep_coupling PUBLIC MPI::MPI_C)
 endif()
-target_compile_definitions(rockcreep_coupling PRIVATE ROCKCREEP_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(rockcreep_coupling PRIVATE ROCKCREEP_VERSION="${PROJECT_VERSION}"
+                           ROCKCREEP_REPORT_SCRIPT="${PROJECT_SOURCE_DIR}/report/report.py")
 if(ROCKCREEP_WITH_FEM AND TARGET rockcreep_fem AND EXISTS ${PROJECT_SOURCE_DIR}/fem/run.h)
   target_link_libraries(rockcreep_coupling PUBLIC rockcreep_fem)
   target_compile_definitions(rockcreep_coupling PRIVATE ROCKCREEP_HAVE_FEM)

@@ -9,6 +9,7 @@
 #include "coupling/calibrate.h"
 #include "coupling/case.h"
 #include "coupling/packing.h"
+#include "coupling/report.h"
 #include "coupling/units.h"
 #include "coupling/version.h"
 #include "dem/run.h"
@@ -40,6 +41,7 @@ const char *const kMainHelp =
     "  pack <case.yaml> --out FILE  export the DEM packing (.csv or .h5)\n"
     "  calibrate <targets.yaml> --out MATERIAL.yaml\n"
     "                               fit DEM micro-parameters (and PSC values) to lab targets\n"
+    "  report <runs-dir> --out DIR  figures and tables after the seed's from run folders\n"
     "  case-keys                    print every case and material key (Markdown)\n"
     "\n"
     "options:\n"
@@ -98,6 +100,21 @@ const char *const kCalibrateHelp =
     "  --jobs N     DEM runs at a time, one thread each (default: optimizer.jobs, 2)\n"
     "  --force      overwrite FILE\n";
 
+const char *const kReportHelp =
+    "usage: rockcreep report <runs-dir> --out REPORT [--force]\n"
+    "\n"
+    "Reads every DEM run folder in <runs-dir> (a study's --out, or folders made by `rockcreep run`; up\n"
+    "to two levels down), sorts each run by what its protocol did (strength test, single-stage creep,\n"
+    "triaxial creep, multistage step or loading-unloading, Table 1 PSC scheme) and writes REPORT/:\n"
+    "index.html (open it in a browser), figures/*.png after the seed's figures, and tables.json: the\n"
+    "headline numbers beside the seed's and the lab's, each finding of the seed checked with a number,\n"
+    "and the scatter over packing seeds. Uses /usr/bin/python3 with matplotlib and h5py\n"
+    "($ROCKCREEP_PYTHON and $ROCKCREEP_REPORT_SCRIPT override them). REPORT appears only when complete.\n"
+    "\n"
+    "options:\n"
+    "  --out DIR    the report folder (must not exist unless --force)\n"
+    "  --force      replace DIR\n";
+
 const char *const kCaseKeysHelp =
     "usage: rockcreep case-keys\n"
     "\n"
@@ -117,6 +134,7 @@ const std::map<std::string, Command> &commands() {
       {"check", {kCheckHelp, {"--engine"}, {}, 1}},
       {"pack", {kPackHelp, {"--out"}, {}, 1}},
       {"calibrate", {kCalibrateHelp, {"--out", "--jobs"}, {"--force"}, 1}},
+      {"report", {kReportHelp, {"--out"}, {"--force"}, 1}},
       {"case-keys", {kCaseKeysHelp, {}, {}, 0}},
   };
   return c;
@@ -320,6 +338,16 @@ int cmd_calibrate(const Parsed &p, std::ostream &err, const CliEnvironment &env)
   return 0;
 }
 
+int cmd_report(const Parsed &p) {
+  if (!p.values.count("--out"))
+    throw UsageError("report: --out DIR is required (see rockcreep report --help)");
+  try {
+    return make_report(p.positionals.at(0), p.values.at("--out"), p.flags.count("--force") > 0);
+  } catch (const std::invalid_argument &e) {
+    throw UsageError(e.what());
+  }
+}
+
 }  // namespace
 
 int run_cli(const std::vector<std::string> &args, std::ostream &out, std::ostream &err,
@@ -357,6 +385,7 @@ int run_cli(const std::vector<std::string> &args, std::ostream &out, std::ostrea
     if (name == "run") return cmd_run(p, err, env);
     if (name == "pack") return cmd_pack(p, err, env);
     if (name == "calibrate") return cmd_calibrate(p, err, env);
+    if (name == "report") return cmd_report(p);
     print_case_keys(out);
     return 0;
   } catch (const CaseError &e) {

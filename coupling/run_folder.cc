@@ -7,6 +7,7 @@
 
 #include "coupling/atomic_file.h"
 #include "coupling/json.h"
+#include "coupling/version.h"
 
 namespace rockcreep::coupling {
 
@@ -176,6 +177,7 @@ std::string summary_json(const RunSummary &s) {
   JsonWriter j;
   j.begin_object();
   j.field("case", s.case_name).field("engine", s.engine).field("status", s.status);
+  j.field("code_version", std::string("rockcreep ") + version());
   if (!s.error.empty()) j.field("error", s.error);
   j.field("wall_time_s", s.wall_time);
   if (s.dem) {
