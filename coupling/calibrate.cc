@@ -57,6 +57,8 @@ const Table<CalibrationSpec> &calibration_table() {
     integer<CalibrationSpec>("optimizer.max_evaluations", Range::closed(1, 1000), kEngine, "strength evaluations (each runs every seed and test) before giving up", field(&CalibrationSpec::max_evaluations)),
     integer<CalibrationSpec>("optimizer.jobs", Range::closed(1, 256), kEngine, "DEM runs at a time, one thread each (`--jobs` overrides)", field(&CalibrationSpec::jobs)),
     number<CalibrationSpec>("optimizer.jacobian_step", Range::open(0, 1), kEngine, "forward-difference step: ln-factor for multiplicative parameters, rad for angles", field(&CalibrationSpec::jacobian_step)),
+    integer<CalibrationSpec>("optimizer.coarse_seeds", Range::closed(0, 1000), kEngine, "a first phase fits the mean of the first N seeds, then every seed (0: one phase on every seed)", field(&CalibrationSpec::coarse_seeds)),
+    integer<CalibrationSpec>("optimizer.coarse_max_evaluations", Range::closed(1, 1000), kEngine, "evaluations of the first phase before the second begins", field(&CalibrationSpec::coarse_max_evaluations)),
     integer<CalibrationSpec>("optimizer.jacobian_seeds", Range::closed(0, 1000), kEngine, "the forward differences of the Jacobian run on the first N seeds only (0: all)", field(&CalibrationSpec::jacobian_seeds)),
     number<CalibrationSpec>("optimizer.post_peak_fraction", Range::open(0, 1), kEngine, "strength runs stop when the stress falls below this fraction of the peak", field(&CalibrationSpec::post_peak_fraction)),
     section<CalibrationSpec>("creep.levels", "list of numbers", kNone, "creep stress levels as fractions of the specimen's UCS (no creep step without them)"),
@@ -614,9 +616,29 @@ CalibrationResult calibrate(const CalibrationSpec &spec, const CalibrateOptions 
       };
     }
     prob.done = all_within;
+    if (spec.coarse_seeds > 0 && static_cast<std::size_t>(spec.coarse_seeds) < spec.seeds.size()) {
+      const int ns = spec.coarse_seeds;
+      LeastSquaresProblem coarse = prob;
+      coarse.residuals = [&](const std::vector<double> &x) {
+        const Case c = apply(spec.base, spec.free, start, x);
+        const StrengthOutcome o = evaluate_strength(spec, c, packings, jobs, opts.stop, ns);
+        const std::vector<double> r = strength_residuals(spec, o);
+        log(fmt("calibrate: coarse evaluation %.0f", ++res.coarse_evaluations) + fmt(" (%.0f seeds): ", ns) +
+            describe_parameters(c, spec.free));
+        log("calibrate:   " + describe_strength(o) + "; " + describe_residuals(r));
+        return r;
+      };
+      if (spec.jacobian_seeds >= ns) coarse.jacobian_residuals = nullptr;  // no cheaper residuals than these
+      log(fmt("calibrate: phase 1 on the first %.0f seeds", ns));
+      const LeastSquaresSolution first = minimise(coarse, x0, spec.coarse_max_evaluations, log);
+      res.jacobian_evaluations += first.jacobian_evaluations;
+      x0 = first.x;
+      prob.initial_jacobian = first.jacobian;
+      log(fmt("calibrate: phase 2 on all %.0f seeds, from the best point of phase 1", spec.seeds.size()));
+    }
     const LeastSquaresSolution sol = minimise(prob, x0, spec.max_evaluations, log);
     res.evaluations = sol.evaluations;
-    res.jacobian_evaluations = sol.jacobian_evaluations;
+    res.jacobian_evaluations += sol.jacobian_evaluations;
     current = apply(spec.base, spec.free, start, sol.x);
     // Every evaluation builds the specimens a fresh run builds (genesis steps 1-2 do not depend on the
     // micro-parameters, and the rest runs as in a fresh run), so the best evaluation is the result.
@@ -849,6 +871,7 @@ std::string calibrated_material_yaml(const CalibrationSpec &spec, const Calibrat
   }
   rec["evaluations"] = res.evaluations;
   rec["jacobian_evaluations"] = res.jacobian_evaluations;
+  rec["coarse_evaluations"] = res.coarse_evaluations;
   if (res.creep) {
     YAML::Node c = rec["creep"];
     for (std::size_t l = 0; l < spec.creep_levels.size(); ++l) {

@@ -25,7 +25,10 @@
 // The optimiser (coupling/least_squares.h) is a trust-region Levenberg-Marquardt on those residuals with
 // a Jacobian from one forward difference per free parameter at the start (on the first
 // optimizer.jacobian_seeds seeds: the same seeds make differences smooth) and Broyden rank-one updates
-// after every step; every step costs one evaluation. Multiplicative keys (moduli, strengths, ratios) move
+// after every step; every step costs one evaluation. With more seeds than optimizer.coarse_seeds, a first
+// phase fits the mean of the first coarse_seeds seeds (a third of the cost per evaluation with one seed of
+// three); the second, on every seed, starts from its best point with its Jacobian, so it usually needs
+// one or two evaluations. Multiplicative keys (moduli, strengths, ratios) move
 // in log space, angles in radians (a trust-region unit of 0.25 rad against 1 in ln). The best
 // evaluation is the result.
 //
@@ -77,6 +80,8 @@ struct CalibrationSpec {
   int jobs = 2;
   double jacobian_step = 0.1;
   int jacobian_seeds = 1;  // forward differences on the first N seeds (0: all)
+  int coarse_seeds = 1;    // a first phase on the first N seeds until they meet the targets (0: none)
+  int coarse_max_evaluations = 24;
   double post_peak_fraction = 0.9;
   // Creep targets.
   std::vector<double> creep_levels;       // fractions of the specimen's UCS
@@ -111,6 +116,7 @@ struct CalibrationResult {
   bool strength_met = false;
   int evaluations = 0;           // on every seed
   int jacobian_evaluations = 0;  // forward differences on optimizer.jacobian_seeds seeds
+  int coarse_evaluations = 0;    // of the first phase, on optimizer.coarse_seeds seeds
   std::optional<CreepOutcome> creep;
   bool creep_met = false;
   double beta1_ratio = 1;  // calibrated beta1 / the base material's

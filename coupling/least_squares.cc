@@ -135,9 +135,18 @@ LeastSquaresSolution minimise(const LeastSquaresProblem &p, std::vector<double> 
     }
     return false;
   };
-  log("calibrate: Jacobian by forward differences (" + std::to_string(p.n + (p.jacobian_residuals ? 1 : 0)) +
-      (p.jacobian_residuals ? " cheaper" : "") + " evaluations)");
-  if (jacobian()) return best;
+  if (p.initial_jacobian.size() == m && p.initial_jacobian.front().size() == p.n) {
+    J = p.initial_jacobian;
+    log("calibrate: Jacobian carried over from the previous phase");
+  } else {
+    log("calibrate: Jacobian by forward differences (" +
+        std::to_string(p.n + (p.jacobian_residuals ? 1 : 0)) + (p.jacobian_residuals ? " cheaper" : "") +
+        " evaluations)");
+    if (jacobian()) {
+      best.jacobian = J;
+      return best;
+    }
+  }
   double radius = 0.5;
   int rejected = 0;
   while (best.evaluations < max_evaluations && radius > 1e-3) {
@@ -180,6 +189,7 @@ LeastSquaresSolution minimise(const LeastSquaresProblem &p, std::vector<double> 
       }
     }
   }
+  best.jacobian = J;
   return best;
 }
 

@@ -24,12 +24,16 @@ struct LeastSquaresProblem {
   // Optional: cheaper residuals of the same definition (e.g. fewer samples) for the forward differences,
   // taken about the current point; they do not count as evaluations and never become the solution.
   std::function<std::vector<double>(const std::vector<double> &)> jacobian_residuals;
+  // Optional: the Jacobian at x0 (one row per residual), e.g. from an earlier phase on cheaper residuals;
+  // given, no forward differences are taken at the start.
+  std::vector<std::vector<double>> initial_jacobian;
 };
 
 struct LeastSquaresSolution {
   std::vector<double> x, r;  // the best point evaluated and its residuals
   int evaluations = 0;
-  int jacobian_evaluations = 0;  // of jacobian_residuals
+  int jacobian_evaluations = 0;               // of jacobian_residuals
+  std::vector<std::vector<double>> jacobian;  // the Broyden-updated Jacobian at the last point accepted
 };
 
 // Minimises |residuals(x)|^2 from x0 with at most max_evaluations evaluations; stops early when done(r).

@@ -124,6 +124,41 @@ TEST(coupling_Calibration, SmallSpecimenPipelineWritesTheEvaluatedMaterial) {
   EXPECT_EQ(c.material_name, "small_cal");
 }
 
+// Two seeds: phase 1 fits the first seed alone (the start and one forward difference here), phase 2
+// evaluates every seed from phase 1's best point, with phase 1's Jacobian.
+TEST(coupling_Calibration, SmallSpecimenTwoPhasesStartOnTheFirstSeed) {
+  ScratchDir dir;
+  write_text(dir / "cal.yaml", "name: small_cal\nbase_case: " + (data_dir() / "small_ucs.yaml").string() +
+                                   "\nseeds: [7, 8]\nfree: [[dem.contact_modulus, dem.bond_modulus]]\n"
+                                   "targets: {youngs_modulus: 8 GPa}\nconfinements: [5 MPa]\n"
+                                   "optimizer: {max_evaluations: 1, coarse_max_evaluations: 2, jobs: 2}\n");
+  const CalibrationSpec spec = load_calibration(dir / "cal.yaml");
+  EXPECT_EQ(spec.coarse_seeds, 1);
+  CalibrateOptions opts;
+  opts.out = dir / "material.yaml";
+  std::vector<std::string> lines;
+  opts.log = [&](const std::string &m) { lines.push_back(m); };
+  const CalibrationResult r = calibrate(spec, opts);
+  EXPECT_EQ(r.coarse_evaluations, 2);
+  EXPECT_EQ(r.evaluations, 1);
+  std::vector<std::string> coarse, fine;  // parameter lines of each phase
+  bool carried = false;
+  for (const auto &l : lines) {
+    if (l.find("calibrate: coarse evaluation") != std::string::npos)
+      coarse.push_back(l.substr(l.find("): ") + 3));
+    if (l.find("calibrate: evaluation") != std::string::npos) fine.push_back(l.substr(l.find(": ", 12) + 2));
+    carried = carried || l.find("Jacobian carried over") != std::string::npos;
+  }
+  ASSERT_EQ(coarse.size(), 2u);
+  ASSERT_EQ(fine.size(), 1u);
+  EXPECT_NE(coarse[0], coarse[1]);  // the forward difference moved the moduli
+  // Phase 2 starts where phase 1's best evaluation was (same moduli, to the log's digits).
+  const auto params = [](const std::string &l) { return l.substr(0, l.find(" [")); };
+  EXPECT_TRUE(params(fine[0]) == params(coarse[0]) || params(fine[0]) == params(coarse[1])) << fine[0];
+  EXPECT_TRUE(carried);
+  EXPECT_NE(read_text(dir / "material.yaml").find("coarse_evaluations: 2"), std::string::npos);
+}
+
 TEST(coupling_Calibration, CommandLineRefusesBadInputWithExitTwoAndWritesNothing) {
   ScratchDir dir;
   write_text(dir / "cal.yaml", small_calibration("free: [dem.bond_modulus]\n"));

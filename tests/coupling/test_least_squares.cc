@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "coupling/least_squares.h"
 
@@ -108,4 +110,32 @@ TEST(coupling_LeastSquares, TrustRegionStepsAreMeasuredInEachParametersScale) {
   EXPECT_LE(seen[2], 0.05 + 1e-12);
   EXPECT_GT(seen[2], 0.05 / 4);
   EXPECT_NEAR(s.x[0], 2.0, 1e-9);
+}
+
+TEST(coupling_LeastSquares, TwoPhasesShareTheJacobian) {
+  // Phase 1 on cheaper residuals that miss the true ones by a constant offset (one seed of several), then
+  // phase 2 on the true ones from phase 1's point with its Jacobian: no forward differences in phase 2,
+  // and the true root after one step, since the two residuals share the Jacobian of a linear problem.
+  auto truth = [](const std::vector<double> &x) {
+    return std::vector<double>{2 * x[0] + x[1] - 1.1, x[0] - x[1] + 0.4};
+  };
+  auto cheap = [&](const std::vector<double> &x) {
+    auto r = truth(x);
+    r[0] += 0.05, r[1] -= 0.02;
+    return r;
+  };
+  const auto first = minimise(problem(2, -10, 10, cheap, 1e-9), {0.2, 0.3}, 20);
+  EXPECT_EQ(first.evaluations, 4);  // start, two differences, one step
+  ASSERT_EQ(first.jacobian.size(), 2u);
+  EXPECT_NEAR(first.jacobian[0][0], 2, 1e-6);
+  EXPECT_NEAR(first.jacobian[1][1], -1, 1e-6);
+  auto p = problem(2, -10, 10, truth, 1e-9);
+  p.initial_jacobian = first.jacobian;
+  std::vector<std::string> log;
+  const auto second = minimise(p, first.x, 20, [&](const std::string &m) { log.push_back(m); });
+  EXPECT_EQ(second.evaluations, 2);  // the start and one step
+  EXPECT_NEAR(second.x[0], 0.7 / 3, 1e-9);
+  EXPECT_NEAR(second.x[1], 1.1 - 1.4 / 3, 1e-9);
+  ASSERT_FALSE(log.empty());
+  EXPECT_NE(log.front().find("carried over"), std::string::npos) << log.front();
 }
