@@ -67,7 +67,7 @@ class Run:
         unloads = [p for k, p in stages if k == "unload"]
         strain_ramps = [p for k, p in stages if k == "ramp" and "axial_strain_rate" in p]
         self.hold_stresses = [quantity(p["axial_stress"]) for p in holds if "axial_stress" in p]
-        group = str(self.study.get("group", ""))
+        group = str(self.study.get("group") or self.study.get("entry") or "")
         named_psc = re.match(r"^(psc|table1)", group) or re.match(r"^(psc_scheme|table1)", self.name)
         if strain_ramps and not holds:
             self.kind = "strength"

@@ -22,8 +22,12 @@ for cmd in "${cmds[@]}"; do
   fi
   n=$((n + 1))
 done
-# The run examples produced complete run folders.
+# The run examples produced complete run folders (and the report example its page).
 for d in "$work"/*/; do
+  if [[ -f "$d/index.html" ]]; then
+    [[ -f "$d/tables.json" ]] || { echo "readme_examples: incomplete report folder $d"; exit 1; }
+    continue
+  fi
   [[ -f "$d/summary.json" && -f "$d/histories.h5" && -f "$d/case.yaml" ]] || { echo "readme_examples: incomplete run folder $d"; exit 1; }
 done
 echo "readme_examples: $n of ${#cmds[@]} commands passed"
