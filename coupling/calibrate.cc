@@ -66,6 +66,7 @@ const Table<CalibrationSpec> &calibration_table() {
     section<CalibrationSpec>("creep.free", "list", kNone, "free PSC keys (default [psc.beta1, psc.beta2])"),
     section<CalibrationSpec>("creep.seeds", "list of integers", kNone, "seeds of the creep runs (default: the first of `seeds`)"),
     number<CalibrationSpec>("creep.rate_factor", Range::positive(), kEngine, "success: every rate within this factor of its target", field(&CalibrationSpec::rate_factor)),
+    section<CalibrationSpec>("creep.check_levels", "list of numbers", kNone, "levels (fractions of UCS) run once on the calibrated material and recorded, not fitted (e.g. [0.5, 0.6], where the seed's specimen does not fail)"),
     integer<CalibrationSpec>("creep.max_evaluations", Range::closed(1, 100), kEngine, "creep evaluations before giving up", field(&CalibrationSpec::creep_max_evaluations)),
   });
   return t;
@@ -253,6 +254,16 @@ CalibrationSpec load_calibration(const std::filesystem::path &file) {
         s.creep_free.push_back(spec.path);
       }
     }
+    if (creep["check_levels"].IsDefined()) {
+      s.creep_check_levels =
+          read_quantities(s, creep["check_levels"], "creep.check_levels", D::Dimensionless);
+      for (double l : s.creep_check_levels)
+        if (!(l > 0 && l < 1))
+          fail(s, creep["check_levels"], "creep.check_levels", "every level must be in (0, 1)");
+      if (s.creep_levels.empty())
+        fail(s, creep["check_levels"], "creep.check_levels",
+             "needs creep.levels (the fitted levels) beside it");
+    }
     s.creep_seeds = creep["seeds"].IsDefined() ? read_seeds(s, creep["seeds"], "creep.seeds")
                                                : std::vector<std::uint64_t>{s.seeds.front()};
   }
@@ -283,9 +294,11 @@ class QuietObserver : public dem::Observer {
       const double total = static_cast<double>(h.cracks_tensile + h.cracks_shear);
       share_at_peak_ = total > 0 ? h.cracks_tensile / total : 0.0;
     }
+    last_creep_time = h.creep_time;
   }
   bool stop_requested() override { return stop_ && stop_->load(); }
   double share_at_peak() const { return share_at_peak_; }
+  double last_creep_time = 0;  // s, of the last sample
 
  private:
   const std::atomic<bool> *stop_;
@@ -337,6 +350,8 @@ StrengthRun strength_run(const Case &c, std::uint64_t seed, const std::optional<
 struct CreepRun {
   double axial_rate = 0, lateral_rate = 0, time_to_failure = -1;
   bool failed = false;
+  dem::RunStatus status = dem::RunStatus::Completed;
+  double creep_time = 0;  // s the hold ran
 };
 
 CreepRun creep_run(const Case &c, std::uint64_t seed, const std::optional<dem::Packing> &packing,
@@ -356,8 +371,12 @@ CreepRun creep_run(const Case &c, std::uint64_t seed, const std::optional<dem::P
   QuietObserver obs(stop);
   const dem::Result r = dem::run(cfg, obs);
   if (r.status == dem::RunStatus::Stopped) throw std::runtime_error("calibration stopped");
-  return {r.secondary_axial_strain_rate, r.secondary_lateral_strain_rate, r.time_to_failure,
-          r.status == dem::RunStatus::Failed};
+  CreepRun out;
+  out.axial_rate = r.secondary_axial_strain_rate, out.lateral_rate = r.secondary_lateral_strain_rate;
+  out.time_to_failure = r.time_to_failure, out.failed = r.status == dem::RunStatus::Failed;
+  out.status = r.status;
+  out.creep_time = obs.last_creep_time;
+  return out;
 }
 
 // Runs the tasks `jobs` at a time; the first exception is rethrown after all have ended.
@@ -780,6 +799,36 @@ CalibrationResult calibrate(const CalibrationSpec &spec, const CalibrateOptions 
                   res.creep->axial_rates[l], res.creep->lateral_rates[l],
                   res.creep->lateral_rates[l] / res.creep->axial_rates[l]);
     log(line + (res.creep_met ? " (targets met)" : " (targets NOT met)"));
+    // The check levels, once, on the written material.
+    if (!spec.creep_check_levels.empty()) {
+      const std::size_t ns = spec.creep_seeds.size(), nc = spec.creep_check_levels.size();
+      std::vector<CreepRun> runs(nc * ns);
+      std::vector<std::function<void()>> tasks;
+      for (std::size_t l = 0; l < nc; ++l)
+        for (std::size_t k = 0; k < ns; ++k)
+          tasks.push_back([&, l, k]() {
+            const auto seed = spec.creep_seeds[k];
+            runs[l * ns + k] =
+                creep_run(current, seed, packings.at(seed), spec.creep_check_levels[l] * ucs, opts.stop);
+          });
+      run_parallel(tasks, jobs);
+      std::string check = "calibrate: creep check:";
+      for (std::size_t l = 0; l < nc; ++l)
+        for (std::size_t k = 0; k < ns; ++k) {
+          const CreepRun &u = runs[l * ns + k];
+          CreepCheck c;
+          c.level = spec.creep_check_levels[l], c.seed = spec.creep_seeds[k];
+          c.status = dem::to_string(u.status);
+          c.time_to_failure = u.failed ? u.time_to_failure : -1;
+          c.creep_time = u.creep_time, c.axial_rate = u.axial_rate;
+          res.creep_checks.push_back(c);
+          check += fmt(" %.0f%%", 100 * c.level) + fmt(" (seed %.0f): ", static_cast<double>(c.seed)) +
+                   c.status +
+                   (u.failed ? fmt(" at t_f %.3g s;", c.time_to_failure)
+                             : fmt(" after %.3g s of creep;", c.creep_time));
+        }
+      log(check);
+    }
   }
   res.material = current;
   res.wall_time = wall_now() - t0;
@@ -889,6 +938,16 @@ std::string calibrated_material_yaml(const CalibrationSpec &spec, const Calibrat
     for (auto s : spec.creep_seeds) c["seeds"].push_back(s);
     c["beta1_relative_to_start"] = fmt("%.4g", res.beta1_ratio);
     c["targets_met"] = res.creep_met;
+    for (const auto &k : res.creep_checks) {
+      YAML::Node row;
+      row["level"] = fmt("%.2f UCS", k.level);
+      row["seed"] = k.seed;
+      row["status"] = k.status;
+      if (k.time_to_failure > 0) row["time_to_failure"] = pretty(k.time_to_failure, Dimension::Time);
+      row["creep_time"] = pretty(k.creep_time, Dimension::Time);
+      row["axial_rate"] = pretty(k.axial_rate, Dimension::StrainRate);
+      c["checks"].push_back(row);
+    }
   }
   rec["wall_time"] = fmt("%.0f s", res.wall_time);
   root["calibration"] = rec;

@@ -90,6 +90,8 @@ struct CalibrationSpec {
   std::vector<std::uint64_t> creep_seeds;  // default: the first seed
   double rate_factor = 2;                  // success: every rate within this factor
   int creep_max_evaluations = 8;
+  std::vector<double> creep_check_levels;  // run once on the result and recorded (e.g. where the seed's
+                                           // specimen does not fail); not fitted
 };
 
 // Reads a calibration file; throws CaseError naming file, line and key.
@@ -109,6 +111,16 @@ struct CreepOutcome {
   std::vector<int> failed;                                           // seeds that failed, per level
 };
 
+// A creep level run once on the calibrated material (creep.check_levels), per seed.
+struct CreepCheck {
+  double level = 0;  // fraction of the specimen's UCS
+  std::uint64_t seed = 0;
+  std::string status;           // failed, stable (no bond above sigma_a), time limit
+  double time_to_failure = -1;  // s, -1 if it did not fail
+  double creep_time = 0;        // s of creep time the hold ran
+  double axial_rate = 0;        // secondary axial rate, 1/s
+};
+
 struct CalibrationResult {
   std::map<std::string, double> values;  // every free key's calibrated value (SI)
   StrengthOutcome strength;              // of the best evaluation
@@ -119,6 +131,7 @@ struct CalibrationResult {
   int coarse_evaluations = 0;    // of the first phase, on optimizer.coarse_seeds seeds
   std::optional<CreepOutcome> creep;
   bool creep_met = false;
+  std::vector<CreepCheck> creep_checks;
   double beta1_ratio = 1;  // calibrated beta1 / the base material's
   double wall_time = 0;    // s
   Case material;           // the base case with the calibrated material

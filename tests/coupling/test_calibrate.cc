@@ -84,6 +84,11 @@ TEST(coupling_Calibration, BadFilesNameTheKey) {
             "creep.axial_rates");
   EXPECT_EQ(calibration_error(dir, small_calibration("free: [dem.bond_modulus]\nseeds: [1, 1]\n")).key(),
             "seeds");
+  const std::string creep = "creep: {levels: [0.8], axial_rates: [3e-8 1/s], ";
+  EXPECT_EQ(calibration_error(dir, small_calibration(creep + "check_levels: [0.5, 1.2]}\n")).key(),
+            "creep.check_levels");
+  EXPECT_EQ(calibration_error(dir, small_calibration("creep: {check_levels: [0.5]}\n")).key(),
+            "creep.check_levels");
 }
 
 // The whole pipeline on a small specimen: the moduli move towards the E target, the material file holds
