@@ -13,6 +13,8 @@ add_library(rockcreep_coupling
   runner.cc
   schema.cc
   snapshots.cc
+  study.cc
+  study_run.cc
   units.cc
   version.cc
 )

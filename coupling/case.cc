@@ -501,8 +501,11 @@ void read_protocol(const YAML::Node &node, const ReadContext &case_ctx, int key_
 }  // namespace
 
 Case parse_case(const std::string &yaml, const std::filesystem::path &file) {
+  return parse_case_node(load_yaml(yaml, file.string()), file);
+}
+
+Case parse_case_node(const YAML::Node &root, const std::filesystem::path &file) {
   const std::string file_name = file.string();
-  const YAML::Node root = load_yaml(yaml, file_name);
   if (root.IsNull()) {
     throw CaseError(file_name, 1, "(document)",
                     "the case file is empty; expected keys name, specimen, material, protocol, ...");
@@ -577,6 +580,15 @@ YAML::Node load_yaml_text(const std::string &text, const std::string &file) { re
 std::string read_input_file(const std::filesystem::path &path, const std::string &file, int line,
                             const std::string &key, const std::string &what) {
   return read_text(path, file, line, key, what);
+}
+
+std::vector<std::string> case_scalar_keys() {
+  std::vector<std::string> out;
+  for (const auto &k : case_table().keys())
+    if (k.kind != ValueKind::Section || k.path == "material") out.push_back(k.path);
+  for (const auto &k : material_table().keys())
+    if (k.kind != ValueKind::Section) out.push_back("material." + k.path);
+  return out;
 }
 
 const KeySpec *material_key(const std::string &path) {

@@ -67,6 +67,14 @@ struct Case {
 Case load_case(const std::filesystem::path &file);
 // Reads a case from text; `file` names it in errors and anchors relative paths.
 Case parse_case(const std::string &yaml, const std::filesystem::path &file);
+// Reads a case from a parsed document (a study assembles one from its own nodes, so that errors give the
+// study's lines); `file` names it in errors and anchors relative paths.
+Case parse_case_node(const YAML::Node &root, const std::filesystem::path &file);
+
+// The dotted paths of every key that takes one scalar value in a case document: the case keys
+// ("specimen.diameter", "dem.solver.threads"), "material" (a material file) and "material.<key>" for
+// every material key. A study's `set:` overrides these.
+std::vector<std::string> case_scalar_keys();
 
 // The resolved case as YAML (material inlined, paths absolute, SI values with units). Reading it back
 // gives the same configuration.

@@ -3,12 +3,17 @@
 #include <cmath>
 #include <csignal>
 #include <filesystem>
+#include <iostream>
 #include <map>
 #include <optional>
+#include <thread>
+
+#include <unistd.h>
 
 #include "coupling/calibrate.h"
 #include "coupling/case.h"
 #include "coupling/packing.h"
+#include "coupling/study.h"
 #include "coupling/units.h"
 #include "coupling/version.h"
 #include "dem/run.h"
@@ -40,6 +45,7 @@ const char *const kMainHelp =
     "  pack <case.yaml> --out FILE  export the DEM packing (.csv or .h5)\n"
     "  calibrate <targets.yaml> --out MATERIAL.yaml\n"
     "                               fit DEM micro-parameters (and PSC values) to lab targets\n"
+    "  study <study.yaml> --out DIR run a study's cases, N at a time (skips complete ones)\n"
     "  case-keys                    print every case and material key (Markdown)\n"
     "\n"
     "options:\n"
@@ -98,6 +104,27 @@ const char *const kCalibrateHelp =
     "  --jobs N     DEM runs at a time, one thread each (default: optimizer.jobs, 2)\n"
     "  --force      overwrite FILE\n";
 
+const char *const kStudyHelp =
+    "usage: rockcreep study <study.yaml> --out DIR [-j N] [--quick] [--dry-run]\n"
+    "\n"
+    "Expands the study (a base case plus what varies: levels, confinements, material overrides, seeds)\n"
+    "into named cases and runs them N at a time, each as `rockcreep run` into DIR/<case>/ with\n"
+    "max(1, cores/N) DEM threads; the case file it runs from is DIR/cases/<case>.yaml. Cases that give\n"
+    "stresses as '0.7 UCS' wait for the study's UCS case (`ucs_case`) and take its ucs_pa as their `ucs`.\n"
+    "A case whose folder is complete for the same case is skipped; one with a checkpoint resumes.\n"
+    "One progress line per running case and an overall line (done/total, elapsed, estimate left);\n"
+    "DIR/study.json gives each case's outcome, wall time, folder and headline results. A failed case\n"
+    "does not stop the others. SIGINT/SIGTERM stop the running cases resumably: run the study again.\n"
+    "The study file's keys: coupling/README.md, \"Studies\".\n"
+    "\n"
+    "options:\n"
+    "  --out DIR       output folder (created; a study run again into it goes on where it was)\n"
+    "  -j, --jobs N    cases at a time (default 1)\n"
+    "  --quick         run the study's quick variant instead (its `quick:` study file)\n"
+    "  --dry-run       list the cases and what would happen to each; write nothing\n"
+    "\n"
+    "exit status: 0 every case done, 1 a case failed, was stopped or was not run, 2 bad input\n";
+
 const char *const kCaseKeysHelp =
     "usage: rockcreep case-keys\n"
     "\n"
@@ -109,6 +136,7 @@ struct Command {
   std::vector<std::string> value_options;  // take a value
   std::vector<std::string> flag_options;
   std::size_t positionals;
+  const char *positional = "the case file";
 };
 
 const std::map<std::string, Command> &commands() {
@@ -117,6 +145,7 @@ const std::map<std::string, Command> &commands() {
       {"check", {kCheckHelp, {"--engine"}, {}, 1}},
       {"pack", {kPackHelp, {"--out"}, {}, 1}},
       {"calibrate", {kCalibrateHelp, {"--out", "--jobs"}, {"--force"}, 1}},
+      {"study", {kStudyHelp, {"--out", "-j", "--jobs"}, {"--quick", "--dry-run"}, 1, "the study file"}},
       {"case-keys", {kCaseKeysHelp, {}, {}, 0}},
   };
   return c;
@@ -169,8 +198,8 @@ Parsed parse_args(const std::string &name, const Command &cmd, const std::vector
   }
   if (!p.help && p.positionals.size() != cmd.positionals) {
     throw UsageError(name + ": expected " + std::to_string(cmd.positionals) + " argument" +
-                     (cmd.positionals == 1 ? " (the case file)" : "s") + ", got " +
-                     std::to_string(p.positionals.size()) + "; see rockcreep " + name + " --help");
+                     (cmd.positionals == 1 ? std::string(" (") + cmd.positional + ")" : std::string("s")) +
+                     ", got " + std::to_string(p.positionals.size()) + "; see rockcreep " + name + " --help");
   }
   return p;
 }
@@ -320,6 +349,38 @@ int cmd_calibrate(const Parsed &p, std::ostream &err, const CliEnvironment &env)
   return 0;
 }
 
+int cmd_study(const Parsed &p, std::ostream &out, std::ostream &err, const CliEnvironment &env) {
+  Study study = load_study(p.positionals.at(0));
+  const bool quick = p.flags.count("--quick") > 0;
+  if (quick) {
+    if (study.quick.empty())
+      throw UsageError("--quick: " + study.file.string() + " names no quick variant (its `quick:` key)");
+    study = load_study(study.quick);
+  }
+  StudyOptions opts;
+  opts.dry_run = p.flags.count("--dry-run") > 0;
+  opts.quick = quick;
+  if (p.values.count("--out")) opts.out = p.values.at("--out");
+  if (opts.out.empty() && !opts.dry_run)
+    throw UsageError("study: --out DIR is required (see rockcreep study --help)");
+  std::error_code ec;
+  if (!opts.out.empty() && std::filesystem::exists(opts.out, ec) &&
+      !std::filesystem::is_directory(opts.out, ec))
+    throw UsageError("--out: '" + opts.out.string() + "' is not a folder");
+  for (const char *j : {"-j", "--jobs"}) {
+    if (!p.values.count(j)) continue;
+    opts.jobs = parse_threads(p.values.at(j));
+    if (opts.jobs < 1) throw UsageError(std::string(j) + ": expected an integer >= 1");
+  }
+  opts.stop = &stop_flag();
+  opts.log = opts.dry_run ? &out : &err;
+  opts.redraw = !opts.dry_run && &err == &std::cerr && ::isatty(STDERR_FILENO);
+  opts.launcher = env.study_launcher;
+  if (!opts.launcher) opts.launcher = process_launcher(std::filesystem::read_symlink("/proc/self/exe"));
+  const StopSignals signals(env.install_signal_handlers && !opts.dry_run);
+  return run_study(study, opts);
+}
+
 }  // namespace
 
 int run_cli(const std::vector<std::string> &args, std::ostream &out, std::ostream &err,
@@ -357,6 +418,7 @@ int run_cli(const std::vector<std::string> &args, std::ostream &out, std::ostrea
     if (name == "run") return cmd_run(p, err, env);
     if (name == "pack") return cmd_pack(p, err, env);
     if (name == "calibrate") return cmd_calibrate(p, err, env);
+    if (name == "study") return cmd_study(p, out, err, env);
     print_case_keys(out);
     return 0;
   } catch (const CaseError &e) {

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "coupling/runner.h"
+#include "coupling/study_run.h"
 
 namespace rockcreep::coupling {
 
@@ -15,6 +16,8 @@ struct CliEnvironment {
   Engines engines = Engines::builtin();
   // `run` installs SIGINT/SIGTERM handlers that set stop_flag() (a second signal kills as usual).
   bool install_signal_handlers = true;
+  // How `study` runs each case; empty: as a child process `rockcreep run` of this executable.
+  CaseLauncher study_launcher;
 };
 
 // The flag the signal handlers set and the run observers poll.

@@ -315,6 +315,20 @@ std::vector<ParsedKey> read_mapping(const YAML::Node &node, const std::vector<co
   return out;
 }
 
+Value read_scalar(const YAML::Node &node, const KeySpec &spec, const ReadContext &ctx,
+                  const std::string &key) {
+  if (!node.IsScalar()) {
+    throw CaseError(ctx.file, line_of(node), key,
+                    (node.IsNull() ? std::string("has no value") : std::string("got ") + node_kind(node)) +
+                        "; expected " + describe_type(spec));
+  }
+  try {
+    return parse_text(spec, node.Scalar(), ctx);
+  } catch (const ValueError &e) {
+    throw CaseError(ctx.file, line_of(node), key, e.what());
+  }
+}
+
 std::string format_value(const KeySpec &spec, const Value &v) {
   switch (spec.kind) {
     case ValueKind::Quantity:

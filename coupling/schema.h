@@ -152,6 +152,11 @@ struct ParsedKey {
 std::vector<ParsedKey> read_mapping(const YAML::Node &node, const std::vector<const KeySpec *> &specs,
                                     const ReadContext &ctx, std::vector<std::size_t> &engine_defaults);
 
+// Parses one scalar `node` for `spec` (a list item, say, that no mapping names); throws CaseError naming
+// ctx.file, the node's line and `key`.
+Value read_scalar(const YAML::Node &node, const KeySpec &spec, const ReadContext &ctx,
+                  const std::string &key);
+
 // The value of one key as resolved text ("0.05 m", "true", "power").
 std::string format_value(const KeySpec &spec, const Value &v);
 
