@@ -461,9 +461,9 @@ void StudyRunner::finish(std::size_t i, const LaunchResult &r) {
     std::string line = "done " + name + ": " + st.status;
     if (auto tf = number(st.summary, "time_to_failure_s")) {
       line += ", t_f " + seconds(*tf);
-    } else if (auto ucs = number(st.summary, "ucs_pa")) {
+    } else if (auto ucs = number(st.summary, "ucs_pa"); ucs && *ucs > 0) {
       line += ", UCS " + mpa(*ucs);
-    } else if (auto peak = number(st.summary, "peak_axial_stress_pa")) {
+    } else if (auto peak = number(st.summary, "peak_axial_stress_pa"); peak && *peak > 0) {
       line += ", peak " + mpa(*peak);
     }
     event(line + " (" + duration_text(st.wall) + ")");
@@ -508,12 +508,14 @@ std::vector<std::string> StudyRunner::progress_lines() const {
       done_wall += s.wall, ++timed;
     }
   }
-  const std::size_t finished = states_.size() - running - to_start;
-  std::string overall = "study " + study_.name + ": " + std::to_string(finished) + "/" +
+  const std::size_t skipped = count(Outcome::Skipped), errors = count(Outcome::Error);
+  const std::size_t stopped = count(Outcome::Stopped), not_run = count(Outcome::NotRun);
+  std::string overall = "study " + study_.name + ": " + std::to_string(count(Outcome::Done) + skipped) + "/" +
                         std::to_string(states_.size()) + " cases done";
-  const std::size_t errors = count(Outcome::Error), skipped = count(Outcome::Skipped);
   if (skipped) overall += " (" + std::to_string(skipped) + " complete before)";
   if (errors) overall += ", " + std::to_string(errors) + " FAILED";
+  if (stopped) overall += ", " + std::to_string(stopped) + " stopped";
+  if (not_run) overall += ", " + std::to_string(not_run) + " not run";
   overall += ", " + std::to_string(running) + " running, elapsed " + duration_text(t - start_);
   if (timed > 0 && (running + to_start) > 0) {
     // Each case left is taken to need the mean wall time of the cases run so far.

@@ -11,6 +11,7 @@ rockcreep_add_test(NAME test_coupling
     test_checkpoint.cc
     test_calibrate.cc
     test_least_squares.cc
+    test_study.cc
   LIBS rockcreep_coupling
   TIMEOUT 120
 )
