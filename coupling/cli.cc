@@ -46,7 +46,7 @@ const char *const kMainHelp =
     "  calibrate <targets.yaml> --out MATERIAL.yaml\n"
     "                               fit DEM micro-parameters (and PSC values) to lab targets\n"
     "  study <study.yaml> --out DIR run a study's cases, N at a time (skips complete ones)\n"
-    "  case-keys                    print every case and material key (Markdown)\n"
+    "  case-keys                    print every case, material and study key (Markdown)\n"
     "\n"
     "options:\n"
     "  -h, --help                   this help; `rockcreep <command> --help` for one command\n"
@@ -128,8 +128,8 @@ const char *const kStudyHelp =
 const char *const kCaseKeysHelp =
     "usage: rockcreep case-keys\n"
     "\n"
-    "Prints every key of the case file, the material file and the protocol stages as Markdown tables:\n"
-    "type and units, allowed range, default, meaning.\n";
+    "Prints every key of the case file, the material file, the protocol stages and the study file as\n"
+    "Markdown tables: type and units, allowed range, default, meaning.\n";
 
 struct Command {
   const char *help;
@@ -420,6 +420,7 @@ int run_cli(const std::vector<std::string> &args, std::ostream &out, std::ostrea
     if (name == "calibrate") return cmd_calibrate(p, err, env);
     if (name == "study") return cmd_study(p, out, err, env);
     print_case_keys(out);
+    print_study_keys(out);
     return 0;
   } catch (const CaseError &e) {
     err << "rockcreep: error: " << e.what() << "\n";

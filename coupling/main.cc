@@ -7,6 +7,9 @@
 //   rockcreep run validation/cases/creep_uniaxial_70.yaml --out runs/creep_uniaxial_70 --max-wall-time 2h
 //   rockcreep run validation/cases/creep_uniaxial_70.yaml --out runs/creep_uniaxial_70 --resume
 //   rockcreep pack validation/cases/ucs.yaml --out runs/ucs_packing.csv
+//   rockcreep study validation/studies/xu2024.yaml --dry-run
+//   rockcreep study validation/studies/xu2024.yaml --out runs/xu2024 -j 2
+//   rockcreep study validation/studies/xu2024.yaml --quick --out runs/quick -j 2
 //   rockcreep case-keys > case-keys.md
 #include <iostream>
 

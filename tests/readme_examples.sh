@@ -22,8 +22,13 @@ for cmd in "${cmds[@]}"; do
   fi
   n=$((n + 1))
 done
-# The run examples produced complete run folders.
+# The run examples produced complete run folders; a study's folder holds study.json and one per case.
+complete() { [[ -f "$1/summary.json" && -f "$1/histories.h5" && -f "$1/case.yaml" ]] || { echo "readme_examples: incomplete run folder $1"; exit 1; }; }
 for d in "$work"/*/; do
-  [[ -f "$d/summary.json" && -f "$d/histories.h5" && -f "$d/case.yaml" ]] || { echo "readme_examples: incomplete run folder $d"; exit 1; }
+  if [[ -f "$d/study.json" ]]; then
+    for c in "$d"/*/; do [[ "$(basename "$c")" == cases ]] || complete "$c"; done
+  else
+    complete "$d"
+  fi
 done
 echo "readme_examples: $n of ${#cmds[@]} commands passed"

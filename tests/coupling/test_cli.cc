@@ -65,7 +65,7 @@ TEST(coupling_Cli, HelpAndVersion) {
   const CliResult help = cli({"--help"});
   EXPECT_EQ(help.status, 0);
   EXPECT_NE(help.out.find("usage: rockcreep <command>"), std::string::npos);
-  for (const char *cmd : {"run", "check", "pack", "case-keys"}) {
+  for (const char *cmd : {"run", "check", "pack", "study", "case-keys"}) {
     const CliResult r = cli({cmd, "--help"});
     EXPECT_EQ(r.status, 0) << cmd;
     EXPECT_EQ(r.out.rfind(std::string("usage: rockcreep ") + cmd, 0), 0u) << r.out;

@@ -132,17 +132,24 @@ TEST(coupling_Study, Xu2024ExpandsIntoTheSeedsProgramme) {
 }
 
 TEST(coupling_Study, ExpandedCasesAreCaseFilesThatCheckAccepts) {
+  // Every expanded case, written out, reads back to the same case and passes the engines' checks (what
+  // `rockcreep check` does); the first case of each entry goes through `rockcreep check` itself.
   ScratchDir dir;
   for (const char *file : {"xu2024.yaml", "quick.yaml"}) {
     const Study s = load_study(studies() / file);
+    std::set<std::size_t> entries;
     for (const StudyCase &c : s.cases) {
       const Case k = c.uses_ucs ? resolve_with_ucs(s, c, 40e6) : c.resolved;
       const fs::path f = dir / (c.name + ".yaml");
       testing::write_text(f, resolved_yaml(k));
+      const Case back = load_case(f);
+      EXPECT_EQ(case_hash(back), case_hash(k)) << c.name;
+      EXPECT_NO_THROW(validate_case(back, Engines::builtin())) << c.name;
+      if (!entries.insert(c.entry).second) continue;
       const auto r = run_command(quoted(rockcreep_exe()) + " check " + quoted(f) + " >/dev/null");
       EXPECT_EQ(r.status, 0) << c.name << "\n" << r.output;
-      EXPECT_EQ(case_hash(load_case(f)), case_hash(k)) << c.name;
     }
+    EXPECT_EQ(entries.size(), s.entry_names.size());
   }
 }
 
@@ -159,6 +166,15 @@ TEST(coupling_Study, QuickStudyRepeatsOverSeedsEachAtItsOwnUcs) {
   EXPECT_EQ(s.cases[index_of(s, "creep_uniaxial_80")].ucs_sources,
             std::vector<std::size_t>{index_of(s, "ucs_s7")});
   for (const StudyCase &c : s.cases) EXPECT_DOUBLE_EQ(c.resolved.dem.specimen.diameter, 0.02) << c.name;
+}
+
+TEST(coupling_Study, CaseKeysDocumentsTheStudyKeys) {
+  std::ostringstream os;
+  print_study_keys(os);
+  for (const char *key : {"`base`", "`ucs_case`", "`seeds`", "`quick`", "`cases[].vary`", "`cases[].rows`",
+                          "`cases[].set`", "`cases[].protocol`", "`cases[].seeds`"}) {
+    EXPECT_NE(os.str().find(key), std::string::npos) << key;
+  }
 }
 
 // ---- Bad study files ----------------------------------------------------------------------------------
