@@ -366,12 +366,16 @@ bool StudyRunner::prepare(std::size_t i, bool write) {
   const std::string yaml = resolved_yaml(c);
   st.hash = case_hash(parse_case(yaml, case_file(i)));
   if (write) {
-    std::error_code ec;
-    fs::create_directories(case_file(i).parent_path());
-    std::ifstream in(case_file(i));
-    std::ostringstream old;
-    old << in.rdbuf();
-    if (!in || old.str() != yaml) write_file_atomically(case_file(i), yaml);
+    try {
+      fs::create_directories(case_file(i).parent_path());
+      std::ifstream in(case_file(i));
+      std::ostringstream old;
+      old << in.rdbuf();
+      if (!in || old.str() != yaml) write_file_atomically(case_file(i), yaml);
+    } catch (const std::exception &e) {
+      st.outcome = Outcome::Error, st.error = std::string("error: ") + e.what();
+      return false;
+    }
   }
 
   const fs::path dir = folder(i);
@@ -438,7 +442,12 @@ void StudyRunner::launch(std::size_t i) {
   event("start " + req.name + " (" + mode + ", " + st.why + "; " + std::to_string(threads_) + " thread" +
         (threads_ == 1 ? "" : "s") + (st.ucs ? ", ucs " + mpa(*st.ucs) : "") + ")");
   workers_.emplace_back([this, i, req] {
-    const LaunchResult r = opts_.launcher(req);
+    LaunchResult r;
+    try {
+      r = opts_.launcher(req);
+    } catch (const std::exception &e) {
+      r.exit_status = 1, r.last_error = std::string("error: ") + e.what();
+    }
     const std::lock_guard<std::mutex> lock(mutex_);
     finish(i, r);
     changed_.notify_all();
@@ -604,11 +613,16 @@ void StudyRunner::write_study_json() const {
   }
   j.end_array();
   j.end_object();
-  write_file_atomically(opts_.out / "study.json", j.str());
+  try {
+    write_file_atomically(opts_.out / "study.json", j.str());
+  } catch (const std::exception &e) {
+    if (opts_.log) *opts_.log << "study: error: " << e.what() << "\n";
+  }
 }
 
 int StudyRunner::run() {
   fs::create_directories(opts_.out);
+  last_block_ = now_s();  // the first block of progress lines after one interval
   std::unique_lock<std::mutex> lock(mutex_);
   event("study " + study_.name + ": " + std::to_string(states_.size()) + " cases into " + opts_.out.string() +
         ", " + std::to_string(jobs_) + " at a time, " + std::to_string(threads_) + " DEM thread" +
