@@ -14,6 +14,7 @@ add_library(rockcreep_coupling
   schema.cc
   snapshots.cc
   study.cc
+  study_mpi.cc
   study_run.cc
   units.cc
   version.cc
@@ -24,6 +25,7 @@ target_link_libraries(rockcreep_coupling PUBLIC rockcreep_dem rockcreep_validati
 if(HDF5_IS_PARALLEL)
   find_package(MPI REQUIRED COMPONENTS C)
   target_link_libraries(rockcreep_coupling PUBLIC MPI::MPI_C)
+  target_compile_definitions(rockcreep_coupling PRIVATE ROCKCREEP_HAVE_MPI)  # studies dealt to MPI ranks
 endif()
 target_compile_definitions(rockcreep_coupling PRIVATE ROCKCREEP_VERSION="${PROJECT_VERSION}")
 if(ROCKCREEP_WITH_FEM AND TARGET rockcreep_fem AND EXISTS ${PROJECT_SOURCE_DIR}/fem/run.h)

@@ -14,6 +14,7 @@
 #include "coupling/case.h"
 #include "coupling/packing.h"
 #include "coupling/study.h"
+#include "coupling/study_mpi.h"
 #include "coupling/units.h"
 #include "coupling/version.h"
 #include "dem/run.h"
@@ -115,6 +116,7 @@ const char *const kStudyHelp =
     "One progress line per running case and an overall line (done/total, elapsed, estimate left);\n"
     "DIR/study.json gives each case's outcome, wall time, folder and headline results. A failed case\n"
     "does not stop the others. SIGINT/SIGTERM stop the running cases resumably: run the study again.\n"
+    "Under `mpirun -np K` rank 0 deals the cases to ranks 1..K-1 (one case each at a time).\n"
     "The study file's keys: coupling/README.md, \"Studies\".\n"
     "\n"
     "options:\n"
@@ -378,6 +380,16 @@ int cmd_study(const Parsed &p, std::ostream &out, std::ostream &err, const CliEn
   opts.launcher = env.study_launcher;
   if (!opts.launcher) opts.launcher = process_launcher(std::filesystem::read_symlink("/proc/self/exe"));
   const StopSignals signals(env.install_signal_handlers && !opts.dry_run);
+  if (opts.dry_run || !started_by_mpirun()) return run_study(study, opts);
+  // Under mpirun: rank 0 runs the study and deals the cases to the other ranks.
+  StudyWorld world;
+  if (world.rank() != 0) {
+    world.serve(&stop_flag());
+    return 0;
+  }
+  opts.ranks = world.size();
+  opts.jobs = world.size() - 1;
+  opts.launcher = world.dealer();
   return run_study(study, opts);
 }
 

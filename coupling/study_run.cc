@@ -47,6 +47,13 @@ CaseLauncher process_launcher(fs::path exe) {
     std::vector<char *> argv;
     for (std::string &a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
+    std::vector<char *> envp;
+    for (char **e = environ; *e; ++e) {
+      const std::string var(*e);
+      if (var.rfind("OMPI_", 0) == 0 || var.rfind("PMIX_", 0) == 0 || var.rfind("PMI_", 0) == 0) continue;
+      envp.push_back(*e);
+    }
+    envp.push_back(nullptr);
 
     LaunchResult res;
     int fds[2];
@@ -69,7 +76,7 @@ CaseLauncher process_launcher(fs::path exe) {
       if (::getppid() != parent) ::_exit(1);
       ::dup2(fds[1], STDOUT_FILENO);
       ::dup2(fds[1], STDERR_FILENO);
-      ::execv(argv[0], argv.data());
+      ::execve(argv[0], argv.data(), envp.data());
       ::_exit(127);
     }
     ::close(fds[1]);
@@ -267,6 +274,7 @@ struct CaseState {
   std::string why;  // why this action: "complete", "checkpoint", "another case", ...
   std::string status, error, last_message;
   std::optional<double> ucs;  // the `ucs` the case ran with, when the study set it
+  std::string where;          // the MPI rank that ran it
   std::uint64_t hash = 0;
   double started = 0, wall = 0;
   YAML::Node summary;
@@ -439,8 +447,10 @@ void StudyRunner::launch(std::size_t i) {
   const char *mode = st.mode == LaunchRequest::Mode::Resume  ? "resume"
                      : st.mode == LaunchRequest::Mode::Rerun ? "run again"
                                                              : "run";
-  event("start " + req.name + " (" + mode + ", " + st.why + "; " + std::to_string(threads_) + " thread" +
-        (threads_ == 1 ? "" : "s") + (st.ucs ? ", ucs " + mpa(*st.ucs) : "") + ")");
+  const std::string threads =
+      opts_.ranks > 1 ? "" : "; " + std::to_string(threads_) + " thread" + (threads_ == 1 ? "" : "s");
+  event("start " + req.name + " (" + mode + ", " + st.why + threads +
+        (st.ucs ? ", ucs " + mpa(*st.ucs) : "") + ")");
   workers_.emplace_back([this, i, req] {
     LaunchResult r;
     try {
@@ -458,6 +468,7 @@ void StudyRunner::finish(std::size_t i, const LaunchResult &r) {
   CaseState &st = states_[i];
   finished_ = true;
   st.wall = now_s() - st.started;
+  st.where = r.where;
   if (!r.started) {
     st.outcome = Outcome::NotRun, st.error = r.last_error, st.wall = 0;
     return;
@@ -557,7 +568,8 @@ void StudyRunner::write_study_json() const {
   JsonWriter j;
   j.begin_object();
   j.field("study", study_.name).field("file", fs::absolute(study_.file).lexically_normal().string());
-  j.field("quick", opts_.quick).field("jobs", jobs_).field("threads_per_case", threads_);
+  j.field("quick", opts_.quick).field("jobs", jobs_).field("mpi_ranks", opts_.ranks);
+  if (opts_.ranks <= 1) j.field("threads_per_case", threads_);
   j.field("wall_time_s", now_s() - start_);
   j.field("cases_total", static_cast<std::int64_t>(states_.size()));
   for (Outcome o : {Outcome::Done, Outcome::Skipped, Outcome::Error, Outcome::Stopped, Outcome::NotRun,
@@ -592,6 +604,7 @@ void StudyRunner::write_study_json() const {
         j.null();
       }
     }
+    if (!s.where.empty()) j.field("where", s.where);
     j.field("resumed", s.mode == LaunchRequest::Mode::Resume && s.outcome != Outcome::Skipped);
     j.field("wall_time_s", s.wall);  // this study run's; 0 when skipped or not run
     j.key("results");
@@ -625,8 +638,9 @@ int StudyRunner::run() {
   last_block_ = now_s();  // the first block of progress lines after one interval
   std::unique_lock<std::mutex> lock(mutex_);
   event("study " + study_.name + ": " + std::to_string(states_.size()) + " cases into " + opts_.out.string() +
-        ", " + std::to_string(jobs_) + " at a time, " + std::to_string(threads_) + " DEM thread" +
-        (threads_ == 1 ? "" : "s") + " each");
+        ", " + std::to_string(jobs_) + " at a time, " +
+        (opts_.ranks > 1 ? "on MPI ranks 1-" + std::to_string(opts_.ranks - 1)
+                         : std::to_string(threads_) + " DEM thread" + (threads_ == 1 ? "" : "s") + " each"));
   for (;;) {
     const bool stopping = opts_.stop && opts_.stop->load();
     std::size_t running = count(Outcome::Running);

@@ -40,13 +40,16 @@ struct LaunchResult {
   int exit_status = 1;     // as `rockcreep run`'s: 0 done, 1 stopped or a runtime failure, 2 bad input
   std::string last_error;  // the error line, when the run said one
   bool started = true;     // false: not started (the study was stopped first)
+  std::string where;       // where it ran, when not in the study's own process tree ("rank 2 on node7")
 };
 
 using CaseLauncher = std::function<LaunchResult(const LaunchRequest &)>;
 
 // Runs each case as a child process `exe run ...` (exe: this rockcreep, /proc/self/exe), in a process
 // group of its own so that a terminal's Ctrl-C reaches the study alone; the study passes a stop on to
-// each child as one SIGINT, and a child whose study dies gets SIGTERM (both stop it resumably).
+// each child as one SIGINT, and a child whose study dies gets SIGTERM (both stop it resumably). The child
+// gets the study's environment without the MPI launcher's variables (OMPI_*, PMIX_*, PMI_*): it is no
+// rank of the study's MPI job.
 CaseLauncher process_launcher(std::filesystem::path exe);
 
 // Runs each case in this process with `engines` (for tests with fake engines). One case at a time: the
@@ -59,6 +62,7 @@ struct StudyOptions {
   int cores = 0;         // local cores; 0: std::thread::hardware_concurrency(); each case gets cores/jobs
   bool dry_run = false;  // list the cases and what would happen to each; write nothing
   bool quick = false;    // recorded in study.json
+  int ranks = 1;         // > 1: the launcher deals cases to MPI ranks (study_mpi.h), which choose threads
   const std::atomic<bool> *stop = nullptr;
   CaseLauncher launcher;
   std::ostream *log = nullptr;  // events and progress lines

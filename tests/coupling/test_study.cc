@@ -519,5 +519,44 @@ TEST(coupling_StudyExecutable, QuickStudyStopsOnSigintResumesThenSkipsEverything
   EXPECT_EQ(run_folders(out), before) << "complete folders are left untouched";
 }
 
+TEST(coupling_StudyExecutable, MpiRanksShareAStudy) {
+  // Under mpirun, rank 0 runs the study and deals its cases to ranks 1 and 2, which run them as child
+  // processes; a creep level still waits for the UCS case, wherever it ran.
+  if (run_command("command -v mpirun").status != 0) GTEST_SKIP() << "no mpirun";
+  ScratchDir dir;
+  testing::write_text(dir / "study.yaml",
+                      "base: " + (testing::data_dir() / "small_ucs.yaml").string() +
+                          "\n"
+                          "ucs_case: ucs\n"
+                          "cases:\n"
+                          "  - name: ucs\n"
+                          "  - name: triaxial_10\n"
+                          "    protocol:\n"
+                          "      - confine: {pressure: 10 MPa}\n"
+                          "      - ramp: {axial_strain_rate: 0.5 1/s, max_axial_strain: 0.03}\n"
+                          "  - name: creep_60\n"
+                          "    protocol:\n"
+                          "      - ramp: {axial_stress: 0.6 UCS}\n"
+                          "      - hold: {until: failure, max_duration: 1e12 s}\n");
+  const fs::path out = dir / "out";
+  const auto r = run_command(
+      "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe --bind-to none --mca "
+      "mpi_yield_when_idle 1 -np 3 " +
+      quoted(rockcreep_exe()) + " study " + quoted(dir / "study.yaml") + " --out " + quoted(out));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const YAML::Node j = study_json(out);
+  EXPECT_EQ(j["mpi_ranks"].as<int>(), 3);
+  EXPECT_EQ(j["cases_done"].as<int>(), 3) << r.output;
+  std::set<std::string> ranks;
+  for (const auto &c : j["cases"]) ranks.insert(c["where"].Scalar().substr(0, 6));
+  EXPECT_EQ(ranks, (std::set<std::string>{"rank 1", "rank 2"})) << r.output;
+  const double u = study_case(j, "ucs")["results"]["ucs_pa"].as<double>();
+  EXPECT_DOUBLE_EQ(study_case(j, "creep_60")["ucs_pa"].as<double>(), u);
+  EXPECT_NEAR(load_case(out / "creep_60/case.yaml").dem.protocol.at(1).target_axial_stress, 0.6 * u,
+              1e-6 * u);
+  for (const char *name : {"ucs", "triaxial_10", "creep_60"})
+    EXPECT_TRUE(fs::exists(out / name / "summary.json")) << name;
+}
+
 }  // namespace
 }  // namespace rockcreep::coupling
