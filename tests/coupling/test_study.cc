@@ -524,20 +524,19 @@ TEST(coupling_StudyExecutable, MpiRanksShareAStudy) {
   // processes; a creep level still waits for the UCS case, wherever it ran.
   if (run_command("command -v mpirun").status != 0) GTEST_SKIP() << "no mpirun";
   ScratchDir dir;
-  testing::write_text(dir / "study.yaml",
-                      "base: " + (testing::data_dir() / "small_ucs.yaml").string() +
-                          "\n"
-                          "ucs_case: ucs\n"
-                          "cases:\n"
-                          "  - name: ucs\n"
-                          "  - name: triaxial_10\n"
-                          "    protocol:\n"
-                          "      - confine: {pressure: 10 MPa}\n"
-                          "      - ramp: {axial_strain_rate: 0.5 1/s, max_axial_strain: 0.03}\n"
-                          "  - name: creep_60\n"
-                          "    protocol:\n"
-                          "      - ramp: {axial_stress: 0.6 UCS}\n"
-                          "      - hold: {until: failure, max_duration: 1e12 s}\n");
+  testing::write_text(dir / "study.yaml", "base: " + (testing::data_dir() / "small_ucs.yaml").string() +
+                                              "\n"
+                                              "ucs_case: ucs\n"
+                                              "cases:\n"
+                                              "  - name: ucs\n"
+                                              "  - name: confined\n"
+                                              "    protocol:\n"
+                                              "      - confine: {pressure: 5 MPa}\n"
+                                              "      - ramp: {axial_stress: 20 MPa}\n"
+                                              "  - name: creep_60\n"
+                                              "    protocol:\n"
+                                              "      - ramp: {axial_stress: 0.6 UCS}\n"
+                                              "      - hold: {until: failure, max_duration: 1e12 s}\n");
   const fs::path out = dir / "out";
   const auto r = run_command(
       "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe --bind-to none --mca "
@@ -554,7 +553,7 @@ TEST(coupling_StudyExecutable, MpiRanksShareAStudy) {
   EXPECT_DOUBLE_EQ(study_case(j, "creep_60")["ucs_pa"].as<double>(), u);
   EXPECT_NEAR(load_case(out / "creep_60/case.yaml").dem.protocol.at(1).target_axial_stress, 0.6 * u,
               1e-6 * u);
-  for (const char *name : {"ucs", "triaxial_10", "creep_60"})
+  for (const char *name : {"ucs", "confined", "creep_60"})
     EXPECT_TRUE(fs::exists(out / name / "summary.json")) << name;
 }
 
