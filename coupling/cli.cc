@@ -380,6 +380,7 @@ int cmd_study(const Parsed &p, std::ostream &out, std::ostream &err, const CliEn
   opts.launcher = env.study_launcher;
   if (!opts.launcher) opts.launcher = process_launcher(std::filesystem::read_symlink("/proc/self/exe"));
   const StopSignals signals(env.install_signal_handlers && !opts.dry_run);
+  if (opts.dry_run && started_by_mpirun() && mpirun_rank() != 0) return 0;  // rank 0 lists the cases
   if (opts.dry_run || !started_by_mpirun()) return run_study(study, opts);
   // Under mpirun: rank 0 runs the study and deals the cases to the other ranks.
   StudyWorld world;

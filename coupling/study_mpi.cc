@@ -24,6 +24,13 @@ bool started_by_mpirun() {
   return false;
 }
 
+int mpirun_rank() {
+  for (const char *var : {"OMPI_COMM_WORLD_RANK", "PMI_RANK", "PMIX_RANK"}) {
+    if (const char *v = std::getenv(var)) return std::atoi(v);
+  }
+  return 0;
+}
+
 struct StudyWorld::Shared {
   std::mutex mpi;  // rank 0: one thread at a time in MPI (MPI_THREAD_SERIALIZED)
   std::mutex ranks;

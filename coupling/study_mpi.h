@@ -16,6 +16,8 @@ namespace rockcreep::coupling {
 // Whether this process was started by an MPI launcher with more than one rank (OMPI_COMM_WORLD_SIZE,
 // PMI_SIZE or PMIX_SIZE in the environment).
 bool started_by_mpirun();
+// This process's rank as the MPI launcher gives it in the environment (0 when there is none).
+int mpirun_rank();
 
 // MPI for a study: initialised by the constructor, finalised by the destructor (after rank 0 has told
 // every other rank to end). Throws std::runtime_error when this rockcreep is built without MPI.
