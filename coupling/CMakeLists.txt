@@ -14,6 +14,9 @@ add_library(rockcreep_coupling
   runner.cc
   schema.cc
   snapshots.cc
+  study.cc
+  study_mpi.cc
+  study_run.cc
   units.cc
   version.cc
 )
@@ -23,6 +26,7 @@ target_link_libraries(rockcreep_coupling PUBLIC rockcreep_dem rockcreep_validati
 if(HDF5_IS_PARALLEL)
   find_package(MPI REQUIRED COMPONENTS C)
   target_link_libraries(rockcreep_coupling PUBLIC MPI::MPI_C)
+  target_compile_definitions(rockcreep_coupling PRIVATE ROCKCREEP_HAVE_MPI)  # studies dealt to MPI ranks
 endif()
 target_compile_definitions(rockcreep_coupling PRIVATE ROCKCREEP_VERSION="${PROJECT_VERSION}"
                            ROCKCREEP_REPORT_SCRIPT="${PROJECT_SOURCE_DIR}/report/report.py")

@@ -22,12 +22,16 @@ for cmd in "${cmds[@]}"; do
   fi
   n=$((n + 1))
 done
-# The run examples produced complete run folders (and the report example its page).
+# The run examples produced complete run folders; a study's folder holds study.json and one per case; a
+# report folder its page and tables.
+complete() { [[ -f "$1/summary.json" && -f "$1/histories.h5" && -f "$1/case.yaml" ]] || { echo "readme_examples: incomplete run folder $1"; exit 1; }; }
 for d in "$work"/*/; do
-  if [[ -f "$d/index.html" ]]; then
+  if [[ -f "$d/study.json" ]]; then
+    for c in "$d"/*/; do [[ "$(basename "$c")" == cases ]] || complete "$c"; done
+  elif [[ -f "$d/index.html" ]]; then
     [[ -f "$d/tables.json" ]] || { echo "readme_examples: incomplete report folder $d"; exit 1; }
-    continue
+  else
+    complete "$d"
   fi
-  [[ -f "$d/summary.json" && -f "$d/histories.h5" && -f "$d/case.yaml" ]] || { echo "readme_examples: incomplete run folder $d"; exit 1; }
 done
 echo "readme_examples: $n of ${#cmds[@]} commands passed"

@@ -7,6 +7,11 @@
 # cohesion are free apart, for the fifth target: the seed's tensile cracks dominate (section 4), so the
 # share of tensile cracks up to the uniaxial peak is held at 0.7 +- 0.1. The friction angle is that of the
 # line through the uniaxial peak and the peak at 10 MPa of confinement.
+# PSC: the seed's beta2 = 18.5 makes the rate rise about twice as fast with stress as the seed's (90%
+# 3.3x too fast once 70% fits): the calibrated bonds are weaker (38.5 against 55 MPa) and
+# beta2 sigma/sigma_c steeper in absolute stress, so beta2 starts at 13 (18.5 x 38.5/55). sigma_a = 10 MPa
+# lets 50% and 60% fail after weeks; 22.5 MPa (0.58 sigma_c, the seed's advice: sigma_a first, large)
+# leaves them stable, as the seed's are (check_levels records what they do). beta1 follows in closed form.
 name: xu2024_sandstone
 base_case: ucs_table2.yaml
 seeds: [1, 2, 3]
@@ -24,6 +29,8 @@ start:                      # near the optimum (see README, "The calibrated sand
   dem.bond_tensile_strength: 38.5 MPa
   dem.bond_shear_strength: 62.1 MPa
   dem.bond_friction_angle: 62.8 deg
+  psc.beta2: 13
+  psc.activation_stress: 22.5 MPa
 targets: {ucs: 47.27 MPa, youngs_modulus: 12.4 GPa, poisson_ratio: 0.29, friction_angle: 35 deg,
           tensile_crack_share: 0.7}
 tolerances: {ucs: 0.02, youngs_modulus: 0.03, poisson_ratio: 0.02, friction_angle: 3 deg,
@@ -35,4 +42,5 @@ creep:
   axial_rates: [5.79e-9 1/s, 3.32e-8 1/s, 1.10e-7 1/s]   # seed section 4 (its DEM)
   free: [psc.beta1, psc.beta2]
   seeds: [1]
-  max_evaluations: 2
+  max_evaluations: 4
+  check_levels: [0.5, 0.6]
