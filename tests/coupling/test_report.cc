@@ -1,4 +1,5 @@
-// `rockcreep report`: run folders in, figures and tables out; each table value traced to the runs.
+// `rockcreep report`: the quick study's run folders in, figures and tables out; each table value traced
+// to the runs it came from.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -15,32 +16,14 @@ using testing::rockcreep_exe;
 using testing::run_command;
 using testing::ScratchDir;
 
-std::string small_case(const std::string &name, const std::string &protocol) {
-  const fs::path material =
-      testing::source_dir() / "validation" / "materials" / "xu2024_sandstone_table2.yaml";
-  return "name: " + name + "\nengine: dem\nspecimen: {diameter: 20 mm, height: 40 mm, seed: 7}\nmaterial: " +
-         material.string() + "\nucs: 37 MPa\nprotocol:\n" + protocol +
-         "dem:\n  solver: {creep_scheme: fast, threads: 1}\noutput:\n  snapshots: 0\n";
-}
-
-// Three runs of the small specimen into `dir`/runs: uniaxial and 5 MPa triaxial compression, and creep
-// at 60% of its UCS until failure.
+// The quick study (validation/studies/quick.yaml: the 20 x 40 mm specimen, UCS on seeds 7 and 8, a
+// 10 MPa triaxial test, creep at 70% on both seeds and at 80%) into `dir`/quick.
 fs::path make_runs(const ScratchDir &dir) {
-  const std::pair<const char *, std::string> cases[] = {
-      {"ucs", "  - ramp: {axial_strain_rate: 0.5 1/s, post_peak_fraction: 0.7, max_axial_strain: 0.02}\n"},
-      {"triaxial_5",
-       "  - confine: {pressure: 5 MPa}\n"
-       "  - ramp: {axial_strain_rate: 0.5 1/s, post_peak_fraction: 0.7, max_axial_strain: 0.03}\n"},
-      {"creep_60", "  - ramp: {axial_stress: 0.6 UCS}\n  - hold: {until: failure, max_duration: 1e12 s}\n"},
-  };
-  for (const auto &[name, protocol] : cases) {
-    const fs::path file = dir / "cases" / (std::string(name) + ".yaml");
-    testing::write_text(file, small_case(name, protocol));
-    const auto r = run_command(quoted(rockcreep_exe()) + " run " + quoted(file) + " --out " +
-                               quoted(dir / "runs" / name));
-    EXPECT_EQ(r.status, 0) << r.output;
-  }
-  return dir / "runs";
+  const auto r = run_command(quoted(rockcreep_exe()) + " study " +
+                             quoted(testing::source_dir() / "validation" / "studies" / "xu2024.yaml") +
+                             " --quick -j 2 --out " + quoted(dir / "quick"));
+  EXPECT_EQ(r.status, 0) << r.output;
+  return dir / "quick";
 }
 
 std::string report(const fs::path &runs, const fs::path &out, const std::string &extra = "") {
@@ -53,7 +36,7 @@ TEST(coupling_Report, FiguresAndTablesComeFromTheRuns) {
   const fs::path out = dir / "report";
   auto r = run_command(report(runs, out));
   ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_NE(r.output.find("1 creep, 2 strength runs"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("3 creep, 3 strength runs"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(out.string() + ".part"));
   // Every image the page shows exists and is a PNG; the figures these three runs allow are there; the
   // headline UCS is the run's, the friction angle is that of the line through the two peaks, and every
@@ -75,28 +58,36 @@ missing = [n for n in need if n not in t['figures']]
 assert not missing, missing
 assert sorted(os.path.basename(i) for i in imgs) == sorted(t['figures'])
 s = lambda n: json.load(open(os.path.join(runs, n, 'summary.json')))
-ucs, tri = s('ucs'), s('triaxial_5')
+ucs = [s('ucs_s7')['ucs_pa'], s('ucs_s8')['ucs_pa']]
+tri = s('triaxial_10')
 row = {r['quantity']: r for r in t['headline']}
-assert row['UCS (MPa)']['rockcreep'].startswith('%.3g' % (ucs['ucs_pa'] / 1e6)), row['UCS (MPa)']
-q = (tri['peak_axial_stress_pa'] - ucs['ucs_pa']) / 5e6
+mean = sum(ucs) / 2
+sd = abs(ucs[0] - ucs[1]) / math.sqrt(2)
+assert row['UCS (MPa)']['rockcreep'].startswith('%.3g ± %.2g (n=2)' % (mean / 1e6, sd / 1e6)), row['UCS (MPa)']
+ens = {e['quantity']: e for e in t['ensembles']}
+assert abs(ens['UCS (MPa)']['mean'] - mean / 1e6) < 1e-9 and ens['UCS (MPa)']['seeds'] == [7, 8], ens['UCS (MPa)']
+assert abs(ens['UCS (MPa)']['min'] - min(ucs) / 1e6) < 1e-9 and abs(ens['UCS (MPa)']['sd'] - sd / 1e6) < 1e-9
+q = (tri['peak_axial_stress_pa'] - mean) / 10e6
 phi = math.degrees(math.asin((q - 1) / (q + 1)))
 got = float(row['friction angle from the triaxial peaks (°)']['rockcreep'])
-assert abs(got - phi) < 0.05 * phi + 0.1, (got, phi)
-creep = s('creep_60')
-assert creep['status'] == 'failed', creep['status']
-tf = row['time to failure at 60% UCS (s)']['rockcreep']
-short = ('%.3g' % creep['time_to_failure_s']).replace('e+0', 'e').replace('e+', 'e')
-assert tf == short + ' (1/1 failed)', (tf, short)
+assert abs(got - phi) < 0.05, (got, phi)
+c7, c8 = s('creep_uniaxial_70_s7'), s('creep_uniaxial_70_s8')
+assert c7['status'] == 'failed' and c8['status'] == 'failed', (c7['status'], c8['status'])
+tf = ens['t_f at 70% UCS (s)']
+assert tf['n'] == 2 and abs(tf['mean'] - (c7['time_to_failure_s'] + c8['time_to_failure_s']) / 2) < 1e-6 * tf['mean'], tf
+geo = math.sqrt(c7['secondary_axial_strain_rate_per_s'] * c8['secondary_axial_strain_rate_per_s'])
+rate = float(row['secondary axial creep rate at 70% UCS (1/s)']['rockcreep'])
+assert abs(rate - geo) < 0.01 * geo, (rate, geo)
+assert row['secondary axial creep rate at 70% UCS (1/s)']['reference'] == '5.79e-9'
 assert t['findings'], 'no findings'
 for f in t['findings']:
     assert f['measured'] and f['verdict'] in ('agrees', 'differs'), f
 names = [f['finding'] for f in t['findings']]
-assert 'no failure at 50 and 60% of UCS' in names and 'tensile cracks dominate creep failure' in names, names
-nofail = [f for f in t['findings'] if f['finding'].startswith('no failure')][0]
-assert nofail['verdict'] == 'differs' and '60%: 1/1 failed' in nofail['measured'], nofail
+assert 'tensile cracks dominate creep failure' in names and 'lateral creep rate above axial' in names, names
+assert not any(n.startswith('no failure') for n in names), names  # no run at 50 or 60%
 assert t['code_versions'] and t['code_versions'][0].startswith('rockcreep '), t['code_versions']
 kinds = sorted(r['kind'] for r in t['runs'])
-assert kinds == ['creep', 'strength', 'strength'], kinds
+assert kinds == ['creep'] * 3 + ['strength'] * 3, kinds
 print('report ok:', len(imgs), 'figures,', len(t['findings']), 'findings, friction angle', got, 'vs', round(phi, 2))
 )PY";
   testing::write_text(dir / "check.py", script);
