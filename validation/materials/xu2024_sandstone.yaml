@@ -18,9 +18,9 @@ dem:
   bond_shear_strength: 62.1 MPa
   bond_friction_angle: 62.8 deg
 psc:
-  beta1: 6.815e-14 m/s
-  beta2: 18.5
-  activation_stress: 10 MPa
+  beta1: 5.615e-12 m/s
+  beta2: 13
+  activation_stress: 22.5 MPa
 fem:
   youngs_modulus: 12.4 GPa
   poisson_ratio: 0.29
@@ -88,28 +88,40 @@ calibration:
       friction_angle: 32.5 deg
   evaluations: 1
   jacobian_evaluations: 0
+  coarse_evaluations: 1
   creep:
     levels:
       - level: 0.70 UCS
         target_axial_rate: 5.79e-09 1/s
-        axial_rate: 3.046e-09 1/s
-        lateral_rate: 2.799e-08 1/s
-        lateral_to_axial: 9.19
-        time_to_failure: 1.742e+05 s
+        axial_rate: 4.261e-09 1/s
+        lateral_rate: 2.555e-08 1/s
+        lateral_to_axial: 6.00
+        time_to_failure: 1.149e+05 s
       - level: 0.80 UCS
         target_axial_rate: 3.32e-08 1/s
-        axial_rate: 1.923e-08 1/s
-        lateral_rate: 8.394e-08 1/s
-        lateral_to_axial: 4.36
-        time_to_failure: 2.557e+04 s
+        axial_rate: 2.424e-08 1/s
+        lateral_rate: 7.81e-08 1/s
+        lateral_to_axial: 3.22
+        time_to_failure: 2.33e+04 s
       - level: 0.90 UCS
         target_axial_rate: 1.1e-07 1/s
-        axial_rate: 3.609e-07 1/s
-        lateral_rate: 2.266e-06 1/s
-        lateral_to_axial: 6.28
-        time_to_failure: 1857 s
+        axial_rate: 2.047e-07 1/s
+        lateral_rate: 1.12e-06 1/s
+        lateral_to_axial: 5.47
+        time_to_failure: 2969 s
     seeds:
       - 1
-    beta1_relative_to_start: 8.519
-    targets_met: false
-  wall_time: 722 s
+    beta1_relative_to_start: 701.9
+    targets_met: true
+    checks:
+      - level: 0.50 UCS
+        seed: 1
+        status: stable
+        creep_time: 3.372e+05 s
+        axial_rate: 3.747e-11 1/s
+      - level: 0.60 UCS
+        seed: 1
+        status: stable
+        creep_time: 1.026e+06 s
+        axial_rate: 2.569e-11 1/s
+  wall_time: 918 s
