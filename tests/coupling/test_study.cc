@@ -50,13 +50,17 @@ std::vector<double> targets(const Case &c) {
 TEST(coupling_Study, Xu2024ExpandsIntoTheSeedsProgramme) {
   const Study s = load_study(studies() / "xu2024.yaml");
   EXPECT_EQ(s.name, "xu2024");
-  // UCS; triaxial at 6 confinements; Table 1's 18 schemes; 7 creep levels; 2 multistage; 5 + 5 triaxial
-  // creep.
-  ASSERT_EQ(s.cases.size(), 1u + 6 + 18 + 7 + 2 + 5 + 5);
-  std::vector<std::string> expected = {"ucs"};
+  // UCS on 5 seeds; triaxial at 6 confinements; Table 1's 18 schemes; 4 creep levels on one seed and 3
+  // on 5 seeds; 2 multistage; 5 + 5 triaxial creep.
+  ASSERT_EQ(s.cases.size(), 5u + 6 + 18 + 4 + 3 * 5 + 2 + 5 + 5);
+  std::vector<std::string> expected;
+  for (int k = 1; k <= 5; ++k) expected.push_back("ucs_s" + std::to_string(k));
   for (int p : {0, 5, 10, 20, 30, 40}) expected.push_back("triaxial_" + std::to_string(p));
   for (int k = 1; k <= 18; ++k) expected.push_back("psc_scheme_" + std::to_string(k));
-  for (int p : {50, 60, 70, 75, 80, 85, 90}) expected.push_back("creep_uniaxial_" + std::to_string(p));
+  for (int p : {50, 60, 75, 85}) expected.push_back("creep_uniaxial_" + std::to_string(p));
+  for (int p : {70, 80, 90})
+    for (int k = 1; k <= 5; ++k)
+      expected.push_back("creep_uniaxial_" + std::to_string(p) + "_s" + std::to_string(k));
   expected.push_back("multistage_step");
   expected.push_back("multistage_load_unload");
   for (int s1 = 40; s1 <= 60; s1 += 5) expected.push_back("triaxial_creep_5_" + std::to_string(s1));
@@ -66,13 +70,22 @@ TEST(coupling_Study, Xu2024ExpandsIntoTheSeedsProgramme) {
   EXPECT_EQ(names, expected);
 
   const Case base = load_case(source_dir() / "validation/cases/ucs.yaml");
-  const std::size_t ucs = index_of(s, "ucs");
-  EXPECT_EQ(case_hash(s.cases[ucs].resolved), case_hash(base))
-      << "the entry without changes is the base case";
+  for (int k = 1; k <= 5; ++k) {
+    // The UCS entry is the base case on each seed.
+    Case b = base;
+    b.dem.specimen.seed = k;
+    b.name = "ucs_s" + std::to_string(k);
+    EXPECT_EQ(case_hash(s.cases[index_of(s, b.name)].resolved), case_hash(b)) << b.name;
+  }
   for (const StudyCase &c : s.cases) {
-    // Everything not varied is the base case's.
+    // Everything not varied is the base case's; an ensemble member's seed is its name's.
     EXPECT_EQ(c.resolved.dem.specimen.diameter, base.dem.specimen.diameter) << c.name;
-    EXPECT_EQ(c.resolved.dem.specimen.seed, base.dem.specimen.seed) << c.name;
+    const std::size_t at = c.name.rfind("_s");
+    const bool member =
+        at != std::string::npos && c.name.find_first_not_of("0123456789", at + 2) == std::string::npos;
+    const std::uint64_t seed = member ? std::stoull(c.name.substr(at + 2)) : base.dem.specimen.seed;
+    EXPECT_EQ(c.resolved.dem.specimen.seed, seed) << c.name;
+    const std::size_t ucs = index_of(s, "ucs_s" + std::to_string(seed));
     EXPECT_EQ(c.resolved.dem.material.bond_tensile_strength, base.dem.material.bond_tensile_strength)
         << c.name;
     // Every stress as a fraction of UCS waits for the UCS case (and only those).
@@ -117,8 +130,9 @@ TEST(coupling_Study, Xu2024ExpandsIntoTheSeedsProgramme) {
 
   // The levels refer to the UCS the study gives them.
   const double u = 41.5e6;
-  for (int p : {50, 75, 90}) {
-    const Case c = resolve_with_ucs(s, s.cases[index_of(s, "creep_uniaxial_" + std::to_string(p))], u);
+  for (const char *name : {"creep_uniaxial_50", "creep_uniaxial_75", "creep_uniaxial_90_s3"}) {
+    const int p = std::stoi(std::string(name).substr(15, 2));
+    const Case c = resolve_with_ucs(s, s.cases[index_of(s, name)], u);
     EXPECT_DOUBLE_EQ(c.ucs, u);
     EXPECT_NEAR(c.dem.protocol.at(0).target_axial_stress, p / 100.0 * u, 1e-6) << p;
     EXPECT_NEAR(c.dem.protocol.at(1).target_axial_stress, p / 100.0 * u, 1e-6) << p;

@@ -10,8 +10,10 @@ base: ../cases/ucs.yaml
 ucs_case: ucs
 quick: quick.yaml
 cases:
-  # Uniaxial compression (seed section 3.2): the strength every creep level refers to.
+  # Uniaxial compression (seed section 3.2) on five packing seeds: the scatter of UCS, E and nu, and the
+  # strength each seed's creep levels refer to (ucs_s1 for the single-seed cases).
   - name: ucs
+    seeds: [1, 2, 3, 4, 5]
 
   # Triaxial compression (seed Figs. 6-7): the strength envelope; 0 MPa is the uniaxial point with the
   # triaxial runs' strain cap.
@@ -53,9 +55,17 @@ cases:
       - ramp: {axial_stress: 0.7 UCS}
       - hold: {until: failure, max_duration: 1000 yr}
 
-  # Uniaxial creep (seed section 4, Figs. 8-15): ramp to the level, hold until failure or stability.
+  # Uniaxial creep (seed section 4, Figs. 8-15): ramp to the level, hold until failure or stability; the
+  # seed's three rate levels on five seeds (each at its own seed's UCS), the others on seed 1.
   - name: creep_uniaxial_{level%}
-    vary: {level: [0.5 UCS, 0.6 UCS, 0.7 UCS, 0.75 UCS, 0.8 UCS, 0.85 UCS, 0.9 UCS]}
+    vary: {level: [0.5 UCS, 0.6 UCS, 0.75 UCS, 0.85 UCS]}
+    set: {dem.solver.creep_scheme: fast}
+    protocol:
+      - ramp: {axial_stress: $level}
+      - hold: {until: failure, max_duration: 1000 yr}
+  - name: creep_uniaxial_{level%}
+    vary: {level: [0.7 UCS, 0.8 UCS, 0.9 UCS]}
+    seeds: [1, 2, 3, 4, 5]
     set: {dem.solver.creep_scheme: fast}
     protocol:
       - ramp: {axial_stress: $level}
