@@ -36,6 +36,22 @@ def _pct(r):
     return f"{100 * r.level:.0f}% UCS"
 
 
+def _strains(ax, t, h, color, axial_label, lateral_label=None):
+    """Axial (solid) and lateral expansion (dashed) strain in 10^-3 against t."""
+    ax.plot(t, 1e3 * h["axial_strain"], color=color, label=axial_label)
+    ax.plot(t, -1e3 * h["lateral_strain"], color=color, ls="--", label=lateral_label)
+
+
+def _style(ax, xlabel, ylabel, title, log_x=False, legend=7):
+    if log_x:
+        ax.set_xscale("log")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=legend)
+
+
 def _time_axis(t):
     """Seconds, hours or days, whichever reads best for the longest span."""
     span = max(t) if len(t) else 1.0
@@ -470,13 +486,9 @@ def fig18_step_vs_unload(runs, out):
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for r, c, t in ((step, "C0", "step loading"), (lu, "C3", "loading–unloading")):
         h = r.history()
-        ax.plot(_run_time(h), 1e3 * h["axial_strain"], color=c, label=f"{t}, axial")
-        ax.plot(_run_time(h), -1e3 * h["lateral_strain"], color=c, ls="--", label=f"{t}, lateral")
-    ax.set_xlabel("creep time (h)")
-    ax.set_ylabel("strain (10$^{-3}$)")
-    ax.set_title("Step loading against loading–unloading (seed Fig. 18)")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+        _strains(ax, _run_time(h), h, c, f"{t}, axial", f"{t}, lateral")
+    _style(ax, "creep time (h)", "strain (10$^{-3}$)", "Step loading against loading–unloading (seed Fig. 18)",
+           legend=8)
     return _save(fig, out, "fig18_step_vs_load_unload.png"), \
         "Axial (solid) and lateral (dashed) strain of the two multistage paths (seed Fig. 18)."
 
@@ -533,15 +545,10 @@ def fig21_triaxial_creep(runs, out):
             h = r.hold_positive()
             if h is None:
                 continue
-            c = plt.cm.viridis(i / max(1, len(items) - 1) * 0.9)
-            ax.plot(h["t"] / HOUR, 1e3 * h["axial_strain"], color=c, label=f"σ1 = {s1:g} MPa ({r.status})")
-            ax.plot(h["t"] / HOUR, -1e3 * h["lateral_strain"], color=c, ls="--")
-        ax.set_xscale("log")
-        ax.set_xlabel("creep time (h, log scale)")
-        ax.set_ylabel("strain (10$^{-3}$; solid axial, dashed lateral)")
-        ax.set_title(f"σ3 = {p:g} MPa (seed Fig. 21)")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=7)
+            _strains(ax, h["t"] / HOUR, h, plt.cm.viridis(i / max(1, len(items) - 1) * 0.9),
+                     f"σ1 = {s1:g} MPa ({r.status})")
+        _style(ax, "creep time (h, log scale)", "strain (10$^{-3}$; solid axial, dashed lateral)",
+               f"σ3 = {p:g} MPa (seed Fig. 21)", log_x=True)
     return _save(fig, out, "fig21_triaxial_creep_curves.png"), \
         "Axial (solid) and lateral (dashed) creep curves under confinement (seed Fig. 21)."
 
@@ -559,14 +566,8 @@ def fig22_confinement_effect(runs, out):
             h = r.hold_positive()
             if h is None:
                 continue
-            ax.plot(h["t"] / HOUR, 1e3 * h["axial_strain"], color=f"C{i}", label=f"σ3 = {p:g} MPa, axial")
-            ax.plot(h["t"] / HOUR, -1e3 * h["lateral_strain"], color=f"C{i}", ls="--", label=f"σ3 = {p:g} MPa, lateral")
-        ax.set_xscale("log")
-        ax.set_xlabel("creep time (h, log scale)")
-        ax.set_ylabel("strain (10$^{-3}$)")
-        ax.set_title(f"σ1 = {s1:g} MPa (seed Fig. 22)")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=7)
+            _strains(ax, h["t"] / HOUR, h, f"C{i}", f"σ3 = {p:g} MPa, axial", f"σ3 = {p:g} MPa, lateral")
+        _style(ax, "creep time (h, log scale)", "strain (10$^{-3}$)", f"σ1 = {s1:g} MPa (seed Fig. 22)", log_x=True)
     return _save(fig, out, "fig22_confinement_effect.png"), \
         "The same axial stress under two confinements (seed Fig. 22)."
 
