@@ -148,7 +148,7 @@ def write_report(a, runs, part):
                 f" by rockcreep {esc(a.version)} from {len(runs)} DEM runs in <code>{esc(os.path.abspath(a.runs))}"
                 "</code>.<br>Material: " + esc(", ".join(materials)) +
                 (" (" + ", ".join(f"<code>{esc(m)}</code>" for m in material_files) + ")" if material_files else "") +
-                ". Runs made by rockcreep " + esc(", ".join(versions) if versions else "(version not recorded)") +
+                ". Runs made by " + esc(", ".join(versions) if versions else "a rockcreep that did not record its version") +
                 ". Reference: Xu et al. (2024), PFC3D + PSC on a sandstone; lab values of its §3.2.</p>")
     body.append("<h2>Headline numbers beside the seed's</h2>")
     body.append(table_html(("quantity", "rockcreep", "seed / lab", "source"), head))

@@ -180,7 +180,8 @@ def findings(runs):
         ratios = [(row["level"], row["lateral"] / row["axial"]) for row in both]
         ok = all(q > 1 for _, q in ratios)
         out.append(("lateral creep rate above axial", "lateral/axial 2.6, 3.4, 6.5 at 70/80/90% (Fig. 11)",
-                    ", ".join(f"{100 * l:.0f}%: {q:.2f}" for l, q in ratios), _verdict(ok), ""))
+                    ", ".join(f"{100 * l:.0f}%: {q:.2f}" for l, q in ratios), _verdict(ok),
+                    "" if ok else "the specimen dilates more slowly than it shortens at these levels"))
     # 7. Confinement lowers the rate and lengthens t_f.
     tc = group_by([r for r in runs if r.kind == "triaxial_creep"], lambda r: round(r.hold_stress / MPA, 1))
     pairs = []
