@@ -623,30 +623,25 @@ CalibrationResult calibrate(const CalibrationSpec &spec, const CalibrateOptions 
       log("calibrate:   " + describe_strength(o) + "; " + describe_residuals(r));
       return r;
     };
-    if (spec.jacobian_seeds > 0 && static_cast<std::size_t>(spec.jacobian_seeds) < spec.seeds.size()) {
-      prob.jacobian_residuals = [&](const std::vector<double> &x) {
-        const Case c = apply(spec.base, spec.free, start, x);
-        const StrengthOutcome o = evaluate_strength(spec, c, packings, jobs, opts.stop, spec.jacobian_seeds);
-        const std::vector<double> r = strength_residuals(spec, o);
-        log(fmt("calibrate: difference %.0f", ++jacobian_evaluation) +
-            fmt(" (%.0f seeds): ", spec.jacobian_seeds) + describe_parameters(c, spec.free));
-        log("calibrate:   " + describe_strength(o) + "; " + describe_residuals(r));
-        return r;
-      };
-    }
-    prob.done = all_within;
-    if (spec.coarse_seeds > 0 && static_cast<std::size_t>(spec.coarse_seeds) < spec.seeds.size()) {
-      const int ns = spec.coarse_seeds;
-      LeastSquaresProblem coarse = prob;
-      coarse.residuals = [&](const std::vector<double> &x) {
+    // Residuals on the first `ns` seeds, logged as "<label> <count> (<ns> seeds)".
+    auto on_first_seeds = [&](const char *label, int ns, int *count) {
+      return [&, label, ns, count](const std::vector<double> &x) {
         const Case c = apply(spec.base, spec.free, start, x);
         const StrengthOutcome o = evaluate_strength(spec, c, packings, jobs, opts.stop, ns);
         const std::vector<double> r = strength_residuals(spec, o);
-        log(fmt("calibrate: coarse evaluation %.0f", ++res.coarse_evaluations) + fmt(" (%.0f seeds): ", ns) +
+        log(std::string("calibrate: ") + label + fmt(" %.0f", ++*count) + fmt(" (%.0f seeds): ", ns) +
             describe_parameters(c, spec.free));
         log("calibrate:   " + describe_strength(o) + "; " + describe_residuals(r));
         return r;
       };
+    };
+    if (spec.jacobian_seeds > 0 && static_cast<std::size_t>(spec.jacobian_seeds) < spec.seeds.size())
+      prob.jacobian_residuals = on_first_seeds("difference", spec.jacobian_seeds, &jacobian_evaluation);
+    prob.done = all_within;
+    if (spec.coarse_seeds > 0 && static_cast<std::size_t>(spec.coarse_seeds) < spec.seeds.size()) {
+      const int ns = spec.coarse_seeds;
+      LeastSquaresProblem coarse = prob;
+      coarse.residuals = on_first_seeds("coarse evaluation", ns, &res.coarse_evaluations);
       if (spec.jacobian_seeds >= ns) coarse.jacobian_residuals = nullptr;  // no cheaper residuals than these
       log(fmt("calibrate: phase 1 on the first %.0f seeds", ns));
       const LeastSquaresSolution first = minimise(coarse, x0, spec.coarse_max_evaluations, log);

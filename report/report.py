@@ -84,7 +84,7 @@ def table_html(head, rows, cls=""):
 
 
 def provenance(runs):
-    materials = sorted({(r.material_name, r.case.get("material_file", "")) for r in runs})
+    materials = sorted({r.material_name for r in runs})
     files = set()
     for r in runs:
         with open(os.path.join(r.folder, "case.yaml")) as f:
@@ -92,7 +92,7 @@ def provenance(runs):
                 if line.startswith("material:") and "# from" in line:
                     files.add(line.split("# from", 1)[1].strip())
     versions = sorted({str(r.summary.get("code_version", "")) for r in runs} - {""})
-    return [m for m, _ in materials], sorted(files), versions
+    return materials, sorted(files), versions
 
 
 def main(argv=None):
