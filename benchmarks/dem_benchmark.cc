@@ -25,11 +25,14 @@ Config default_config() {
   return c;
 }
 
-// Genesis once per process; each benchmark crushes a copy.
-const Engine &bonded_specimen() {
-  static std::unique_ptr<Engine> engine;
+// Genesis once per specimen diameter (mm, height twice that) per process; each benchmark crushes a copy.
+const Engine &bonded_specimen(std::int64_t diameter_mm = 50) {
+  static std::map<std::int64_t, std::unique_ptr<Engine>> engines;
+  auto &engine = engines[diameter_mm];
   if (!engine) {
-    const Config c = default_config();
+    Config c = default_config();
+    c.specimen.diameter = diameter_mm * 1e-3;
+    c.specimen.height = 2 * c.specimen.diameter;
     engine = std::make_unique<Engine>(c.material, c.solver);
     build_specimen(*engine, c, [](const std::string &) {});
     engine->choose_timestep();
@@ -55,6 +58,30 @@ void BM_DemStep(benchmark::State &state) {
   state.counters["bonds"] = static_cast<double>(e.bond_count());
 }
 BENCHMARK(BM_DemStep)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(3.0);
+
+// Throughput against specimen size, for the automatic thread count (Solver::threads = 0): arguments are the
+// diameter in mm and the thread count (0: automatic). Small specimens spend a step's parallel work in less
+// time than the threads take to meet, so the automatic count runs them on fewer threads.
+void BM_DemStepBySize(benchmark::State &state) {
+  Engine e = bonded_specimen(state.range(0));
+  e.set_threads(static_cast<int>(state.range(1)));
+  e.walls().bottom.velocity = 0.5 * e.walls().top.z;  // 1/s axial strain rate
+  e.walls().top.velocity = -0.5 * e.walls().top.z;
+  for (int s = 0; s < 200; ++s) e.step();
+  std::int64_t steps = 0;
+  for (auto _ : state) {
+    e.cycle(100);
+    steps += 100;
+  }
+  state.SetItemsProcessed(steps * static_cast<std::int64_t>(e.balls().size()));
+  state.counters["balls"] = static_cast<double>(e.balls().size());
+  state.counters["threads_used"] = e.threads_for(e.balls().size());
+}
+BENCHMARK(BM_DemStepBySize)
+    ->ArgsProduct({{20, 25, 30, 40}, {1, 2, 0}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(1.0);
 
 void BM_DemUcsFull(benchmark::State &state) {
   Config c = default_config();

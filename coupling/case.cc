@@ -157,7 +157,7 @@ const Table<Case> &case_table() {
     number<Case>("dem.solver.local_damping", Range::right_open(0, 1), kEngine, "Cundall local damping alpha", dem_solver(&dem::Solver::local_damping)),
     number<Case>("dem.solver.density_scale", Range::at_least(1), kEngine, "multiplies every mass and inertia (logged)", dem_solver(&dem::Solver::density_scale)),
     number<Case>("dem.solver.skin_factor", Range::positive(), kEngine, "Verlet skin = skin_factor x Rmin", dem_solver(&dem::Solver::skin_factor)),
-    integer<Case>("dem.solver.threads", Range::at_least(0), kEngine, "OpenMP threads, 0 = default (`--threads` overrides)", dem_solver(&dem::Solver::threads)),
+    integer<Case>("dem.solver.threads", Range::at_least(0), kEngine, "OpenMP threads, 0 = automatic: up to all cores, fewer for small specimens (`--threads` overrides)", dem_solver(&dem::Solver::threads)),
     integer<Case>("dem.solver.sample_interval", Range::at_least(1), kEngine, "mechanical steps between history samples", dem_solver(&dem::Solver::sample_interval)),
     number<Case>("dem.solver.equilibrium_ratio", Range::positive(), kEngine, "unbalanced-force ratio that counts as equilibrium", dem_solver(&dem::Solver::equilibrium_ratio)),
     boolean<Case>("dem.solver.average_ratio", kEngine, "false: max|Fu|/max|Fc| (PFC's maximum form); true: mean/mean", dem_solver(&dem::Solver::average_ratio)),

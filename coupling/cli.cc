@@ -73,7 +73,7 @@ const char *const kRunHelp =
     "options:\n"
     "  --out DIR          output folder (created; must not exist or be empty)\n"
     "  --engine E         dem, fem or both (default: the case's `engine`)\n"
-    "  --threads N        DEM threads (overrides dem.solver.threads; 0 = OpenMP default)\n"
+    "  --threads N        DEM threads (overrides dem.solver.threads; 0 = automatic)\n"
     "  --force            write into a non-empty DIR (a fresh run: any checkpoint there is removed)\n"
     "  --max-wall-time T  stop the DEM after T of wall time (seconds, or `30 min`, `2 h`), with a\n"
     "                     checkpoint to resume from (overrides dem.solver.max_wall_time)\n"

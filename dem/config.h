@@ -88,7 +88,7 @@ struct Solver {
   double local_damping = 0.7;         // Cundall alpha
   double density_scale = 1.0;         // >= 1 multiplies every mass and inertia (logged, never silent)
   double skin_factor = 0.2;           // Verlet skin = skin_factor x Rmin
-  int threads = 0;                    // 0 = OpenMP default
+  int threads = 0;                    // 0 = automatic (Engine::set_threads)
   int sample_interval = 200;          // mechanical steps between history samples
   double equilibrium_ratio = 1e-4;    // unbalanced-force ratio that counts as equilibrium
   bool average_ratio = false;         // false: max|Fu|/max|Fc| (PFC's maximum form); true: mean/mean

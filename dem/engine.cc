@@ -42,7 +42,16 @@ Engine::Engine(const Material &material, const Solver &solver) : mat_(material),
   set_threads(solver_.threads);
 }
 
-void Engine::set_threads(int n) { threads_ = thread_count(n); }
+void Engine::set_threads(int n) {
+  threads_ = thread_count(n);
+  auto_threads_ = n <= 0;
+}
+
+int Engine::threads_for(std::size_t balls) const {
+  if (!auto_threads_) return threads_;
+  const auto by_size = static_cast<int>(std::min<std::size_t>(balls / kBallsPerThread, 1 << 20));
+  return std::max(1, std::min(threads_, by_size));
+}
 
 // ---------------------------------------------------------------------------------------------------
 // Parameters
@@ -291,7 +300,8 @@ void Engine::rebuild_neighbours() {
       }
     }
   };
-#pragma omp parallel for schedule(static) num_threads(threads_)
+  [[maybe_unused]] const int team = threads_for(balls_.size());
+#pragma omp parallel for schedule(static) num_threads(team)
   for (std::size_t i = 0; i < n; ++i) {
     std::int32_t count = 0;
     scan(i, [&](std::int32_t) { ++count; });
@@ -299,7 +309,7 @@ void Engine::rebuild_neighbours() {
   }
   for (std::size_t i = 0; i < n; ++i) cand_offset[i + 1] += cand_offset[i];
   cand.resize(cand_offset[n]);
-#pragma omp parallel for schedule(static) num_threads(threads_)
+#pragma omp parallel for schedule(static) num_threads(team)
   for (std::size_t i = 0; i < n; ++i) {
     auto out = cand_offset[i];
     scan(i, [&](std::int32_t j) { cand[out++] = j; });
@@ -374,7 +384,8 @@ void Engine::interaction_forces(double dt) {
   std::vector<std::vector<PendingBreak>> &local = local_breaks_;
   local.resize(threads_);
   for (auto &l : local) l.clear();
-#pragma omp parallel num_threads(threads_)
+  [[maybe_unused]] const int team = threads_for(balls_.size());
+#pragma omp parallel num_threads(team)
   {
 #ifdef _OPENMP
     auto &mine = local[omp_get_thread_num()];
@@ -466,7 +477,8 @@ void Engine::ball_forces(double dt) {
   // in an order that does not depend on the thread count.
   constexpr std::size_t kBlocks = 64;
   std::array<std::array<double, 9>, kBlocks> block{};
-#pragma omp parallel for schedule(static) num_threads(threads_)
+  [[maybe_unused]] const int team = threads_for(balls_.size());
+#pragma omp parallel for schedule(static) num_threads(team)
   for (std::size_t blk = 0; blk < kBlocks; ++blk) {
     auto &acc = block[blk];
     for (std::size_t b = blk * n / kBlocks; b < (blk + 1) * n / kBlocks; ++b) {
@@ -608,7 +620,8 @@ void kick_ball(Balls &balls, std::size_t b, double h, double alpha) {
 void Engine::half_kick() {
   const std::size_t n = balls_.size();
   const double h = 0.5 * dt_, a = solver_.local_damping;
-#pragma omp parallel for schedule(static) num_threads(threads_)
+  [[maybe_unused]] const int team = threads_for(balls_.size());
+#pragma omp parallel for schedule(static) num_threads(team)
   for (std::size_t b = 0; b < n; ++b) kick_ball(balls_, b, h, a);
 }
 
@@ -617,7 +630,8 @@ void Engine::kick_and_drift() {
   const double dt = dt_, h = 0.5 * dt_, a = solver_.local_damping;
   double max_d2 = 0.0;
   const bool have_ref = x_at_build_.size() == n;
-#pragma omp parallel for schedule(static) reduction(max : max_d2) num_threads(threads_)
+  [[maybe_unused]] const int team = threads_for(balls_.size());
+#pragma omp parallel for schedule(static) reduction(max : max_d2) num_threads(team)
   for (std::size_t b = 0; b < n; ++b) {
     kick_ball(balls_, b, h, a);
     balls_.x[b] += dt * balls_.v[b];

@@ -104,8 +104,13 @@ class Engine {
   double choose_timestep();          // safety x critical (or the fixed one); sets and returns it
   void set_density_scale(double s);
   void set_friction(double ball, double platen, double lateral_wall);
-  void set_threads(int n);  // 0: all cores (OpenMP default)
+  // n > 0: every parallel loop runs on n threads. 0: automatic, up to all cores (OpenMP default) with at
+  // most one thread per kBallsPerThread balls, since a small specimen's step is over before the threads
+  // meet. Results are identical on any thread count.
+  void set_threads(int n);
   int threads() const { return threads_; }
+  int threads_for(std::size_t balls) const;  // the team of a parallel loop over a specimen of that size
+  static constexpr std::size_t kBallsPerThread = 250;
 
   // --- stepping ---
   void step();
@@ -198,6 +203,7 @@ class Engine {
   std::vector<PendingBreak> breaks_;
   std::vector<std::vector<PendingBreak>> local_breaks_;  // per thread, reused
   int threads_ = 1;
+  bool auto_threads_ = false;
   std::int64_t cracks_ = 0;
 };
 

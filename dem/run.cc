@@ -691,7 +691,7 @@ void validate(const Config &c) {
           v.local_damping);
   require(v.density_scale >= 1, "dem.solver.density_scale", ">= 1", v.density_scale);
   require(v.skin_factor > 0 && v.skin_factor <= 2, "dem.solver.skin_factor", "in (0, 2]", v.skin_factor);
-  require(v.threads >= 0, "dem.solver.threads", ">= 0 (0: all cores)", v.threads);
+  require(v.threads >= 0, "dem.solver.threads", ">= 0 (0: automatic)", v.threads);
   require(v.sample_interval >= 1, "dem.solver.sample_interval", ">= 1 step", v.sample_interval);
   require(v.equilibrium_ratio > 0 && v.equilibrium_ratio < 1, "dem.solver.equilibrium_ratio", "in (0, 1)",
           v.equilibrium_ratio);

@@ -335,3 +335,26 @@ TEST(BondStrength, NoSpreadGivesEveryBondTheMean) {
     ASSERT_EQ(c, m.bond_shear_strength);
   }
 }
+
+TEST(Threads, AutomaticCountGivesSmallSpecimensFewerThreadsAndAnExplicitCountIsKept) {
+  Solver s;
+  s.threads = 0;
+  Engine automatic(Material{}, s);
+  const int cores = automatic.threads();
+  ASSERT_GE(cores, 1);
+  const std::size_t per = Engine::kBallsPerThread;
+  EXPECT_EQ(automatic.threads_for(0), 1);
+  EXPECT_EQ(automatic.threads_for(per - 1), 1);
+  EXPECT_EQ(automatic.threads_for(2 * per), std::min(2, cores));
+  EXPECT_EQ(automatic.threads_for(1000 * per), cores);
+  s.threads = 2;
+  Engine two(Material{}, s);
+#ifdef _OPENMP
+  EXPECT_EQ(two.threads_for(1), 2);
+  EXPECT_EQ(two.threads_for(1000 * per), 2);
+#else
+  EXPECT_EQ(two.threads_for(1), 1);
+#endif
+  two.set_threads(0);
+  EXPECT_EQ(two.threads_for(1), 1);
+}
