@@ -245,6 +245,29 @@ void fingerprint_fields(Writer &io, const Config &c) {
   io(c.output.snapshot_count);
 }
 
+// What the bonded specimen depends on (see specimen_fingerprint): config_fingerprint's fields less the
+// PSC parameters, the reference UCS, the creep, ramp and run-control keys, the protocol and the output.
+void specimen_fields(Writer &io, const Config &c) {
+  const Material &m = c.material;
+  io(m.density), io(m.radius_min), io(m.radius_ratio), io(m.contact_modulus), io(m.contact_kratio);
+  io(m.friction), io(m.platen_friction), io(m.lateral_wall_friction), io(m.bond_modulus), io(m.bond_kratio);
+  io(m.bond_radius_multiplier), io(m.bond_tensile_strength), io(m.bond_shear_strength);
+  io(m.bond_tensile_strength_sd), io(m.bond_shear_strength_sd), io(m.bond_strength_truncation);
+  io(m.bond_friction_angle);
+  const Specimen &s = c.specimen;
+  io(s.diameter), io(s.height), io(s.resolution_scale), io(s.seed), io(s.packing.has_value());
+  if (s.packing) io(s.packing->centers), io(s.packing->radii);
+  const Genesis &g = c.genesis;
+  io(g.target_porosity), io(g.initial_radius_factor), io(g.isotropic_stress), io(g.isotropic_tolerance);
+  io(g.bond_gap_tolerance), io(g.min_contacts), io(g.floaters), io(g.floater_max_growth), io(g.max_steps);
+  io(g.contact_modulus), io(g.contact_kratio);
+  const Solver &v = c.solver;
+  io(v.timestep_safety), io(v.fixed_timestep), io(v.local_damping), io(v.density_scale), io(v.skin_factor);
+  io(v.sample_interval), io(v.equilibrium_ratio), io(v.average_ratio), io(v.servo_gain);
+  io(v.servo_max_velocity);
+  io(confines_first(c));
+}
+
 template <class T>
 T get(const std::string &bytes, std::size_t at) {
   T v;
@@ -328,23 +351,24 @@ std::uint64_t config_fingerprint(const Config &config) {
 
 // ---- The file ---------------------------------------------------------------------------------------
 
-std::string encode_checkpoint(const Checkpoint &c) {
-  Writer body;
-  body(c.simulation);
-  body(c.engine);
+namespace {
+
+// Header (magic, version, byte-order mark, two ids, body size), body, checksum: see checkpoint.h.
+std::string frame(const char (&magic)[8], std::uint64_t id0, std::uint64_t id1, const std::string &body) {
   Writer w;
-  w.block(kMagic, sizeof kMagic);
-  w(kCheckpointVersion), w(kByteOrderMark), w(c.config_fingerprint), w(c.case_hash);
-  w(static_cast<std::uint64_t>(body.out.size()));
-  w.out += body.out;
+  w.block(magic, sizeof magic);
+  w(kCheckpointVersion), w(kByteOrderMark), w(id0), w(id1);
+  w(static_cast<std::uint64_t>(body.size()));
+  w.out += body;
   w(fnv1a64(w.out.data(), w.out.size()));
   return std::move(w.out);
 }
 
-Checkpoint decode_checkpoint(const std::string &bytes) {
-  if (bytes.size() < kHeaderSize || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0) {
-    if (bytes.size() >= sizeof kMagic && std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0)
-      throw CheckpointError("not a rockcreep DEM checkpoint (wrong magic number)");
+// Checks the frame; returns a reader of the body. `what` names the kind of file in errors.
+Reader unframe(const std::string &bytes, const char (&magic)[8], const char *what) {
+  if (bytes.size() < kHeaderSize || std::memcmp(bytes.data(), magic, sizeof magic) != 0) {
+    if (bytes.size() >= sizeof magic && std::memcmp(bytes.data(), magic, sizeof magic) != 0)
+      throw CheckpointError(std::string("not a rockcreep DEM ") + what + " (wrong magic number)");
     throw CheckpointError("truncated: " + std::to_string(bytes.size()) + " bytes, shorter than the header");
   }
   const auto version = get<std::uint32_t>(bytes, 8);
@@ -361,14 +385,56 @@ Checkpoint decode_checkpoint(const std::string &bytes) {
   const std::size_t sum_at = bytes.size() - sizeof(std::uint64_t);
   if (fnv1a64(bytes.data(), sum_at) != get<std::uint64_t>(bytes, sum_at))
     throw CheckpointError("corrupt: checksum mismatch");
+  return Reader(bytes.data() + kHeaderSize, body_size);
+}
+
+constexpr char kSpecimenMagic[8] = {'R', 'C', 'K', 'D', 'E', 'M', 'S', 'P'};
+
+}  // namespace
+
+std::string encode_checkpoint(const Checkpoint &c) {
+  Writer body;
+  body(c.simulation);
+  body(c.engine);
+  return frame(kMagic, c.config_fingerprint, c.case_hash, body.out);
+}
+
+Checkpoint decode_checkpoint(const std::string &bytes) {
+  Reader r = unframe(bytes, kMagic, "checkpoint");
   Checkpoint c;
   c.config_fingerprint = get<std::uint64_t>(bytes, 16);
   c.case_hash = get<std::uint64_t>(bytes, 24);
-  Reader r(bytes.data() + kHeaderSize, body_size);
   r(c.simulation);
   r(c.engine);
   if (!r.at_end()) throw CheckpointError("corrupt: trailing bytes after the state");
   return c;
+}
+
+std::uint64_t specimen_fingerprint(const Config &config) {
+  Writer w;
+  specimen_fields(w, config);
+  return fnv1a64(w.out.data(), w.out.size());
+}
+
+std::string encode_specimen(const BondedSpecimen &s) {
+  Writer body;
+  body(s.result);
+  body(s.cracks);
+  body(s.log);
+  body(s.engine);
+  return frame(kSpecimenMagic, s.key, 0, body.out);
+}
+
+BondedSpecimen decode_specimen(const std::string &bytes) {
+  Reader r = unframe(bytes, kSpecimenMagic, "specimen");
+  BondedSpecimen s;
+  s.key = get<std::uint64_t>(bytes, 16);
+  r(s.result);
+  r(s.cracks);
+  r(s.log);
+  r(s.engine);
+  if (!r.at_end()) throw CheckpointError("corrupt: trailing bytes after the specimen");
+  return s;
 }
 
 void write_checkpoint(const std::filesystem::path &path, const Checkpoint &checkpoint) {

@@ -88,6 +88,28 @@ std::uint64_t fnv1a64(const void *data, std::size_t size, std::uint64_t h = 0xcb
 // thread count; the other two only say when to checkpoint and stop).
 std::uint64_t config_fingerprint(const Config &config);
 
+// ---- The bonded specimen (the specimen store) ----------------------------------------------------------
+// A run's state when genesis, bonding and the relaxation after bonding are done, before the protocol's first
+// stage: the same for every run whose configuration has the same specimen_fingerprint(), so a study builds
+// each specimen once and its other cases start from the stored one (bitwise the same run as a fresh one).
+struct BondedSpecimen {
+  std::uint64_t key = 0;          // specimen_fingerprint() of the configuration that built it
+  Result result;                  // genesis counts (balls, bonds, porosity, floaters ...) and the time step
+  std::vector<Crack> cracks;      // bonds broken in the relaxation
+  std::vector<std::string> log;   // what genesis and the relaxation logged
+  std::string engine;             // the engine's state, as save_engine() encodes it
+};
+
+// A hash of what the bonded specimen depends on: the material less its PSC parameters and reference UCS,
+// the specimen, genesis, the solver less the creep, ramp and run-control keys, and whether the protocol's
+// first stage confines (the relaxation keeps the lateral wall then). Not the protocol otherwise, nor output.
+std::uint64_t specimen_fingerprint(const Config &config);
+
+// The same framing as a checkpoint (magic "RCKDEMSP", version, byte-order mark, key, body, FNV-1a
+// checksum); decode_specimen() throws CheckpointError on a malformed or foreign file.
+std::string encode_specimen(const BondedSpecimen &specimen);
+BondedSpecimen decode_specimen(const std::string &bytes);
+
 // The engine's state (see the top of this file). restore_engine() needs an engine constructed from the
 // same material and solver settings (its thread count may differ); throws CheckpointError on a malformed
 // state.

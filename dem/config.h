@@ -138,4 +138,10 @@ struct Config {
   Output output;
 };
 
+// Whether the protocol starts by confining: the relaxation after bonding then keeps the lateral wall.
+inline bool confines_first(const Config &c) {
+  return !c.protocol.empty() && c.protocol.front().kind == StageKind::Confine &&
+         c.protocol.front().confining_pressure > 0;
+}
+
 }  // namespace rockcreep::dem

@@ -47,6 +47,13 @@ void Engine::set_threads(int n) {
   auto_threads_ = n <= 0;
 }
 
+void Engine::set_creep_parameters(const Material &m) {
+  mat_.psc_beta1 = m.psc_beta1;
+  mat_.psc_beta2 = m.psc_beta2;
+  mat_.psc_activation_stress = m.psc_activation_stress;
+  mat_.reference_ucs = m.reference_ucs;
+}
+
 int Engine::threads_for(std::size_t balls) const {
   if (!auto_threads_) return threads_;
   const auto by_size = static_cast<int>(std::min<std::size_t>(balls / kBallsPerThread, 1 << 20));

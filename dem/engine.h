@@ -104,6 +104,9 @@ class Engine {
   double choose_timestep();          // safety x critical (or the fixed one); sets and returns it
   void set_density_scale(double s);
   void set_friction(double ball, double platen, double lateral_wall);
+  // Takes from `m` the material's fields that the mechanics do not read (the PSC parameters and the
+  // reference UCS): a stored specimen (dem/checkpoint.h) serves runs that differ only in them.
+  void set_creep_parameters(const Material &m);
   // n > 0: every parallel loop runs on n threads. 0: automatic, up to all cores (OpenMP default) with at
   // most one thread per kBallsPerThread balls, since a small specimen's step is over before the threads
   // meet. Results are identical on any thread count.

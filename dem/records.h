@@ -61,7 +61,8 @@ struct CrackGrowthPoint {
   std::int64_t tensile = 0, shear = 0;
 };
 
-struct Checkpoint;  // dem/checkpoint.h
+struct Checkpoint;      // dem/checkpoint.h
+struct BondedSpecimen;  // dem/checkpoint.h
 
 struct Result {
   RunStatus status = RunStatus::Completed;
@@ -121,6 +122,11 @@ class Observer {
   // The run's state at a resumable point (dem/checkpoint.h says when); write_checkpoint() saves it and
   // dem::resume() continues from it.
   virtual void on_checkpoint(const Checkpoint &) {}
+  // The specimen store (dem/checkpoint.h, BondedSpecimen). A fresh run asks find_specimen once, with its
+  // specimen_fingerprint(), before genesis: a specimen put in `out` (true returned) replaces genesis,
+  // bonding and the relaxation. A run that built its own specimen hands it to on_specimen.
+  virtual bool find_specimen(std::uint64_t key, BondedSpecimen &out);
+  virtual void on_specimen(const BondedSpecimen &) {}
 };
 
 }  // namespace rockcreep::dem

@@ -76,8 +76,7 @@ class Simulation {
     if (from) {
       first_stage = restore(*from);
     } else {
-      generate();
-      relax();
+      start_specimen();
     }
     for (std::size_t s = first_stage; s < cfg_.protocol.size(); ++s) {
       stage_ = static_cast<int>(s);
@@ -140,7 +139,10 @@ class Simulation {
   }
 
  private:
-  void log(const std::string &m) { obs_.on_message(m); }
+  void log(const std::string &m) {
+    if (capture_log_) specimen_log_.push_back(m);
+    obs_.on_message(m);
+  }
 
   double session_wall_time() const {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
@@ -223,6 +225,42 @@ class Simulation {
     return static_cast<std::size_t>(s.next_stage);
   }
 
+  // --- the bonded specimen: genesis, bonding and the relaxation, or the stored specimen of the same key
+  //     (Observer::find_specimen); then the measurement references and the first sample ---
+  void start_specimen() {
+    const std::uint64_t key = specimen_fingerprint(cfg_);
+    BondedSpecimen stored;
+    if (obs_.find_specimen(key, stored)) {
+      if (stored.key != key) throw CheckpointError("the specimen store gave a specimen of another key");
+      restore_engine(engine_, stored.engine);
+      engine_.set_creep_parameters(cfg_.material);
+      result_ = stored.result;
+      cracks_ = stored.cracks;
+      for (const Crack &c : cracks_) obs_.on_crack(c);
+      char id[17];
+      std::snprintf(id, sizeof id, "%016llx", static_cast<unsigned long long>(key));
+      log(std::string("specimen ") + id + " from the specimen store (genesis, bonding and relaxation not " +
+          "repeated); its genesis logged:");
+      for (const std::string &m : stored.log) log("  " + m);
+    } else {
+      capture_log_ = true;
+      specimen_log_.clear();
+      generate();
+      relax();
+      capture_log_ = false;
+      BondedSpecimen built;
+      built.key = key;
+      built.result = result_;
+      built.cracks = cracks_;
+      built.log = std::move(specimen_log_);
+      built.engine = save_engine(engine_);
+      obs_.on_specimen(built);
+    }
+    set_reference();
+    sample();
+    snapshot();
+  }
+
   // --- generate: vessel, packing, isotropic stress, floaters, bonds ---
   void generate() {
     if (cfg_.solver.density_scale != 1.0)
@@ -248,8 +286,7 @@ class Simulation {
   //     the first stage confines ---
   void relax() {
     Walls &w = engine_.walls();
-    const bool confined_first = !cfg_.protocol.empty() && cfg_.protocol.front().kind == StageKind::Confine &&
-                                cfg_.protocol.front().confining_pressure > 0;
+    const bool confined_first = confines_first(cfg_);
     if (!confined_first) w.lateral.active = false;
     w.bottom_servo = {true, cfg_.genesis.isotropic_stress};
     w.top_servo = {true, cfg_.genesis.isotropic_stress};
@@ -258,9 +295,6 @@ class Simulation {
     log(format("relaxed after bonding: unbalanced ratio %.3g at step %.0f", engine_.unbalanced_ratio(),
                static_cast<double>(engine_.steps())) +
         (eq ? "" : " (equilibrium not reached in 50000 steps)"));
-    set_reference();
-    sample();
-    snapshot();
   }
 
   void set_reference() {
@@ -577,6 +611,8 @@ class Simulation {
   Engine engine_;
   Result result_;
   std::vector<Crack> cracks_;
+  bool capture_log_ = false;               // genesis and relaxation: log lines go to the specimen too
+  std::vector<std::string> specimen_log_;  // what they logged
   std::vector<HistorySample> samples_;  // every sample reported (a hold's strain rates use its own)
   std::vector<Snapshot> snapshots_;     // every snapshot reported (checkpoints carry them)
   CreepLoopState hold_;                 // the creep loop of the hold in progress (run_hold runs on it)
@@ -737,6 +773,8 @@ void validate(const Config &c) {
           at + ".pressure: confinement must be the first stage (the lateral wall is removed otherwise)");
   }
 }
+
+bool Observer::find_specimen(std::uint64_t, BondedSpecimen &) { return false; }
 
 Packing generate_packing(const Config &config, Observer &observer) {
   validate(config);

@@ -292,3 +292,99 @@ TEST(Checkpoint, FingerprintSeesResultsNotRunControl) {
   c = base, c.protocol.pop_back();
   EXPECT_NE(config_fingerprint(c), f);
 }
+
+// ---- The bonded specimen (specimen store) ------------------------------------------------------------
+
+namespace {
+// A Recorder that keeps the specimen its run built, or hands out a stored one (through its encoding).
+struct StoreRecorder : Recorder {
+  std::optional<BondedSpecimen> built;
+  std::optional<std::string> offer;  // encode_specimen() bytes
+  int asked = 0;
+  bool find_specimen(std::uint64_t key, BondedSpecimen &out) override {
+    ++asked;
+    if (!offer) return false;
+    out = decode_specimen(*offer);
+    return out.key == key;
+  }
+  void on_specimen(const BondedSpecimen &s) override { built = s; }
+};
+}  // namespace
+
+TEST(SpecimenStore, StoredSpecimenGivesBitwiseTheSameCreepRunAsAFreshOne) {
+  Config cfg = creep_config();
+  cfg.solver.checkpoint_interval = 1e9;
+  StoreRecorder fresh;
+  const Result a = run(cfg, fresh);
+  ASSERT_EQ(a.status, RunStatus::Failed);
+  ASSERT_TRUE(fresh.built);
+  EXPECT_EQ(fresh.asked, 1);
+  EXPECT_EQ(fresh.built->key, specimen_fingerprint(cfg));
+  EXPECT_EQ(fresh.built->result.balls, a.balls);
+  EXPECT_FALSE(fresh.built->log.empty());
+  // Another stress level and other PSC parameters: the same specimen; the run from the stored one matches
+  // that configuration's own fresh run bit for bit.
+  Config other = cfg;
+  other.protocol[0].target_axial_stress = 24e6;
+  other.material.psc_beta2 = 16;
+  other.material.psc_beta1 = 2 * cfg.material.psc_beta1;
+  ASSERT_EQ(specimen_fingerprint(other), specimen_fingerprint(cfg));
+  StoreRecorder own, reused;
+  const Result b = run(other, own);
+  reused.offer = encode_specimen(*fresh.built);
+  const Result c = run(other, reused);
+  EXPECT_FALSE(reused.built);  // nothing built, so nothing handed back
+  ASSERT_EQ(b.status, RunStatus::Failed);
+  EXPECT_NE(b.time_to_failure, a.time_to_failure);  // the PSC parameters did reach the run
+  EXPECT_EQ(reused.asked, 1);
+  expect_same_run(b, own, c, reused);  // step counts included: the counter came with the state
+}
+
+TEST(SpecimenStore, KeySeesWhatBuildsTheSpecimenAndNotTheProtocolOrCreepLaw) {
+  const Config base = creep_config();
+  const std::uint64_t k = specimen_fingerprint(base);
+  Config c = base;
+  c.protocol[0].target_axial_stress = 30e6, c.protocol[1].duration = 5;
+  c.material.psc_beta1 = 1e-12, c.material.psc_beta2 = 10, c.material.psc_activation_stress = 1e6;
+  c.material.reference_ucs = 80e6;
+  c.solver.creep_scheme = "reference", c.solver.creep_fixed_step = 3, c.solver.ramp_strain_rate = 0.1;
+  c.solver.creep_max_equilibrium_steps = 7, c.solver.threads = 2, c.output.snapshot_count = 0;
+  EXPECT_EQ(specimen_fingerprint(c), k);
+  c = base, c.specimen.seed = 8;
+  EXPECT_NE(specimen_fingerprint(c), k);
+  c = base, c.material.radius_min = 1.9e-3;
+  EXPECT_NE(specimen_fingerprint(c), k);
+  c = base, c.material.bond_tensile_strength *= 1.1;
+  EXPECT_NE(specimen_fingerprint(c), k);
+  c = base, c.genesis.isotropic_stress = 1e6;
+  EXPECT_NE(specimen_fingerprint(c), k);
+  c = base, c.solver.local_damping = 0.6;
+  EXPECT_NE(specimen_fingerprint(c), k);
+  // A protocol that starts by confining relaxes with the lateral wall: another specimen.
+  Stage confine;
+  confine.kind = StageKind::Confine;
+  confine.confining_pressure = 5e6;
+  c = base, c.protocol.insert(c.protocol.begin(), confine);
+  const std::uint64_t confined = specimen_fingerprint(c);
+  EXPECT_NE(confined, k);
+  c.protocol[0].confining_pressure = 10e6;
+  EXPECT_EQ(specimen_fingerprint(c), confined);
+}
+
+TEST(SpecimenStore, MalformedSpecimensAreRefused) {
+  Config cfg = creep_config();
+  cfg.protocol.resize(1);
+  cfg.protocol[0].target_axial_stress = 5e6;
+  StoreRecorder r;
+  run(cfg, r);
+  ASSERT_TRUE(r.built);
+  const std::string bytes = encode_specimen(*r.built);
+  EXPECT_EQ(decode_specimen(bytes).engine, r.built->engine);
+  std::string flipped = bytes;
+  flipped[bytes.size() / 2] ^= 1;
+  EXPECT_THROW(decode_specimen(flipped), CheckpointError);
+  EXPECT_THROW(decode_specimen(bytes.substr(0, bytes.size() - 3)), CheckpointError);
+  // A checkpoint is not a specimen, nor the other way round.
+  EXPECT_THROW(decode_specimen(encode_checkpoint(Checkpoint{})), CheckpointError);
+  EXPECT_THROW(decode_checkpoint(bytes), CheckpointError);
+}
