@@ -93,11 +93,11 @@ std::uint64_t config_fingerprint(const Config &config);
 // stage: the same for every run whose configuration has the same specimen_fingerprint(), so a study builds
 // each specimen once and its other cases start from the stored one (bitwise the same run as a fresh one).
 struct BondedSpecimen {
-  std::uint64_t key = 0;          // specimen_fingerprint() of the configuration that built it
-  Result result;                  // genesis counts (balls, bonds, porosity, floaters ...) and the time step
-  std::vector<Crack> cracks;      // bonds broken in the relaxation
-  std::vector<std::string> log;   // what genesis and the relaxation logged
-  std::string engine;             // the engine's state, as save_engine() encodes it
+  std::uint64_t key = 0;         // specimen_fingerprint() of the configuration that built it
+  Result result;                 // genesis counts (balls, bonds, porosity, floaters ...) and the time step
+  std::vector<Crack> cracks;     // bonds broken in the relaxation
+  std::vector<std::string> log;  // what genesis and the relaxation logged
+  std::string engine;            // the engine's state, as save_engine() encodes it
 };
 
 // A hash of what the bonded specimen depends on: the material less its PSC parameters and reference UCS,

@@ -613,10 +613,10 @@ class Simulation {
   std::vector<Crack> cracks_;
   bool capture_log_ = false;               // genesis and relaxation: log lines go to the specimen too
   std::vector<std::string> specimen_log_;  // what they logged
-  std::vector<HistorySample> samples_;  // every sample reported (a hold's strain rates use its own)
-  std::vector<Snapshot> snapshots_;     // every snapshot reported (checkpoints carry them)
-  CreepLoopState hold_;                 // the creep loop of the hold in progress (run_hold runs on it)
-  std::size_t hold_first_sample_ = 0;   // index in samples_ of the hold's first sample
+  std::vector<HistorySample> samples_;     // every sample reported (a hold's strain rates use its own)
+  std::vector<Snapshot> snapshots_;        // every snapshot reported (checkpoints carry them)
+  CreepLoopState hold_;                    // the creep loop of the hold in progress (run_hold runs on it)
+  std::size_t hold_first_sample_ = 0;      // index in samples_ of the hold's first sample
   std::size_t hold_equilibration_first_crack_ =
       0;  // index in cracks_ where the hold's last equilibration began
   std::chrono::steady_clock::time_point start_, last_checkpoint_;
