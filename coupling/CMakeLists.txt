@@ -14,6 +14,7 @@ add_library(rockcreep_coupling
   runner.cc
   schema.cc
   snapshots.cc
+  specimen_store.cc
   study.cc
   study_mpi.cc
   study_run.cc
@@ -21,6 +22,23 @@ add_library(rockcreep_coupling
   version.cc
 )
 target_include_directories(rockcreep_coupling PUBLIC ${PROJECT_SOURCE_DIR})
+# build_id(): the source (git commit, dirty or not) and the compiler and flags of this build, refreshed at
+# every build (cmake/BuildId.cmake). A stored specimen is reused only by the build that made it.
+string(TOUPPER "${CMAKE_BUILD_TYPE}" _bt)
+set(_config_id "${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION} ${CMAKE_BUILD_TYPE} ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_bt}}")
+if(ROCKCREEP_SANITIZE)
+  string(APPEND _config_id " sanitized")
+endif()
+string(STRIP "${_config_id}" _config_id)
+string(REGEX REPLACE "[\"\\]" "" _config_id "${_config_id}")
+add_custom_target(rockcreep_build_id
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/build_id.inc
+          "-DCONFIG_ID=${_config_id}" -P ${PROJECT_SOURCE_DIR}/cmake/BuildId.cmake
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/build_id.inc
+  COMMENT "rockcreep build id"
+  VERBATIM)
+add_dependencies(rockcreep_coupling rockcreep_build_id)
+target_include_directories(rockcreep_coupling PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(rockcreep_coupling PUBLIC rockcreep_dem rockcreep_validation yaml-cpp HDF5::HDF5)
 # The OpenMPI build of HDF5 (the one deal.II links) includes mpi.h from its headers.
 if(HDF5_IS_PARALLEL)

@@ -879,7 +879,7 @@ std::string calibrated_material_yaml(const CalibrationSpec &spec, const Calibrat
   for (const auto &[k, v] : spec.start)
     if (!res.values.count(k)) set_path(root, k, pretty(v, material_key(k)->dimension));
   YAML::Node rec;
-  rec["tool"] = std::string("rockcreep ") + version() + " calibrate";
+  rec["tool"] = std::string("rockcreep ") + version() + " (" + build_id() + ") calibrate";
   rec["date"] = today();
   rec["calibration_file"] = spec.file.string();
   rec["base_case"] = spec.base_case_file.string();

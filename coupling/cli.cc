@@ -59,7 +59,7 @@ const char *const kMainHelp =
 
 const char *const kRunHelp =
     "usage: rockcreep run <case.yaml> --out DIR [--engine dem|fem|both] [--threads N] [--force]\n"
-    "                    [--max-wall-time T] [--resume]\n"
+    "                    [--max-wall-time T] [--resume] [--specimens STORE]\n"
     "\n"
     "Runs the case and writes DIR/: case.yaml (resolved), histories.h5, cracks.h5, snapshots.h5 +\n"
     "snapshots.xmf (ParaView), summary.json, run.log. Files appear under their final names only when\n"
@@ -78,7 +78,10 @@ const char *const kRunHelp =
     "  --max-wall-time T  stop the DEM after T of wall time (seconds, or `30 min`, `2 h`), with a\n"
     "                     checkpoint to resume from (overrides dem.solver.max_wall_time)\n"
     "  --resume           continue the run in DIR from its checkpoint (same case; --threads and\n"
-    "                     --max-wall-time may differ)\n";
+    "                     --max-wall-time may differ)\n"
+    "  --specimens STORE  the specimen store (a folder): take the bonded specimen (genesis, bonds,\n"
+    "                     relaxation) from STORE when it holds one built from the same material,\n"
+    "                     specimen, genesis and solver keys by this build, else build it and store it\n";
 
 const char *const kCheckHelp =
     "usage: rockcreep check <case.yaml> [--engine dem|fem|both]\n"
@@ -122,7 +125,8 @@ const char *const kReportHelp =
     "  --out DIR    the report folder (must not exist unless --force)\n"
     "  --force      replace DIR\n";
 const char *const kStudyHelp =
-    "usage: rockcreep study <study.yaml> --out DIR [-j N] [--quick] [--dry-run]\n"
+    "usage: rockcreep study <study.yaml> --out DIR [-j N] [--quick] [--dry-run] [--specimens STORE]\n"
+    "                      [--no-specimen-store]\n"
     "\n"
     "Expands the study (a base case plus what varies: levels, confinements, material overrides, seeds)\n"
     "into named cases and runs them N at a time, each as `rockcreep run` into DIR/<case>/ with\n"
@@ -140,6 +144,10 @@ const char *const kStudyHelp =
     "  -j, --jobs N    cases at a time (default 1)\n"
     "  --quick         run the study's quick variant instead (its `quick:` study file)\n"
     "  --dry-run       list the cases and what would happen to each; write nothing\n"
+    "  --specimens STORE  the specimen store the cases share (default DIR/specimens): each bonded\n"
+    "                  specimen is built once, by the first case that needs it (`rockcreep run --help`);\n"
+    "                  give one STORE to several studies to share specimens across them\n"
+    "  --no-specimen-store  every case builds its own specimen\n"
     "\n"
     "exit status: 0 every case done, 1 a case failed, was stopped or was not run, 2 bad input\n";
 
@@ -159,12 +167,21 @@ struct Command {
 
 const std::map<std::string, Command> &commands() {
   static const std::map<std::string, Command> c = {
-      {"run", {kRunHelp, {"--out", "--engine", "--threads", "--max-wall-time"}, {"--force", "--resume"}, 1}},
+      {"run",
+       {kRunHelp,
+        {"--out", "--engine", "--threads", "--max-wall-time", "--specimens"},
+        {"--force", "--resume"},
+        1}},
       {"check", {kCheckHelp, {"--engine"}, {}, 1}},
       {"pack", {kPackHelp, {"--out"}, {}, 1}},
       {"calibrate", {kCalibrateHelp, {"--out", "--jobs"}, {"--force"}, 1}},
       {"report", {kReportHelp, {"--out"}, {"--force"}, 1, "the runs folder"}},
-      {"study", {kStudyHelp, {"--out", "-j", "--jobs"}, {"--quick", "--dry-run"}, 1, "the study file"}},
+      {"study",
+       {kStudyHelp,
+        {"--out", "-j", "--jobs", "--specimens"},
+        {"--quick", "--dry-run", "--no-specimen-store"},
+        1,
+        "the study file"}},
       {"case-keys", {kCaseKeysHelp, {}, {}, 0}},
   };
   return c;
@@ -312,6 +329,7 @@ int cmd_run(const Parsed &p, std::ostream &err, const CliEnvironment &env) {
   opts.out = p.values.at("--out");
   opts.overwrite = p.flags.count("--force") > 0;
   opts.resume = p.flags.count("--resume") > 0;
+  if (p.values.count("--specimens")) opts.specimens = p.values.at("--specimens");
   opts.progress = [&err](const std::string &m) { err << "rockcreep: " << m << "\n" << std::flush; };
   opts.stop = &stop_flag();
   RunOutcome outcome;
@@ -401,6 +419,12 @@ int cmd_study(const Parsed &p, std::ostream &out, std::ostream &err, const CliEn
     opts.jobs = parse_threads(p.values.at(j));
     if (opts.jobs < 1) throw UsageError(std::string(j) + ": expected an integer >= 1");
   }
+  if (p.values.count("--specimens") && p.flags.count("--no-specimen-store"))
+    throw UsageError("study: --specimens and --no-specimen-store exclude each other");
+  if (p.values.count("--specimens"))
+    opts.specimens = p.values.at("--specimens");
+  else if (!p.flags.count("--no-specimen-store") && !opts.out.empty())
+    opts.specimens = opts.out / "specimens";
   opts.stop = &stop_flag();
   opts.log = opts.dry_run ? &out : &err;
   opts.redraw = !opts.dry_run && &err == &std::cerr && ::isatty(STDERR_FILENO);
@@ -437,7 +461,7 @@ int run_cli(const std::vector<std::string> &args, std::ostream &out, std::ostrea
       return 0;
     }
     if (name == "--version" || name == "version") {
-      out << "rockcreep " << version() << "\n";
+      out << "rockcreep " << version() << " (" << build_id() << ")\n";
       return 0;
     }
     auto it = commands().find(name);

@@ -205,6 +205,24 @@ std::vector<double> read_dataset(hid_t loc, const std::string &name, std::vector
   return out;
 }
 
+void write_bytes_dataset(hid_t loc, const std::string &name, const std::string &bytes) {
+  write_dataset_impl(loc, name, {static_cast<hsize_t>(bytes.size())},
+                     reinterpret_cast<const unsigned char *>(bytes.data()), H5T_STD_U8LE, H5T_NATIVE_UCHAR);
+}
+
+std::string read_bytes_dataset(hid_t loc, const std::string &name) {
+  if (!h5_exists(loc, name)) throw Hdf5Error("no dataset '" + name + "'");
+  H5Id ds(check(H5Dopen2(loc, name.c_str(), H5P_DEFAULT), "open dataset " + name), H5Dclose);
+  H5Id space(check(H5Dget_space(ds), "get dataspace"), H5Sclose);
+  H5Id type(check(H5Dget_type(ds), "get type"), H5Tclose);
+  if (H5Sget_simple_extent_ndims(space) != 1 || H5Tget_class(type) != H5T_INTEGER || H5Tget_size(type) != 1)
+    throw Hdf5Error("dataset '" + name + "' is not a 1-D byte array");
+  std::string out(static_cast<std::size_t>(H5Sget_simple_extent_npoints(space)), '\0');
+  if (!out.empty())
+    check_status(H5Dread(ds, H5T_NATIVE_UCHAR, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()), "read " + name);
+  return out;
+}
+
 // ---- Hdf5TableWriter -------------------------------------------------------------------------------
 
 Hdf5TableWriter::Hdf5TableWriter(hid_t loc, const std::string &group, std::vector<Column> columns,

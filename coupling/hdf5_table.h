@@ -58,6 +58,9 @@ void write_dataset(hid_t loc, const std::string &name, const std::vector<hsize_t
 void write_dataset(hid_t loc, const std::string &name, const std::vector<hsize_t> &dims,
                    const std::int64_t *data);
 std::vector<double> read_dataset(hid_t loc, const std::string &name, std::vector<hsize_t> &dims);
+// A 1-D dataset of bytes (unsigned 8-bit): an opaque blob such as an encoded engine state.
+void write_bytes_dataset(hid_t loc, const std::string &name, const std::string &bytes);
+std::string read_bytes_dataset(hid_t loc, const std::string &name);
 
 enum class ColumnType { Double, Int64 };
 

@@ -41,8 +41,13 @@ int make_report(const std::filesystem::path &runs, const std::filesystem::path &
         "report: the report script " + script.string() +
         " is missing (set ROCKCREEP_REPORT_SCRIPT to report/report.py of the sources)");
   const std::string python = report_python();
-  std::vector<std::string> args = {python,       script.string(), runs.string(), "--out",
-                                   out.string(), "--version",     version()};
+  std::vector<std::string> args = {python,
+                                   script.string(),
+                                   runs.string(),
+                                   "--out",
+                                   out.string(),
+                                   "--version",
+                                   std::string(version()) + " (" + build_id() + ")"};
   std::vector<char *> argv;
   for (auto &a : args) argv.push_back(a.data());
   argv.push_back(nullptr);

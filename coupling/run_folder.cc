@@ -177,7 +177,7 @@ std::string summary_json(const RunSummary &s) {
   JsonWriter j;
   j.begin_object();
   j.field("case", s.case_name).field("engine", s.engine).field("status", s.status);
-  j.field("code_version", std::string("rockcreep ") + version());
+  j.field("code_version", std::string("rockcreep ") + version() + " (" + build_id() + ")");
   if (!s.error.empty()) j.field("error", s.error);
   j.field("wall_time_s", s.wall_time);
   if (s.dem) {
@@ -198,6 +198,11 @@ std::string summary_json(const RunSummary &s) {
     j.field("porosity_interior", r.porosity_interior);  // 2 Rmax in from the lateral surface and the ends
     j.field("balls", r.balls);
     j.field("bonds", r.bonds_installed);
+    if (!s.specimen_file.empty()) {
+      j.key("specimen").begin_object();
+      j.field("file", s.specimen_file).field("reused", s.specimen_reused);
+      j.end_object();
+    }
     j.field("floaters_grown", r.floaters_grown);
     j.field("floaters_removed", r.floaters_removed);
     j.field("floater_radius_growth", r.floater_growth);  // mean final / original radius of grown floaters

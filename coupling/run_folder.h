@@ -110,6 +110,9 @@ struct RunSummary {
   std::int64_t dem_samples = 0, dem_cracks = 0, dem_snapshots = 0;
   std::optional<fem::Result> fem;
   std::int64_t fem_samples = 0;
+  // The specimen store, when the run used one: the stored file and whether the specimen came from it.
+  std::string specimen_file;
+  bool specimen_reused = false;
 };
 std::string summary_json(const RunSummary &s);
 const char *fem_status_name(fem::RunStatus s);  // "completed", "failed", ... as dem::to_string

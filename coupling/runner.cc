@@ -11,6 +11,7 @@
 #include "coupling/atomic_file.h"
 #include "coupling/packing.h"
 #include "coupling/snapshots.h"
+#include "coupling/specimen_store.h"
 #include "coupling/version.h"
 #include "dem/run.h"
 #ifdef ROCKCREEP_HAVE_FEM
@@ -143,6 +144,21 @@ class DemRecorder : public dem::Observer {
   }
   void on_message(const std::string &m) override { log_.write(tagged("dem", m)); }
   bool stop_requested() override { return stop_ && stop_->load(); }
+  bool find_specimen(std::uint64_t key, dem::BondedSpecimen &out) override {
+    return store_ && store_->find(key, out);
+  }
+  void on_specimen(const dem::BondedSpecimen &s) override {
+    if (!store_) return;
+    const dem::Result &r = s.result;
+    char line[300];
+    std::snprintf(line, sizeof line, "%.4g x %.4g mm, seed %llu, %d balls, %d bonds, porosity %.4f",
+                  config_.specimen.diameter * 1e3, config_.specimen.height * 1e3,
+                  static_cast<unsigned long long>(config_.specimen.seed), r.balls, r.bonds_installed,
+                  r.porosity);
+    store_->put(s, line);
+    log_.write("dem: specimen stored in " + store_->file(s.key).string());
+  }
+  void set_store(SpecimenStore *store) { store_ = store; }
   void on_checkpoint(const dem::Checkpoint &c) override {
     dem::Checkpoint stamped = c;
     stamped.case_hash = case_hash_;
@@ -187,6 +203,7 @@ class DemRecorder : public dem::Observer {
   std::map<int, double> stage_start_creep_;
   dem::HistorySample last_;
   std::int64_t samples_ = 0, cracks_count_ = 0, checkpoints_ = 0;
+  SpecimenStore *store_ = nullptr;
 };
 
 class FemRecorder : public fem::Observer {
@@ -356,8 +373,8 @@ RunOutcome run_case(const Case &c, const Engines &engines, const RunOptions &opt
 
   write_file_atomically(folder.file("case.yaml"), resolved_yaml(c));
   auto log = std::make_unique<RunLog>(folder.file("run.log"), opts.progress, earlier_log);
-  log->write(std::string("rockcreep ") + version() + ": case " + c.file.string() + ", engine " +
-             to_string(c.engine) + ", output " + opts.out.string() +
+  log->write(std::string("rockcreep ") + version() + " (" + build_id() + "): case " + c.file.string() +
+             ", engine " + to_string(c.engine) + ", output " + opts.out.string() +
              (resume_from ? ", resuming from " + checkpoint.string() : ""));
   auto histories = std::make_unique<Hdf5StreamFile>(folder.file("histories.h5"), opts.flush_interval_s);
   std::unique_ptr<Hdf5StreamFile> cracks;
@@ -370,9 +387,19 @@ RunOutcome run_case(const Case &c, const Engines &engines, const RunOptions &opt
         snapshots = std::make_unique<SnapshotWriter>(folder.file("snapshots.h5"));
       DemRecorder recorder(c.dem, *histories, *cracks, snapshots.get(), *log, opts.stop, checkpoint,
                            case_hash(c));
+      std::unique_ptr<SpecimenStore> store;
+      if (!opts.specimens.empty() && !resume_from) {
+        store = std::make_unique<SpecimenStore>(opts.specimens,
+                                                [&log](const std::string &m) { log->write("dem: " + m); });
+        recorder.set_store(store.get());
+      }
       const dem::Result r =
           resume_from ? engines.dem_resume(c.dem, recorder, *resume_from) : engines.dem_run(c.dem, recorder);
       summary.dem = r;
+      if (store) {
+        summary.specimen_file = store->file(store->last_key()).string();
+        summary.specimen_reused = store->reused();
+      }
       summary.dem_time_to_failure = recorder.time_to_failure(r);
       summary.dem_samples = recorder.samples();
       summary.dem_cracks = recorder.cracks();

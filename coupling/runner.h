@@ -62,6 +62,9 @@ struct RunOptions {
   std::function<void(const std::string &)> progress;  // each log message (the CLI prints it to stderr)
   const std::atomic<bool> *stop = nullptr;            // set by SIGINT/SIGTERM; polled by the engines
   double flush_interval_s = 2.0;                      // histories and cracks reach the disk this often
+  // The specimen store's folder (specimen_store.h): a fresh DEM run takes its bonded specimen from there
+  // when it holds one of the same key, and stores the one it builds otherwise. Empty: no store.
+  std::filesystem::path specimens;
 };
 
 struct RunOutcome {

@@ -59,13 +59,13 @@ std::vector<std::string> split_lines(const std::string &text, std::size_t fields
 
 std::string encode(const LaunchRequest &r) {
   return std::to_string(static_cast<int>(r.mode)) + "\n" + r.name + "\n" + r.case_file.string() + "\n" +
-         r.out.string();
+         r.specimens.string() + "\n" + r.out.string();
 }
 LaunchRequest decode_request(const std::string &m) {
-  const auto f = split_lines(m, 4);
+  const auto f = split_lines(m, 5);
   LaunchRequest r;
   r.mode = static_cast<LaunchRequest::Mode>(std::atoi(f[0].c_str()));
-  r.name = f[1], r.case_file = f[2], r.out = f[3];
+  r.name = f[1], r.case_file = f[2], r.specimens = f[3], r.out = f[4];
   return r;
 }
 std::string encode(const LaunchResult &r) {

@@ -20,6 +20,7 @@
 
 #include "coupling/atomic_file.h"
 #include "coupling/json.h"
+#include "coupling/specimen_store.h"
 #include "dem/checkpoint.h"
 
 namespace rockcreep::coupling {
@@ -44,6 +45,7 @@ CaseLauncher process_launcher(fs::path exe) {
                                      r.out.string(), "--threads", std::to_string(r.threads)};
     if (r.mode == LaunchRequest::Mode::Resume) args.push_back("--resume");
     if (r.mode == LaunchRequest::Mode::Rerun) args.push_back("--force");
+    if (!r.specimens.empty()) args.insert(args.end(), {"--specimens", r.specimens.string()});
     std::vector<char *> argv;
     for (std::string &a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
@@ -141,6 +143,7 @@ CaseLauncher in_process_launcher(Engines engines) {
       o.resume = r.mode == LaunchRequest::Mode::Resume;
       o.progress = r.progress;
       o.stop = r.stop;
+      o.specimens = r.specimens;
       res.exit_status = run_case(c, engines, o).exit_status;
     } catch (const CaseError &e) {
       res.exit_status = 2, res.last_error = std::string("error: ") + e.what();
@@ -293,6 +296,13 @@ class StudyRunner {
         if (is_ucs_source(i) == (pass == 0)) order_.push_back(i);
       }
     }
+    // Each DEM case's bonded specimen (specimen_store.h), to start no case beside one that is building it.
+    if (!opts.specimens.empty()) {
+      for (const StudyCase &c : study.cases)
+        specimen_.push_back(runs_dem(c.resolved.engine)
+                                ? std::optional(dem::specimen_fingerprint(c.resolved.dem))
+                                : std::nullopt);
+    }
   }
 
   int run();
@@ -306,6 +316,19 @@ class StudyRunner {
     return false;
   }
   fs::path folder(std::size_t i) const { return opts_.out / study_.cases[i].name; }
+  // A running case needs the same bonded specimen as case i and the store does not hold it yet: case i
+  // would only wait for it (its run waits on the store's lock), so another case goes first.
+  bool specimen_being_built(std::size_t i) const {
+    if (specimen_.empty() || !specimen_[i]) return false;
+    for (std::size_t j = 0; j < states_.size(); ++j) {
+      if (j == i || states_[j].outcome != Outcome::Running || specimen_[j] != specimen_[i]) continue;
+      if (states_[j].mode == LaunchRequest::Mode::Resume) continue;  // a resumed run builds nothing
+      std::error_code ec;
+      const fs::path file = opts_.specimens / (hex16(SpecimenStore::file_key(*specimen_[i])) + ".h5");
+      return !fs::exists(file, ec);
+    }
+    return false;
+  }
   fs::path case_file(std::size_t i) const { return opts_.out / "cases" / (study_.cases[i].name + ".yaml"); }
 
   enum class Ready { Yes, Wait, Never };
@@ -328,6 +351,7 @@ class StudyRunner {
   const StudyOptions &opts_;
   std::vector<CaseState> states_;
   std::vector<std::size_t> order_;
+  std::vector<std::optional<std::uint64_t>> specimen_;  // per case, with a specimen store
   int jobs_ = 1, threads_ = 1;
   double start_ = now_s(), last_block_ = 0;
   std::size_t drawn_lines_ = 0;
@@ -439,6 +463,7 @@ void StudyRunner::launch(std::size_t i) {
   req.out = folder(i);
   req.threads = threads_;
   req.mode = st.mode;
+  req.specimens = opts_.specimens;
   req.stop = opts_.stop;
   req.progress = [this, i](const std::string &m) {
     const std::lock_guard<std::mutex> lock(mutex_);
@@ -652,6 +677,7 @@ int StudyRunner::run() {
       std::string why;
       const Ready ready = resolve_ucs(i, st.ucs, why);
       if (ready == Ready::Wait) continue;
+      if (ready == Ready::Yes && specimen_being_built(i)) continue;
       changed = true;
       if (ready == Ready::Never) {
         st.outcome = Outcome::NotRun, st.error = why;

@@ -32,6 +32,7 @@ struct LaunchRequest {
   std::filesystem::path case_file, out;
   int threads = 1;
   Mode mode = Mode::Fresh;
+  std::filesystem::path specimens;  // --specimens: the specimen store's folder (empty: none)
   std::function<void(const std::string &)> progress;  // each message the run logs
   const std::atomic<bool> *stop = nullptr;            // stop the run resumably once set
 };
@@ -63,6 +64,8 @@ struct StudyOptions {
   bool dry_run = false;  // list the cases and what would happen to each; write nothing
   bool quick = false;    // recorded in study.json
   int ranks = 1;         // > 1: the launcher deals cases to MPI ranks (study_mpi.h), which choose threads
+  // The specimen store every case runs with (runner.h, RunOptions::specimens); empty: none.
+  std::filesystem::path specimens;
   const std::atomic<bool> *stop = nullptr;
   CaseLauncher launcher;
   std::ostream *log = nullptr;  // events and progress lines

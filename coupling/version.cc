@@ -6,4 +6,9 @@
 
 namespace rockcreep::coupling {
 const char *version() { return ROCKCREEP_VERSION; }
+const char *build_id() {
+  return
+#include "build_id.inc"
+      ;
+}
 }  // namespace rockcreep::coupling

@@ -237,10 +237,8 @@ class Simulation {
       result_ = stored.result;
       cracks_ = stored.cracks;
       for (const Crack &c : cracks_) obs_.on_crack(c);
-      char id[17];
-      std::snprintf(id, sizeof id, "%016llx", static_cast<unsigned long long>(key));
-      log(std::string("specimen ") + id + " from the specimen store (genesis, bonding and relaxation not " +
-          "repeated); its genesis logged:");
+      log("the bonded specimen comes from the specimen store (genesis, bonding and relaxation not repeated); "
+          "its genesis logged:");
       for (const std::string &m : stored.log) log("  " + m);
     } else {
       capture_log_ = true;

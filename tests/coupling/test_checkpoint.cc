@@ -28,8 +28,8 @@ fs::path creep_case() { return testing::data_dir() / "small_creep.yaml"; }
 std::string run_exe(const std::string &args) { return quoted(rockcreep_exe()) + " run " + args; }
 
 // Compares two run folders with h5py: every history and crack column, the snapshot groups, and every
-// summary.json field but the wall times.
-void expect_same_folder(const fs::path &a, const fs::path &b, const ScratchDir &dir) {
+// summary.json field but the wall times (and, with `store`, but the specimen store's record).
+void expect_same_folder(const fs::path &a, const fs::path &b, const ScratchDir &dir, bool store = false) {
   const char *script =
       "import h5py, json, sys\n"
       "a, b = sys.argv[1], sys.argv[2]\n"
@@ -39,6 +39,8 @@ void expect_same_folder(const fs::path &a, const fs::path &b, const ScratchDir &
       "    for c in x.attrs['columns']:\n"
       "        assert len(x[c]) == len(y[c]) and (x[c][:] == y[c][:]).all(), (f, c, len(x[c]), len(y[c]))\n"
       "ja, jb = json.load(open(a + '/summary.json')), json.load(open(b + '/summary.json'))\n"
+      "if len(sys.argv) > 3:\n"
+      "    ja.pop('specimen', None), jb.pop('specimen', None)\n"
       "assert set(ja) == set(jb), set(ja) ^ set(jb)\n"
       "for k in ja:\n"
       "    assert 'wall_time' in k or ja[k] == jb[k], (k, ja[k], jb[k])\n"
@@ -47,7 +49,7 @@ void expect_same_folder(const fs::path &a, const fs::path &b, const ScratchDir &
       "print('same folders: t_f', ja['time_to_failure_s'], 's,', ja['cracks_total'], 'cracks')\n";
   testing::write_text(dir / "compare.py", script);
   const auto py = run_command(std::string(testing::system_python()) + " " + quoted(dir / "compare.py") + " " +
-                              quoted(a) + " " + quoted(b));
+                              quoted(a) + " " + quoted(b) + (store ? " store" : ""));
   EXPECT_EQ(py.status, 0) << py.output;
   std::printf("%s", py.output.c_str());
 }
@@ -269,6 +271,123 @@ TEST(coupling_Checkpoint, CodecsNameEveryField) {
     }
   }
   EXPECT_GT(checked, 100);
+}
+
+// ---- The specimen store -------------------------------------------------------------------------------
+
+std::string summary_of(const fs::path &run) { return testing::read_text(run / "summary.json"); }
+
+TEST(coupling_SpecimenStore, RunsFromTheStoreGiveTheFolderOfAFreshRunBitwise) {
+  const ScratchDir dir;
+  const fs::path store = dir / "store";
+  // Built and stored by the first run, taken from the store by the second; the third builds its own.
+  const auto a = run_command(
+      run_exe(quoted(creep_case()) + " --out " + quoted(dir / "a") + " --specimens " + quoted(store)));
+  ASSERT_EQ(a.status, 0) << a.output;
+  const auto b = run_command(
+      run_exe(quoted(creep_case()) + " --out " + quoted(dir / "b") + " --specimens " + quoted(store)));
+  ASSERT_EQ(b.status, 0) << b.output;
+  const auto c = run_command(run_exe(quoted(creep_case()) + " --out " + quoted(dir / "c")));
+  ASSERT_EQ(c.status, 0) << c.output;
+  EXPECT_NE(summary_of(dir / "a").find("\"reused\": false"), std::string::npos) << summary_of(dir / "a");
+  EXPECT_NE(summary_of(dir / "b").find("\"reused\": true"), std::string::npos) << summary_of(dir / "b");
+  EXPECT_EQ(summary_of(dir / "c").find("\"specimen\""), std::string::npos);
+  EXPECT_NE(b.output.find("comes from the specimen store"), std::string::npos) << b.output;
+  EXPECT_EQ(b.output.find("genesis: placed"), b.output.rfind("genesis: placed"))
+      << b.output;  // once, replayed
+  std::size_t files = 0;
+  for (const auto &e : fs::directory_iterator(store)) files += e.path().extension() == ".h5";
+  EXPECT_EQ(files, 1u);
+  expect_same_folder(dir / "b", dir / "c", dir, true);
+  expect_same_folder(dir / "a", dir / "b", dir, true);
+}
+
+TEST(coupling_SpecimenStore, UnreadableStoredSpecimenIsSetAsideAndBuiltAgain) {
+  const ScratchDir dir;
+  const fs::path store = dir / "store";
+  const fs::path ucs = testing::data_dir() / "small_ucs.yaml";
+  ASSERT_EQ(
+      run_command(run_exe(quoted(ucs) + " --out " + quoted(dir / "a") + " --specimens " + quoted(store)))
+          .status,
+      0);
+  fs::path file;
+  for (const auto &e : fs::directory_iterator(store))
+    if (e.path().extension() == ".h5") file = e.path();
+  ASSERT_FALSE(file.empty());
+  // Flip a byte inside the encoded specimen: its checksum no longer matches.
+  {
+    std::string bytes = testing::read_text(file);
+    bytes[bytes.size() / 2] ^= 0x5a;
+    testing::write_text(file, bytes);
+  }
+  const auto b =
+      run_command(run_exe(quoted(ucs) + " --out " + quoted(dir / "b") + " --specimens " + quoted(store)));
+  ASSERT_EQ(b.status, 0) << b.output;
+  EXPECT_NE(b.output.find("is unusable"), std::string::npos) << b.output;
+  EXPECT_TRUE(fs::exists(file.string() + ".bad"));
+  EXPECT_TRUE(fs::exists(file));  // built again
+  EXPECT_NE(summary_of(dir / "b").find("\"reused\": false"), std::string::npos);
+  // A store folder that cannot be made is a runtime failure, named.
+  testing::write_text(dir / "plain", "x");
+  const auto c = run_command(
+      run_exe(quoted(ucs) + " --out " + quoted(dir / "c") + " --specimens " + quoted(dir / "plain/store")));
+  EXPECT_NE(c.status, 0);
+  EXPECT_NE(c.output.find("specimen store"), std::string::npos) << c.output;
+}
+
+TEST(coupling_SpecimenStore, TwoRunsThatNeedTheSameSpecimenBuildItOnce) {
+  const ScratchDir dir;
+  const fs::path store = dir / "store";
+  const fs::path ucs = testing::data_dir() / "small_ucs.yaml";
+  const std::string one =
+      run_exe(quoted(ucs) + " --out " + quoted(dir / "a") + " --specimens " + quoted(store));
+  const std::string two =
+      run_exe(quoted(ucs) + " --out " + quoted(dir / "b") + " --specimens " + quoted(store));
+  const auto r = run_command("(" + one + " > " + quoted(dir / "a.log") + " 2>&1 & " + two + " > " +
+                             quoted(dir / "b.log") + " 2>&1; wait $!) ; wait");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string sa = summary_of(dir / "a"), sb = summary_of(dir / "b");
+  const int reused =
+      (sa.find("\"reused\": true") != std::string::npos) + (sb.find("\"reused\": true") != std::string::npos);
+  EXPECT_EQ(reused, 1) << sa << sb;
+  EXPECT_EQ(testing::read_text(dir / "a/histories.h5").size() > 0, true);
+  std::size_t files = 0;
+  for (const auto &e : fs::directory_iterator(store)) files += e.path().extension() == ".h5";
+  EXPECT_EQ(files, 1u);
+}
+
+TEST(coupling_SpecimenStore, KeyNamesEveryFieldOrSaysWhyNot) {
+  // dem/checkpoint.cc's specimen_fields writes each field the bonded specimen depends on as io(x.<field>);
+  // the rest are listed here, with the reason. A new field of these structs fails here until it is in one.
+  const std::string codec = testing::read_text(testing::source_dir() / "dem/checkpoint.cc");
+  const auto b = codec.find("void specimen_fields("), e = codec.find("\n}\n", b);
+  ASSERT_NE(b, std::string::npos);
+  const std::string body = codec.substr(b, e - b);
+  const std::set<std::string> not_in_key = {// the creep law and what "0.7 UCS" refers to: read only by holds
+                                            "Material::psc_beta1", "Material::psc_beta2",
+                                            "Material::psc_activation_stress", "Material::reference_ucs",
+                                            // holds and stress ramps only
+                                            "Solver::creep_scheme", "Solver::creep_max_equilibrium_steps",
+                                            "Solver::creep_fixed_step", "Solver::ramp_strain_rate",
+                                            // run control: no result changes
+                                            "Solver::threads", "Solver::checkpoint_interval",
+                                            "Solver::max_wall_time"};
+  int checked = 0;
+  for (const auto &[header, name] :
+       std::vector<std::pair<std::string, std::string>>{{"dem/config.h", "Material"},
+                                                        {"dem/config.h", "Specimen"},
+                                                        {"dem/config.h", "Genesis"},
+                                                        {"dem/config.h", "Solver"}}) {
+    for (std::string f : testing::struct_fields(header, name)) {
+      f = f.substr(0, f.find('['));
+      const bool in_key = body.find("." + f + ")") != std::string::npos ||
+                          body.find("." + f + ".has_value())") != std::string::npos;
+      EXPECT_NE(in_key, not_in_key.count(name + "::" + f) > 0)
+          << name << "::" << f << (in_key ? " is in the key and in the exclusions" : " is in neither");
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 40);
 }
 
 }  // namespace

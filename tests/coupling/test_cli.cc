@@ -72,7 +72,17 @@ TEST(coupling_Cli, HelpAndVersion) {
   }
   const CliResult v = cli({"--version"});
   EXPECT_EQ(v.status, 0);
-  EXPECT_EQ(v.out, std::string("rockcreep ") + version() + "\n");
+  EXPECT_EQ(v.out, std::string("rockcreep ") + version() + " (" + build_id() + ")\n");
+}
+
+TEST(coupling_Cli, BuildIdNamesTheSourceAndTheCompiler) {
+  const std::string id = build_id();
+  const bool from_git = id.rfind("git ", 0) == 0, outside = id.rfind("unknown source", 0) == 0;
+  EXPECT_TRUE(from_git || outside) << id;
+  if (from_git) {
+    EXPECT_GE(id.find(','), 16u) << id;  // "git " and a 12-digit commit come first
+  }
+  EXPECT_NE(id.find(", "), std::string::npos) << id;  // then the compiler and flags
 }
 
 TEST(coupling_Cli, VersionIsTheProjectVersion) {

@@ -477,6 +477,14 @@ TEST(coupling_Study, DryRunListsWhatWouldHappenAndWritesNothing) {
 
 // ---- The quick study, for real -------------------------------------------------------------------------
 
+// The bonded specimens in a specimen store folder.
+int stored_specimens(const fs::path &store) {
+  int n = 0;
+  std::error_code ec;
+  for (const auto &e : fs::directory_iterator(store, ec)) n += e.path().extension() == ".h5";
+  return n;
+}
+
 TEST(coupling_StudyExecutable, QuickStudyStopsOnSigintResumesThenSkipsEverything) {
   // SIGINT to the study once a creep case is in its hold: the running cases stop with checkpoints. The
   // study run again resumes them and runs the rest; a third run finds every folder complete.
@@ -505,6 +513,11 @@ TEST(coupling_StudyExecutable, QuickStudyStopsOnSigintResumesThenSkipsEverything
   j = study_json(out);
   EXPECT_EQ(j["cases_done"].as<int>() + j["cases_skipped"].as<int>(), 6);
   EXPECT_TRUE(study_case(j, "creep_uniaxial_70_s7")["resumed"].as<bool>());
+  // The specimen store: one bonded specimen per seed and start (seeds 7 and 8 unconfined, seed 7
+  // confined for triaxial_10); a creep case after its seed's UCS case takes that case's specimen.
+  EXPECT_EQ(stored_specimens(out / "specimens"), 3) << second.output;
+  EXPECT_TRUE(
+      YAML::LoadFile((out / "creep_uniaxial_70_s8/summary.json").string())["specimen"]["reused"].as<bool>());
   for (const char *name : {"creep_uniaxial_70_s7", "creep_uniaxial_70_s8", "creep_uniaxial_80"}) {
     const YAML::Node c = study_case(j, name);
     const std::string status = c["status"].Scalar();
@@ -569,6 +582,9 @@ TEST(coupling_StudyExecutable, MpiRanksShareAStudy) {
               1e-6 * u);
   for (const char *name : {"ucs", "confined", "creep_60"})
     EXPECT_TRUE(fs::exists(out / name / "summary.json")) << name;
+  // The ranks share the study's specimen store: creep_60 (after the UCS case) takes the UCS case's.
+  EXPECT_EQ(stored_specimens(out / "specimens"), 2);
+  EXPECT_TRUE(YAML::LoadFile((out / "creep_60/summary.json").string())["specimen"]["reused"].as<bool>());
 }
 
 }  // namespace
