@@ -23,7 +23,16 @@ def _fmt(v, digits=3):
 
 
 def ucs_runs(runs):
-    return [r for r in runs if r.kind == "strength" and r.confinement == 0 and r.value("ucs_pa", 0) > 0]
+    """The unconfined strength tests, each specimen once: a study's triaxial σ3 = 0 case is its UCS case
+    again (same seed, the same peak to the last bit) and would count that seed twice."""
+    out, seen = [], set()
+    for r in sorted((r for r in runs if r.kind == "strength" and r.confinement == 0 and r.value("ucs_pa", 0) > 0),
+                    key=lambda r: r.name):
+        key = (r.seed, r.value("ucs_pa", 0), r.value("youngs_modulus_pa", 0))
+        if key not in seen:
+            seen.add(key)
+            out.append(r)
+    return out
 
 
 def ensembles(runs):
@@ -243,15 +252,27 @@ def findings(runs):
                     "level", _verdict(formed > 0), "" if formed > 0 else "no bond stays above σa at 50%"))
     # 10. Crack totals fall with axial stress under confinement.
     by_p = group_by([r for r in runs if r.kind == "triaxial_creep" and r.failed], lambda r: round(r.confinement / MPA, 1))
-    slopes = []
+    slopes, single = [], []
     for p, rs in sorted(by_p.items()):
         if len({r.hold_stress for r in rs}) >= 2:
             x = [r.hold_stress / MPA for r in rs]
             y = [r.value("cracks_total", 0) for r in rs]
-            slopes.append((p, np.polyfit(x, y, 1)[0]))
+            s = np.polyfit(x, y, 1)[0]
+            slopes.append((p, s, 100 * s / np.mean(y), min(y), max(y), len(rs)))
+        else:
+            single.append(p)
     if slopes:
-        ok = all(s < 0 for _, s in slopes)
+        ok = all(s < 0 for _, s, *_ in slopes)
+        measured = "; ".join(f"σ3 {p:g} MPa ({n} failed levels): {s:+.1f} cracks per MPa ({rel:+.2f}% of the mean per MPa)"
+                             for p, s, rel, lo, hi, n in slopes)
+        why = ""
+        if not ok:
+            why = "; ".join(f"at σ3 {p:g} MPa the failed runs end with {lo:.0f}–{hi:.0f} cracks, "
+                            + ("flat within ±{:.0f}%".format(50 * (hi - lo) / ((hi + lo) / 2)) if abs(rel) < 1
+                               else "rising with σ1") for p, s, rel, lo, hi, n in slopes if s >= 0)
+            if single:
+                why += "; " + ", ".join(f"{p:g}" for p in single) + " MPa: one failed level only (the lower σ1 arrest)"
+            why += "; in the seed every level fails (Fig. 21)"
         out.append(("crack totals fall with axial stress under confinement", "total cracks decrease linearly with "
-                    "σ1 at σ3 = 5 and 10 MPa (Fig. 24a)", "; ".join(f"σ3 {p:g} MPa: {s:+.1f} cracks per MPa"
-                                                                   for p, s in slopes), _verdict(ok), ""))
+                    "σ1 at σ3 = 5 and 10 MPa (Fig. 24a)", measured, _verdict(ok), why))
     return out
