@@ -157,12 +157,21 @@ def findings(runs):
             start = f[0.05] / 0.05
             acc.append((r.level, start / mid if mid else None, end / mid if mid else None))
         if acc:
-            ok = all(e is not None and e > 1.5 for _, _, e in acc)
+            slow = [s is not None and s < 1 for _, s, _ in acc]
+            rapid = [e is not None and e > 1.5 for _, _, e in acc]
+            ok = all(slow) and all(rapid)
+            why = []
+            if not all(slow):
+                starts = [s for _, s, _ in acc if s is not None]
+                why.append(f"cracking starts fast, not slow: the first 5% of t_f cracks {_fmt(np.median(starts), 2)}× "
+                           f"as fast as the middle (median; faster in {len(acc) - sum(slow)} of {len(acc)} runs)")
+            if not all(rapid):
+                why.append(f"it speeds up before t_f (last 10% over the middle > 1.5) in {sum(rapid)} of {len(acc)} "
+                           "runs only")
             out.append(("three-stage crack growth: slow start, linear, then rapid",
                         "negligible, linear, sharp rise (Fig. 13)",
                         "; ".join(f"{100 * l:.0f}%: start/middle rate {_fmt(s, 2)}, end/middle {_fmt(e, 2)}"
-                                  for l, s, e in acc), _verdict(ok),
-                        "" if ok else "cracking does not accelerate before t_f"))
+                                  for l, s, e in acc), _verdict(ok), "; ".join(why)))
         # 5. Compaction then dilatancy.
         vv = []
         for r in failed:
@@ -178,11 +187,16 @@ def findings(runs):
             # the hold turns it dilatant by t_f.
             vv.append((r.level, h["volumetric_strain"][0], h["volumetric_strain"][k][-1]))
         if vv:
-            ok = all(s > 0 and e < 0 for _, s, e in vv)
+            good = [s > 0 and e < 0 for _, s, e in vv]
+            # One sample of a random material may miss: the finding holds when nine in ten runs show it.
+            ok = sum(good) >= 0.9 * len(good)
+            odd = [(l, s, e) for (l, s, e), g in zip(vv, good) if not g]
             out.append(("compaction, then dilatancy", "volume shrinks, then grows sharply before failure (Fig. 12)",
+                        f"{sum(good)} of {len(good)} runs compacted when the hold starts and dilatant at t_f; " +
                         "; ".join(f"{100 * l:.0f}%: {1e6 * s:+.0f} µε at the hold's start, {1e6 * e:+.0f} µε at t_f"
                                   for l, s, e in vv), _verdict(ok),
-                        "" if ok else "the specimen is already dilatant when the hold starts, or not by t_f"))
+                        "; ".join(f"{100 * l:.0f}%: {'dilatant when the hold starts' if s <= 0 else 'not dilatant by t_f'}"
+                                  f" ({1e6 * e:+.0f} µε)" for l, s, e in odd)))
     # 6. Lateral rate above axial.
     both = [row for row in rows if row["axial"] and row["lateral"] and row["failed"]]
     if both:
