@@ -155,8 +155,15 @@ class DemRecorder : public dem::Observer {
                   config_.specimen.diameter * 1e3, config_.specimen.height * 1e3,
                   static_cast<unsigned long long>(config_.specimen.seed), r.balls, r.bonds_installed,
                   r.porosity);
-    store_->put(s, line);
-    log_.write("dem: specimen stored in " + store_->file(s.key).string());
+    // The store only saves work: a specimen that cannot be stored (a full disk) is reported, the run goes on.
+    try {
+      store_->put(s, line);
+      log_.write("dem: specimen stored in " + store_->file(s.key).string());
+    } catch (const std::exception &e) {
+      store_->release();
+      log_.write(std::string("dem: specimen store: could not store the specimen (") + e.what() +
+                 "); the run goes on");
+    }
   }
   void set_store(SpecimenStore *store) { store_ = store; }
   void on_checkpoint(const dem::Checkpoint &c) override {

@@ -107,17 +107,25 @@ bool SpecimenStore::find(std::uint64_t fingerprint, dem::BondedSpecimen &out) {
 
 void SpecimenStore::put(const dem::BondedSpecimen &s, const std::string &summary) {
   const std::filesystem::path path = file(s.key), part = part_path(path);
-  {
-    H5Id f = create_h5_file(part);
-    write_string_attribute(f, "format", kFormat);
-    write_string_attribute(f, "key", hex16(file_key(s.key)));
-    write_string_attribute(f, "specimen_fingerprint", hex16(s.key));
-    write_string_attribute(f, "build", build_id());
-    write_string_attribute(f, "summary", summary);
-    write_string_list_attribute(f, "log", s.log);
-    write_bytes_dataset(f, "specimen", dem::encode_specimen(s));
+  try {
+    {
+      H5Id f = create_h5_file(part);
+      write_string_attribute(f, "format", kFormat);
+      write_string_attribute(f, "key", hex16(file_key(s.key)));
+      write_string_attribute(f, "specimen_fingerprint", hex16(s.key));
+      write_string_attribute(f, "build", build_id());
+      write_string_attribute(f, "summary", summary);
+      write_string_list_attribute(f, "log", s.log);
+      write_bytes_dataset(f, "specimen", dem::encode_specimen(s));
+      if (H5Fflush(f, H5F_SCOPE_GLOBAL) < 0) throw Hdf5Error("cannot flush " + part.string());
+    }
+    commit_part(path);
+  } catch (...) {
+    std::error_code ec;
+    std::filesystem::remove(part, ec);
+    release();
+    throw;
   }
-  commit_part(path);
   release();
 }
 

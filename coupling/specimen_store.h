@@ -42,7 +42,8 @@ class SpecimenStore {
   // The stored specimen of this fingerprint into `out` (true), or false: then this store holds the key's
   // lock until put() or release(), and the caller is to build the specimen.
   bool find(std::uint64_t specimen_fingerprint, dem::BondedSpecimen &out);
-  // Stores the specimen (atomically: <key>.h5.part, then renamed) and releases the lock.
+  // Stores the specimen (atomically: <key>.h5.part, then renamed) and releases the lock; on a failure
+  // (a full disk) throws, with the lock released and no file left.
   void put(const dem::BondedSpecimen &specimen, const std::string &summary);
   void release();
 
