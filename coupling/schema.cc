@@ -135,6 +135,9 @@ Value parse_text(const KeySpec &spec, const std::string &raw, const ReadContext 
       } catch (const UnitError &e) {
         throw ValueError(e.what());
       }
+      if (!std::isfinite(v.number))  // 1e300 GPa: finite as written, not in SI
+        throw ValueError("'" + text + "' is not a finite number in SI units (" + (v.number > 0 ? "+" : "-") +
+                         "inf after the unit conversion)");
       if (!spec.range.contains(v.number)) {
         throw ValueError("'" + text + "' is out of range: must be " + spec.range.describe(spec.dimension));
       }

@@ -9,15 +9,18 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <map>
 #include <optional>
 #include <ostream>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "coupling/units.h"
@@ -105,6 +108,9 @@ template <class T>
 struct Binding {
   std::function<void(T &, const Value &)> set;
   std::function<std::optional<Value>(const T &)> get;
+  // What the bound field can hold, for an integer key (field() sets it from the field's type): the key's
+  // range is cut to it, so that a value is refused rather than wrapped.
+  double lo = -HUGE_VAL, hi = HUGE_VAL;
 };
 
 // Everything about a key but its binding.
@@ -220,6 +226,11 @@ Binding<C> field(F C::*first, M... rest) {
   b.get = [=](const C &c) -> std::optional<Value> {
     return detail::to_value(detail::member(c.*first, rest...));
   };
+  using Field = std::decay_t<decltype(detail::member(std::declval<C &>().*first, rest...))>;
+  if constexpr (std::is_integral_v<Field> && !std::is_same_v<Field, bool>) {
+    b.lo = static_cast<double>(std::numeric_limits<Field>::min());
+    b.hi = static_cast<double>(std::numeric_limits<Field>::max());
+  }
   return b;
 }
 
@@ -232,6 +243,7 @@ Binding<T> operator+(Binding<T> a, Binding<T> b) {
     b.set(t, v);
   };
   both.get = a.get;
+  both.lo = std::max(a.lo, b.lo), both.hi = std::min(a.hi, b.hi);
   return both;
 }
 
@@ -254,6 +266,11 @@ Key<T> integer(std::string path, Range r, Default def, std::string doc, Binding<
   Key<T> k =
       quantity(std::move(path), Dimension::Dimensionless, r, std::move(def), std::move(doc), std::move(bind));
   k.kind = ValueKind::Integer;
+  // No more than the field holds (an int: 2^31 - 1), so that 2^32 + 1 is refused rather than read as 1.
+  // A 64-bit field holds whatever the parser reads.
+  constexpr double kExact = 9007199254740992.0;  // 2^53
+  if (k.bind.lo > k.range.lo && k.bind.lo > -kExact) k.range.lo = k.bind.lo, k.range.lo_open = false;
+  if (k.bind.hi < k.range.hi && k.bind.hi < kExact) k.range.hi = k.bind.hi, k.range.hi_open = false;
   return k;
 }
 template <class T>

@@ -22,12 +22,18 @@ for cmd in "${cmds[@]}"; do
   fi
   n=$((n + 1))
 done
-# The run examples produced complete run folders; a study's folder holds study.json and one per case; a
-# report folder its page and tables.
+# The run examples produced complete run folders; a study's folder holds study.json, one per case and the
+# specimen store with at least one bonded specimen; a report folder its page and tables.
 complete() { [[ -f "$1/summary.json" && -f "$1/histories.h5" && -f "$1/case.yaml" ]] || { echo "readme_examples: incomplete run folder $1"; exit 1; }; }
 for d in "$work"/*/; do
   if [[ -f "$d/study.json" ]]; then
-    for c in "$d"/*/; do [[ "$(basename "$c")" == cases ]] || complete "$c"; done
+    for c in "$d"/*/; do
+      case "$(basename "$c")" in
+        cases) ;;
+        specimens) compgen -G "$c/*.h5" > /dev/null || { echo "readme_examples: no stored specimen in $c"; exit 1; } ;;
+        *) complete "$c" ;;
+      esac
+    done
   elif [[ -f "$d/index.html" ]]; then
     [[ -f "$d/tables.json" ]] || { echo "readme_examples: incomplete report folder $d"; exit 1; }
   else

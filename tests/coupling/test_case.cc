@@ -499,6 +499,36 @@ TEST(coupling_CaseErrors, OutOfRange) {
   EXPECT_TRUE(contains(case_error(minimal_case("fem: {mesh: {degree: 3}}\n")).message(), "in [1, 2]"));
 }
 
+TEST(coupling_CaseErrors, IntegersTooLargeForTheirFieldAreRefusedNotWrapped) {
+  // Each key's field is an int: 2^31 used to become -2^31 and 2^32 + 1 became 1.
+  for (const auto &[yaml, key] : std::vector<std::pair<std::string, std::string>>{
+           {"output: {snapshots: 2147483648}\n", "output.snapshots"},
+           {"dem: {genesis: {max_steps: 4294967297}}\n", "dem.genesis.max_steps"},
+           {"dem: {solver: {threads: 4294967297}}\n", "dem.solver.threads"},
+           {"dem: {genesis: {min_contacts: 4294967299}}\n", "dem.genesis.min_contacts"},
+           {"dem: {solver: {sample_interval: 2147483648}}\n", "dem.solver.sample_interval"}}) {
+    const CaseError e = case_error(minimal_case(yaml));
+    EXPECT_EQ(e.key(), key) << e.what();
+    EXPECT_TRUE(contains(e.message(), "2147483647")) << e.what();  // the range says what the field holds
+  }
+  // The largest value the field holds is taken as given.
+  EXPECT_EQ(parse_case(minimal_case("output: {snapshots: 2147483647}\n"), "x.yaml").dem.output.snapshot_count,
+            2147483647);
+  // The seed is 64-bit.
+  EXPECT_EQ(parse_case(minimal_case("", "seed: 4294967297"), "x.yaml").dem.specimen.seed, 4294967297ull);
+}
+
+TEST(coupling_CaseErrors, ValuesThatOverflowInSiUnitsAreRefused) {
+  const CaseError e = case_error(
+      "specimen: {diameter: 1e306 km, height: 40 mm}\nmaterial: {reference_ucs: 40 MPa}\nprotocol: [{ramp: "
+      "{axial_strain_rate: 1 1/s}}]\n");
+  EXPECT_EQ(e.key(), "specimen.diameter");
+  EXPECT_TRUE(contains(e.message(), "not a finite number in SI units")) << e.what();
+  const CaseError g = case_error(minimal_case("dem: {genesis: {contact_modulus: 1e300 GPa}}\n"));
+  EXPECT_EQ(g.key(), "dem.genesis.contact_modulus");
+  EXPECT_TRUE(contains(g.message(), "finite")) << g.what();
+}
+
 TEST(coupling_CaseErrors, WrongUnitAndBareNumber) {
   const CaseError unit = case_error(
       "specimen: {diameter: 10 MPa}\nmaterial: {reference_ucs: 40 MPa}\nprotocol: [{ramp: "
