@@ -41,11 +41,13 @@ const Engine &bonded_specimen(std::int64_t diameter_mm = 50) {
   return *engine;
 }
 
-void BM_DemStep(benchmark::State &state) {
-  Engine e = bonded_specimen();
-  e.set_threads(static_cast<int>(state.range(0)));
-  e.walls().bottom.velocity = 0.025;  // 0.5/s on 100 mm
-  e.walls().top.velocity = -0.025;
+// Crushes a copy of the specimen at an axial strain rate (1/s: both platens together) on `threads`, 100
+// steps an iteration.
+Engine crush(benchmark::State &state, const Engine &specimen, int threads, double strain_rate) {
+  Engine e = specimen;
+  e.set_threads(threads);
+  e.walls().bottom.velocity = 0.5 * strain_rate * e.walls().top.z;
+  e.walls().top.velocity = -0.5 * strain_rate * e.walls().top.z;
   for (int s = 0; s < 200; ++s) e.step();  // warm up the neighbour list and caches
   std::int64_t steps = 0;
   for (auto _ : state) {
@@ -54,6 +56,11 @@ void BM_DemStep(benchmark::State &state) {
   }
   state.SetItemsProcessed(steps * static_cast<std::int64_t>(e.balls().size()));
   state.counters["balls"] = static_cast<double>(e.balls().size());
+  return e;
+}
+
+void BM_DemStep(benchmark::State &state) {
+  const Engine e = crush(state, bonded_specimen(), static_cast<int>(state.range(0)), 0.5);  // 0.025 m/s each
   state.counters["interactions"] = static_cast<double>(e.interactions().size());
   state.counters["bonds"] = static_cast<double>(e.bond_count());
 }
@@ -63,18 +70,7 @@ BENCHMARK(BM_DemStep)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMilliseco
 // diameter in mm and the thread count (0: automatic). Small specimens spend a step's parallel work in less
 // time than the threads take to meet, so the automatic count runs them on fewer threads.
 void BM_DemStepBySize(benchmark::State &state) {
-  Engine e = bonded_specimen(state.range(0));
-  e.set_threads(static_cast<int>(state.range(1)));
-  e.walls().bottom.velocity = 0.5 * e.walls().top.z;  // 1/s axial strain rate
-  e.walls().top.velocity = -0.5 * e.walls().top.z;
-  for (int s = 0; s < 200; ++s) e.step();
-  std::int64_t steps = 0;
-  for (auto _ : state) {
-    e.cycle(100);
-    steps += 100;
-  }
-  state.SetItemsProcessed(steps * static_cast<std::int64_t>(e.balls().size()));
-  state.counters["balls"] = static_cast<double>(e.balls().size());
+  const Engine e = crush(state, bonded_specimen(state.range(0)), static_cast<int>(state.range(1)), 1.0);
   state.counters["threads_used"] = e.threads_for(e.balls().size());
 }
 BENCHMARK(BM_DemStepBySize)

@@ -221,39 +221,8 @@ void fields(IO &io, T &r, std::enable_if_t<std::is_same_v<std::remove_const_t<T>
   io(r.kn_per_area), io(r.ks_per_area), io(r.tensile_strength), io(r.shear_strength), io(r.friction_tan);
 }
 
-// The configuration's fingerprint: every field that can change a result (not: threads, checkpoint_interval,
-// max_wall_time; see config_fingerprint).
-void fingerprint_fields(Writer &io, const Config &c) {
-  io(c.material);
-  const Specimen &s = c.specimen;
-  io(s.diameter), io(s.height), io(s.resolution_scale), io(s.seed), io(s.packing.has_value());
-  if (s.packing) io(s.packing->centers), io(s.packing->radii);
-  const Genesis &g = c.genesis;
-  io(g.target_porosity), io(g.initial_radius_factor), io(g.isotropic_stress), io(g.isotropic_tolerance);
-  io(g.bond_gap_tolerance), io(g.min_contacts), io(g.floaters), io(g.floater_max_growth), io(g.max_steps);
-  io(g.contact_modulus), io(g.contact_kratio);
-  const Solver &v = c.solver;
-  io(v.timestep_safety), io(v.fixed_timestep), io(v.local_damping), io(v.density_scale), io(v.skin_factor);
-  io(v.sample_interval), io(v.equilibrium_ratio), io(v.average_ratio), io(v.servo_gain);
-  io(v.servo_max_velocity), io(v.creep_scheme), io(v.creep_max_equilibrium_steps), io(v.creep_fixed_step);
-  io(v.ramp_strain_rate);
-  io(static_cast<std::uint64_t>(c.protocol.size()));
-  for (const Stage &t : c.protocol) {
-    io(t.kind), io(t.name), io(t.confining_pressure), io(t.axial_strain_rate), io(t.target_axial_stress);
-    io(t.stress_rate), io(t.duration), io(t.until_failure), io(t.post_peak_fraction), io(t.max_axial_strain);
-  }
-  io(c.output.snapshot_count);
-}
-
-// What the bonded specimen depends on (see specimen_fingerprint): config_fingerprint's fields less the
-// PSC parameters, the reference UCS, the creep, ramp and run-control keys, the protocol and the output.
-void specimen_fields(Writer &io, const Config &c) {
-  const Material &m = c.material;
-  io(m.density), io(m.radius_min), io(m.radius_ratio), io(m.contact_modulus), io(m.contact_kratio);
-  io(m.friction), io(m.platen_friction), io(m.lateral_wall_friction), io(m.bond_modulus), io(m.bond_kratio);
-  io(m.bond_radius_multiplier), io(m.bond_tensile_strength), io(m.bond_shear_strength);
-  io(m.bond_tensile_strength_sd), io(m.bond_shear_strength_sd), io(m.bond_strength_truncation);
-  io(m.bond_friction_angle);
+// The specimen, genesis and the solver's mechanical keys: what both fingerprints below share, in this order.
+void specimen_genesis_solver_fields(Writer &io, const Config &c) {
   const Specimen &s = c.specimen;
   io(s.diameter), io(s.height), io(s.resolution_scale), io(s.seed), io(s.packing.has_value());
   if (s.packing) io(s.packing->centers), io(s.packing->radii);
@@ -265,7 +234,34 @@ void specimen_fields(Writer &io, const Config &c) {
   io(v.timestep_safety), io(v.fixed_timestep), io(v.local_damping), io(v.density_scale), io(v.skin_factor);
   io(v.sample_interval), io(v.equilibrium_ratio), io(v.average_ratio), io(v.servo_gain);
   io(v.servo_max_velocity);
+}
+
+// What the bonded specimen depends on (see specimen_fingerprint): config_fingerprint's fields less the
+// PSC parameters, the reference UCS, the creep, ramp and run-control keys, the protocol and the output.
+void specimen_fields(Writer &io, const Config &c) {
+  const Material &m = c.material;
+  io(m.density), io(m.radius_min), io(m.radius_ratio), io(m.contact_modulus), io(m.contact_kratio);
+  io(m.friction), io(m.platen_friction), io(m.lateral_wall_friction), io(m.bond_modulus), io(m.bond_kratio);
+  io(m.bond_radius_multiplier), io(m.bond_tensile_strength), io(m.bond_shear_strength);
+  io(m.bond_tensile_strength_sd), io(m.bond_shear_strength_sd), io(m.bond_strength_truncation);
+  io(m.bond_friction_angle);
+  specimen_genesis_solver_fields(io, c);
   io(confines_first(c));
+}
+
+// The configuration's fingerprint: every field that can change a result (not: threads, checkpoint_interval,
+// max_wall_time; see config_fingerprint).
+void fingerprint_fields(Writer &io, const Config &c) {
+  io(c.material);
+  specimen_genesis_solver_fields(io, c);
+  const Solver &v = c.solver;
+  io(v.creep_scheme), io(v.creep_max_equilibrium_steps), io(v.creep_fixed_step), io(v.ramp_strain_rate);
+  io(static_cast<std::uint64_t>(c.protocol.size()));
+  for (const Stage &t : c.protocol) {
+    io(t.kind), io(t.name), io(t.confining_pressure), io(t.axial_strain_rate), io(t.target_axial_stress);
+    io(t.stress_rate), io(t.duration), io(t.until_failure), io(t.post_peak_fraction), io(t.max_axial_strain);
+  }
+  io(c.output.snapshot_count);
 }
 
 template <class T>

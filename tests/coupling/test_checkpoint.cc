@@ -357,12 +357,16 @@ TEST(coupling_SpecimenStore, TwoRunsThatNeedTheSameSpecimenBuildItOnce) {
 }
 
 TEST(coupling_SpecimenStore, KeyNamesEveryFieldOrSaysWhyNot) {
-  // dem/checkpoint.cc's specimen_fields writes each field the bonded specimen depends on as io(x.<field>);
-  // the rest are listed here, with the reason. A new field of these structs fails here until it is in one.
+  // dem/checkpoint.cc's specimen_fields (with specimen_genesis_solver_fields, which comes just before it)
+  // writes each field the bonded specimen depends on as io(x.<field>); the rest are listed here, with the
+  // reason. A new field of these structs fails here until it is in one.
   const std::string codec = testing::read_text(testing::source_dir() / "dem/checkpoint.cc");
-  const auto b = codec.find("void specimen_fields("), e = codec.find("\n}\n", b);
+  const auto b = codec.find("void specimen_genesis_solver_fields("), s = codec.find("void specimen_fields(");
   ASSERT_NE(b, std::string::npos);
-  const std::string body = codec.substr(b, e - b);
+  ASSERT_NE(s, std::string::npos);
+  ASSERT_LT(b, s);
+  const std::string body = codec.substr(b, codec.find("\n}\n", s) - b);
+  ASSERT_NE(body.find("specimen_genesis_solver_fields(io, c)"), std::string::npos);
   const std::set<std::string> not_in_key = {// the creep law and what "0.7 UCS" refers to: read only by holds
                                             "Material::psc_beta1", "Material::psc_beta2",
                                             "Material::psc_activation_stress", "Material::reference_ucs",
