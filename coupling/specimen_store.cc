@@ -42,8 +42,9 @@ std::uint64_t SpecimenStore::file_key(std::uint64_t specimen_fingerprint) {
   return dem::fnv1a64(id.data(), id.size(), h);
 }
 
-std::filesystem::path SpecimenStore::file(std::uint64_t specimen_fingerprint) const {
-  return dir_ / (hex16(file_key(specimen_fingerprint)) + ".h5");
+std::filesystem::path SpecimenStore::file_in(const std::filesystem::path &dir,
+                                             std::uint64_t specimen_fingerprint) {
+  return dir / (hex16(file_key(specimen_fingerprint)) + ".h5");
 }
 
 void SpecimenStore::release() {
@@ -58,7 +59,8 @@ bool SpecimenStore::find(std::uint64_t fingerprint, dem::BondedSpecimen &out) {
   reused_ = false;
   last_key_ = fingerprint;
   const std::filesystem::path path = file(fingerprint);
-  const std::filesystem::path lock = dir_ / (hex16(file_key(fingerprint)) + ".lock");
+  std::filesystem::path lock = path;
+  lock.replace_extension(".lock");
   auto try_read = [&]() {
     std::error_code ec;
     if (!std::filesystem::is_regular_file(path, ec)) return false;
@@ -89,9 +91,7 @@ bool SpecimenStore::find(std::uint64_t fingerprint, dem::BondedSpecimen &out) {
   if (lock_fd_ < 0)
     throw std::runtime_error("specimen store: cannot open " + lock.string() + ": " + std::strerror(errno));
   if (::flock(lock_fd_, LOCK_EX | LOCK_NB) != 0) {
-    if (log_)
-      log_("specimen store: another run is building specimen " + hex16(file_key(fingerprint)) +
-           ": waiting for it");
+    if (log_) log_("specimen store: another run is building " + path.string() + ": waiting for it");
     while (::flock(lock_fd_, LOCK_EX) != 0) {
       if (errno != EINTR)
         throw std::runtime_error("specimen store: cannot lock " + lock.string() + ": " +

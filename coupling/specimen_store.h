@@ -37,7 +37,11 @@ class SpecimenStore {
 
   const std::filesystem::path &dir() const { return dir_; }
   static std::uint64_t file_key(std::uint64_t specimen_fingerprint);
-  std::filesystem::path file(std::uint64_t specimen_fingerprint) const;
+  // The stored file of that specimen in a store folder `dir` (<key>.h5), and in this store.
+  static std::filesystem::path file_in(const std::filesystem::path &dir, std::uint64_t specimen_fingerprint);
+  std::filesystem::path file(std::uint64_t specimen_fingerprint) const {
+    return file_in(dir_, specimen_fingerprint);
+  }
 
   // The stored specimen of this fingerprint into `out` (true), or false: then this store holds the key's
   // lock until put() or release(), and the caller is to build the specimen.

@@ -324,8 +324,7 @@ class StudyRunner {
       if (j == i || states_[j].outcome != Outcome::Running || specimen_[j] != specimen_[i]) continue;
       if (states_[j].mode == LaunchRequest::Mode::Resume) continue;  // a resumed run builds nothing
       std::error_code ec;
-      const fs::path file = opts_.specimens / (hex16(SpecimenStore::file_key(*specimen_[i])) + ".h5");
-      return !fs::exists(file, ec);
+      return !fs::exists(SpecimenStore::file_in(opts_.specimens, *specimen_[i]), ec);
     }
     return false;
   }
