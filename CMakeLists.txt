@@ -6,6 +6,7 @@ option(ROCKCREEP_WITH_FEM "Build the deal.II FEM engine (fem/) and what links it
 option(ROCKCREEP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(ROCKCREEP_OPENMP "Parallel DEM force loop with OpenMP" ON)
 option(ROCKCREEP_BENCHMARKS "Build the Google Benchmark executables" ON)
+option(ROCKCREEP_FUZZ "Build the case-parser fuzz target (clang only; scripts/fuzz.sh)" OFF)
 option(ROCKCREEP_NATIVE "Compile the DEM engine for this machine's CPU (-march=native; ~1.6x faster)" ON)
 
 set(CMAKE_CXX_STANDARD 17)
@@ -14,6 +15,16 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+if(ROCKCREEP_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "ROCKCREEP_FUZZ needs clang (CXX=clang++): libFuzzer is part of clang")
+  endif()
+  # Every target is instrumented for coverage and checked by the sanitizers; only the fuzz target links
+  # libFuzzer's main.
+  string(APPEND CMAKE_CXX_FLAGS " -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined")
+  string(APPEND CMAKE_EXE_LINKER_FLAGS " -fsanitize=address,undefined")
 endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
@@ -42,4 +53,7 @@ add_subdirectory(validation)
 add_subdirectory(tests)
 if(ROCKCREEP_BENCHMARKS)
   add_subdirectory(benchmarks)
+endif()
+if(ROCKCREEP_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -7,6 +7,7 @@
 #include <ctime>
 #include <mutex>
 #include <numeric>
+#include <random>
 #include <sstream>
 #include <thread>
 
@@ -59,6 +60,11 @@ const Table<CalibrationSpec> &calibration_table() {
     number<CalibrationSpec>("optimizer.jacobian_step", Range::open(0, 1), kEngine, "forward-difference step: ln-factor for multiplicative parameters, rad for angles", field(&CalibrationSpec::jacobian_step)),
     integer<CalibrationSpec>("optimizer.coarse_seeds", Range::closed(0, 1000), kEngine, "a first phase fits the mean of the first N seeds, then every seed (0: one phase on every seed)", field(&CalibrationSpec::coarse_seeds)),
     integer<CalibrationSpec>("optimizer.coarse_max_evaluations", Range::closed(1, 1000), kEngine, "evaluations of the first phase before the second begins", field(&CalibrationSpec::coarse_max_evaluations)),
+    quantity<CalibrationSpec>("optimizer.small_specimen.diameter", D::Length, Range::positive(), kNone, "phase 0 fits on specimens of this diameter first (with small_specimen.height; default: no phase 0)", field(&CalibrationSpec::small_diameter)),
+    quantity<CalibrationSpec>("optimizer.small_specimen.height", D::Length, Range::positive(), kNone, "height of phase 0's specimens", field(&CalibrationSpec::small_height)),
+    integer<CalibrationSpec>("optimizer.small_max_evaluations", Range::closed(1, 1000), kEngine, "evaluations of phase 0 (small specimens, every seed) before the base specimen's phases", field(&CalibrationSpec::small_max_evaluations)),
+    integer<CalibrationSpec>("optimizer.small_design", Range::closed(0, 1000), kEngine, "phase 0 begins with a Latin hypercube of N points about the start (factors up to e either way, angles over their bounds) and goes on from the best", field(&CalibrationSpec::small_design)),
+    number<CalibrationSpec>("optimizer.small_tolerance", Range::at_least(1), kEngine, "phase 0 ends when every residual is within this many tolerances", field(&CalibrationSpec::small_tolerance)),
     integer<CalibrationSpec>("optimizer.jacobian_seeds", Range::closed(0, 1000), kEngine, "the forward differences of the Jacobian run on the first N seeds only (0: all)", field(&CalibrationSpec::jacobian_seeds)),
     number<CalibrationSpec>("optimizer.post_peak_fraction", Range::open(0, 1), kEngine, "strength runs stop when the stress falls below this fraction of the peak", field(&CalibrationSpec::post_peak_fraction)),
     section<CalibrationSpec>("creep.levels", "list of numbers", kNone, "creep stress levels as fractions of the specimen's UCS (no creep step without them)"),
@@ -130,6 +136,14 @@ const KeySpec &free_key(const CalibrationSpec &s, const YAML::Node &n, const std
              "; e.g. dem.bond_modulus, dem.bond_friction_angle, psc.beta2");
   }
   return *spec;
+}
+
+// The base case on phase 0's smaller specimen.
+Case small_case(const CalibrationSpec &s, const Case &base) {
+  Case c = base;
+  c.dem.specimen.diameter = s.small_diameter;
+  c.dem.specimen.height = s.small_height;
+  return c;
 }
 
 FreeParameter read_free(const CalibrationSpec &s, const YAML::Node &n, const std::string &key) {
@@ -267,6 +281,22 @@ CalibrationSpec load_calibration(const std::filesystem::path &file) {
     s.creep_seeds = creep["seeds"].IsDefined() ? read_seeds(s, creep["seeds"], "creep.seeds")
                                                : std::vector<std::uint64_t>{s.seeds.front()};
   }
+  const YAML::Node small = root["optimizer"].IsDefined() ? root["optimizer"]["small_specimen"] : YAML::Node();
+  if ((s.small_diameter > 0) != (s.small_height > 0))
+    fail(s, small, "optimizer.small_specimen", "needs both diameter and height");
+  if (s.small_diameter > 0) {
+    if (s.small_diameter > s.base.dem.specimen.diameter || s.small_height > s.base.dem.specimen.height)
+      fail(s, small, "optimizer.small_specimen",
+           fmt("must not be larger than the base case's specimen (%.4g x %.4g mm)",
+               s.base.dem.specimen.diameter * 1e3, s.base.dem.specimen.height * 1e3));
+    if (s.free.empty()) fail(s, small, "optimizer.small_specimen", "needs free micro-parameters (`free`)");
+  }
+  if (s.small_design > 0 && !(s.small_diameter > 0))
+    fail(s, root["optimizer"]["small_design"], "optimizer.small_design", "needs optimizer.small_specimen");
+  if (s.small_design >= s.small_max_evaluations && s.small_diameter > 0)
+    fail(s, root["optimizer"]["small_design"], "optimizer.small_design",
+         "must be less than optimizer.small_max_evaluations (" + std::to_string(s.small_max_evaluations) +
+             "): the design counts as phase 0 evaluations");
   if (s.free.empty() && s.creep_levels.empty())
     throw CaseError(s.file.string(), line_of(root), "free",
                     "nothing to calibrate: give `free` keys or `creep` targets");
@@ -277,7 +307,21 @@ CalibrationSpec load_calibration(const std::filesystem::path &file) {
     throw CaseError(s.file.string(), line_of(root["start"].IsDefined() ? root["start"] : root), "start",
                     std::string("the starting material is not valid: ") + e.what());
   }
+  if (s.small_diameter > 0) {
+    try {
+      dem::validate(small_case(s, s.base).dem);
+    } catch (const dem::ConfigError &e) {
+      fail(s, small, "optimizer.small_specimen", std::string("not a valid specimen: ") + e.what());
+    }
+  }
   return s;
+}
+
+double tensile_share_residual(double share, double target, double tol) {
+  auto y = [](double p) { return std::asin(std::sqrt(std::clamp(p, 0.0, 1.0))); };
+  const double d = y(share) - y(target);
+  const double w = d >= 0 ? y(target + tol) - y(target) : y(target) - y(target - tol);
+  return w > 0 ? d / w : (share - target) / tol;
 }
 
 // ---- Running the tests --------------------------------------------------------------------------------
@@ -470,11 +514,17 @@ StrengthOutcome evaluate_strength(const CalibrationSpec &spec, const Case &c, co
 }
 
 std::vector<double> strength_residuals(const CalibrationSpec &s, const StrengthOutcome &o) {
-  std::vector<double> r = {(o.ucs - s.ucs) / (s.tol_ucs * s.ucs),
-                           (o.youngs_modulus - s.youngs_modulus) / (s.tol_youngs_modulus * s.youngs_modulus),
+  // UCS and E as log ratios: a factor off is the same residual above and below the target, and a power
+  // law in the micro-parameters (E grows in proportion to the moduli) is linear in their logs.
+  const auto log_ratio = [](double v, double target, double tol) {
+    return v > 0 ? std::log(v / target) / std::log1p(tol) : -1e3;
+  };
+  std::vector<double> r = {log_ratio(o.ucs, s.ucs, s.tol_ucs),
+                           log_ratio(o.youngs_modulus, s.youngs_modulus, s.tol_youngs_modulus),
                            (o.poisson_ratio - s.poisson_ratio) / s.tol_poisson_ratio,
                            (o.friction_angle - s.friction_angle) / s.tol_friction_angle};
-  if (s.tensile_share >= 0) r.push_back((o.tensile_share - s.tensile_share) / s.tol_tensile_share);
+  if (s.tensile_share >= 0)
+    r.push_back(tensile_share_residual(o.tensile_share, s.tensile_share, s.tol_tensile_share));
   return r;
 }
 
@@ -555,6 +605,22 @@ Packings make_packings(const Case &c, const std::vector<std::uint64_t> &seeds, i
   }
   run_parallel(tasks, jobs);
   return out;
+}
+
+// n points of a Latin hypercube in [0, 1]^d: each dimension's n strata hold one point each, at a random
+// place in the stratum; the strata are matched by random permutations (a fixed seed: the same points on
+// every machine).
+std::vector<std::vector<double>> latin_hypercube(int n, std::size_t d, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  const auto uniform = [&]() { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+  std::vector<std::vector<double>> u(n, std::vector<double>(d));
+  for (std::size_t j = 0; j < d; ++j) {
+    std::vector<int> perm(n);
+    std::iota(perm.begin(), perm.end(), 0);
+    for (int i = n - 1; i > 0; --i) std::swap(perm[i], perm[rng() % static_cast<std::uint64_t>(i + 1)]);
+    for (int i = 0; i < n; ++i) u[i][j] = (perm[i] + uniform()) / n;
+  }
+  return u;
 }
 
 std::string today() {
@@ -638,6 +704,72 @@ CalibrationResult calibrate(const CalibrationSpec &spec, const CalibrateOptions 
     if (spec.jacobian_seeds > 0 && static_cast<std::size_t>(spec.jacobian_seeds) < spec.seeds.size())
       prob.jacobian_residuals = on_first_seeds("difference", spec.jacobian_seeds, &jacobian_evaluation);
     prob.done = all_within;
+    if (spec.small_diameter > 0) {
+      // Phase 0: every seed on the small specimens (their own packings), forward differences included
+      // (a small specimen scatters more from seed to seed, so no one seed stands for the mean).
+      const Case small_base = small_case(spec, spec.base);
+      log(fmt("calibrate: phase 0 on %.4g x %.4g mm specimens, ", spec.small_diameter * 1e3,
+              spec.small_height * 1e3) +
+          std::to_string(spec.seeds.size()) + " seeds (genesis once per seed)");
+      const Packings small_packings = make_packings(small_base, spec.seeds, jobs, opts.stop);
+      std::map<std::vector<double>, StrengthOutcome> small_outcomes;
+      LeastSquaresProblem small = prob;
+      small.jacobian_residuals = nullptr;
+      small.done = [&](const std::vector<double> &r) {
+        return std::all_of(r.begin(), r.end(),
+                           [&](double v) { return std::fabs(v) <= spec.small_tolerance; });
+      };
+      small.residuals = [&](const std::vector<double> &x) {
+        const Case c = apply(small_base, spec.free, start, x);
+        const StrengthOutcome o = evaluate_strength(spec, c, small_packings, jobs, opts.stop);
+        small_outcomes[x] = o;
+        const std::vector<double> r = strength_residuals(spec, o);
+        log(fmt("calibrate: small evaluation %.0f: ", ++res.small_evaluations) +
+            describe_parameters(c, spec.free));
+        log("calibrate:   " + describe_strength(o) + "; " + describe_residuals(r));
+        return r;
+      };
+      int budget = spec.small_max_evaluations;
+      if (spec.small_design > 0) {
+        // The design and the start; the optimiser goes on from the best (its first evaluation is that
+        // point's, not run again).
+        std::vector<std::vector<double>> points{x0};
+        for (const auto &u : latin_hypercube(spec.small_design, prob.n, 1)) {
+          std::vector<double> x(prob.n);
+          for (std::size_t j = 0; j < prob.n; ++j)
+            x[j] = spec.free[j].additive ? prob.lo[j] + u[j] * (prob.hi[j] - prob.lo[j])
+                                         : std::clamp(x0[j] + 2.0 * u[j] - 1.0, prob.lo[j], prob.hi[j]);
+          points.push_back(x);
+        }
+        log(fmt("calibrate: phase 0 design: the start and %.0f points of a Latin hypercube",
+                spec.small_design));
+        std::vector<std::vector<double>> rs;
+        double best = 1e300;
+        for (const auto &x : points) {
+          rs.push_back(small.residuals(x));
+          if (norm2(rs.back()) < best) best = norm2(rs.back()), x0 = x;
+        }
+        budget -= spec.small_design;  // the start's evaluation is counted again by the optimiser
+        // With at least n + 1 points, the Jacobian is the slope of a linear fit of the residuals over the
+        // design: it sees the whole region the design spans (and averages the scatter out), where forward
+        // differences at one point far from the targets see only that point's neighbourhood.
+        if (points.size() >= prob.n + 1) {
+          small.initial_jacobian = linear_fit_slopes(points, rs);
+          log("calibrate: phase 0 Jacobian from a linear fit over the design");
+        }
+      }
+      const auto run_small = small.residuals;
+      small.residuals = [&, run_small](const std::vector<double> &x) {
+        if (small_outcomes.count(x)) return strength_residuals(spec, small_outcomes.at(x));
+        return run_small(x);
+      };
+      const LeastSquaresSolution zero = minimise(small, x0, budget, log);
+      res.small_strength = small_outcomes.at(zero.x);
+      x0 = zero.x;
+      prob.initial_jacobian = zero.jacobian;  // a fresh trust radius: the specimens' offset is large
+      log("calibrate: phase 0 best: " + describe_strength(*res.small_strength) +
+          "; on to the base case's specimen from there, with its Jacobian");
+    }
     if (spec.coarse_seeds > 0 && static_cast<std::size_t>(spec.coarse_seeds) < spec.seeds.size()) {
       const int ns = spec.coarse_seeds;
       LeastSquaresProblem coarse = prob;
@@ -648,6 +780,7 @@ CalibrationResult calibrate(const CalibrationSpec &spec, const CalibrateOptions 
       res.jacobian_evaluations += first.jacobian_evaluations;
       x0 = first.x;
       prob.initial_jacobian = first.jacobian;
+      prob.initial_radius = first.radius;  // the same specimens: the seeds' offset is small
       log(fmt("calibrate: phase 2 on all %.0f seeds, from the best point of phase 1", spec.seeds.size()));
     }
     const LeastSquaresSolution sol = minimise(prob, x0, spec.max_evaluations, log);
@@ -916,6 +1049,15 @@ std::string calibrated_material_yaml(const CalibrationSpec &spec, const Calibrat
   rec["evaluations"] = res.evaluations;
   rec["jacobian_evaluations"] = res.jacobian_evaluations;
   rec["coarse_evaluations"] = res.coarse_evaluations;
+  if (res.small_strength) {
+    YAML::Node z = rec["small_specimens"];
+    z["specimen"] = fmt("%.4g x %.4g mm", spec.small_diameter * 1e3, spec.small_height * 1e3);
+    z["evaluations"] = res.small_evaluations;
+    const StrengthOutcome &so = *res.small_strength;
+    z["reached"] =
+        fmt("UCS %.2f MPa, E %.2f GPa, nu %.3f, ", so.ucs / 1e6, so.youngs_modulus / 1e9, so.poisson_ratio) +
+        fmt("friction angle %.1f deg, tensile share %.2f", so.friction_angle / kDeg, so.tensile_share);
+  }
   if (res.creep) {
     YAML::Node c = rec["creep"];
     for (std::size_t l = 0; l < spec.creep_levels.size(); ++l) {

@@ -20,7 +20,8 @@
 // so every evaluation builds the specimens a fresh run builds) and takes means over the seeds: UCS, E and
 // nu at 50% of the peak, the friction angle of the Mohr-Coulomb line through (0, UCS) and each seed's
 // peaks (mean over the seeds), and the tensile share of the cracks formed up to the uniaxial peak. Residuals
-// are the misses divided by their tolerances, so |r| <= 1 for every target is success.
+// are the misses divided by their tolerances (UCS and E as ln(value/target) / ln(1 + tolerance), the
+// share's in a transformed measure, see tensile_share_residual), so |r| <= 1 for every target is success.
 //
 // The optimiser (coupling/least_squares.h) is a trust-region Levenberg-Marquardt on those residuals with
 // a Jacobian from one forward difference per free parameter at the start (on the first
@@ -28,9 +29,14 @@
 // after every step; every step costs one evaluation. With more seeds than optimizer.coarse_seeds, a first
 // phase fits the mean of the first coarse_seeds seeds (a third of the cost per evaluation with one seed of
 // three); the second, on every seed, starts from its best point with its Jacobian, so it usually needs
-// one or two evaluations. Multiplicative keys (moduli, strengths, ratios) move
-// in log space, angles in radians (a trust-region unit of 0.25 rad against 1 in ln). The best
-// evaluation is the result.
+// one or two evaluations. With optimizer.small_specimen, a phase 0 before them fits every seed on smaller
+// specimens (packings of their own; a test costs about as much as the specimen has balls) and hands its
+// best point and Jacobian on: the small specimens are softer and weaker than the default one, but they
+// respond to the micro-parameters in much the same way, so the phases on the base specimen correct the
+// offset in a few steps. Phase 0 can begin with a Latin-hypercube design about the start
+// (optimizer.small_design), whose linear fit gives its first Jacobian (linear_fit_slopes). Multiplicative
+// keys (moduli, strengths, ratios) move in log space, angles in radians (a trust-region unit of 0.25 rad
+// against 1 in ln). The best evaluation is the result.
 //
 // Creep step (optional): with the calibrated micro-parameters, creep at `levels` x the specimen's own UCS
 // (the calibrated mean) until failure; residuals log(rate/target)/log(rate_factor) on the secondary axial
@@ -82,6 +88,17 @@ struct CalibrationSpec {
   int jacobian_seeds = 1;  // forward differences on the first N seeds (0: all)
   int coarse_seeds = 1;    // a first phase on the first N seeds until they meet the targets (0: none)
   int coarse_max_evaluations = 24;
+  // Phase 0 (optional): the same fit first on smaller specimens of this size, every seed, whose best
+  // point and Jacobian start the phases on the base case's specimen.
+  double small_diameter = 0, small_height = 0;  // m; 0: no phase 0
+  int small_max_evaluations = 30;
+  // Phase 0 starts with a Latin hypercube of this many points about the start (multiplicative keys
+  // within a factor e either way, angles over their bounds, a fixed seed) and goes on from the best of
+  // them and the start; they count as phase 0 evaluations.
+  int small_design = 0;
+  // Phase 0 ends when every residual is within this many tolerances: the small specimens' offset from
+  // the base specimen is of that order, so a closer fit there is not worth its evaluations.
+  double small_tolerance = 3;
   double post_peak_fraction = 0.9;
   // Creep targets.
   std::vector<double> creep_levels;       // fractions of the specimen's UCS
@@ -93,6 +110,13 @@ struct CalibrationSpec {
   std::vector<double> creep_check_levels;  // run once on the result and recorded (e.g. where the seed's
                                            // specimen does not fail); not fitted
 };
+
+// The tensile share's residual: measured in asin(sqrt(share)), the transform that makes the binomial
+// scatter of a share the same at every value, and scaled on each side of the target so that |r| = 1
+// exactly at target +- tolerance. A share near 0 or 1, where it saturates over wide ranges of the
+// micro-parameters, moves its residual more than a linear measure would, but by no more than its
+// scatter: a few cracks more or less move it as much as they would near the target.
+double tensile_share_residual(double share, double target, double tolerance);
 
 // Reads a calibration file; throws CaseError naming file, line and key.
 CalibrationSpec load_calibration(const std::filesystem::path &file);
@@ -126,9 +150,11 @@ struct CalibrationResult {
   StrengthOutcome strength;              // of the best evaluation
   bool strength_fitted = false;          // false: no free micro-parameters (strength only measured)
   bool strength_met = false;
-  int evaluations = 0;           // on every seed
-  int jacobian_evaluations = 0;  // forward differences on optimizer.jacobian_seeds seeds
-  int coarse_evaluations = 0;    // of the first phase, on optimizer.coarse_seeds seeds
+  int evaluations = 0;                            // on every seed
+  int jacobian_evaluations = 0;                   // forward differences on optimizer.jacobian_seeds seeds
+  int coarse_evaluations = 0;                     // of the first phase, on optimizer.coarse_seeds seeds
+  int small_evaluations = 0;                      // of phase 0, on the small specimens (every seed)
+  std::optional<StrengthOutcome> small_strength;  // phase 0's best evaluation
   std::optional<CreepOutcome> creep;
   bool creep_met = false;
   std::vector<CreepCheck> creep_checks;

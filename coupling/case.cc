@@ -1,5 +1,8 @@
 #include "coupling/case.h"
 
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -349,7 +352,55 @@ fem::StageKind fem_kind(StageType t) {
 
 // ---- Reading -------------------------------------------------------------------------------------
 
+// Input files are UTF-8 text: a NUL byte, or bytes that are not UTF-8 (overlong forms, surrogates and
+// code points above U+10FFFF included), are refused with their line and column before YAML reads the
+// text (yaml-cpp passes such bytes through into names and cuts a string at a NUL).
+void check_text_bytes(const std::string &text, const std::string &file) {
+  int line = 1;
+  std::size_t line_start = 0;
+  for (std::size_t i = 0; i < text.size();) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    auto refuse = [&](const std::string &what) {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "0x%02x", c);
+      throw CaseError(file, line, "(bytes)",
+                      "column " + std::to_string(i - line_start + 1) + ": " + what + " (byte " + hex +
+                          "); the file must be UTF-8 text");
+    };
+    if (c == '\n') {
+      ++line;
+      line_start = ++i;
+      continue;
+    }
+    if (c == 0) refuse("a NUL byte");
+    if (c < 0x80) {
+      ++i;
+      continue;
+    }
+    int n = 0;
+    std::uint32_t cp = 0, least = 0;
+    if ((c & 0xE0) == 0xC0) {
+      n = 1, cp = c & 0x1F, least = 0x80;
+    } else if ((c & 0xF0) == 0xE0) {
+      n = 2, cp = c & 0x0F, least = 0x800;
+    } else if ((c & 0xF8) == 0xF0) {
+      n = 3, cp = c & 0x07, least = 0x10000;
+    } else {
+      refuse("not UTF-8");
+    }
+    for (int k = 1; k <= n; ++k) {
+      if (i + k >= text.size() || (static_cast<unsigned char>(text[i + k]) & 0xC0) != 0x80)
+        refuse("an incomplete UTF-8 sequence");
+      cp = (cp << 6) | (static_cast<unsigned char>(text[i + k]) & 0x3F);
+    }
+    if (cp < least) refuse("an overlong UTF-8 sequence");
+    if (cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) refuse("not a Unicode character");
+    i += n + 1;
+  }
+}
+
 YAML::Node load_yaml(const std::string &text, const std::string &file) {
+  check_text_bytes(text, file);
   try {
     return YAML::Load(text);
   } catch (const YAML::Exception &e) {
@@ -359,6 +410,12 @@ YAML::Node load_yaml(const std::string &text, const std::string &file) {
 
 std::string read_text(const std::filesystem::path &path, const std::string &file, int line,
                       const std::string &key, const std::string &what) {
+  // Not a FIFO or a device: opening one could block, or read without end.
+  std::error_code ec;
+  const auto st = std::filesystem::status(path, ec);
+  if (!ec && std::filesystem::exists(st) && !std::filesystem::is_regular_file(st) &&
+      !std::filesystem::is_directory(st))
+    throw CaseError(file, line, key, what + " '" + path.string() + "' is not a regular file");
   std::ifstream in(path, std::ios::binary);
   if (!in || std::filesystem::is_directory(path)) {
     throw CaseError(file, line, key, "cannot read " + what + " '" + path.string() + "'");

@@ -217,6 +217,12 @@ Parsed parse_args(const std::string &name, const Command &cmd, const std::vector
             throw UsageError(opt + ": needs a value (see rockcreep " + name + " --help)");
           value = args[++i];
         }
+        // One value per option: a second one used to replace the first silently (-j and --jobs are one).
+        const std::string same = opt == "-j" ? "--jobs" : opt == "--jobs" ? "-j" : opt;
+        for (const std::string &o : {opt, same})
+          if (p.values.count(o))
+            throw UsageError(opt + ": given twice ('" + p.values.at(o) + "' and '" + value +
+                             "'); see rockcreep " + name + " --help");
         p.values[opt] = value;
       } else if (std::find(fo.begin(), fo.end(), opt) != fo.end() && !inline_value) {
         p.flags[opt] = true;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 namespace rockcreep::coupling {
 
@@ -137,7 +138,9 @@ LeastSquaresSolution minimise(const LeastSquaresProblem &p, std::vector<double> 
   };
   if (p.initial_jacobian.size() == m && p.initial_jacobian.front().size() == p.n) {
     J = p.initial_jacobian;
-    log("calibrate: Jacobian carried over from the previous phase");
+    char buf[96];
+    std::snprintf(buf, sizeof buf, " (trust radius %.3g)", p.initial_radius);
+    log(std::string("calibrate: Jacobian carried over from the previous phase") + buf);
   } else {
     log("calibrate: Jacobian by forward differences (" +
         std::to_string(p.n + (p.jacobian_residuals ? 1 : 0)) + (p.jacobian_residuals ? " cheaper" : "") +
@@ -147,7 +150,7 @@ LeastSquaresSolution minimise(const LeastSquaresProblem &p, std::vector<double> 
       return best;
     }
   }
-  double radius = 0.5;
+  double radius = std::clamp(p.initial_radius, 2e-3, 1.0);
   int rejected = 0;
   while (best.evaluations < max_evaluations && radius > 1e-3) {
     std::vector<double> dx =
@@ -190,7 +193,30 @@ LeastSquaresSolution minimise(const LeastSquaresProblem &p, std::vector<double> 
     }
   }
   best.jacobian = J;
+  best.radius = radius;
   return best;
+}
+
+std::vector<std::vector<double>> linear_fit_slopes(const std::vector<std::vector<double>> &x,
+                                                   const std::vector<std::vector<double>> &r) {
+  const std::size_t np = x.size(), n = x.front().size(), m = r.front().size();
+  std::vector<double> xm(n, 0.0), rm(m, 0.0);
+  for (std::size_t p = 0; p < np; ++p) {
+    for (std::size_t j = 0; j < n; ++j) xm[j] += x[p][j] / np;
+    for (std::size_t i = 0; i < m; ++i) rm[i] += r[p][i] / np;
+  }
+  std::vector<double> a(n * n, 0.0);
+  for (std::size_t p = 0; p < np; ++p)
+    for (std::size_t j = 0; j < n; ++j)
+      for (std::size_t k = 0; k < n; ++k) a[j * n + k] += (x[p][j] - xm[j]) * (x[p][k] - xm[k]);
+  std::vector<std::vector<double>> slopes(m, std::vector<double>(n, 0.0));
+  for (std::size_t i = 0; i < m; ++i) {
+    std::vector<double> b(n, 0.0), out;
+    for (std::size_t p = 0; p < np; ++p)
+      for (std::size_t j = 0; j < n; ++j) b[j] += (x[p][j] - xm[j]) * (r[p][i] - rm[i]);
+    if (solve_linear(a, b, out)) slopes[i] = out;
+  }
+  return slopes;
 }
 
 }  // namespace rockcreep::coupling

@@ -3,7 +3,8 @@
 // Trust-region Levenberg-Marquardt: the Jacobian comes from one forward difference per parameter at the
 // start point and is kept up to date by Broyden's rank-one update after every step, so each step costs
 // one evaluation of the residuals. A step minimises |r + J dx|^2 + mu |dx/scale|^2 with mu raised until
-// every |dx_j| fits the trust radius x scale_j (radius 0.5 at the start, at most 1); it doubles after a step
+// every |dx_j| fits the trust radius x scale_j (radius 0.5 at the start unless the problem gives one, at
+// most 1); it doubles after a step
 // that achieved more than half the predicted decrease and halves after a poor or rejected one. Two rejected
 // steps in a row measure the Jacobian again at the current point. Parameters are clamped to their bounds.
 #pragma once
@@ -27,6 +28,7 @@ struct LeastSquaresProblem {
   // Optional: the Jacobian at x0 (one row per residual), e.g. from an earlier phase on cheaper residuals;
   // given, no forward differences are taken at the start.
   std::vector<std::vector<double>> initial_jacobian;
+  double initial_radius = 0.5;  // trust radius of the first step (a later phase: the last one's)
 };
 
 struct LeastSquaresSolution {
@@ -34,11 +36,19 @@ struct LeastSquaresSolution {
   int evaluations = 0;
   int jacobian_evaluations = 0;               // of jacobian_residuals
   std::vector<std::vector<double>> jacobian;  // the Broyden-updated Jacobian at the last point accepted
+  double radius = 0.5;                        // the trust radius the next step would have had
 };
 
 // Minimises |residuals(x)|^2 from x0 with at most max_evaluations evaluations; stops early when done(r).
 LeastSquaresSolution minimise(const LeastSquaresProblem &problem, std::vector<double> x0, int max_evaluations,
                               const std::function<void(const std::string &)> &log = {});
+
+// Slopes B (one row per residual, one column per parameter) of the least-squares fit r(x) ~ a + B x over
+// the points x[p] with residuals r[p]: the Jacobian of the best linear model over a design. Exact for
+// linear residuals when the points span every parameter (at least n + 1 points in general position);
+// a residual whose normal equations are singular gets zero slopes.
+std::vector<std::vector<double>> linear_fit_slopes(const std::vector<std::vector<double>> &x,
+                                                   const std::vector<std::vector<double>> &r);
 
 // Sum of squares of the residuals.
 double norm2(const std::vector<double> &r);

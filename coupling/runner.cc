@@ -319,12 +319,15 @@ dem::Checkpoint checkpoint_to_resume(const Case &c, const Engines &engines,
   const std::filesystem::path file = dir / kCheckpointFile;
   std::error_code ec;
   if (!std::filesystem::is_regular_file(file, ec)) {
-    throw UsageError(
-        "--resume: no checkpoint " + file.string() +
-        (std::filesystem::exists(dir / "summary.json", ec)
-             ? " (the run finished, or stopped before its first checkpoint: run it again without "
-               "--resume, with --force)"
-             : ""));
+    const bool finished = std::filesystem::exists(dir / "summary.json", ec);
+    const bool started = std::filesystem::is_directory(dir, ec) && !std::filesystem::is_empty(dir, ec);
+    throw UsageError("--resume: no checkpoint " + file.string() +
+                     (finished ? " (the run finished, or stopped before its first checkpoint: run it again "
+                                 "without --resume, with --force)"
+                      : started
+                          ? " (the run stopped before its first checkpoint, which is written once "
+                            "genesis has built the specimen: run it again without --resume, with --force)"
+                          : " (no run there: run the case without --resume)"));
   }
   dem::Checkpoint ck;
   try {

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <sstream>
+#include <unordered_map>
 
 #include "dem/checkpoint.h"
 #include "dem/creep.h"
@@ -266,6 +267,13 @@ class Simulation {
                  cfg_.solver.density_scale));
     const GenesisReport g = build_specimen(engine_, cfg_, [this](const std::string &m) { log(m); });
     result_.balls = static_cast<int>(engine_.balls().size());
+    // A specimen needs bonded balls: a packing too sparse for any (every ball a floater, removed) is
+    // refused here rather than run as a specimen of nothing.
+    if (g.bonds == 0)
+      throw std::runtime_error(
+          format("genesis: the specimen has %.0f balls and no bonds (%.0f floaters removed): "
+                 "the packing is too sparse to be a specimen",
+                 result_.balls, g.floaters_removed));
     result_.bonds_installed = g.bonds;
     result_.floaters_grown = g.floaters_grown;
     result_.floaters_removed = g.floaters_removed;
@@ -674,15 +682,24 @@ void validate(const Config &c) {
   require(s.resolution_scale > 0 && s.resolution_scale <= 1, "specimen.resolution", "in (0, 1]",
           s.resolution_scale);
   const double rmax = m.radius_min * m.radius_ratio * s.resolution_scale;
-  require(s.diameter >= 6 * rmax, "specimen.diameter",
-          "at least 6 x the largest ball radius (" + std::to_string(6 * rmax) +
-              " m); lower specimen.resolution or material.dem.radius_min",
-          s.diameter);
-  require(s.height >= 6 * rmax, "specimen.height", "at least 6 x the largest ball radius", s.height);
+  std::ostringstream largest;
+  largest << "at least 6 x the largest ball radius, 6 x " << rmax << " m = " << 6 * rmax
+          << " m (material.dem.radius_min x radius_ratio x specimen.resolution); lower specimen.resolution "
+             "or material.dem.radius_min";
+  require(s.diameter >= 6 * rmax, "specimen.diameter", largest.str(), s.diameter);
+  require(s.height >= 6 * rmax, "specimen.height", largest.str(), s.height);
   const double expected = (1 - c.genesis.target_porosity) * kPi * 0.25 * s.diameter * s.diameter * s.height /
                           (4.0 / 3.0 * kPi * std::pow(m.radius_min * s.resolution_scale, 3));
-  require(expected < 5e6, "specimen.resolution", "coarse enough for at most ~5 million balls",
-          s.resolution_scale);
+  if (!(expected < 5e6)) {
+    // Name what makes the specimen too large: its size at full resolution, else the resolution.
+    std::ostringstream what;
+    what << "a specimen of at most ~5 million balls; " << s.diameter << " x " << s.height
+         << " m at resolution " << s.resolution_scale << " needs ~" << expected
+         << " (balls of radius_min x resolution = " << m.radius_min * s.resolution_scale << " m)";
+    if (s.resolution_scale < 1) require(false, "specimen.resolution", what.str(), s.resolution_scale);
+    if (s.diameter >= 0.5 * s.height) require(false, "specimen.diameter", what.str(), s.diameter);
+    require(false, "specimen.height", what.str(), s.height);
+  }
   if (s.packing) {
     const Packing &p = *s.packing;
     require(p.centers.size() == p.radii.size() && !p.centers.empty(), "specimen.packing",
@@ -694,6 +711,45 @@ void validate(const Config &c) {
       require(std::isfinite(x.x + x.y + x.z) && std::hypot(x.x, x.y) < 0.5 * s.diameter && x.z > 0 &&
                   x.z < s.height,
               "specimen.packing ball " + std::to_string(b) + " centre", "inside the specimen cylinder", x.z);
+      require(p.radii[b] < 0.5 * std::min(s.diameter, s.height),
+              "specimen.packing ball " + std::to_string(b) + " radius",
+              "less than half the specimen's diameter and height", p.radii[b]);
+    }
+    // The balls fit the vessel: their volume below its volume (a porosity above 0), and no ball sits
+    // deep inside another (coincident balls have no normal direction). Touching and the overlaps a
+    // compacted packing has are fine; more than half the smaller radius is not. Cell hashing: each ball
+    // is compared with the balls of its own and the 26 neighbouring cells (cell = the largest diameter).
+    double volume = 0, rmax_p = 0;
+    for (double r : p.radii) volume += 4.0 / 3.0 * kPi * r * r * r, rmax_p = std::max(rmax_p, r);
+    const double vessel = kPi * 0.25 * s.diameter * s.diameter * s.height;
+    require(volume < vessel, "specimen.packing ball volume",
+            "less than the specimen's volume, " + std::to_string(vessel) + " m^3 (a porosity above 0)",
+            volume);
+    const double cell = 2.0 * rmax_p;
+    const auto key = [&](const Vec3 &x, int dx, int dy, int dz) {
+      const auto c = [&](double v, int d) { return static_cast<std::int64_t>(std::floor(v / cell)) + d; };
+      return (c(x.x, dx) * 73856093) ^ (c(x.y, dy) * 19349663) ^ (c(x.z, dz) * 83492791);
+    };
+    std::unordered_multimap<std::int64_t, std::size_t> grid;
+    grid.reserve(p.centers.size());
+    for (std::size_t b = 0; b < p.centers.size(); ++b) {
+      const Vec3 &x = p.centers[b];
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dz = -1; dz <= 1; ++dz) {
+            const auto range = grid.equal_range(key(x, dx, dy, dz));
+            for (auto it = range.first; it != range.second; ++it) {
+              const std::size_t a = it->second;
+              const double overlap = p.radii[a] + p.radii[b] - norm(p.centers[a] - x);
+              require(overlap <= 0.5 * std::min(p.radii[a], p.radii[b]),
+                      "specimen.packing overlap of balls " + std::to_string(a) + " and " + std::to_string(b),
+                      "at most half the smaller radius, " +
+                          std::to_string(0.5 * std::min(p.radii[a], p.radii[b])) +
+                          " m (coincident or nested balls are not a packing)",
+                      overlap);
+            }
+          }
+      grid.emplace(key(x, 0, 0, 0), b);
     }
   }
   const Genesis &g = c.genesis;

@@ -6,7 +6,7 @@
 set -euo pipefail
 
 core=(build-essential cmake pkg-config git libyaml-cpp-dev libhdf5-openmpi-dev openmpi-bin libopenmpi-dev
-      libeigen3-dev googletest libgtest-dev libgmock-dev libbenchmark-dev clang-format
+      libeigen3-dev googletest libgtest-dev libgmock-dev libbenchmark-dev clang-format clang libclang-rt-dev
       python3 python3-h5py python3-numpy python3-matplotlib python3-yaml)
 fem=(libdeal.ii-dev petsc-dev libsundials-dev)
 

@@ -89,6 +89,26 @@ TEST(coupling_Calibration, BadFilesNameTheKey) {
             "creep.check_levels");
   EXPECT_EQ(calibration_error(dir, small_calibration("creep: {check_levels: [0.5]}\n")).key(),
             "creep.check_levels");
+  const std::string free = "free: [dem.bond_modulus]\n";
+  EXPECT_EQ(
+      calibration_error(dir, small_calibration(free + "optimizer: {small_specimen: {diameter: 10 mm}}\n"))
+          .key(),
+      "optimizer.small_specimen");
+  const CaseError big = calibration_error(
+      dir, small_calibration(free + "optimizer: {small_specimen: {diameter: 30 mm, height: 40 mm}}\n"));
+  EXPECT_EQ(big.key(), "optimizer.small_specimen");
+  EXPECT_NE(std::string(big.what()).find("20 x 40 mm"), std::string::npos) << big.what();
+  EXPECT_EQ(
+      calibration_error(dir, small_calibration(free + "optimizer: {small_specimen: {diameter: -1 mm}}\n"))
+          .key(),
+      "optimizer.small_specimen.diameter");
+  EXPECT_EQ(calibration_error(dir, small_calibration(free + "optimizer: {small_design: 4}\n")).key(),
+            "optimizer.small_design");
+  EXPECT_EQ(
+      calibration_error(dir, small_calibration(free + "optimizer: {small_specimen: {diameter: 16 mm, height: "
+                                                      "32 mm}, small_design: 30}\n"))
+          .key(),
+      "optimizer.small_design");
 }
 
 // The whole pipeline on a small specimen: the moduli move towards the E target, the material file holds
@@ -162,6 +182,118 @@ TEST(coupling_Calibration, SmallSpecimenTwoPhasesStartOnTheFirstSeed) {
   EXPECT_TRUE(params(fine[0]) == params(coarse[0]) || params(fine[0]) == params(coarse[1])) << fine[0];
   EXPECT_TRUE(carried);
   EXPECT_NE(read_text(dir / "material.yaml").find("coarse_evaluations: 2"), std::string::npos);
+}
+
+// Phase 0 on smaller specimens (here 16 x 32 mm, against the base case's 20 x 40 mm): the start and one
+// forward difference on every seed there, then phase 1 on the base case's specimen from phase 0's best
+// point, with phase 0's Jacobian (no forward differences on the base case's specimen).
+TEST(coupling_Calibration, SmallSpecimenPhaseZeroHandsItsBestPointAndJacobianOn) {
+  ScratchDir dir;
+  write_text(dir / "cal.yaml", "name: small_cal\nbase_case: " + (data_dir() / "small_ucs.yaml").string() +
+                                   "\nseeds: [7, 8]\nfree: [[dem.contact_modulus, dem.bond_modulus]]\n"
+                                   "targets: {youngs_modulus: 8 GPa}\nconfinements: [5 MPa]\n"
+                                   "optimizer: {small_specimen: {diameter: 16 mm, height: 32 mm}, "
+                                   "small_max_evaluations: 2, coarse_max_evaluations: 1, max_evaluations: 1, "
+                                   "jobs: 2}\n");
+  const CalibrationSpec spec = load_calibration(dir / "cal.yaml");
+  EXPECT_DOUBLE_EQ(spec.small_diameter, 0.016);
+  EXPECT_DOUBLE_EQ(spec.small_height, 0.032);
+  CalibrateOptions opts;
+  opts.out = dir / "material.yaml";
+  std::vector<std::string> lines;
+  opts.log = [&](const std::string &m) { lines.push_back(m); };
+  const CalibrationResult r = calibrate(spec, opts);
+  EXPECT_EQ(r.small_evaluations, 2);
+  EXPECT_EQ(r.coarse_evaluations, 1);
+  EXPECT_EQ(r.evaluations, 1);
+  EXPECT_EQ(r.jacobian_evaluations, 0);  // the Jacobian came from phase 0
+  std::vector<std::string> small, coarse;
+  std::vector<double> small_e, coarse_e;
+  for (std::size_t i = 0; i + 1 < lines.size(); ++i) {
+    const std::string &l = lines[i];
+    const auto e_of_next = [&]() {
+      return std::stod(lines[i + 1].substr(lines[i + 1].find(", E ") + 4)) * 1e9;
+    };
+    if (l.find("calibrate: small evaluation") != std::string::npos)
+      small.push_back(l), small_e.push_back(e_of_next());
+    if (l.find("calibrate: coarse evaluation") != std::string::npos)
+      coarse.push_back(l), coarse_e.push_back(e_of_next());
+  }
+  ASSERT_EQ(small.size(), 2u);
+  ASSERT_EQ(coarse.size(), 1u);
+  EXPECT_GT(small_e[1], small_e[0]);  // 10% stiffer moduli: a stiffer small specimen
+  // Phase 1 starts at phase 0's best point (same moduli to the log's digits) ...
+  const auto params = [](const std::string &l) { return l.substr(l.find("contact_modulus"), 40); };
+  const std::size_t best = std::fabs(small_e[1] - 8e9) < std::fabs(small_e[0] - 8e9) ? 1 : 0;
+  EXPECT_EQ(params(coarse[0]), params(small[best])) << coarse[0] << " / " << small[best];
+  // ... on the other specimens: its E is not phase 0's at the same point.
+  EXPECT_NE(coarse_e[0], small_e[best]);
+  ASSERT_TRUE(r.small_strength.has_value());
+  EXPECT_NEAR(r.small_strength->youngs_modulus, small_e[best], 0.005 * small_e[best]);
+  const std::string text = read_text(dir / "material.yaml");
+  EXPECT_NE(text.find("small_specimens:"), std::string::npos);
+  EXPECT_NE(text.find("specimen: 16 x 32 mm"), std::string::npos);
+}
+
+// Phase 0's design: the start and two Latin-hypercube points (moduli within a factor e of the start),
+// then the optimiser from the best of the three, whose first evaluation is not run again.
+TEST(coupling_Calibration, SmallSpecimenPhaseZeroDesignSpreadsPointsAboutTheStartAndGoesOnFromTheBest) {
+  ScratchDir dir;
+  write_text(dir / "cal.yaml",
+             "name: small_cal\nbase_case: " + (data_dir() / "small_ucs.yaml").string() +
+                 "\nseeds: [7]\nfree: [[dem.contact_modulus, dem.bond_modulus]]\n"
+                 "targets: {youngs_modulus: 8 GPa}\nconfinements: [5 MPa]\n"
+                 "optimizer: {small_specimen: {diameter: 16 mm, height: 32 mm}, "
+                 "small_design: 2, small_max_evaluations: 4, max_evaluations: 1, jobs: 2}\n");
+  const CalibrationSpec spec = load_calibration(dir / "cal.yaml");
+  EXPECT_EQ(spec.small_design, 2);
+  CalibrateOptions opts;
+  opts.out = dir / "material.yaml";
+  std::vector<std::string> lines;
+  opts.log = [&](const std::string &m) { lines.push_back(m); };
+  const CalibrationResult r = calibrate(spec, opts);
+  EXPECT_EQ(r.small_evaluations, 4);  // the start, 2 design points, then one more of the optimiser
+  std::vector<double> moduli;
+  for (const auto &l : lines)
+    if (l.find("calibrate: small evaluation") != std::string::npos)
+      moduli.push_back(std::stod(l.substr(l.find("contact_modulus ") + 16)));
+  ASSERT_EQ(moduli.size(), 4u);
+  const double start = spec.base.dem.material.contact_modulus / 1e9;
+  for (std::size_t i = 1; i < 3; ++i) {
+    EXPECT_NE(moduli[i], start);
+    EXPECT_GE(moduli[i], start / std::exp(1.0) * 0.999);
+    EXPECT_LE(moduli[i], start * std::exp(1.0) * 1.001);
+  }
+  // The two design points fall in different halves of the factor-e band (one stratum each).
+  const auto u = [&](double m) { return (std::log(m / start) + 1) / 2; };  // place in the band, [0, 1]
+  EXPECT_NE(u(moduli[1]) < 0.5, u(moduli[2]) < 0.5) << moduli[1] << " " << moduli[2];
+  EXPECT_TRUE(std::find_if(lines.begin(), lines.end(), [](const std::string &l) {
+                return l.find("phase 0 design: the start and 2 points") != std::string::npos;
+              }) != lines.end());
+  // Three points for one parameter: the Jacobian is the design's linear fit, not forward differences.
+  EXPECT_TRUE(std::find_if(lines.begin(), lines.end(), [](const std::string &l) {
+                return l.find("Jacobian from a linear fit over the design") != std::string::npos;
+              }) != lines.end());
+  EXPECT_TRUE(std::none_of(lines.begin(), lines.end(), [](const std::string &l) {
+    return l.find("Jacobian by forward differences") != std::string::npos;
+  }));
+}
+
+// The share's residual: +-1 exactly at target +- tolerance, 0 at the target, monotone, steeper than a
+// linear measure where the share saturates (0.9 -> 0.99), and variance-stabilised: one binomial standard
+// deviation of the share (400 cracks) moves it by about the same amount at every share.
+TEST(coupling_Calibration, TensileShareResidualIsOneAtTheToleranceAndItsScatterTheSameAtEveryShare) {
+  const auto r = [](double s) { return tensile_share_residual(s, 0.7, 0.1); };
+  EXPECT_NEAR(r(0.8), 1.0, 1e-12);
+  EXPECT_NEAR(r(0.6), -1.0, 1e-12);
+  EXPECT_NEAR(r(0.7), 0.0, 1e-12);
+  EXPECT_GT(r(0.99) - r(0.9), 2 * (0.99 - 0.9) / 0.1);
+  EXPECT_GT(r(0.1) - r(0.01), 2 * (0.1 - 0.01) / 0.1);
+  EXPECT_TRUE(std::isfinite(r(0.0)) && std::isfinite(r(1.0)));
+  for (double s = 0.0; s < 0.995; s += 0.01) EXPECT_LT(r(s), r(s + 0.01)) << s;
+  std::vector<double> moves;
+  for (double p : {0.05, 0.3, 0.7, 0.95}) moves.push_back(r(p + std::sqrt(p * (1 - p) / 400)) - r(p));
+  for (double m : moves) EXPECT_NEAR(m, moves[2], 0.2 * moves[2]) << m;
 }
 
 TEST(coupling_Calibration, CommandLineRefusesBadInputWithExitTwoAndWritesNothing) {

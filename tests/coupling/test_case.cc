@@ -2,6 +2,8 @@
 // protocol rules, and one test per class of input error (file, line and key named).
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
 #include <map>
 #include <set>
 #include <sstream>
@@ -527,6 +529,57 @@ TEST(coupling_CaseErrors, ValuesThatOverflowInSiUnitsAreRefused) {
   const CaseError g = case_error(minimal_case("dem: {genesis: {contact_modulus: 1e300 GPa}}\n"));
   EXPECT_EQ(g.key(), "dem.genesis.contact_modulus");
   EXPECT_TRUE(contains(g.message(), "finite")) << g.what();
+}
+
+// Bytes that are not UTF-8 text used to pass into names (a summary.json that was not JSON), and a NUL cut
+// a value short ("20<NUL> mm" read as 20 mm): each is refused with its line and column.
+TEST(coupling_CaseErrors, BytesThatAreNotUtf8TextAreRefusedWithTheirLineAndColumn) {
+  const std::string good = minimal_case();  // five lines
+  for (const auto &[bad, what] : std::vector<std::pair<std::string, std::string>>{
+           {"name: ab\xff\xfe"
+            "cd\n",
+            "not UTF-8"},
+           {"name: a\xc0\xaf\n", "overlong"},
+           {"name: a\xed\xa0\x80\n", "not a Unicode character"},  // a UTF-16 surrogate
+           {"name: a\xe2\x82\n", "incomplete"},
+           {std::string("name: a\0b\n", 10), "NUL"}}) {
+    const CaseError e = case_error(good.substr(good.find('\n') + 1) + bad);
+    EXPECT_EQ(e.key(), "(bytes)") << e.what();
+    EXPECT_EQ(e.line(), 5) << e.what();
+    EXPECT_TRUE(contains(e.message(), what)) << e.what();
+    EXPECT_TRUE(contains(e.message(), "column ")) << e.what();
+  }
+  const CaseError nul = case_error([] {
+    const char text[] = "specimen: {diameter: 20\0 mm, height: 40 mm}\n";
+    return std::string(text, sizeof text - 1);
+  }());
+  EXPECT_TRUE(contains(nul.message(), "column 24")) << nul.what();
+  // UTF-8 text is read as it is.
+  EXPECT_EQ(parse_case("name: gr\xc3\xa8s \xcf\x83"
+                       "3 \xf0\x9f\xaa\xa8\n" +
+                           good.substr(good.find('\n') + 1),
+                       "x.yaml")
+                .name,
+            "gr\xc3\xa8s \xcf\x83"
+            "3 \xf0\x9f\xaa\xa8");
+}
+
+// A FIFO as the material file used to block `check` for ever; anything but a regular file is refused.
+TEST(coupling_CaseErrors, MaterialThatIsNotARegularFileIsRefusedWithoutReadingIt) {
+  ScratchDir dir;
+  const auto fifo = dir / "material.fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  write_text(dir / "case.yaml",
+             "specimen: {diameter: 20 mm, height: 40 mm}\nmaterial: material.fifo\n"
+             "protocol: [{ramp: {axial_strain_rate: 0.05 1/s}}]\n");
+  try {
+    load_case(dir / "case.yaml");
+    ADD_FAILURE() << "a FIFO was read as a material file";
+  } catch (const CaseError &e) {
+    EXPECT_EQ(e.key(), "material");
+    EXPECT_EQ(e.line(), 2);
+    EXPECT_TRUE(contains(e.message(), "not a regular file")) << e.what();
+  }
 }
 
 TEST(coupling_CaseErrors, WrongUnitAndBareNumber) {

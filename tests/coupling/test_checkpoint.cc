@@ -187,8 +187,13 @@ TEST(coupling_Checkpoint, BadCheckpointIsExitTwoAndChangesNothing) {
   EXPECT_EQ(folder_contents(dir / "run"), before);
   // A fresh run into the folder must say what it would lose; no checkpoint at all is bad input as well.
   refused({"run", the_case, "--out", run_dir}, "--resume continues it");
-  refused({"run", the_case, "--out", (dir / "none").string(), "--resume"}, "no checkpoint");
+  refused({"run", the_case, "--out", (dir / "none").string(), "--resume"}, "no run there");
   EXPECT_FALSE(fs::exists(dir / "none"));
+  // A run killed during genesis leaves its folder without a checkpoint: the message says to rerun it.
+  fs::create_directories(dir / "killed");
+  testing::write_text(dir / "killed/run.log", "genesis: placed 167 balls\n");
+  refused({"run", the_case, "--out", (dir / "killed").string(), "--resume"},
+          "stopped before its first checkpoint, which is written once genesis has built the specimen");
   EXPECT_EQ(folder_contents(dir / "run"), before);
   // The good checkpoint resumes; a finished run leaves none behind. The resolved case.yaml in the folder
   // is the same case as the file it was resolved from.

@@ -109,6 +109,16 @@ TEST(coupling_Cli, UsageErrorsAreExitTwo) {
                 .status,
             2);
   EXPECT_FALSE(fs::exists(dir / "r"));
+  // An option given twice used to take the last value silently; -j and --jobs are the same option.
+  const CliResult twice =
+      cli({"run", small_case().string(), "--out", (dir / "a").string(), "--out", (dir / "b").string()},
+          fake_env());
+  EXPECT_EQ(twice.status, 2);
+  EXPECT_NE(twice.err.find("--out: given twice"), std::string::npos) << twice.err;
+  EXPECT_FALSE(fs::exists(dir / "a") || fs::exists(dir / "b"));
+  const CliResult jobs = cli({"study", "s.yaml", "--out", (dir / "s").string(), "-j", "2", "--jobs", "3"});
+  EXPECT_EQ(jobs.status, 2);
+  EXPECT_NE(jobs.err.find("given twice ('2' and '3')"), std::string::npos) << jobs.err;
 }
 
 TEST(coupling_Cli, CheckPrintsTheResolvedCase) {

@@ -138,4 +138,42 @@ TEST(coupling_LeastSquares, TwoPhasesShareTheJacobian) {
   EXPECT_NEAR(second.x[1], 1.1 - 1.4 / 3, 1e-9);
   ASSERT_FALSE(log.empty());
   EXPECT_NE(log.front().find("carried over"), std::string::npos) << log.front();
+  // The trust radius goes on too: a phase given a small one takes a first step no longer than it
+  // (x scale), where the exact Jacobian alone would jump to the root; the radius it ends with is returned.
+  auto q = problem(2, -10, 10, truth, 1e-9);
+  q.initial_jacobian = first.jacobian;
+  q.initial_radius = 0.01;
+  std::vector<std::vector<double>> xs;
+  auto q_logged = q;
+  q_logged.residuals = [&](const std::vector<double> &x) {
+    xs.push_back(x);
+    return truth(x);
+  };
+  const auto third = minimise(q_logged, {0.2, 0.3}, 2);
+  ASSERT_EQ(xs.size(), 2u);
+  EXPECT_LE(std::max(std::fabs(xs[1][0] - 0.2), std::fabs(xs[1][1] - 0.3)), 0.01 + 1e-12);
+  EXPECT_GT(std::max(std::fabs(xs[1][0] - 0.2), std::fabs(xs[1][1] - 0.3)), 0.009);
+  EXPECT_DOUBLE_EQ(third.radius, 0.02);  // a good step doubles it
+}
+
+// The design fit recovers a linear map's slopes exactly from scattered points, and the least-squares
+// slopes of noisy ones (here, symmetric noise that cancels in the fit); a parameter the points never vary
+// leaves the system singular and gets zero slopes.
+TEST(coupling_LeastSquares, LinearFitSlopesOverADesign) {
+  const std::vector<std::vector<double>> x = {{0, 0}, {1, 0.2}, {-0.5, 1}, {0.3, -0.7}, {0.9, 0.8}};
+  std::vector<std::vector<double>> r;
+  for (const auto &p : x) r.push_back({3 + 2 * p[0] - p[1], -1 + 0.5 * p[1]});
+  const auto b = linear_fit_slopes(x, r);
+  ASSERT_EQ(b.size(), 2u);
+  EXPECT_NEAR(b[0][0], 2, 1e-12);
+  EXPECT_NEAR(b[0][1], -1, 1e-12);
+  EXPECT_NEAR(b[1][0], 0, 1e-12);
+  EXPECT_NEAR(b[1][1], 0.5, 1e-12);
+  // y = 2 x + noise on four points symmetric about x = 0.5 (noise +e at the ends, -e inside): the slope
+  // of the least-squares line is 2 exactly.
+  const auto n =
+      linear_fit_slopes({{0}, {1.0 / 3}, {2.0 / 3}, {1}}, {{0.1}, {2.0 / 3 - 0.1}, {4.0 / 3 - 0.1}, {2.1}});
+  EXPECT_NEAR(n[0][0], 2, 1e-12);
+  const auto s = linear_fit_slopes({{0, 1}, {1, 1}, {2, 1}}, {{0}, {1}, {2}});
+  EXPECT_EQ(s[0], (std::vector<double>{0, 0}));
 }

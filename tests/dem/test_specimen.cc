@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <sstream>
 
 #include "dem/genesis.h"
 #include "dem/run.h"
@@ -258,6 +259,27 @@ TEST(Config, BadValuesNameTheField) {
   c.specimen.diameter = 0.005;  // smaller than six balls
   expect_error(c, "specimen.diameter");
   c = small_config();
+  c.material.radius_min = 0.03;  // balls larger than the specimen: the message gives 6 x Rmax as what it is
+  try {
+    validate(c);
+    ADD_FAILURE() << "no error for 30 mm balls";
+  } catch (const ConfigError &e) {
+    const double rmax = 0.03 * c.material.radius_ratio;
+    std::ostringstream want;
+    want << "6 x " << rmax << " m = " << 6 * rmax << " m";
+    EXPECT_NE(std::string(e.what()).find(want.str()), std::string::npos) << e.what();
+  }
+  // A specimen too large to fill names the dimension, not the resolution, at full resolution.
+  c = small_config();
+  c.specimen.diameter = 1e300;
+  expect_error(c, "specimen.diameter = 1e+300: must be a specimen of at most ~5 million balls");
+  c = small_config();
+  c.specimen.height = 1e300;
+  expect_error(c, "specimen.height = 1e+300");
+  c = small_config();
+  c.specimen.resolution_scale = 1e-3;
+  expect_error(c, "specimen.resolution = 0.001");
+  c = small_config();
   c.genesis.target_porosity = 0.1;  // impossible packing
   expect_error(c, "dem.genesis.target_porosity");
   c = small_config();
@@ -266,6 +288,25 @@ TEST(Config, BadValuesNameTheField) {
   c = small_config();
   c.specimen.packing = Packing{{{0, 0, 0.01}}, {-1e-3}};
   expect_error(c, "specimen.packing");
+  // Packings that are no packing: coincident balls, a ball wider than the specimen, more ball volume than
+  // the vessel holds (a lattice whose neighbours overlap by just under half a radius).
+  c = small_config();
+  c.specimen.packing = Packing{{{0, 0, 0.01}, {1e-3, 0, 0.02}, {0, 0, 0.01}}, {2e-3, 2e-3, 2e-3}};
+  expect_error(c, "specimen.packing overlap of balls 0 and 2");
+  c = small_config();
+  c.specimen.packing = Packing{{{0, 0, 0.02}}, {0.011}};
+  expect_error(c, "specimen.packing ball 0 radius");
+  c = small_config();
+  {
+    Packing lattice;
+    const double a = 3.05e-3, r = 2e-3;  // overlap 0.95 mm < r/2 = 1 mm; ball volume / a^3 = 1.18
+    for (double x = -0.01; x < 0.01; x += a)
+      for (double y = -0.01; y < 0.01; y += a)
+        for (double z = a / 2; z < 0.04; z += a)
+          if (std::hypot(x, y) < 0.01) lattice.centers.push_back({x, y, z}), lattice.radii.push_back(r);
+    c.specimen.packing = lattice;
+  }
+  expect_error(c, "specimen.packing ball volume");
   c = small_config();
   c.material.bond_tensile_strength_sd = 0.6 * c.material.bond_tensile_strength;  // 2 sd below the mean < 0
   expect_error(c, "material.dem.bond_tensile_strength_sd");
@@ -273,6 +314,21 @@ TEST(Config, BadValuesNameTheField) {
   c.material.bond_friction_angle = 2.0;  // rad: above 90 degrees
   expect_error(c, "material.dem.bond_friction_angle");
   EXPECT_NO_THROW(validate(small_config()));
+}
+
+// A packing of one ball passes validation but makes no specimen (its ball floats and is removed, no bond
+// forms): the run stops with that error instead of running on nothing ("time step inf s").
+TEST(Genesis, PackingTooSparseForABondIsARuntimeError) {
+  Config c = small_config();
+  c.specimen.packing = Packing{{{0, 0, 0.02}}, {2e-3}};
+  EXPECT_NO_THROW(validate(c));
+  Observer quiet;
+  try {
+    run(c, quiet);
+    ADD_FAILURE() << "a one-ball packing ran";
+  } catch (const std::runtime_error &e) {
+    EXPECT_NE(std::string(e.what()).find("no bonds"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Genesis, ImportedPackingIsUsedAsGiven) {

@@ -18,4 +18,5 @@ targets: {ucs: 47.27 MPa, youngs_modulus: 12.4 GPa, poisson_ratio: 0.29, frictio
 tolerances: {ucs: 0.02, youngs_modulus: 0.03, poisson_ratio: 0.02, friction_angle: 3 deg,
              tensile_crack_share: 0.1}
 confinements: [10 MPa]
-optimizer: {coarse_max_evaluations: 24, max_evaluations: 4, jobs: 2}
+optimizer: {small_specimen: {diameter: 30 mm, height: 60 mm}, small_design: 10, small_max_evaluations: 40, jacobian_step: 0.2,
+            coarse_max_evaluations: 8, max_evaluations: 5, jobs: 2}
