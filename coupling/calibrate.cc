@@ -749,7 +749,7 @@ CalibrationResult calibrate(const CalibrationSpec &spec, const CalibrateOptions 
           rs.push_back(small.residuals(x));
           if (norm2(rs.back()) < best) best = norm2(rs.back()), x0 = x;
         }
-        budget -= spec.small_design;  // the start's evaluation is counted again by the optimiser
+        budget -= spec.small_design;  // the optimiser counts its first evaluation (the best point's) again
         // With at least n + 1 points, the Jacobian is the slope of a linear fit of the residuals over the
         // design: it sees the whole region the design spans (and averages the scatter out), where forward
         // differences at one point far from the targets see only that point's neighbourhood.

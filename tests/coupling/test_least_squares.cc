@@ -139,7 +139,8 @@ TEST(coupling_LeastSquares, TwoPhasesShareTheJacobian) {
   ASSERT_FALSE(log.empty());
   EXPECT_NE(log.front().find("carried over"), std::string::npos) << log.front();
   // The trust radius goes on too: a phase given a small one takes a first step no longer than it
-  // (x scale), where the exact Jacobian alone would jump to the root; the radius it ends with is returned.
+  // (x scale; the damping that fits it may leave it shorter), where the exact Jacobian alone would jump
+  // to the root; the radius it ends with is returned.
   auto q = problem(2, -10, 10, truth, 1e-9);
   q.initial_jacobian = first.jacobian;
   q.initial_radius = 0.01;
@@ -152,8 +153,8 @@ TEST(coupling_LeastSquares, TwoPhasesShareTheJacobian) {
   const auto third = minimise(q_logged, {0.2, 0.3}, 2);
   ASSERT_EQ(xs.size(), 2u);
   EXPECT_LE(std::max(std::fabs(xs[1][0] - 0.2), std::fabs(xs[1][1] - 0.3)), 0.01 + 1e-12);
-  EXPECT_GT(std::max(std::fabs(xs[1][0] - 0.2), std::fabs(xs[1][1] - 0.3)), 0.009);
-  EXPECT_DOUBLE_EQ(third.radius, 0.02);  // a good step doubles it
+  EXPECT_GT(std::max(std::fabs(xs[1][0] - 0.2), std::fabs(xs[1][1] - 0.3)), 0.001);  // damped, not zero
+  EXPECT_DOUBLE_EQ(third.radius, 0.02);                                              // a good step doubles it
 }
 
 // The design fit recovers a linear map's slopes exactly from scattered points, and the least-squares
