@@ -51,6 +51,8 @@ target_compile_definitions(rockcreep_coupling PRIVATE ROCKCREEP_VERSION="${PROJE
 if(ROCKCREEP_WITH_FEM AND TARGET rockcreep_fem AND EXISTS ${PROJECT_SOURCE_DIR}/fem/run.h)
   target_link_libraries(rockcreep_coupling PUBLIC rockcreep_fem)
   target_compile_definitions(rockcreep_coupling PRIVATE ROCKCREEP_HAVE_FEM)
+  # fit-fem: the FEM law fitted to DEM runs on the 0-D driver (needs the FEM and its PETSc)
+  target_sources(rockcreep_coupling PRIVATE fit_fem.cc)
 elseif(ROCKCREEP_WITH_FEM)
   message(STATUS "rockcreep_coupling: fem/run.h or target rockcreep_fem missing; building without the FEM")
 endif()

@@ -229,6 +229,7 @@ const Table<Case> &material_table() {
     number<Case>("fem.dilatancy", Range::any(), kEngine, "plastic potential slope: volumetric/deviatoric flow ratio", fem_material(&fem::Material::dilatancy)),
     quantity<Case>("fem.primary_modulus", D::Stress, Range::positive(), kEngine, "Kelvin element modulus (primary creep)", fem_material(&fem::Material::primary_modulus)),
     quantity<Case>("fem.primary_viscosity", D::Viscosity, Range::positive(), kEngine, "Kelvin element viscosity (primary creep)", fem_material(&fem::Material::primary_viscosity)),
+    choice<Case>("fem.damage_law", {"power", "exponential"}, kEngine, "stress dependence of the damage drive: damage_rate x^exponent or damage_rate (exp(exponent x) - 1)", fem_material(&fem::Material::damage_law)),
     quantity<Case>("fem.damage_rate", D::StrainRate, Range::at_least(0), kEngine, "Kachanov-Rabotnov damage rate constant", fem_material(&fem::Material::damage_rate)),
     number<Case>("fem.damage_exponent", Range::at_least(0), kEngine, "damage stress exponent", fem_material(&fem::Material::damage_exponent)),
     number<Case>("fem.damage_power", Range::at_least(0), kEngine, "damage acceleration power on 1/(1-D)", fem_material(&fem::Material::damage_power)),
@@ -236,6 +237,7 @@ const Table<Case> &material_table() {
     boolean<Case>("fem.damage_enabled", kEngine, "switch the damage law on or off", fem_material(&fem::Material::damage_enabled)),
     quantity<Case>("fem.nonlocal_length", D::Length, Range::at_least(0), kEngine, "material length of the damage drive's gradient smoothing (0: local)", fem_material(&fem::Material::nonlocal_length)),
     section<Case>("calibration", "mapping", kNone, "record written by `rockcreep calibrate` (targets, reached values, seeds); not read by the engines"),
+    section<Case>("fem_fit", "mapping", kNone, "record written by `rockcreep fit-fem` (runs, residuals, uncertainty, predictions); not read by the engines"),
   });
   return t;
 }

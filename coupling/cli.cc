@@ -6,12 +6,16 @@
 #include <iostream>
 #include <map>
 #include <optional>
+#include <sstream>
 #include <thread>
 
 #include <unistd.h>
 
 #include "coupling/calibrate.h"
 #include "coupling/case.h"
+#ifdef ROCKCREEP_HAVE_FEM
+#include "coupling/fit_fem.h"
+#endif
 #include "coupling/packing.h"
 #include "coupling/report.h"
 #include "coupling/study.h"
@@ -49,6 +53,8 @@ const char *const kMainHelp =
     "                               fit DEM micro-parameters (and PSC values) to lab targets\n"
     "  report <runs-dir> --out DIR  figures and tables after the seed's from run folders\n"
     "  study <study.yaml> --out DIR run a study's cases, N at a time (skips complete ones)\n"
+    "  fit-fem RUN... --out MATERIAL.yaml [--predict RUN...]\n"
+    "                               fit the FEM law to DEM run folders, predict held-out runs\n"
     "  case-keys                    print every case, material and study key (Markdown)\n"
     "\n"
     "options:\n"
@@ -110,6 +116,35 @@ const char *const kCalibrateHelp =
     "  --jobs N     DEM runs at a time, one thread each (default: optimizer.jobs, 2)\n"
     "  --force      overwrite FILE\n";
 
+const char *const kFitFemHelp =
+    "usage: rockcreep fit-fem RUN... --out MATERIAL.yaml [--predict RUN...] [--fit KEYS]\n"
+    "                         [--stress-law L] [--damage-law L] [--max-evaluations N] [--no-3d]\n"
+    "                         [--force]\n"
+    "\n"
+    "Fits the FEM's viscoplastic-damage law (fem/LAW.md) to the hold stages of DEM run folders (several\n"
+    "stress levels and confinements at once) on the 0-D material-point driver, with PETSc TAO (POUNDERS):\n"
+    "E and nu from the loading ramps, then the creep, dilatancy and damage keys from the axial and lateral\n"
+    "creep strains, t_f and the shape of damage growth (bonds broken in the hold as a fraction of those\n"
+    "broken before the collapse, against the FEM's damage as a fraction of that at its failure). Every\n"
+    "iteration is logged.\n"
+    "MATERIAL.yaml is the first run's material with the fitted `fem:` block and a `fem_fit` record: the\n"
+    "residuals, each key's standard error and whether the runs determine it, correlations, singular\n"
+    "values, t_f and rates of every run against the DEM's, and a 3D cylinder run on the first one.\n"
+    "How the fit works: coupling/fit_fem.h.\n"
+    "\n"
+    "options:\n"
+    "  --out FILE           the material file to write (must not exist unless --force)\n"
+    "  --predict RUN...     the run folders after it are held out: predicted with the fitted law\n"
+    "  --fit KEYS           the fem.* keys to fit, comma-separated (default: creep_rate,\n"
+    "                       stress_sensitivity, dilatancy, primary_modulus, primary_viscosity,\n"
+    "                       damage_rate, damage_exponent, damage_power; pressure_sensitivity as well\n"
+    "                       when a fitted run is confined)\n"
+    "  --stress-law L       exponential or power: the creep law's form (default: the run's material's)\n"
+    "  --damage-law L       power or exponential: the damage drive's form (default: the run's material's)\n"
+    "  --max-evaluations N  residual evaluations of the optimiser (default 400)\n"
+    "  --no-3d              skip the 3D cylinder check\n"
+    "  --force              overwrite FILE\n";
+
 const char *const kReportHelp =
     "usage: rockcreep report <runs-dir> --out REPORT [--force]\n"
     "\n"
@@ -163,6 +198,8 @@ struct Command {
   std::vector<std::string> flag_options;
   std::size_t positionals;
   const char *positional = "the case file";
+  bool at_least = false;        // positionals is a minimum
+  const char *split = nullptr;  // an option after which the positionals go to Parsed::after_split
 };
 
 const std::map<std::string, Command> &commands() {
@@ -183,12 +220,21 @@ const std::map<std::string, Command> &commands() {
         1,
         "the study file"}},
       {"case-keys", {kCaseKeysHelp, {}, {}, 0}},
+      {"fit-fem",
+       {kFitFemHelp,
+        {"--out", "--fit", "--max-evaluations", "--stress-law", "--damage-law"},
+        {"--force", "--no-3d", "--predict"},
+        1,
+        "DEM run folders",
+        true,
+        "--predict"}},
   };
   return c;
 }
 
 struct Parsed {
   std::vector<std::string> positionals;
+  std::vector<std::string> after_split;  // positionals after Command::split
   std::map<std::string, std::string> values;
   std::map<std::string, bool> flags;
   bool help = false;
@@ -236,9 +282,17 @@ Parsed parse_args(const std::string &name, const Command &cmd, const std::vector
       }
       continue;
     }
-    p.positionals.push_back(a);
+    (cmd.split && p.flags.count(cmd.split) ? p.after_split : p.positionals).push_back(a);
   }
-  if (!p.help && p.positionals.size() != cmd.positionals) {
+  if (cmd.split && p.flags.count(cmd.split) && p.after_split.empty() && !p.help)
+    throw UsageError(std::string(cmd.split) + ": name at least one run folder after it; see rockcreep " +
+                     name + " --help");
+  if (!p.help && cmd.at_least && p.positionals.size() < cmd.positionals) {
+    throw UsageError(name + ": expected at least " + std::to_string(cmd.positionals) + " argument" +
+                     (cmd.positionals == 1 ? std::string(" (") + cmd.positional + ")" : std::string("s")) +
+                     "; see rockcreep " + name + " --help");
+  }
+  if (!p.help && !cmd.at_least && p.positionals.size() != cmd.positionals) {
     throw UsageError(name + ": expected " + std::to_string(cmd.positionals) + " argument" +
                      (cmd.positionals == 1 ? std::string(" (") + cmd.positional + ")" : std::string("s")) +
                      ", got " + std::to_string(p.positionals.size()) + "; see rockcreep " + name + " --help");
@@ -392,6 +446,54 @@ int cmd_calibrate(const Parsed &p, std::ostream &err, const CliEnvironment &env)
   return 0;
 }
 
+int cmd_fit_fem(const Parsed &p, std::ostream &err) {
+#ifdef ROCKCREEP_HAVE_FEM
+  if (!p.values.count("--out"))
+    throw UsageError("fit-fem: --out MATERIAL.yaml is required (see rockcreep fit-fem --help)");
+  FitFemOptions opts;
+  opts.out = p.values.at("--out");
+  if (std::filesystem::exists(opts.out) && !p.flags.count("--force"))
+    throw UsageError("fit-fem: " + opts.out.string() + " exists (use --force to overwrite it)");
+  const auto parent = opts.out.parent_path();
+  if (!parent.empty() && !std::filesystem::is_directory(parent))
+    throw UsageError("fit-fem: the folder of --out, " + parent.string() + ", does not exist");
+  for (const auto &r : p.positionals) opts.runs.push_back(r);
+  for (const auto &r : p.after_split) opts.predict.push_back(r);
+  if (p.values.count("--fit")) {
+    std::stringstream keys(p.values.at("--fit"));
+    std::string k;
+    while (std::getline(keys, k, ',')) {
+      if (k.empty()) continue;
+      opts.parameters.push_back(k.rfind("fem.", 0) == 0 ? k : "fem." + k);
+    }
+    if (opts.parameters.empty()) throw UsageError("--fit: expected comma-separated fem.* keys");
+  }
+  if (p.values.count("--max-evaluations")) {
+    const std::string &v = p.values.at("--max-evaluations");
+    std::size_t used = 0;
+    try {
+      opts.max_evaluations = std::stoi(v, &used);
+    } catch (const std::exception &) {
+      used = 0;
+    }
+    if (used != v.size() || v.empty() || opts.max_evaluations < 10)
+      throw UsageError("--max-evaluations: expected an integer >= 10, got '" + v + "'");
+  }
+  opts.confirm_3d = !p.flags.count("--no-3d");
+  if (p.values.count("--stress-law")) opts.stress_law = p.values.at("--stress-law");
+  if (p.values.count("--damage-law")) opts.damage_law = p.values.at("--damage-law");
+  opts.log = [&err](const std::string &m) { err << "rockcreep: " << m << "\n" << std::flush; };
+  fit_fem(opts);
+  return 0;
+#else
+  (void)p;
+  (void)err;
+  throw UsageError(
+      "fit-fem needs the FEM, but this rockcreep was built without it (configure with "
+      "-DROCKCREEP_WITH_FEM=ON)");
+#endif
+}
+
 int cmd_report(const Parsed &p) {
   if (!p.values.count("--out"))
     throw UsageError("report: --out DIR is required (see rockcreep report --help)");
@@ -490,6 +592,7 @@ int run_cli(const std::vector<std::string> &args, std::ostream &out, std::ostrea
     if (name == "calibrate") return cmd_calibrate(p, err, env);
     if (name == "report") return cmd_report(p);
     if (name == "study") return cmd_study(p, out, err, env);
+    if (name == "fit-fem") return cmd_fit_fem(p, err);
     print_case_keys(out);
     print_study_keys(out);
     return 0;

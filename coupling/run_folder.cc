@@ -173,6 +173,67 @@ const char *fem_status_name(fem::RunStatus s) {
   return "unknown";
 }
 
+namespace {
+
+// One entry of a `stages` list (analysis/stages.h); the same keys for every engine. Strains and stresses
+// in rock-mechanics signs; times in the engine's time (the DEM's creep time).
+void write_stages(JsonWriter &j, const std::vector<analysis::StageSummary> &stages) {
+  j.begin_array();
+  for (const analysis::StageSummary &s : stages) {
+    j.begin_object();
+    j.field("index", s.index).field("name", s.name).field("kind", s.kind).field("samples", s.samples);
+    j.field("start_time_s", s.start_time).field("end_time_s", s.end_time);
+    j.field("duration_s", s.end_time - s.start_time);
+    j.field("axial_stress_start_pa", s.axial_stress_start).field("axial_stress_end_pa", s.axial_stress_end);
+    j.field("confining_stress_pa", s.confining_stress_end);
+    j.field("axial_strain_start", s.axial_strain_start).field("axial_strain_end", s.axial_strain_end);
+    j.field("lateral_strain_start", s.lateral_strain_start).field("lateral_strain_end", s.lateral_strain_end);
+    j.field("volumetric_strain_start", s.volumetric_strain_start)
+        .field("volumetric_strain_end", s.volumetric_strain_end);
+    j.field("damage_start", s.damage_start).field("damage_end", s.damage_end);
+    if (s.hold) {
+      j.field("failed", s.failed);
+      j.key("time_to_failure_s");
+      if (s.failed) {
+        j.value(s.time_to_failure);
+      } else {
+        j.null();
+      }
+      const analysis::CreepRates &r = s.rates;
+      j.field("min_axial_strain_rate_per_s", r.min_axial);
+      j.field("secondary_axial_strain_rate_per_s", r.secondary_axial);
+      j.field("min_lateral_strain_rate_per_s", r.min_lateral);
+      j.field("secondary_lateral_strain_rate_per_s", r.secondary_lateral);
+      j.key("time_of_min_axial_rate_s");
+      if (r.time_of_min_axial >= 0) {
+        j.value(r.time_of_min_axial);
+      } else {
+        j.null();
+      }
+      j.key("volumetric_turning_point");
+      if (s.turning.found) {
+        j.begin_object();
+        j.field("time_s", s.turning.time).field("volumetric_strain", s.turning.volumetric_strain);
+        j.field("dilation_after", s.turning.dilation_after);
+        j.end_object();
+      } else {
+        j.null();
+      }
+      j.key("damage_growth").begin_array();
+      for (const analysis::GrowthPoint &g : s.damage_growth) {
+        j.begin_object();
+        j.field("t_over_tf", g.fraction).field("damage", g.value);
+        j.end_object();
+      }
+      j.end_array();
+    }
+    j.end_object();
+  }
+  j.end_array();
+}
+
+}  // namespace
+
 std::string summary_json(const RunSummary &s) {
   JsonWriter j;
   j.begin_object();
@@ -245,6 +306,9 @@ std::string summary_json(const RunSummary &s) {
     j.field("dem_wall_time_s", r.wall_time);
     j.field("history_samples", s.dem_samples);
     j.field("snapshots", s.dem_snapshots);
+    // Per stage, from the history table (analysis/stages.h); damage is the broken-bond fraction.
+    j.key("stages");
+    write_stages(j, s.dem_stages);
   }
   if (s.fem) {
     const fem::Result &r = *s.fem;
@@ -266,6 +330,9 @@ std::string summary_json(const RunSummary &s) {
     j.field("fem_linear_iterations", r.linear_iterations);
     j.field("fem_wall_time_s", r.wall_time);
     j.field("fem_history_samples", s.fem_samples);
+    // Per stage, the same keys as the DEM's `stages`; damage is the mean damage.
+    j.key("fem_stages");
+    write_stages(j, s.fem_stages);
   }
   j.end_object();
   return j.str();

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "analysis/stages.h"
 #include "coupling/hdf5_table.h"
 #include "dem/records.h"
 #include "fem/records.h"
@@ -110,6 +111,9 @@ struct RunSummary {
   std::int64_t dem_samples = 0, dem_cracks = 0, dem_snapshots = 0;
   std::optional<fem::Result> fem;
   std::int64_t fem_samples = 0;
+  // Per-stage summaries of each engine's history (analysis/stages.h): summary.json's `stages` (DEM) and
+  // `fem_stages` lists, with the same keys.
+  std::vector<analysis::StageSummary> dem_stages, fem_stages;
   // The specimen store, when the run used one: the stored file and whether the specimen came from it.
   std::string specimen_file;
   bool specimen_reused = false;

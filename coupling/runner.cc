@@ -111,6 +111,26 @@ double wall_now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
+void append(analysis::History &h, double time, int stage, double axial_stress, double confining_stress,
+            double axial_strain, double lateral_strain, double volumetric_strain, double damage) {
+  h.time.push_back(time), h.stage.push_back(stage), h.axial_stress.push_back(axial_stress);
+  h.confining_stress.push_back(confining_stress), h.axial_strain.push_back(axial_strain);
+  h.lateral_strain.push_back(lateral_strain), h.volumetric_strain.push_back(volumetric_strain);
+  h.damage.push_back(damage);
+}
+
+std::vector<analysis::StageInfo> stage_infos(const Case &c) {
+  std::vector<analysis::StageInfo> out;
+  for (std::size_t k = 0; k < c.stages.size(); ++k) {
+    const StageSpec &st = c.stages[k];
+    const bool hold = st.type == StageType::HoldDuration || st.type == StageType::HoldUntilFailure;
+    std::string name = st.dem.name.empty() ? st.fem.name : st.dem.name;
+    if (name.empty()) name = std::string(yaml_name(st.type)) + " " + std::to_string(k + 1);
+    out.push_back({name, yaml_name(st.type), hold});
+  }
+  return out;
+}
+
 class DemRecorder : public dem::Observer {
  public:
   DemRecorder(const dem::Config &config, Hdf5StreamFile &histories, Hdf5StreamFile &cracks,
@@ -130,7 +150,8 @@ class DemRecorder : public dem::Observer {
   void on_sample(const dem::HistorySample &s) override {
     history_.append(table_row(dem_history_columns(), s));
     histories_.flush_if_due();
-    stage_start_creep_.emplace(s.stage, s.creep_time);
+    append(table_, s.creep_time, s.stage, s.axial_stress, s.confining_stress, s.axial_strain,
+           s.lateral_strain, s.volumetric_strain, static_cast<double>(s.cracks_tensile + s.cracks_shear));
     last_ = s;
     ++samples_;
   }
@@ -186,14 +207,24 @@ class DemRecorder : public dem::Observer {
   std::int64_t cracks() const { return cracks_count_; }
   std::int64_t checkpoints() const { return checkpoints_; }
 
+  // The hold stage the specimen failed in, -1 if it did not fail in a hold.
+  int failed_hold(const dem::Result &r) const {
+    if (r.status != dem::RunStatus::Failed || samples_ == 0) return -1;
+    if (last_.stage < 0 || static_cast<std::size_t>(last_.stage) >= config_.protocol.size()) return -1;
+    return config_.protocol[last_.stage].kind == dem::StageKind::Hold ? last_.stage : -1;
+  }
   // The engine's time to failure, or else the creep time from the start of the hold stage the specimen
   // failed in (from the samples); -1 if it did not fail in a hold.
   double time_to_failure(const dem::Result &r) const {
     if (r.time_to_failure >= 0) return r.time_to_failure;
-    if (r.status != dem::RunStatus::Failed || samples_ == 0) return -1;
-    if (last_.stage < 0 || static_cast<std::size_t>(last_.stage) >= config_.protocol.size()) return -1;
-    if (config_.protocol[last_.stage].kind != dem::StageKind::Hold) return -1;
-    return last_.creep_time - stage_start_creep_.at(last_.stage);
+    const int stage = failed_hold(r);
+    return stage < 0 ? -1 : analysis::time_to_failure(table_, stage);
+  }
+  // Per-stage summaries of the run's history; the damage measure is the broken-bond fraction.
+  std::vector<analysis::StageSummary> stages(const Case &c, const dem::Result &r) const {
+    analysis::History h = table_;
+    for (double &d : h.damage) d = r.bonds_installed > 0 ? d / r.bonds_installed : 0;
+    return analysis::summarize_stages(h, stage_infos(c), failed_hold(r), time_to_failure(r));
   }
 
  private:
@@ -207,7 +238,7 @@ class DemRecorder : public dem::Observer {
   const std::atomic<bool> *stop_;
   std::filesystem::path checkpoint_;
   std::uint64_t case_hash_;
-  std::map<int, double> stage_start_creep_;
+  analysis::History table_;  // damage holds the crack count until stages() makes it a fraction
   dem::HistorySample last_;
   std::int64_t samples_ = 0, cracks_count_ = 0, checkpoints_ = 0;
   SpecimenStore *store_ = nullptr;
@@ -224,7 +255,19 @@ class FemRecorder : public fem::Observer {
   void on_sample(const fem::HistorySample &s) override {
     history_.append(table_row(fem_history_columns(), s));
     histories_.flush_if_due();
+    append(table_, s.time, s.stage, s.axial_stress, s.confining_stress, s.axial_strain, s.lateral_strain,
+           s.volumetric_strain, s.mean_damage);
+    last_stage_ = s.stage;
     ++samples_;
+  }
+  // Per-stage summaries of the run's history; the damage measure is the mean damage.
+  std::vector<analysis::StageSummary> stages(const Case &c, const fem::Result &r) const {
+    const int failed = r.status == fem::RunStatus::Failed && last_stage_ >= 0 &&
+                               static_cast<std::size_t>(last_stage_) < c.fem.protocol.size() &&
+                               c.fem.protocol[last_stage_].kind == fem::StageKind::Hold
+                           ? last_stage_
+                           : -1;
+    return analysis::summarize_stages(table_, stage_infos(c), failed, failed >= 0 ? r.time_to_failure : -1);
   }
   void on_message(const std::string &m) override { log_.write(tagged("fem", m)); }
   std::string field_output_stem() override { return field_stem_; }
@@ -237,6 +280,8 @@ class FemRecorder : public fem::Observer {
   std::string field_stem_;
   RunLog &log_;
   const std::atomic<bool> *stop_;
+  analysis::History table_;
+  int last_stage_ = -1;
   std::int64_t samples_ = 0;
 };
 
@@ -411,6 +456,7 @@ RunOutcome run_case(const Case &c, const Engines &engines, const RunOptions &opt
         summary.specimen_reused = store->reused();
       }
       summary.dem_time_to_failure = recorder.time_to_failure(r);
+      summary.dem_stages = recorder.stages(c, r);
       summary.dem_samples = recorder.samples();
       summary.dem_cracks = recorder.cracks();
       summary.dem_snapshots = snapshots ? static_cast<std::int64_t>(snapshots->count()) : 0;
@@ -426,6 +472,7 @@ RunOutcome run_case(const Case &c, const Engines &engines, const RunOptions &opt
       const fem::Result r = engines.fem_run(c.fem, recorder);
       summary.fem = r;
       summary.fem_samples = recorder.samples();
+      summary.fem_stages = recorder.stages(c, r);
       char work[256];
       std::snprintf(work, sizeof work,
                     "fem: finished after %lld steps, %lld Newton and %lld Krylov iterations; wall time "

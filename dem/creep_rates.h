@@ -1,12 +1,6 @@
-// Strain rates of a creep (hold) stage from its history samples, in creep time.
-//
-// Samples come at uneven creep times (the creep step grows and shrinks), so rates are least-squares
-// slopes over a window rather than differences of neighbours:
-//   - the derivative at sample i is the slope of strain vs creep time over the samples within
-//     +- window_fraction x T of t_i (T: the hold's duration, or t_f when it failed);
-//   - the minimum rate is the smallest such derivative with t_i in [0.1 T, 0.9 T];
-//   - the secondary (steady-stage) rate is the slope of one straight-line fit over [T/3, 2T/3].
-// Lateral rates use the magnitude of the lateral strain (it is negative while the specimen dilates).
+// Strain rates and crack growth of a creep (hold) stage from the DEM's history samples, in creep time:
+// the analysis layer's definitions (analysis/creep.h) applied to the samples of one stage. Lateral rates
+// are dilation rates, -d(lateral strain)/dt.
 #pragma once
 
 #include <vector>
@@ -17,7 +11,7 @@ namespace rockcreep::dem {
 
 struct CreepRates {
   double min_axial = 0, secondary_axial = 0;      // 1/s
-  double min_lateral = 0, secondary_lateral = 0;  // 1/s, of |lateral strain|
+  double min_lateral = 0, secondary_lateral = 0;  // 1/s, dilation positive
   int samples = 0;
 };
 

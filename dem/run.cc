@@ -7,6 +7,7 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "analysis/line_fit.h"
 #include "dem/checkpoint.h"
 #include "dem/creep.h"
 #include "dem/creep_rates.h"
@@ -48,16 +49,9 @@ const char *stage_name(StageKind k) {
   return "?";
 }
 
-// Least-squares slope of y against x.
+// Least-squares slope of y against x (analysis/line_fit.h); 0 with fewer than two points.
 double slope(const std::vector<double> &x, const std::vector<double> &y) {
-  const std::size_t n = x.size();
-  if (n < 2) return 0.0;
-  double mx = 0, my = 0;
-  for (std::size_t i = 0; i < n; ++i) mx += x[i], my += y[i];
-  mx /= n, my /= n;
-  double sxy = 0, sxx = 0;
-  for (std::size_t i = 0; i < n; ++i) sxy += (x[i] - mx) * (y[i] - my), sxx += (x[i] - mx) * (x[i] - mx);
-  return sxx > 0 ? sxy / sxx : 0.0;
+  return analysis::fit_line(x, y).slope;
 }
 
 class Simulation {

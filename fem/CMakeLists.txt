@@ -33,9 +33,10 @@ add_library(rockcreep_fem
   cylinder_run.cc
   nonlocal_drive.cc
   material_point.cc
+  tao_least_squares.cc
 )
 target_include_directories(rockcreep_fem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(rockcreep_fem PUBLIC rockcreep_dealii)
+target_link_libraries(rockcreep_fem PUBLIC rockcreep_dealii rockcreep_analysis)
 rockcreep_target_defaults(rockcreep_fem)
 
 # The material-point driver calls ARKODE directly; use the SUNDIALS that deal.II links (Debian's one).

@@ -10,6 +10,7 @@
 namespace rockcreep::fem {
 
 enum class CreepStressLaw { Exponential, Power };
+enum class DamageStressLaw { Power, Exponential };
 
 // Elastic + viscoplastic + damage parameters (fem/LAW.md gives the equations).
 struct Material {
@@ -29,8 +30,9 @@ struct Material {
   // Primary (decelerating) creep: a Kelvin element in deviatoric strain.
   double primary_modulus = 60e9;    // Pa
   double primary_viscosity = 1e15;  // Pa s
-  // Kachanov-Rabotnov damage: dD/dt = damage_rate ((s - threshold)/reference_ucs)^damage_exponent /
-  // (1-D)^damage_power
+  // Kachanov-Rabotnov damage: dD/dt = B(s) / (1-D)^damage_power with B = damage_rate x^damage_exponent
+  // (Power) or damage_rate (exp(damage_exponent x) - 1) (Exponential), x = (s - threshold)/reference_ucs
+  DamageStressLaw damage_law = DamageStressLaw::Power;
   double damage_rate = 1e-7;     // 1/s
   double damage_exponent = 6.0;  // -
   double damage_power = 2.0;     // -

@@ -84,11 +84,23 @@ void ViscoplasticDamageLaw::creep_rate_and_derivative(double s, double &rate, do
   derivative = m_.creep_rate * m_.creep_exponent / m_.reference_ucs * xn1;
 }
 
-// B(s) = A_D <(s - s_th)/sigma_ref>^m (LAW.md eq. 7).
+// B(s) = A_D <(s - s_th)/sigma_ref>^m or A_D (exp(m x) - 1) (LAW.md eq. 7).
 double ViscoplasticDamageLaw::damage_drive(double s) const {
   if (!m_.damage_enabled || s <= m_.creep_threshold) return 0;
   const double x = (s - m_.creep_threshold) / m_.reference_ucs;
+  if (m_.damage_law == DamageStressLaw::Exponential)
+    return m_.damage_rate * std::expm1(std::min(m_.damage_exponent * x, max_exponent));
   return m_.damage_rate * std::pow(x, m_.damage_exponent);
+}
+
+double ViscoplasticDamageLaw::damage_drive_derivative(double s) const {
+  if (!m_.damage_enabled || s <= m_.creep_threshold) return 0;
+  const double x = (s - m_.creep_threshold) / m_.reference_ucs;
+  if (m_.damage_law == DamageStressLaw::Exponential) {
+    const double mx = m_.damage_exponent * x;
+    return mx >= max_exponent ? 0 : m_.damage_rate * m_.damage_exponent / m_.reference_ucs * std::exp(mx);
+  }
+  return m_.damage_rate * m_.damage_exponent / m_.reference_ucs * std::pow(x, m_.damage_exponent - 1);
 }
 
 LawRates ViscoplasticDamageLaw::rates(const Stress &effective_stress, const LawState &state) const {
@@ -195,8 +207,7 @@ LawUpdate ViscoplasticDamageLaw::update(const LawState &old, const Strain &strai
     } else {
       const double root = std::pow(R, 1 / k1);  // 1 - D
       D = 1 - root;
-      // dB/ds = m B / (s - s_th)
-      dD_ds = root / R * dt * m_.damage_exponent * B / (s_drive - m_.creep_threshold);
+      dD_ds = root / R * dt * damage_drive_derivative(s_drive);
     }
   }
   if (old.damage >= m_.critical_damage) out.failed = true;

@@ -65,9 +65,10 @@ class ViscoplasticDamageLaw {
   // (one exp or pow for both).
   double creep_rate(double s) const;
   void creep_rate_and_derivative(double s, double &rate, double &derivative) const;
-  // Damage driving function B(s) = damage_rate <(s - threshold)/reference_ucs>^m, 1/s
-  // (dB/ds = m B / (s - threshold)).
+  // Damage driving function B(s) = damage_rate x^m or damage_rate (exp(m x) - 1), x = <s - threshold> /
+  // reference_ucs, 1/s; and dB/ds.
   double damage_drive(double s) const;
+  double damage_drive_derivative(double s) const;
 
   // Undamaged elastic stiffness and compliance.
   const Tangent &elastic_tangent() const { return stiffness_; }

@@ -1,0 +1,3 @@
+rockcreep_add_test(NAME test_analysis
+  SOURCES test_analysis.cc
+  LIBS rockcreep_analysis)
