@@ -6,6 +6,7 @@ add_library(rockcreep_analysis
   line_fit.cc
   creep.cc
   stages.cc
+  compare.cc
 )
 target_include_directories(rockcreep_analysis PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rockcreep_analysis PUBLIC Eigen3::Eigen)

@@ -9,6 +9,7 @@ add_library(rockcreep_coupling
   json.cc
   least_squares.cc
   packing.cc
+  pair.cc
   report.cc
   run_folder.cc
   runner.cc

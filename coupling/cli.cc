@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <csignal>
+#include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -17,6 +18,7 @@
 #include "coupling/fit_fem.h"
 #endif
 #include "coupling/packing.h"
+#include "coupling/pair.h"
 #include "coupling/report.h"
 #include "coupling/study.h"
 #include "coupling/study_mpi.h"
@@ -53,6 +55,7 @@ const char *const kMainHelp =
     "                               fit DEM micro-parameters (and PSC values) to lab targets\n"
     "  report <runs-dir> --out DIR  figures and tables after the seed's from run folders\n"
     "  study <study.yaml> --out DIR run a study's cases, N at a time (skips complete ones)\n"
+    "  pair <case.yaml> --out DIR   run the DEM and the FEM on the case and compare them\n"
     "  fit-fem RUN... --out MATERIAL.yaml [--predict RUN...]\n"
     "                               fit the FEM law to DEM run folders, predict held-out runs\n"
     "  case-keys                    print every case, material and study key (Markdown)\n"
@@ -115,6 +118,21 @@ const char *const kCalibrateHelp =
     "  --out FILE   the material file to write (must not exist unless --force)\n"
     "  --jobs N     DEM runs at a time, one thread each (default: optimizer.jobs, 2)\n"
     "  --force      overwrite FILE\n";
+
+const char *const kPairHelp =
+    "usage: rockcreep pair <case.yaml> --out DIR [--threads N] [--specimens STORE] [--force]\n"
+    "\n"
+    "Runs the DEM and the FEM on the same case (specimen, protocol; the material's `dem:` and `fem:`\n"
+    "blocks) into DIR/dem and DIR/fem (ordinary run folders), then writes DIR/comparison.json (per hold:\n"
+    "t_f ratio, minimum and secondary rate ratios, RMS of the log creep-strain difference over t/t_f,\n"
+    "volumetric turning points, the FEM's mean damage against the DEM's broken-bond fraction) and\n"
+    "DIR/comparison.png (strains against time for both; damage against t/t_f). coupling/pair.h.\n"
+    "\n"
+    "options:\n"
+    "  --out DIR          the pair's folder (must not exist or be empty unless --force)\n"
+    "  --threads N        DEM threads (overrides dem.solver.threads; 0 = automatic)\n"
+    "  --specimens STORE  the DEM's specimen store (see rockcreep run --help)\n"
+    "  --force            write into a non-empty DIR\n";
 
 const char *const kFitFemHelp =
     "usage: rockcreep fit-fem RUN... --out MATERIAL.yaml [--predict RUN...] [--fit KEYS]\n"
@@ -220,6 +238,7 @@ const std::map<std::string, Command> &commands() {
         1,
         "the study file"}},
       {"case-keys", {kCaseKeysHelp, {}, {}, 0}},
+      {"pair", {kPairHelp, {"--out", "--threads", "--specimens"}, {"--force"}, 1}},
       {"fit-fem",
        {kFitFemHelp,
         {"--out", "--fit", "--max-evaluations", "--stress-law", "--damage-law"},
@@ -446,6 +465,33 @@ int cmd_calibrate(const Parsed &p, std::ostream &err, const CliEnvironment &env)
   return 0;
 }
 
+int cmd_pair(const Parsed &p, std::ostream &err, const CliEnvironment &env) {
+  Case c = load_with_overrides(p);
+  if (!p.values.count("--out")) throw UsageError("pair: --out DIR is required (see rockcreep pair --help)");
+  PairOptions opts;
+  opts.out = p.values.at("--out");
+  opts.overwrite = p.flags.count("--force") > 0;
+  if (p.values.count("--specimens")) opts.specimens = p.values.at("--specimens");
+  opts.progress = [&err](const std::string &m) { err << "rockcreep: " << m << "\n" << std::flush; };
+  opts.stop = &stop_flag();
+  PairOutcome outcome;
+  {
+    const StopSignals signals(env.install_signal_handlers);
+    outcome = run_pair(c, env.engines, opts);
+  }
+  for (const PairedHold &h : outcome.holds) {
+    const auto &x = h.comparison;
+    char line[400];
+    std::snprintf(line, sizeof line,
+                  "rockcreep: pair: %s: t_f DEM %.4g s, FEM %.4g s; min axial rate DEM %.3g, FEM %.3g 1/s; "
+                  "RMS ln creep strain %.3f axial, %.3f lateral\n",
+                  h.name.c_str(), x.t_f_a, x.t_f_b, x.rates_a.min_axial, x.rates_b.min_axial, x.rms_log_axial,
+                  x.rms_log_lateral);
+    err << line;
+  }
+  return outcome.exit_status;
+}
+
 int cmd_fit_fem(const Parsed &p, std::ostream &err) {
 #ifdef ROCKCREEP_HAVE_FEM
   if (!p.values.count("--out"))
@@ -593,6 +639,7 @@ int run_cli(const std::vector<std::string> &args, std::ostream &out, std::ostrea
     if (name == "report") return cmd_report(p);
     if (name == "study") return cmd_study(p, out, err, env);
     if (name == "fit-fem") return cmd_fit_fem(p, err);
+    if (name == "pair") return cmd_pair(p, err, env);
     print_case_keys(out);
     print_study_keys(out);
     return 0;

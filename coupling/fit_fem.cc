@@ -155,7 +155,7 @@ DemCurve dem_curve(const fs::path &dir, const Case &c, analysis::History h, int 
   DemCurve d;
   d.dir = dir;
   d.c = c;
-  d.name = c.name.empty() ? dir.filename().string() : c.name;
+  d.name = !dir.filename().empty() ? dir.filename().string() : c.name;
   d.bonds = bonds;
   d.history = std::move(h);
   const analysis::History &hh = d.history;
@@ -248,8 +248,13 @@ Simulated simulate(const DemCurve &d, const fem::Material &m, double limit) {
       h.damage.push_back(s.mean_damage);
     }
   } obs;
+  // ARKODE steps by accuracy; the FEM's step cap (solver.max_timestep, a day) would only make a hold of
+  // years slow. A hold gets at least 200 steps.
+  fem::MaterialPointOptions mo;
+  mo.max_step = std::max(cfg.solver.max_timestep, hold.duration / 200);
+  if (!std::isfinite(mo.max_step)) mo.max_step = cfg.solver.max_timestep;
   Simulated s;
-  s.result = fem::run_material_point(cfg, obs);
+  s.result = fem::run_material_point(cfg, obs, mo);
   s.history = std::move(obs.h);
   return s;
 }
@@ -498,6 +503,20 @@ FitFemResult fit_fem(const std::vector<DemCurve> &runs, const std::vector<DemCur
   // a dilation rate phi (1/2 + beta/3) (fem/LAW.md section 2); the optimiser refines from there.
   {
     auto is_free = [&](const char *k) { return std::find(keys.begin(), keys.end(), k) != keys.end(); };
+    // A hold that crept to failure in the DEM below the law's threshold would never move the law: the
+    // start takes the threshold down to half the lowest such equivalent stress.
+    double lowest = std::numeric_limits<double>::infinity();
+    for (const auto &d : runs) {
+      const double q = d.sigma1 - d.sigma3, p = (d.sigma1 + 2 * d.sigma3) / 3;
+      if (d.failed) lowest = std::min(lowest, q - m.pressure_sensitivity * p);
+    }
+    if (std::isfinite(lowest) && lowest <= m.creep_threshold) {
+      log(
+          fmt("fit-fem: the lowest failed hold's equivalent stress, %.4g MPa, is below the law's threshold "
+              "(%.4g MPa): the threshold starts at half of it",
+              lowest / 1e6, m.creep_threshold / 1e6));
+      m.creep_threshold = std::max(0.0, 0.5 * lowest);
+    }
     std::vector<double> xs, tfs, rates, ratios;
     for (const auto &d : runs) {
       const double q = d.sigma1 - d.sigma3, p = (d.sigma1 + 2 * d.sigma3) / 3;
@@ -596,7 +615,12 @@ FitFemResult fit_fem(const std::vector<DemCurve> &runs, const std::vector<DemCur
     ++evaluations;
   };
   std::vector<double> r0;
+  const double e0 = wall_clock();
   residual(x0, r0);
+  std::int64_t steps0 = 0;
+  for (const auto &d : runs) steps0 += simulate(d, to_material(x0), limit_of(d)).result.steps;
+  log(fmt("fit-fem: one evaluation (%.0f curves on the 0-D driver, %.0f steps) takes %.3g s", runs.size(),
+          static_cast<double>(steps0), (wall_clock() - e0) / 2));
   double n0 = 0;
   for (double v : r0) n0 += v * v;
   res.start_norm = std::sqrt(n0);
@@ -636,13 +660,14 @@ FitFemResult fit_fem(const std::vector<DemCurve> &runs, const std::vector<DemCur
     const Eigen::JacobiSVD<Eigen::MatrixXd> svd(J, Eigen::ComputeThinU | Eigen::ComputeThinV);
     const Eigen::VectorXd sv = svd.singularValues();
     const Eigen::MatrixXd V = svd.matrixV();
-    const double s2 = m_res > n ? tr.norm * tr.norm / (m_res - n) : 1;
+    // The residuals are in tolerances: a scatter below one tolerance is no better known than one.
+    const double s2 = std::max(1.0, m_res > n ? tr.norm * tr.norm / (m_res - n) : 1.0);
     const double smax = sv.size() > 0 ? sv(0) : 0;
     Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(n, n);
     for (int k = 0; k < sv.size(); ++k) {
       if (sv(k) > 1e-12 * smax) cov += s2 / (sv(k) * sv(k)) * V.col(k) * V.col(k).transpose();
       res.singular_values.push_back(sv(k));
-      if (!(sv(k) > 1e-3 * smax)) {
+      if (!(sv(k) > 1e-3 * smax) || !(sv(k) > 0.1)) {
         std::string words =
             fmt("singular value %.3g (%.2g of the largest):", sv(k), smax > 0 ? sv(k) / smax : 0);
         for (int i = 0; i < n; ++i)
@@ -662,7 +687,7 @@ FitFemResult fit_fem(const std::vector<DemCurve> &runs, const std::vector<DemCur
           p.error = std::sqrt(std::max(0.0, cov(i, i)));
           bool in_null = false;
           for (int k = 0; k < sv.size(); ++k)
-            if (!(sv(k) > 1e-3 * smax) && std::fabs(V(i, k)) > 0.2) in_null = true;
+            if ((!(sv(k) > 1e-3 * smax) || !(sv(k) > 0.1)) && std::fabs(V(i, k)) > 0.2) in_null = true;
           p.determined = !in_null && p.error <= 1;
         }
     }
@@ -696,6 +721,8 @@ FitFemResult fit_fem(const std::vector<DemCurve> &runs, const std::vector<DemCur
     cfg.protocol.resize(static_cast<std::size_t>(d.hold) + 1);
     cfg.protocol.back().duration = std::min(cfg.protocol.back().duration, limit_of(d));
     cfg.mesh.refinements = opts.refinements_3d;
+    cfg.solver.max_time = std::max(cfg.solver.max_time, 1.01 * limit_of(d));
+    cfg.solver.max_timestep = std::max(cfg.solver.max_timestep, limit_of(d) / 400);
     cfg.mesh.bonded_ends = false;
     struct Collect : fem::Observer {
       analysis::History h;

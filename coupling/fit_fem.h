@@ -23,9 +23,12 @@
 //   Parameters move in ln (positive keys) or linearly (thresholds, dilatancy, pressure sensitivity) within
 //   physical bounds; keys not fitted keep the starting material's values and are listed as held.
 //   3. uncertainty: the Jacobian of the residuals at the optimum (central differences), its SVD (Eigen):
-//      covariance s^2 V S^-2 V^T with s^2 = |r|^2 / (m - n), standard errors, correlations, and the
-//      singular directions the data do not determine (singular value < 1e-3 of the largest, or a standard
-//      error over 1 in the parameter's scaled unit: a factor e for ln-keys).
+//      covariance s^2 V S^-2 V^T with s^2 = max(1, |r|^2 / (m - n)) (residuals are in tolerances: a
+//      scatter below one is no better known than one), standard errors, correlations, and the singular
+//      directions the data do not determine: singular value < 0.1 (a step of one scaled unit along it,
+//      a factor e for ln-keys, moves the residuals by less than a tenth of a tolerance) or < 1e-3 of the
+//      largest. A key is determined when its standard error is at most 1 scaled unit and it has no
+//      large part in such a direction.
 //   4. predictions: every --predict run is simulated with the fitted law; the record gives the error of
 //      t_f and the ratio of the minimum and secondary rates to the DEM's, per run.
 //   5. a 3D confirmation: the FEM cylinder (fem::run, frictionless ends, fem.mesh of the run's case with

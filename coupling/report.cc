@@ -40,14 +40,14 @@ int make_report(const std::filesystem::path &runs, const std::filesystem::path &
     throw std::invalid_argument(
         "report: the report script " + script.string() +
         " is missing (set ROCKCREEP_REPORT_SCRIPT to report/report.py of the sources)");
+  return run_python(script, {runs.string(), "--out", out.string(), "--version",
+                             std::string(version()) + " (" + build_id() + ")"});
+}
+
+int run_python(const std::filesystem::path &script, const std::vector<std::string> &script_args) {
   const std::string python = report_python();
-  std::vector<std::string> args = {python,
-                                   script.string(),
-                                   runs.string(),
-                                   "--out",
-                                   out.string(),
-                                   "--version",
-                                   std::string(version()) + " (" + build_id() + ")"};
+  std::vector<std::string> args = {python, script.string()};
+  args.insert(args.end(), script_args.begin(), script_args.end());
   std::vector<char *> argv;
   for (auto &a : args) argv.push_back(a.data());
   argv.push_back(nullptr);

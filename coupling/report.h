@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace rockcreep::coupling {
 
@@ -20,5 +21,8 @@ std::string report_python();
 // succeeds). Returns the script's exit status: 0 written, 2 bad input, 1 failure. Throws
 // std::invalid_argument for a missing folder or script, or an existing `out` without `force`.
 int make_report(const std::filesystem::path &runs, const std::filesystem::path &out, bool force);
+
+// Runs a script of the report tool with report_python(): 0 success, 2 bad input, 1 failure.
+int run_python(const std::filesystem::path &script, const std::vector<std::string> &args);
 
 }  // namespace rockcreep::coupling

@@ -173,6 +173,12 @@ Result run_material_point(const Config &config, Observer &observer, const Materi
     check(ARKStepSetInitStep(mem, std::min(sv.initial_timestep, (t_end - t) / 10)), "ARKStepSetInitStep");
     check(ARKStepSetStopTime(mem, t_end), "ARKStepSetStopTime");
     check(ARKStepRootInit(mem, 2, failure_root), "ARKStepRootInit");
+    // Near a run-away the step can shrink below the time's resolution; the loop below reads ARKODE's
+    // failure as the specimen's, so its warnings (t + h = t) and messages are not the user's concern.
+    check(ARKStepSetMaxHnilWarns(mem, -1), "ARKStepSetMaxHnilWarns");
+    check(ARKStepSetErrHandlerFn(
+              mem, [](int, const char *, const char *, char *, void *) {}, nullptr),
+          "ARKStepSetErrHandlerFn");
 
     StageMonitor monitor(stage, ctx.plan, sv, t0, strain_now, sample_of(law, yp, t, 0, 0).lateral_strain);
     StageEnd end = StageEnd::Continue;

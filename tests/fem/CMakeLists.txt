@@ -25,3 +25,12 @@ file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/test_fem_cli_properties.cmake
   "set_tests_properties(test_fem_cli.fem_Cli.TwoRanksMatchOneRank PROPERTIES PROCESSORS 2)\n")
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES
   ${CMAKE_CURRENT_BINARY_DIR}/test_fem_cli_properties.cmake)
+# rockcreep fit-fem: the FEM law fitted to DEM histories (in memory and through the command line).
+rockcreep_add_test(NAME test_fit_fem
+  SOURCES test_fit_fem.cc
+  LIBS rockcreep_coupling)
+target_compile_definitions(test_fit_fem PRIVATE
+  ROCKCREEP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  ROCKCREEP_TEST_BINARY_DIR="${PROJECT_BINARY_DIR}")
+target_include_directories(test_fit_fem PRIVATE ${PROJECT_SOURCE_DIR}/tests/coupling)
+add_dependencies(test_fit_fem rockcreep)
