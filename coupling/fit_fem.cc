@@ -365,7 +365,7 @@ double stress_function(bool exponential, double c, double x) {
 // explains ln(value) - ln g(x) as one constant over the runs (least squares), then that constant.
 // False with fewer than two distinct x.
 bool start_from_levels(const std::vector<double> &x, const std::vector<double> &value, bool exponential,
-                       double lo, double hi, double &constant, double &exponent) {
+                       double lo, double hi, double &constant, double &exponent, double *misfit = nullptr) {
   if (x.size() < 2 || *std::max_element(x.begin(), x.end()) <= *std::min_element(x.begin(), x.end()) * 1.001)
     return false;
   double best = std::numeric_limits<double>::infinity();
@@ -381,6 +381,7 @@ bool start_from_levels(const std::vector<double> &x, const std::vector<double> &
     }
     if (var < best) best = var, exponent = c, constant = std::exp(mean);
   }
+  if (misfit) *misfit = best;
   return std::isfinite(best);
 }
 
@@ -503,33 +504,58 @@ FitFemResult fit_fem(const std::vector<DemCurve> &runs, const std::vector<DemCur
   // a dilation rate phi (1/2 + beta/3) (fem/LAW.md section 2); the optimiser refines from there.
   {
     auto is_free = [&](const char *k) { return std::find(keys.begin(), keys.end(), k) != keys.end(); };
-    // A hold that crept to failure in the DEM below the law's threshold would never move the law: the
-    // start takes the threshold down to half the lowest such equivalent stress.
-    double lowest = std::numeric_limits<double>::infinity();
-    for (const auto &d : runs) {
-      const double q = d.sigma1 - d.sigma3, p = (d.sigma1 + 2 * d.sigma3) / 3;
-      if (d.failed) lowest = std::min(lowest, q - m.pressure_sensitivity * p);
-    }
-    if (std::isfinite(lowest) && lowest <= m.creep_threshold) {
-      log(
-          fmt("fit-fem: the lowest failed hold's equivalent stress, %.4g MPa, is below the law's threshold "
-              "(%.4g MPa): the threshold starts at half of it",
-              lowest / 1e6, m.creep_threshold / 1e6));
-      m.creep_threshold = std::max(0.0, 0.5 * lowest);
-    }
-    std::vector<double> xs, tfs, rates, ratios;
-    for (const auto &d : runs) {
-      const double q = d.sigma1 - d.sigma3, p = (d.sigma1 + 2 * d.sigma3) / 3;
-      const double x = (q - m.pressure_sensitivity * p - m.creep_threshold) / m.reference_ucs;
-      if (!(x > 0) || !d.failed) continue;
-      const HoldCurve h = dem_hold(d);
-      if (!(h.rates.secondary_axial > 0) || !(h.rates.secondary_lateral > 0)) continue;
-      xs.push_back(x), tfs.push_back(1 / d.t_f), rates.push_back(h.rates.secondary_axial);
-      ratios.push_back(h.rates.secondary_lateral / h.rates.secondary_axial);
-    }
     const bool exp_damage = m.damage_law == fem::DamageStressLaw::Exponential;
     const bool exp_creep = m.stress_law == fem::CreepStressLaw::Exponential;
+    // A hold that crept to failure in the DEM below the law's threshold would never move the law: the
+    // start takes the threshold down to half the lowest such equivalent stress.
+    auto threshold_for = [&](double mu) {
+      double lowest = std::numeric_limits<double>::infinity();
+      for (const auto &d : runs) {
+        const double q = d.sigma1 - d.sigma3, p = (d.sigma1 + 2 * d.sigma3) / 3;
+        if (d.failed) lowest = std::min(lowest, q - mu * p);
+      }
+      return std::isfinite(lowest) && lowest <= m.creep_threshold ? std::max(0.0, 0.5 * lowest)
+                                                                  : m.creep_threshold;
+    };
+    std::vector<double> xs, tfs, rates, ratios;
+    auto levels = [&](double mu, double threshold) {
+      xs.clear(), tfs.clear(), rates.clear(), ratios.clear();
+      for (const auto &d : runs) {
+        const double q = d.sigma1 - d.sigma3, p = (d.sigma1 + 2 * d.sigma3) / 3;
+        const double x = (q - mu * p - threshold) / m.reference_ucs;
+        if (!(x > 0) || !d.failed) continue;
+        const HoldCurve h = dem_hold(d);
+        if (!(h.rates.secondary_axial > 0) || !(h.rates.secondary_lateral > 0)) continue;
+        xs.push_back(x), tfs.push_back(1 / d.t_f), rates.push_back(h.rates.secondary_axial);
+        ratios.push_back(h.rates.secondary_lateral / h.rates.secondary_axial);
+      }
+    };
     double c = 0, e = 0;
+    // With confined runs, the pressure sensitivity that best puts every run's t_f on one curve of the
+    // equivalent stress (0 to 2.5 in steps of 0.02).
+    if (confined && is_free("fem.pressure_sensitivity")) {
+      double best = std::numeric_limits<double>::infinity(), best_mu = m.pressure_sensitivity;
+      for (int i = 0; i <= 125; ++i) {
+        const double mu = 0.02 * i;
+        levels(mu, threshold_for(mu));
+        double misfit;
+        if (xs.size() == runs.size() && start_from_levels(xs, tfs, exp_damage, 1, 100, c, e, &misfit) &&
+            misfit < best)
+          best = misfit, best_mu = mu;
+      }
+      if (std::isfinite(best)) {
+        m.pressure_sensitivity = best_mu;
+        log(fmt("fit-fem: start from the confined runs' t_f: pressure_sensitivity %.3g", best_mu));
+      }
+    }
+    const double threshold = threshold_for(m.pressure_sensitivity);
+    if (threshold != m.creep_threshold) {
+      log(fmt("fit-fem: a failed hold's equivalent stress is below the law's threshold (%.4g MPa): the "
+              "threshold starts at %.4g MPa, half the lowest",
+              m.creep_threshold / 1e6, threshold / 1e6));
+      m.creep_threshold = threshold;
+    }
+    levels(m.pressure_sensitivity, m.creep_threshold);
     if (is_free("fem.damage_rate") && is_free("fem.damage_exponent") &&
         start_from_levels(xs, tfs, exp_damage, 1, 100, c, e)) {
       m.damage_exponent = e;

@@ -500,5 +500,84 @@ TEST(coupling_Pack, ExportsWhatTheGenesisMakes) {
   EXPECT_THROW(export_packing(c, e, dir / "out/p.txt", {}), UsageError);
 }
 
+TEST(coupling_RunFolder, MultistageRunGetsAPerStageSummary) {
+  // 60 -> 70 -> 80% step loading, 4 h at the first two levels, the last held until failure. Each hold
+  // creeps at its own rate (1, 3, 10 x 1e-9 1/s, dilating 2.5 x faster); cracks grow in the holds.
+  ScratchDir dir;
+  const Case c = parse_case(
+      "material: {reference_ucs: 40 MPa}\n"
+      "protocol:\n  - ramp: {axial_stress: 0.6 UCS}\n  - hold: {duration: 4 h}\n"
+      "  - ramp: {axial_stress: 0.7 UCS}\n  - hold: {duration: 4 h}\n"
+      "  - ramp: {axial_stress: 0.8 UCS}\n  - hold: {until: failure}\n",
+      dir / "step.yaml");
+  const double rates[] = {1e-9, 3e-9, 1e-8};
+  Engines e = fake_engines();
+  e.dem_run = [&rates](const dem::Config &, dem::Observer &o) {
+    double t = 0, ea = 0, el = 0;
+    std::int64_t cracks = 0, step = 0;
+    auto sample = [&](int stage, double stress) {
+      dem::HistorySample s;
+      s.step = step += 100;
+      s.stage = stage, s.creep_time = t, s.axial_stress = stress;
+      s.axial_strain = ea, s.lateral_strain = el, s.volumetric_strain = ea + 2 * el;
+      s.cracks_tensile = cracks;
+      o.on_sample(s);
+    };
+    for (int level = 0; level < 3; ++level) {
+      const double sigma = (0.6 + 0.1 * level) * 40e6;
+      for (int i = 1; i <= 10; ++i) {  // the ramp: elastic, no creep time
+        ea += sigma / 10 / 12e9, el -= 0.3 * sigma / 10 / 12e9;
+        sample(2 * level, sigma * i / 10);
+      }
+      const double duration = level < 2 ? 4 * 3600.0 : 3600.0;
+      for (int i = 0; i <= 40; ++i) {
+        if (i > 0) {
+          const double dt = duration / 40;
+          t += dt, ea += rates[level] * dt, el -= 2.5 * rates[level] * dt, cracks += level + 1;
+        }
+        sample(2 * level + 1, sigma);
+      }
+    }
+    dem::Result r;
+    r.status = dem::RunStatus::Failed;
+    r.time_to_failure = 3600;
+    r.bonds_installed = 1000;
+    return r;
+  };
+  const RunOutcome r = run_case(c, e, options(dir / "run"));
+  ASSERT_EQ(r.exit_status, 0);
+  const auto &st = r.summary.dem_stages;
+  ASSERT_EQ(st.size(), 6u);
+  for (int level = 0; level < 3; ++level) {
+    SCOPED_TRACE(level);
+    const auto &ramp = st[2 * level], &hold = st[2 * level + 1];
+    EXPECT_EQ(ramp.kind, "ramp");
+    EXPECT_FALSE(ramp.hold);
+    EXPECT_EQ(hold.kind, "hold");
+    EXPECT_NEAR(hold.axial_stress_end, (0.6 + 0.1 * level) * 40e6, 1);
+    EXPECT_NEAR(hold.end_time - hold.start_time, level < 2 ? 14400 : 3600, 1e-6);
+    EXPECT_NEAR(hold.rates.secondary_axial / rates[level], 1, 1e-9);
+    EXPECT_NEAR(hold.rates.min_axial / rates[level], 1, 1e-9);
+    EXPECT_NEAR(hold.rates.secondary_lateral / (2.5 * rates[level]), 1, 1e-9);
+    EXPECT_NEAR(hold.damage_end - hold.damage_start, 40.0 * (level + 1) / 1000,
+                1e-12);  // broken-bond fraction
+    EXPECT_EQ(hold.failed, level == 2);
+    EXPECT_TRUE(hold.turning.found);  // dilation 2.5 x the shortening: the volume grows at once
+  }
+  EXPECT_DOUBLE_EQ(st[5].time_to_failure, 3600);
+  EXPECT_EQ(st[5].damage_growth.size(), 21u);
+  EXPECT_TRUE(st[3].damage_growth.empty());
+  // summary.json: the same list, every hold with its own rates.
+  const std::string json = testing::read_text(dir / "run" / "summary.json");
+  const auto at = json.find("\"stages\"");
+  ASSERT_NE(at, std::string::npos);
+  std::size_t holds = 0;
+  for (auto p = json.find("\"secondary_axial_strain_rate_per_s\"", at); p != std::string::npos;
+       p = json.find("\"secondary_axial_strain_rate_per_s\"", p + 1))
+    ++holds;
+  EXPECT_EQ(holds, 3u);
+  EXPECT_NE(json.find("\"name\": \"hold_3\""), std::string::npos) << json.substr(at, 600);
+}
+
 }  // namespace
 }  // namespace rockcreep::coupling
