@@ -5,15 +5,8 @@
 
 namespace rockcreep::analysis {
 
-namespace {
-
-// The stage's samples at distinct times (the first of equal ones: a DEM collapse keeps creep time still
-// and its later samples are the collapsed specimen), relative to the stage's start.
-struct Hold {
-  std::vector<double> t, axial, lateral, dilation, volumetric, damage;
-};
-Hold hold_of(const History &h, int stage) {
-  Hold s;
+HoldSeries hold_series(const History &h, int stage) {
+  HoldSeries s;
   std::size_t first = h.size();
   for (std::size_t i = 0; i < h.size(); ++i) {
     if (h.stage[i] != stage) continue;
@@ -22,13 +15,14 @@ Hold hold_of(const History &h, int stage) {
     if (!s.t.empty() && !(t > s.t.back())) continue;
     s.t.push_back(t);
     s.axial.push_back(h.axial_strain[i] - h.axial_strain[first]);
-    s.lateral.push_back(h.lateral_strain[i]);
     s.dilation.push_back(-(h.lateral_strain[i] - h.lateral_strain[first]));
     s.volumetric.push_back(h.volumetric_strain[i]);
     s.damage.push_back(h.damage.empty() ? 0 : h.damage[i] - h.damage[first]);
   }
   return s;
 }
+
+namespace {
 
 double at(const std::vector<double> &t, const std::vector<double> &y, double x) {
   if (t.empty()) return 0;
@@ -45,7 +39,7 @@ HoldComparison compare_holds(const History &a, const History &b, int stage, doub
   b.check();
   HoldComparison c;
   c.stage = stage;
-  const Hold ha = hold_of(a, stage), hb = hold_of(b, stage);
+  const HoldSeries ha = hold_series(a, stage), hb = hold_series(b, stage);
   if (ha.t.size() < 2 || hb.t.size() < 2) return c;
   c.failed_a = t_f_a > 0, c.failed_b = t_f_b > 0;
   c.t_f_a = c.failed_a ? t_f_a : -1, c.t_f_b = c.failed_b ? t_f_b : -1;

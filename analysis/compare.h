@@ -1,5 +1,6 @@
 // One hold stage of two histories side by side (the DEM's and the FEM's of a paired run): the numbers
-// `rockcreep pair` writes to comparison.json. Ratios are b / a (FEM / DEM).
+// `rockcreep pair` writes to comparison.json. Ratios are b / a (FEM / DEM). A DEM history should come
+// without its collapse (analysis::before_collapse).
 //   - t_f and the creep rates of analysis/creep.h on each history;
 //   - RMS of ln(creep strain b / creep strain a) over t/T = 0.1, 0.2, ..., 0.9 (T: each history's own t_f,
 //     or the hold's duration when it did not fail), axial and lateral (creep strain: the change since
@@ -14,6 +15,14 @@
 #include "analysis/stages.h"
 
 namespace rockcreep::analysis {
+
+// A stage's samples at distinct times (the first of equal ones), from its start: time, creep strain
+// (axial strain since the start), dilation (minus the lateral strain since the start), volumetric strain
+// and damage since the start.
+struct HoldSeries {
+  std::vector<double> t, axial, dilation, volumetric, damage;
+};
+HoldSeries hold_series(const History &h, int stage);
 
 struct HoldComparison {
   int stage = -1;

@@ -48,6 +48,23 @@ double time_to_failure(const History &h, int stage) {
   return h.time[r.last - 1] - h.time[r.first];
 }
 
+History before_collapse(const History &h, int stage, double t_f) {
+  const Range r = stage_range(h, stage);
+  if (r.last == r.first || !(t_f > 0)) return h;
+  const double limit = h.time[r.first] + t_f * (1 - 1e-9);
+  std::size_t keep = r.first;
+  while (keep < r.last && h.time[keep] < limit) ++keep;
+  if (keep == r.first) return h;
+  History out = h;
+  const auto a = static_cast<std::ptrdiff_t>(keep), b = static_cast<std::ptrdiff_t>(r.last);
+  for (auto *v : {&out.time, &out.axial_stress, &out.confining_stress, &out.axial_strain, &out.lateral_strain,
+                  &out.volumetric_strain})
+    v->erase(v->begin() + a, v->begin() + b);
+  if (!out.damage.empty()) out.damage.erase(out.damage.begin() + a, out.damage.begin() + b);
+  out.stage.erase(out.stage.begin() + a, out.stage.begin() + b);
+  return out;
+}
+
 std::vector<StageSummary> summarize_stages(const History &h, const std::vector<StageInfo> &stages,
                                            int failed_stage, double t_f) {
   h.check();

@@ -64,4 +64,10 @@ std::vector<StageSummary> summarize_stages(const History &h, const std::vector<S
 // -1 if the stage has no sample.
 double time_to_failure(const History &h, int stage);
 
+// The history without the samples of `stage` at t_f or later (time from the stage's start, to 1e-9
+// relative): a DEM hold that fails ends with the collapse, sampled at t_f (creep time stands still while
+// equilibrium is lost), which is the broken specimen rather than creep. A stage left with no samples
+// keeps them all.
+History before_collapse(const History &h, int stage, double t_f);
+
 }  // namespace rockcreep::analysis

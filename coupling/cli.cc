@@ -136,7 +136,8 @@ const char *const kPairHelp =
 
 const char *const kFitFemHelp =
     "usage: rockcreep fit-fem RUN... --out MATERIAL.yaml [--predict RUN...] [--fit KEYS]\n"
-    "                         [--stress-law L] [--damage-law L] [--max-evaluations N] [--no-3d]\n"
+    "                         [--stress-law L] [--damage-law L] [--damage-tolerance T]\n"
+    "                         [--max-evaluations N] [--no-3d]\n"
     "                         [--force]\n"
     "\n"
     "Fits the FEM's viscoplastic-damage law (fem/LAW.md) to the hold stages of DEM run folders (several\n"
@@ -159,6 +160,7 @@ const char *const kFitFemHelp =
     "                       when a fitted run is confined)\n"
     "  --stress-law L       exponential or power: the creep law's form (default: the run's material's)\n"
     "  --damage-law L       power or exponential: the damage drive's form (default: the run's material's)\n"
+    "  --damage-tolerance T the damage-shape residuals' tolerance (default 1; 0 leaves them out)\n"
     "  --max-evaluations N  residual evaluations of the optimiser (default 400)\n"
     "  --no-3d              skip the 3D cylinder check\n"
     "  --force              overwrite FILE\n";
@@ -241,7 +243,7 @@ const std::map<std::string, Command> &commands() {
       {"pair", {kPairHelp, {"--out", "--threads", "--specimens"}, {"--force"}, 1}},
       {"fit-fem",
        {kFitFemHelp,
-        {"--out", "--fit", "--max-evaluations", "--stress-law", "--damage-law"},
+        {"--out", "--fit", "--max-evaluations", "--stress-law", "--damage-law", "--damage-tolerance"},
         {"--force", "--no-3d", "--predict"},
         1,
         "DEM run folders",
@@ -528,6 +530,19 @@ int cmd_fit_fem(const Parsed &p, std::ostream &err) {
   opts.confirm_3d = !p.flags.count("--no-3d");
   if (p.values.count("--stress-law")) opts.stress_law = p.values.at("--stress-law");
   if (p.values.count("--damage-law")) opts.damage_law = p.values.at("--damage-law");
+  if (p.values.count("--damage-tolerance")) {
+    const std::string &v = p.values.at("--damage-tolerance");
+    std::size_t used = 0;
+    try {
+      opts.damage_tolerance = std::stod(v, &used);
+    } catch (const std::exception &) {
+      used = 0;
+    }
+    if (used != v.size() || v.empty() || !(opts.damage_tolerance >= 0) ||
+        !std::isfinite(opts.damage_tolerance))
+      throw UsageError("--damage-tolerance: expected a number >= 0 (0: no damage residuals), got '" + v +
+                       "'");
+  }
   opts.log = [&err](const std::string &m) { err << "rockcreep: " << m << "\n" << std::flush; };
   fit_fem(opts);
   return 0;

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <limits>
 #include <map>
@@ -13,9 +14,9 @@
 
 #include <Eigen/Dense>
 
+#include "analysis/compare.h"
 #include "analysis/line_fit.h"
 #include "coupling/atomic_file.h"
-#include "coupling/hdf5_table.h"
 #include "coupling/run_folder.h"
 #include "coupling/version.h"
 #include "fem/material_point.h"
@@ -63,24 +64,13 @@ struct HoldCurve {
   analysis::CreepRates rates;
 };
 
-// Distinct increasing times (the last of equal ones), from the stage's samples.
+// The stage's samples (analysis::hold_series), its damage times damage_scale, and its creep rates.
 HoldCurve hold_curve(const analysis::History &h, int stage, bool failed, double t_f, double damage_scale) {
   HoldCurve c;
-  std::size_t first = h.size();
-  for (std::size_t i = 0; i < h.size(); ++i) {
-    if (h.stage[i] != stage) continue;
-    if (first == h.size()) first = i;
-    const double t = h.time[i] - h.time[first];
-    const double a = h.axial_strain[i] - h.axial_strain[first];
-    const double d = -(h.lateral_strain[i] - h.lateral_strain[first]);
-    const double dm = h.damage.empty() ? 0 : (h.damage[i] - h.damage[first]) * damage_scale;
-    if (!c.t.empty() && !(t > c.t.back())) {
-      // A DEM collapse: creep time stands still; keep the state before it (the last sample at t_f is
-      // the collapsed specimen).
-      continue;
-    }
-    c.t.push_back(t), c.axial.push_back(a), c.dilation.push_back(d), c.damage.push_back(dm);
-  }
+  analysis::HoldSeries s = analysis::hold_series(h, stage);
+  c.t = std::move(s.t), c.axial = std::move(s.axial), c.dilation = std::move(s.dilation);
+  c.damage = std::move(s.damage);
+  for (double &d : c.damage) d *= damage_scale;
   c.failed = failed;
   c.t_f = failed ? (t_f > 0 ? t_f : (c.t.empty() ? -1 : c.t.back())) : -1;
   c.duration = c.failed ? c.t_f : (c.t.empty() ? 0 : c.t.back());
@@ -119,26 +109,14 @@ DemCurve load_dem_run(const fs::path &dir) {
                      " is not a DEM run's summary (no bonds)");
   const int bonds = summary["bonds"].as<int>();
   const std::string status = summary["status"].as<std::string>();
-  Hdf5Table table;
+  analysis::History h;
   try {
-    table = read_hdf5_table(dir / "histories.h5", "dem");
+    h = read_run_history(dir, "dem", bonds);
+  } catch (const UsageError &e) {
+    throw UsageError(std::string("fit-fem: ") + e.what());
   } catch (const std::exception &e) {
     throw UsageError("fit-fem: " + (dir / "histories.h5").string() + ": " + e.what());
   }
-  for (const char *col : {"creep_time", "stage", "axial_stress", "confining_stress", "axial_strain",
-                          "lateral_strain", "volumetric_strain", "cracks_tensile", "cracks_shear"})
-    if (!table.data.count(col))
-      throw UsageError("fit-fem: " + (dir / "histories.h5").string() + ": /dem has no column " + col);
-  analysis::History h;
-  h.time = table.data.at("creep_time");
-  for (double s : table.data.at("stage")) h.stage.push_back(static_cast<int>(s));
-  h.axial_stress = table.data.at("axial_stress");
-  h.confining_stress = table.data.at("confining_stress");
-  h.axial_strain = table.data.at("axial_strain");
-  h.lateral_strain = table.data.at("lateral_strain");
-  h.volumetric_strain = table.data.at("volumetric_strain");
-  const auto &ct = table.data.at("cracks_tensile"), &cs = table.data.at("cracks_shear");
-  for (std::size_t i = 0; i < ct.size(); ++i) h.damage.push_back(bonds > 0 ? (ct[i] + cs[i]) / bonds : 0);
   double t_f = -1;
   const YAML::Node tf = summary["time_to_failure_s"];
   if (tf && !tf.IsNull()) t_f = tf.as<double>();
@@ -227,6 +205,17 @@ void put(fem::Material &m, const std::string &key, double v) {
   m = c.fem.material;
 }
 
+// An FEM run's history as the analysis layer reads it (damage: the mean damage).
+struct Collect : fem::Observer {
+  analysis::History h;
+  void on_sample(const fem::HistorySample &s) override {
+    h.time.push_back(s.time), h.stage.push_back(s.stage), h.axial_stress.push_back(s.axial_stress);
+    h.confining_stress.push_back(s.confining_stress), h.axial_strain.push_back(s.axial_strain);
+    h.lateral_strain.push_back(s.lateral_strain), h.volumetric_strain.push_back(s.volumetric_strain);
+    h.damage.push_back(s.mean_damage);
+  }
+};
+
 // The 0-D driver on one run's protocol up to its hold, with material m; the hold is cut at `limit`.
 struct Simulated {
   analysis::History history;
@@ -239,15 +228,7 @@ Simulated simulate(const DemCurve &d, const fem::Material &m, double limit) {
   fem::Stage &hold = cfg.protocol.back();
   hold.duration = std::min(hold.duration, limit);
   cfg.solver.max_time = std::numeric_limits<double>::max();
-  struct Collect : fem::Observer {
-    analysis::History h;
-    void on_sample(const fem::HistorySample &s) override {
-      h.time.push_back(s.time), h.stage.push_back(s.stage), h.axial_stress.push_back(s.axial_stress);
-      h.confining_stress.push_back(s.confining_stress), h.axial_strain.push_back(s.axial_strain);
-      h.lateral_strain.push_back(s.lateral_strain), h.volumetric_strain.push_back(s.volumetric_strain);
-      h.damage.push_back(s.mean_damage);
-    }
-  } obs;
+  Collect obs;
   // ARKODE steps by accuracy; the FEM's step cap (solver.max_timestep, a day) would only make a hold of
   // years slow. A hold gets at least 200 steps.
   fem::MaterialPointOptions mo;
@@ -271,11 +252,12 @@ HoldCurve fem_hold(const DemCurve &d, const Simulated &s, double critical_damage
 }
 
 HoldCurve dem_hold(const DemCurve &d) {
-  // bonds broken in the hold before the collapse, as a fraction of those installed
-  const HoldCurve raw = hold_curve(d.history, d.hold, d.failed, d.t_f, 1.0);
+  // bonds broken in the hold before the collapse (analysis::before_collapse), as a fraction of those
+  // installed, then of those broken by the last sample before it
+  const analysis::History h = d.failed ? analysis::before_collapse(d.history, d.hold, d.t_f) : d.history;
+  const HoldCurve raw = hold_curve(h, d.hold, d.failed, d.t_f, 1.0);
   const double last = raw.damage.empty() ? 0 : raw.damage.back();
-  HoldCurve c = hold_curve(d.history, d.hold, d.failed, d.t_f, last > 0 ? 1 / last : 1.0);
-  return c;
+  return hold_curve(h, d.hold, d.failed, d.t_f, last > 0 ? 1 / last : 1.0);
 }
 
 double safe_log_ratio(double a, double b, double floor) {
@@ -284,7 +266,7 @@ double safe_log_ratio(double a, double b, double floor) {
 
 // The residuals of one run (kResidualsPerCurve of them), and its comparison numbers.
 void curve_residuals(const DemCurve &d, const HoldCurve &dem, const Simulated &s, double critical_damage,
-                     double *r, CurveComparison *cmp) {
+                     double damage_tolerance, double *r, CurveComparison *cmp) {
   const HoldCurve f = fem_hold(d, s, critical_damage);
   const double lt = std::log(1.25), ll = std::log(1.5);
   if (f.t.size() < 2) {  // no hold: the FEM failed on the ramp
@@ -306,7 +288,9 @@ void curve_residuals(const DemCurve &d, const HoldCurve &dem, const Simulated &s
     const double la = safe_log_ratio(at(f.t, f.axial, tf), at(dem.t, dem.axial, td), floor);
     r[2 + k] = la / lt;
     r[2 + kPoints + k] = safe_log_ratio(at(f.t, f.dilation, tf), at(dem.t, dem.dilation, td), floor) / ll;
-    r[2 + 2 * kPoints + k] = dem.failed ? (at(f.t, f.damage, tf) - at(dem.t, dem.damage, td)) / 0.1 : 0;
+    r[2 + 2 * kPoints + k] = dem.failed && damage_tolerance > 0
+                                 ? (at(f.t, f.damage, tf) - at(dem.t, dem.damage, td)) / damage_tolerance
+                                 : 0;
     rms += la * la;
   }
   if (cmp) {
@@ -550,7 +534,8 @@ FitFemResult fit_fem(const std::vector<DemCurve> &runs, const std::vector<DemCur
     }
     const double threshold = threshold_for(m.pressure_sensitivity);
     if (threshold != m.creep_threshold) {
-      log(fmt("fit-fem: a failed hold's equivalent stress is below the law's threshold (%.4g MPa): the "
+      log(
+          fmt("fit-fem: a failed hold's equivalent stress is below the law's threshold (%.4g MPa): the "
               "threshold starts at %.4g MPa, half the lowest",
               m.creep_threshold / 1e6, threshold / 1e6));
       m.creep_threshold = threshold;
@@ -633,7 +618,7 @@ FitFemResult fit_fem(const std::vector<DemCurve> &runs, const std::vector<DemCur
       double *rk = r.data() + k * kResidualsPerCurve;
       try {
         const Simulated s = simulate(runs[k], mm, limit_of(runs[k]));
-        curve_residuals(runs[k], dem_curves[k], s, mm.critical_damage, rk, nullptr);
+        curve_residuals(runs[k], dem_curves[k], s, mm.critical_damage, opts.damage_tolerance, rk, nullptr);
       } catch (const std::exception &) {  // the integrator gave up on this law: as bad as it gets
         for (int i = 0; i < kResidualsPerCurve; ++i) rk[i] = 10;
       }
@@ -725,7 +710,7 @@ FitFemResult fit_fem(const std::vector<DemCurve> &runs, const std::vector<DemCur
     CurveComparison c = comparison_of(d, dem, fitted);
     std::vector<double> r(kResidualsPerCurve);
     const Simulated s = simulate(d, res.material, limit_of(d));
-    curve_residuals(d, dem, s, res.material.critical_damage, r.data(), &c);
+    curve_residuals(d, dem, s, res.material.critical_damage, opts.damage_tolerance, r.data(), &c);
     return c;
   };
   for (const auto &d : runs) res.curves.push_back(compare(d, true));
@@ -750,15 +735,7 @@ FitFemResult fit_fem(const std::vector<DemCurve> &runs, const std::vector<DemCur
     cfg.solver.max_time = std::max(cfg.solver.max_time, 1.01 * limit_of(d));
     cfg.solver.max_timestep = std::max(cfg.solver.max_timestep, limit_of(d) / 400);
     cfg.mesh.bonded_ends = false;
-    struct Collect : fem::Observer {
-      analysis::History h;
-      void on_sample(const fem::HistorySample &s) override {
-        h.time.push_back(s.time), h.stage.push_back(s.stage), h.axial_stress.push_back(s.axial_stress);
-        h.confining_stress.push_back(s.confining_stress), h.axial_strain.push_back(s.axial_strain);
-        h.lateral_strain.push_back(s.lateral_strain), h.volumetric_strain.push_back(s.volumetric_strain);
-        h.damage.push_back(s.mean_damage);
-      }
-    } obs;
+    Collect obs;
     log(fmt("fit-fem: 3D check: the cylinder (refinements %.0f, frictionless ends) on ",
             opts.refinements_3d) +
         d.name);
@@ -768,7 +745,7 @@ FitFemResult fit_fem(const std::vector<DemCurve> &runs, const std::vector<DemCur
     const HoldCurve dem = dem_hold(d);
     res.curve_3d = comparison_of(d, dem, true);
     std::vector<double> r(kResidualsPerCurve);
-    curve_residuals(d, dem, s3, res.material.critical_damage, r.data(), &res.curve_3d);
+    curve_residuals(d, dem, s3, res.material.critical_damage, opts.damage_tolerance, r.data(), &res.curve_3d);
     res.t_f_0d_for_3d = res.curves.front().fem_t_f;
     res.confirmed_3d = true;
     log("fit-fem: 3D check: t_f " + time_text(res.curve_3d.fem_t_f) + " (0-D " +
@@ -795,6 +772,7 @@ FitFemResult fit_fem(const std::vector<DemCurve> &runs, const std::vector<DemCur
     for (const auto &d : runs) rec["fitted_runs"].push_back(d.dir.string());
     for (const auto &d : held) rec["predicted_runs"].push_back(d.dir.string());
     rec["elastic_from_ramps"] = fmt("E %.4g GPa, nu %.4g", res.youngs_modulus / 1e9, res.poisson_ratio);
+    rec["damage_tolerance"] = opts.damage_tolerance > 0 ? fmt("%.3g", opts.damage_tolerance) : "off";
     rec["damage_map"] =
         "d_DEM = bonds broken since the hold's start / bonds broken in the hold before the collapse; "
         "compared with the FEM's damage grown since the hold's start / grown by its failure";

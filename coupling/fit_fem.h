@@ -12,9 +12,9 @@
 //        - at t/t_f = 0.1, 0.2, ..., 0.9 of each engine's own t_f:
 //            ln(creep strain FEM / DEM) / ln 1.25, axial strain since the hold's start;
 //            ln(dilation FEM / DEM) / ln 1.5, minus the lateral strain since the hold's start;
-//            (d_FEM - d_DEM) / 0.1 of the damage measures: d_DEM = bonds broken since the hold's start /
-//            bonds broken in the hold before the collapse, d_FEM = damage grown since the hold's start /
-//            damage grown by the FEM's failure (both run from 0 to 1 at failure: the DEM fails at a
+//            (d_FEM - d_DEM) / damage_tolerance of the damage measures: d_DEM = bonds broken since the hold's
+//            start / bonds broken in the hold before the collapse, d_FEM = damage grown since the hold's
+//            start / damage grown by the FEM's failure (both run from 0 to 1 at failure: the DEM fails at a
 //            broken fraction that falls with stress, which one critical damage cannot; only the shape
 //            of damage growth is compared);
 //        - ln(minimum axial rate FEM / DEM) / ln 1.5 (analysis::creep_rates on both).
@@ -77,6 +77,10 @@ struct FitFemOptions {
   // The law's forms (fem.stress_law, fem.damage_law); empty: the first run's material's.
   std::string stress_law, damage_law;
   int max_evaluations = 400;
+  // The tolerance of the damage-shape residuals (0: left out). The DEM's crack fraction and the law's
+  // damage are different measures: their shapes differ (cracks grow nearly steadily in a DEM hold,
+  // Kachanov damage accelerates), so a tight tolerance trades t_f and rates for that shape.
+  double damage_tolerance = 1.0;
   bool confirm_3d = true;
   int refinements_3d = 1;
   std::function<void(const std::string &)> log;

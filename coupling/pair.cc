@@ -3,7 +3,6 @@
 #include <cmath>
 
 #include "coupling/atomic_file.h"
-#include "coupling/hdf5_table.h"
 #include "coupling/json.h"
 #include "coupling/report.h"
 #include "coupling/version.h"
@@ -13,28 +12,6 @@ namespace rockcreep::coupling {
 namespace fs = std::filesystem;
 
 namespace {
-
-// A run folder's history table as the analysis layer reads it. DEM: creep time, broken-bond fraction;
-// FEM: time, mean damage.
-analysis::History read_history(const fs::path &dir, bool dem, int bonds) {
-  const Hdf5Table t = read_hdf5_table(dir / "histories.h5", dem ? "dem" : "fem");
-  analysis::History h;
-  h.time = t.data.at(dem ? "creep_time" : "time");
-  for (double s : t.data.at("stage")) h.stage.push_back(static_cast<int>(s));
-  h.axial_stress = t.data.at("axial_stress");
-  h.confining_stress = t.data.at("confining_stress");
-  h.axial_strain = t.data.at("axial_strain");
-  h.lateral_strain = t.data.at("lateral_strain");
-  h.volumetric_strain = t.data.at("volumetric_strain");
-  if (dem) {
-    const auto &ct = t.data.at("cracks_tensile"), &cs = t.data.at("cracks_shear");
-    for (std::size_t i = 0; i < ct.size(); ++i) h.damage.push_back(bonds > 0 ? (ct[i] + cs[i]) / bonds : 0);
-  } else {
-    h.damage = t.data.at("mean_damage");
-  }
-  h.check();
-  return h;
-}
 
 // The stage a run ended in, -1 without samples.
 int last_stage(const analysis::History &h) { return h.stage.empty() ? -1 : h.stage.back(); }
@@ -104,8 +81,8 @@ PairOutcome run_pair(const Case &c, const Engines &engines, const PairOptions &o
     return p;
   }
   const int bonds = p.dem.summary.dem ? p.dem.summary.dem->bonds_installed : 0;
-  const analysis::History hd = read_history(opts.out / "dem", true, bonds);
-  const analysis::History hf = read_history(opts.out / "fem", false, 0);
+  const analysis::History hd = read_run_history(opts.out / "dem", "dem", bonds);
+  const analysis::History hf = read_run_history(opts.out / "fem", "fem", 0);
   const bool dem_failed = p.dem.summary.status == "failed";
   const bool fem_failed = p.fem.summary.status == "failed";
   for (std::size_t k = 0; k < c.stages.size(); ++k) {
@@ -116,7 +93,9 @@ PairOutcome run_pair(const Case &c, const Engines &engines, const PairOptions &o
     const double tff = fem_failed && last_stage(hf) == s ? p.fem.summary.fem->time_to_failure : -1;
     PairedHold h;
     h.name = c.stages[k].dem.name;
-    h.comparison = analysis::compare_holds(hd, hf, s, tfd, tff);
+    // The DEM's collapse at t_f is not creep (analysis::before_collapse).
+    h.comparison =
+        analysis::compare_holds(tfd > 0 ? analysis::before_collapse(hd, s, tfd) : hd, hf, s, tfd, tff);
     if (h.comparison.stage >= 0 && (h.comparison.duration_a > 0 || h.comparison.duration_b > 0))
       p.holds.push_back(h);
   }

@@ -173,6 +173,37 @@ const char *fem_status_name(fem::RunStatus s) {
   return "unknown";
 }
 
+analysis::History read_run_history(const std::filesystem::path &dir, const std::string &engine, int bonds) {
+  const bool dem = engine == "dem";
+  const std::filesystem::path file = dir / "histories.h5";
+  const Hdf5Table t = read_hdf5_table(file, engine);
+  std::vector<std::string> need = {dem ? "creep_time" : "time", "stage",        "axial_stress",
+                                   "confining_stress",          "axial_strain", "lateral_strain",
+                                   "volumetric_strain"};
+  if (dem) {
+    need.push_back("cracks_tensile"), need.push_back("cracks_shear");
+  } else {
+    need.push_back("mean_damage");
+  }
+  for (const auto &col : need)
+    if (!t.data.count(col)) throw UsageError(file.string() + ": /" + engine + " has no column " + col);
+  analysis::History h;
+  h.time = t.data.at(dem ? "creep_time" : "time");
+  for (double s : t.data.at("stage")) h.stage.push_back(static_cast<int>(s));
+  h.axial_stress = t.data.at("axial_stress");
+  h.confining_stress = t.data.at("confining_stress");
+  h.axial_strain = t.data.at("axial_strain");
+  h.lateral_strain = t.data.at("lateral_strain");
+  h.volumetric_strain = t.data.at("volumetric_strain");
+  if (dem) {
+    const auto &ct = t.data.at("cracks_tensile"), &cs = t.data.at("cracks_shear");
+    for (std::size_t i = 0; i < ct.size(); ++i) h.damage.push_back(bonds > 0 ? (ct[i] + cs[i]) / bonds : 0);
+  } else {
+    h.damage = t.data.at("mean_damage");
+  }
+  return h;
+}
+
 namespace {
 
 // One entry of a `stages` list (analysis/stages.h); the same keys for every engine. Strains and stresses

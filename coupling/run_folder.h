@@ -119,6 +119,11 @@ struct RunSummary {
   bool specimen_reused = false;
 };
 std::string summary_json(const RunSummary &s);
+
+// A run folder's history table (histories.h5, group "dem" or "fem") as the analysis layer reads it. DEM:
+// time = creep time, damage = broken-bond fraction (cracks / `bonds`); FEM: time, damage = mean damage.
+// Throws UsageError naming the file and the column it lacks, Hdf5Error if it cannot be read.
+analysis::History read_run_history(const std::filesystem::path &dir, const std::string &engine, int bonds);
 const char *fem_status_name(fem::RunStatus s);  // "completed", "failed", ... as dem::to_string
 
 }  // namespace rockcreep::coupling

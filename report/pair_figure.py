@@ -36,15 +36,31 @@ def main(argv):
     fem, _ = table(need[1], "fem", "time")
     with open(need[2]) as f:
         cmp = json.load(f)
-    hours = 3600.0
+    t_dem, t_fem = dem["creep_time"], fem["time"]
+    tmax = max(t_dem.max() if len(t_dem) else 0, t_fem.max() if len(t_fem) else 0)
+    unit, scale = next((u, s) for u, s in (("yr", 3.15576e7), ("d", 86400.0), ("h", 3600.0), ("s", 1.0))
+                       if tmax >= 2 * s or s == 1.0)
+    # A DEM collapse: a failed run's samples at its final creep time (equilibrium lost; creep time stands
+    # still). They are drawn, but the scales are set by the creep before them.
+    n = len(t_dem)
+    collapse = [False] * n
+    if n > 1 and cmp.get("dem_status") == "failed":
+        collapse = [t == t_dem[-1] for t in t_dem]
+    any_collapse = any(collapse)
     fig, axes = plt.subplots(2, 2, figsize=(11, 8))
     panels = [("axial_strain", "axial strain (%)"), ("lateral_strain", "lateral strain (%)"),
               ("volumetric_strain", "volumetric strain (%)")]
     for ax, (key, label) in zip(axes.flat, panels):
-        ax.plot(dem["creep_time"] / hours, 100 * dem[key], "-", color="tab:blue", lw=1.4,
-                label="DEM (creep time)")
-        ax.plot(fem["time"] / hours, 100 * fem[key], "--", color="tab:red", lw=1.4, label="FEM")
-        ax.set_xlabel("time (h)")
+        ax.plot(t_dem / scale, 100 * dem[key], "-", color="tab:blue", lw=1.4, label="DEM (creep time)")
+        ax.plot(t_fem / scale, 100 * fem[key], "--", color="tab:red", lw=1.4, label="FEM")
+        kept = [100 * v for v, c in zip(dem[key], collapse) if not c] + [100 * v for v in fem[key]]
+        if kept and any_collapse:
+            lo, hi = min(kept), max(kept)
+            pad = 0.08 * (hi - lo) if hi > lo else 0.01
+            ax.set_ylim(lo - pad, hi + pad)
+            ax.text(0.98, 0.02, "DEM collapse at t_f: off scale", transform=ax.transAxes, ha="right",
+                    va="bottom", fontsize=7, color="tab:blue")
+        ax.set_xlabel("time (%s)" % unit)
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
         ax.legend(loc="best", fontsize=8)

@@ -9,5 +9,6 @@ add_subdirectory(validation)
 
 # The README's example commands (quick-start run included) must keep working.
 add_test(NAME readme_examples
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/readme_examples.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/readme_examples.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}
+                 $<IF:$<BOOL:${ROCKCREEP_WITH_FEM}>,ON,OFF>)
 set_tests_properties(readme_examples PROPERTIES LABELS integration TIMEOUT 900)

@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # Runs every command of the README's "Examples" block (lines starting with ./build/rockcreep), with the
 # build folder and the output folders replaced by this test's own, and fails if any of them fails.
-#   tests/readme_examples.sh <source dir> <build dir>
+# Commands that need the FEM (pair, fit-fem) are skipped when the build has none (third argument OFF).
+#   tests/readme_examples.sh <source dir> <build dir> [ON|OFF]
 set -euo pipefail
 src=$1
 build=$2
+with_fem=${3:-ON}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cd "$src"
@@ -12,6 +14,10 @@ mapfile -t cmds < <(awk '/^## Examples/{on=1; next} /^## /{on=0} on && /^\.\/bui
 if ((${#cmds[@]} == 0)); then echo "readme_examples: no example commands found in README.md"; exit 1; fi
 n=0
 for cmd in "${cmds[@]}"; do
+  if [[ $with_fem == OFF && $cmd =~ rockcreep\ (pair|fit-fem)\  ]]; then
+    echo "readme_examples: skipped (no FEM in this build): $cmd"
+    continue
+  fi
   run=${cmd//.\/build\//$build/}
   run=${run//runs\//$work/}
   echo "readme_examples: $cmd"
@@ -34,6 +40,10 @@ for d in "$work"/*/; do
         *) complete "$c" ;;
       esac
     done
+  elif [[ -f "$d/comparison.json" ]]; then
+    complete "$d/dem"
+    complete "$d/fem"
+    [[ -f "$d/comparison.png" ]] || { echo "readme_examples: no comparison.png in $d"; exit 1; }
   elif [[ -f "$d/index.html" ]]; then
     [[ -f "$d/tables.json" ]] || { echo "readme_examples: incomplete report folder $d"; exit 1; }
   else
