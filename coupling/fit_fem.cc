@@ -435,6 +435,7 @@ FitFemResult fit_fem(const std::vector<DemCurve> &runs, const std::vector<DemCur
 
   FitFemResult res;
   fem::Material m = runs.front().c.fem.material;
+  const fem::Material as_given = m;  // the run's material, before the start estimates
   if (!opts.stress_law.empty()) {
     if (opts.stress_law != "exponential" && opts.stress_law != "power")
       throw UsageError("fit-fem: --stress-law: '" + opts.stress_law + "' is not one of: exponential, power");
@@ -570,6 +571,7 @@ FitFemResult fit_fem(const std::vector<DemCurve> &runs, const std::vector<DemCur
     p.key = s.key;
     p.log_scale = s.log_scale;
     p.start = p.value = get(start, s.key);
+    p.material = get(as_given, s.key);
     p.fitted = std::find(free.begin(), free.end(), &s) != free.end();
     if (!p.fitted) {
       if (s.key == "fem.pressure_sensitivity" && !confined)
@@ -785,6 +787,7 @@ FitFemResult fit_fem(const std::vector<DemCurve> &runs, const std::vector<DemCur
     for (const auto &p : res.parameters) {
       YAML::Node row;
       row["key"] = p.key;
+      if (p.material != p.start) row["material"] = value_text(p.key, p.material);  // before the estimates
       row["start"] = value_text(p.key, p.start);
       row["value"] = value_text(p.key, get(res.material, p.key));
       if (p.fitted) {

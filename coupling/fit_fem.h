@@ -91,7 +91,8 @@ struct FittedParameter {
   bool fitted = false;          // false: held at the starting value
   std::string why_held;         // when not fitted
   bool log_scale = true;        // moved in ln (else linearly)
-  double start = 0, value = 0;  // SI
+  double material = 0;          // SI, in the first run's material
+  double start = 0, value = 0;  // SI: after the start estimates (a held key keeps its start), fitted
   double error = 0;             // standard error in the scaled unit (ln for log_scale keys)
   bool determined = true;
 };

@@ -154,8 +154,9 @@ TEST(FitFemCli, FitsSmallDemRunsWritesALoadableMaterialAndRejectsBadInput) {
   EXPECT_NE(fit.output.find("fit-fem: iteration"), std::string::npos);  // every iteration is logged
   EXPECT_NE(fit.output.find("3D check"), std::string::npos);
   const std::string text = read_text(out);
-  for (const char *key : {"fem_fit:", "predicted:", "check_3d:", "singular_values:",
-                          "damage_law: exponential", "standard_error:"})
+  for (const char *key :
+       {"fem_fit:", "predicted:", "check_3d:", "singular_values:", "damage_law: exponential",
+        "standard_error:", "material: 22 MPa"})  // the threshold before the start estimate lowered it
     EXPECT_NE(text.find(key), std::string::npos) << key;
   // The material file is a material: a case can use it.
   const fs::path use = dir / "use.yaml";

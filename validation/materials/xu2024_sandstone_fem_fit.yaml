@@ -44,7 +44,7 @@ fem:
   damage_enabled: true
   nonlocal_length: 0 m
 fem_fit:
-  tool: rockcreep 0.1.0 (git 3c6292439a5c+dirty.20f4645dad36, GNU 12.2.0 Release  -O3 -DNDEBUG) fit-fem
+  tool: rockcreep 0.1.0 (git 63bdecefbdc0+dirty.ec542b9ab53a, GNU 12.2.0 Release  -O3 -DNDEBUG) fit-fem
   date: 2026-12-16
   driver: 0-D material point (SUNDIALS ARKODE), PETSc TAO pounders
   fitted_runs:
@@ -68,11 +68,13 @@ fem_fit:
   residual_rms: 0.6128
   parameters:
     - key: fem.creep_rate
+      material: 1.355e-08 1/s
       start: 1.61962e-11 1/s
       value: 5.62412e-11 1/s
       standard_error: x/ 2.35
       determined: true
     - key: fem.stress_sensitivity
+      material: 15
       start: 40.8775
       value: 29.9106
       standard_error: x/ 1.139
@@ -82,15 +84,18 @@ fem_fit:
       value: 3
       held: not used by this stress law
     - key: fem.creep_threshold
+      material: 22 MPa
       start: 7.9632 MPa
       value: 7.9632 MPa
       held: not fitted (name it in --fit to fit it)
     - key: fem.pressure_sensitivity
+      material: 0.6
       start: 1.56
       value: 1.56669
       standard_error: 0.0220264
       determined: true
     - key: fem.dilatancy
+      material: 1.875
       start: 2.07786
       value: 2.55298
       standard_error: 0.296744
@@ -106,11 +111,13 @@ fem_fit:
       standard_error: x/ 1.286
       determined: true
     - key: fem.damage_rate
+      material: 0.0035 1/s
       start: 3.86187e-09 1/s
       value: 9.84087e-10 1/s
       standard_error: x/ 2.138
       determined: true
     - key: fem.damage_exponent
+      material: 4
       start: 39.355
       value: 37.1183
       standard_error: x/ 1.076
@@ -356,4 +363,4 @@ fem_fit:
     rms_log_creep_strain: 0.086
     refinements: 1
     fem_0d_time_to_failure: 1.133e+05 s
-  wall_time: 8.5 s
+  wall_time: 8.2 s
