@@ -1,5 +1,5 @@
-# Made by scripts/fit_fem_default.sh build /work/ffd (the run folders it names are that script's).
-# Written by `rockcreep fit-fem`: the material of /work/ffd/runs/creep_uniaxial_70 with the FEM law fitted to the DEM runs in `fem_fit`.
+# Made by scripts/fit_fem_default.sh build runs/fit_fem_default (the run folders below are that script's).
+# Written by `rockcreep fit-fem`: the material of runs/fit_fem_default/runs/creep_uniaxial_70 with the FEM law fitted to the DEM runs in `fem_fit`.
 name: xu2024_sandstone_fem_fit
 reference_ucs: 4.727e7 Pa
 density: 2650 kg/m^3
@@ -44,19 +44,19 @@ fem:
   damage_enabled: true
   nonlocal_length: 0 m
 fem_fit:
-  tool: rockcreep 0.1.0 (git 63bdecefbdc0+dirty.ec542b9ab53a, GNU 12.2.0 Release  -O3 -DNDEBUG) fit-fem
-  date: 2026-12-16
+  tool: rockcreep 0.1.0 (git 63bdecefbdc0+dirty.667af54db627, GNU 12.2.0 Release  -O3 -DNDEBUG) fit-fem
+  date: 2026-12-17
   driver: 0-D material point (SUNDIALS ARKODE), PETSc TAO pounders
   fitted_runs:
-    - /work/ffd/runs/creep_uniaxial_70
-    - /work/ffd/runs/creep_uniaxial_90
-    - /work/ffd/runs/triaxial_creep_5_60
+    - runs/fit_fem_default/runs/creep_uniaxial_70
+    - runs/fit_fem_default/runs/creep_uniaxial_90
+    - runs/fit_fem_default/runs/triaxial_creep_5_60
   predicted_runs:
-    - /work/ffd/runs/creep_uniaxial_75
-    - /work/ffd/runs/creep_uniaxial_80
-    - /work/ffd/runs/creep_uniaxial_85
-    - /work/ffd/runs/triaxial_creep_5_55
-    - /work/ffd/runs/triaxial_creep_10_65
+    - runs/fit_fem_default/runs/creep_uniaxial_75
+    - runs/fit_fem_default/runs/creep_uniaxial_80
+    - runs/fit_fem_default/runs/creep_uniaxial_85
+    - runs/fit_fem_default/runs/triaxial_creep_5_55
+    - runs/fit_fem_default/runs/triaxial_creep_10_65
   elastic_from_ramps: E 12.26 GPa, nu 0.2936
   damage_tolerance: 1
   damage_map: d_DEM = bonds broken since the hold's start / bonds broken in the hold before the collapse; compared with the FEM's damage grown since the hold's start / grown by its failure
@@ -363,4 +363,4 @@ fem_fit:
     rms_log_creep_strain: 0.086
     refinements: 1
     fem_0d_time_to_failure: 1.133e+05 s
-  wall_time: 8.2 s
+  wall_time: 11.2 s
