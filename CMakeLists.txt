@@ -44,6 +44,7 @@ endif()
 
 enable_testing()
 
+add_subdirectory(protocol)
 add_subdirectory(analysis)
 add_subdirectory(dem)
 if(ROCKCREEP_WITH_FEM)

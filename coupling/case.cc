@@ -8,6 +8,7 @@
 
 #include "coupling/packing.h"
 #include "dem/creep.h"
+#include "protocol/plan.h"
 
 namespace rockcreep::coupling {
 
@@ -75,10 +76,10 @@ template <class F>
 Binding<Case> fem_solver(F fem::Solver::*m) {
   return field(&Case::fem, &fem::Config::solver, m);
 }
-// A stage field that both engines have.
-template <class F, class G>
-Binding<StageSpec> stage(F dem::Stage::*d, G fem::Stage::*f) {
-  return field(&StageSpec::dem, d) + field(&StageSpec::fem, f);
+// A field of the protocol's stage (protocol/stage.h), which both engines run.
+template <class F>
+Binding<StageSpec> stage(F protocol::Stage::*m) {
+  return field(&StageSpec::stage, m);
 }
 
 // specimen.packing: the file is read (and checked) as soon as the case names it.
@@ -104,9 +105,9 @@ Binding<Case> packing_binding() {
 // hold.until: the only value is "failure".
 Binding<StageSpec> until_binding() {
   Binding<StageSpec> b;
-  b.set = [](StageSpec &s, const Value &) { s.dem.until_failure = s.fem.until_failure = true; };
+  b.set = [](StageSpec &s, const Value &) { s.stage.until_failure = true; };
   b.get = [](const StageSpec &s) -> std::optional<Value> {
-    if (!s.dem.until_failure) return std::nullopt;
+    if (!s.stage.until_failure) return std::nullopt;
     Value v;
     v.text = "failure";
     return v;
@@ -242,11 +243,11 @@ const Table<Case> &material_table() {
   return t;
 }
 
-Key<StageSpec> stage_name() { return text<StageSpec>("name", kEngine, "stage name (default: <kind>_<index>)", stage(&dem::Stage::name, &fem::Stage::name)); }
+Key<StageSpec> stage_name() { return text<StageSpec>("name", kEngine, "stage name (default: <kind>_<index>)", stage(&protocol::Stage::name)); }
 
 const Table<StageSpec> &confine_table() {
   static const Table<StageSpec> t("`- confine:` isotropic confinement; the pressure persists into later stages", {
-    quantity<StageSpec>("pressure", D::Stress, Range::at_least(0), kRequired, "confining pressure (lateral wall, and platens while confining)", stage(&dem::Stage::confining_pressure, &fem::Stage::confining_pressure)),
+    quantity<StageSpec>("pressure", D::Stress, Range::at_least(0), kRequired, "confining pressure (lateral wall, and platens while confining)", stage(&protocol::Stage::confining_pressure)),
     stage_name(),
   });
   return t;
@@ -254,9 +255,9 @@ const Table<StageSpec> &confine_table() {
 
 const Table<StageSpec> &ramp_strain_table() {
   static const Table<StageSpec> t("`- ramp:` strain-controlled (platens close at a constant rate)", {
-    quantity<StageSpec>("axial_strain_rate", D::StrainRate, Range::positive(), kRequired, "axial strain rate of the platens", stage(&dem::Stage::axial_strain_rate, &fem::Stage::axial_strain_rate)),
-    number<StageSpec>("post_peak_fraction", Range::open(0, 1), "0.7", "stop when the stress falls below this fraction of the peak", stage(&dem::Stage::post_peak_fraction, &fem::Stage::post_peak_fraction)),
-    number<StageSpec>("max_axial_strain", Range::left_open(0, 1), "0.02", "stop at this axial strain anyway", stage(&dem::Stage::max_axial_strain, &fem::Stage::max_axial_strain)),
+    quantity<StageSpec>("axial_strain_rate", D::StrainRate, Range::positive(), kRequired, "axial strain rate of the platens", stage(&protocol::Stage::axial_strain_rate)),
+    number<StageSpec>("post_peak_fraction", Range::open(0, 1), "0.7", "stop when the stress falls below this fraction of the peak", stage(&protocol::Stage::post_peak_fraction)),
+    number<StageSpec>("max_axial_strain", Range::left_open(0, 1), "0.02", "stop at this axial strain anyway", stage(&protocol::Stage::max_axial_strain)),
     stage_name(),
   });
   return t;
@@ -264,8 +265,8 @@ const Table<StageSpec> &ramp_strain_table() {
 
 const Table<StageSpec> &ramp_stress_table() {
   static const Table<StageSpec> t("`- ramp:` stress-controlled (servo platens ramp the axial stress)", {
-    quantity<StageSpec>("axial_stress", D::StressOrUcs, Range::at_least(0), kRequired, "target axial stress sigma_1", stage(&dem::Stage::target_axial_stress, &fem::Stage::target_axial_stress)),
-    quantity<StageSpec>("rate", D::StressRate, Range::positive(), "1 MPa/s", "loading rate", stage(&dem::Stage::stress_rate, &fem::Stage::stress_rate)),
+    quantity<StageSpec>("axial_stress", D::StressOrUcs, Range::at_least(0), kRequired, "target axial stress sigma_1", stage(&protocol::Stage::target_axial_stress)),
+    quantity<StageSpec>("rate", D::StressRate, Range::positive(), "1 MPa/s", "loading rate", stage(&protocol::Stage::stress_rate)),
     stage_name(),
   });
   return t;
@@ -273,8 +274,8 @@ const Table<StageSpec> &ramp_stress_table() {
 
 const Table<StageSpec> &hold_duration_table() {
   static const Table<StageSpec> t("`- hold:` for a duration (creep at constant axial stress)", {
-    quantity<StageSpec>("duration", D::Time, Range::positive(), kRequired, "creep time to hold", stage(&dem::Stage::duration, &fem::Stage::duration)),
-    quantity<StageSpec>("axial_stress", D::StressOrUcs, Range::at_least(0), kNone, "stress to hold (default: the stress the previous stage ended at)", stage(&dem::Stage::target_axial_stress, &fem::Stage::target_axial_stress)),
+    quantity<StageSpec>("duration", D::Time, Range::positive(), kRequired, "creep time to hold", stage(&protocol::Stage::duration)),
+    quantity<StageSpec>("axial_stress", D::StressOrUcs, Range::at_least(0), kNone, "stress to hold (default: the stress the previous stage ended at)", stage(&protocol::Stage::target_axial_stress)),
     stage_name(),
   });
   return t;
@@ -283,8 +284,8 @@ const Table<StageSpec> &hold_duration_table() {
 const Table<StageSpec> &hold_until_table() {
   static const Table<StageSpec> t("`- hold:` until failure (creep at constant axial stress)", {
     choice<StageSpec>("until", {"failure"}, kRequired, "hold until the specimen fails", until_binding()),
-    quantity<StageSpec>("max_duration", D::Time, Range::positive(), kNone, "creep time limit (default: none)", stage(&dem::Stage::duration, &fem::Stage::duration)),
-    quantity<StageSpec>("axial_stress", D::StressOrUcs, Range::at_least(0), kNone, "stress to hold (default: the stress the previous stage ended at)", stage(&dem::Stage::target_axial_stress, &fem::Stage::target_axial_stress)),
+    quantity<StageSpec>("max_duration", D::Time, Range::positive(), kNone, "creep time limit (default: none)", stage(&protocol::Stage::duration)),
+    quantity<StageSpec>("axial_stress", D::StressOrUcs, Range::at_least(0), kNone, "stress to hold (default: the stress the previous stage ended at)", stage(&protocol::Stage::target_axial_stress)),
     stage_name(),
   });
   return t;
@@ -292,8 +293,8 @@ const Table<StageSpec> &hold_until_table() {
 
 const Table<StageSpec> &unload_table() {
   static const Table<StageSpec> t("`- unload:` servo platens ramp the axial stress down", {
-    quantity<StageSpec>("axial_stress", D::StressOrUcs, Range::at_least(0), kRequired, "target axial stress sigma_1", stage(&dem::Stage::target_axial_stress, &fem::Stage::target_axial_stress)),
-    quantity<StageSpec>("rate", D::StressRate, Range::positive(), "1 MPa/s", "unloading rate", stage(&dem::Stage::stress_rate, &fem::Stage::stress_rate)),
+    quantity<StageSpec>("axial_stress", D::StressOrUcs, Range::at_least(0), kRequired, "target axial stress sigma_1", stage(&protocol::Stage::target_axial_stress)),
+    quantity<StageSpec>("rate", D::StressRate, Range::positive(), "1 MPa/s", "unloading rate", stage(&protocol::Stage::stress_rate)),
     stage_name(),
   });
   return t;
@@ -318,38 +319,21 @@ const Table<StageSpec> &stage_table(StageType t) {
   return confine_table();
 }
 
-dem::StageKind dem_kind(StageType t) {
+protocol::StageKind stage_kind(StageType t) {
   switch (t) {
     case StageType::Confine:
-      return dem::StageKind::Confine;
+      return protocol::StageKind::Confine;
     case StageType::RampStrain:
-      return dem::StageKind::LoadStrain;
+      return protocol::StageKind::LoadStrain;
     case StageType::RampStress:
-      return dem::StageKind::LoadStress;
+      return protocol::StageKind::LoadStress;
     case StageType::HoldDuration:
     case StageType::HoldUntilFailure:
-      return dem::StageKind::Hold;
+      return protocol::StageKind::Hold;
     case StageType::Unload:
-      return dem::StageKind::Unload;
+      return protocol::StageKind::Unload;
   }
-  return dem::StageKind::Hold;
-}
-
-fem::StageKind fem_kind(StageType t) {
-  switch (t) {
-    case StageType::Confine:
-      return fem::StageKind::Confine;
-    case StageType::RampStrain:
-      return fem::StageKind::LoadStrain;
-    case StageType::RampStress:
-      return fem::StageKind::LoadStress;
-    case StageType::HoldDuration:
-    case StageType::HoldUntilFailure:
-      return fem::StageKind::Hold;
-    case StageType::Unload:
-      return fem::StageKind::Unload;
-  }
-  return fem::StageKind::Hold;
+  return protocol::StageKind::Hold;
 }
 
 // ---- Reading -------------------------------------------------------------------------------------
@@ -456,9 +440,9 @@ void read_protocol(const YAML::Node &node, const ReadContext &case_ctx, int key_
                     "expected a non-empty list of stages, e.g. '- ramp: {axial_strain_rate: 0.05 1/s}'");
   }
   const std::vector<std::string> kinds = {"confine", "ramp", "hold", "unload"};
-  double pressure = 0;
-  double axial_stress = 0;   // the axial stress the previous stage ended at ...
-  bool stress_known = true;  // ... unknown after a strain-controlled ramp
+  std::vector<protocol::Stage> stages;
+  std::vector<YAML::Node> bodies;  // each stage's mapping, for the lines of protocol errors
+  std::vector<int> lines;          // each stage's line
   for (std::size_t i = 0; i < node.size(); ++i) {
     const YAML::Node item = node[i];
     const std::string where = "protocol[" + std::to_string(i) + "]";
@@ -502,59 +486,35 @@ void read_protocol(const YAML::Node &node, const ReadContext &case_ctx, int key_
     } else {
       s.type = StageType::Unload;
     }
-    s.dem.kind = dem_kind(s.type);
-    s.fem.kind = fem_kind(s.type);
+    s.stage.kind = stage_kind(s.type);
 
     ReadContext ctx = case_ctx;
     ctx.prefix = prefix;
     stage_table(s.type).read(body, ctx, s);
-
-    // What the stage leaves behind: the confining pressure persists; the axial stress is known after
-    // everything but a strain-controlled ramp.
-    const int line = body.IsMap() ? line_of(body) : line_of(key);
-    switch (s.type) {
-      case StageType::Confine:
-        pressure = s.dem.confining_pressure;
-        s.dem.target_axial_stress = s.fem.target_axial_stress = pressure;
-        axial_stress = pressure;
-        break;
-      case StageType::RampStrain:
-        stress_known = false;
-        break;
-      case StageType::RampStress:
-        axial_stress = s.dem.target_axial_stress;
-        stress_known = true;
-        break;
-      case StageType::HoldDuration:
-      case StageType::HoldUntilFailure:
-        if (!has("axial_stress")) {
-          if (!stress_known) {
-            throw CaseError(file, line, prefix + ".axial_stress",
-                            "is required here: the stage before is a strain-controlled ramp, so there is no "
-                            "stress to hold");
-          }
-          s.dem.target_axial_stress = s.fem.target_axial_stress = axial_stress;
-        }
-        axial_stress = s.dem.target_axial_stress;
-        stress_known = true;
-        break;
-      case StageType::Unload:
-        if (stress_known && s.dem.target_axial_stress > axial_stress) {
-          throw CaseError(file, line_of(body["axial_stress"]), prefix + ".axial_stress",
-                          format_quantity(s.dem.target_axial_stress, D::Stress) +
-                              " is above the current axial stress " +
-                              format_quantity(axial_stress, D::Stress) + "; use ramp to load");
-        }
-        axial_stress = s.dem.target_axial_stress;
-        stress_known = true;
-        break;
-    }
-    s.dem.confining_pressure = s.fem.confining_pressure = pressure;
-    if (s.dem.name.empty()) s.dem.name = s.fem.name = kind + "_" + std::to_string(i);
+    if (s.stage.name.empty()) s.stage.name = kind + "_" + std::to_string(i);
     c.stages.push_back(s);
-    c.dem.protocol.push_back(s.dem);
-    c.fem.protocol.push_back(s.fem);
+    stages.push_back(s.stage);
+    bodies.push_back(body);
+    lines.push_back(body.IsMap() ? line_of(body) : line_of(key));
   }
+  // What each stage inherits from those before it (protocol/plan.h): the confining pressure persists, a
+  // hold keeps the stress the stage before ended at.
+  try {
+    protocol::resolve_protocol(stages);
+  } catch (const protocol::ProtocolError &e) {
+    const std::size_t k = e.stage();
+    const YAML::Node &body = bodies.at(k);
+    const bool given = body.IsMap() && body[e.key()].IsDefined();
+    const std::string where =
+        "protocol[" + std::to_string(k) + "]." + yaml_name(c.stages.at(k).type) + "." + e.key();
+    std::string what = e.what();
+    if (given && e.key() == "axial_stress")
+      what = format_quantity(stages[k].target_axial_stress, D::Stress) + " " + what;
+    throw CaseError(file, given ? line_of(body[e.key()]) : lines.at(k), where, what);
+  }
+  for (std::size_t k = 0; k < stages.size(); ++k) c.stages[k].stage = stages[k];
+  c.dem.protocol = stages;
+  c.fem.protocol = stages;
 }
 
 }  // namespace

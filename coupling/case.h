@@ -27,6 +27,7 @@
 #include "coupling/schema.h"
 #include "dem/config.h"
 #include "fem/config.h"
+#include "protocol/stage.h"
 
 namespace rockcreep::coupling {
 
@@ -38,11 +39,10 @@ bool runs_fem(Engine e);
 enum class StageType { Confine, RampStrain, RampStress, HoldDuration, HoldUntilFailure, Unload };
 const char *yaml_name(StageType t);  // "confine", "ramp", "hold", "unload"
 
-// One protocol stage as both engines see it.
+// One protocol stage: its form in the case file and the stage both engines run (protocol/stage.h).
 struct StageSpec {
   StageType type = StageType::RampStrain;
-  dem::Stage dem;
-  fem::Stage fem;
+  protocol::Stage stage;
 };
 
 // A resolved case: every default filled in, every value in SI.

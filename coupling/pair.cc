@@ -92,7 +92,7 @@ PairOutcome run_pair(const Case &c, const Engines &engines, const PairOptions &o
     const double tfd = dem_failed && last_stage(hd) == s ? p.dem.summary.dem_time_to_failure : -1;
     const double tff = fem_failed && last_stage(hf) == s ? p.fem.summary.fem->time_to_failure : -1;
     PairedHold h;
-    h.name = c.stages[k].dem.name;
+    h.name = c.stages[k].stage.name;
     // The DEM's collapse at t_f is not creep (analysis::before_collapse).
     h.comparison =
         analysis::compare_holds(tfd > 0 ? analysis::before_collapse(hd, s, tfd) : hd, hf, s, tfd, tff);

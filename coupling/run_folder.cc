@@ -157,21 +157,7 @@ const std::vector<HistoryColumn<dem::Crack>> &crack_columns() {
 
 // ---- summary.json ----------------------------------------------------------------------------------
 
-const char *fem_status_name(fem::RunStatus s) {
-  switch (s) {
-    case fem::RunStatus::Completed:
-      return "completed";
-    case fem::RunStatus::Failed:
-      return "failed";
-    case fem::RunStatus::Stable:
-      return "stable";
-    case fem::RunStatus::TimeLimit:
-      return "time_limit";
-    case fem::RunStatus::Stopped:
-      return "stopped";
-  }
-  return "unknown";
-}
+const char *fem_status_name(fem::RunStatus s) { return protocol::to_string(s); }
 
 analysis::History read_run_history(const std::filesystem::path &dir, const std::string &engine, int bonds) {
   const bool dem = engine == "dem";

@@ -124,6 +124,6 @@ std::string summary_json(const RunSummary &s);
 // time = creep time, damage = broken-bond fraction (cracks / `bonds`); FEM: time, damage = mean damage.
 // Throws UsageError naming the file and the column it lacks, Hdf5Error if it cannot be read.
 analysis::History read_run_history(const std::filesystem::path &dir, const std::string &engine, int bonds);
-const char *fem_status_name(fem::RunStatus s);  // "completed", "failed", ... as dem::to_string
+const char *fem_status_name(fem::RunStatus s);  // protocol::to_string: "completed", "failed", ...
 
 }  // namespace rockcreep::coupling

@@ -124,7 +124,7 @@ std::vector<analysis::StageInfo> stage_infos(const Case &c) {
   for (std::size_t k = 0; k < c.stages.size(); ++k) {
     const StageSpec &st = c.stages[k];
     const bool hold = st.type == StageType::HoldDuration || st.type == StageType::HoldUntilFailure;
-    std::string name = st.dem.name.empty() ? st.fem.name : st.dem.name;
+    std::string name = st.stage.name;
     if (name.empty()) name = std::string(yaml_name(st.type)) + " " + std::to_string(k + 1);
     out.push_back({name, yaml_name(st.type), hold});
   }

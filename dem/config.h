@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "dem/vec3.h"
+#include "protocol/stage.h"
 
 namespace rockcreep::dem {
 
@@ -103,27 +104,11 @@ struct Solver {
   double max_wall_time = 0;          // s; > 0: stop (resumably) after this much wall time; 0: no limit
 };
 
-// One stage of the loading programme.
-enum class StageKind {
-  Confine,     // lateral wall and platens servo to confining_pressure (isotropic), equilibrate
-  LoadStrain,  // platens close at axial_strain_rate until the post-peak drop or max_axial_strain
-  LoadStress,  // servo platens ramp the axial stress to target_axial_stress (quasi-static)
-  Hold,        // hold the axial stress of the previous stage: PSC creep for duration (or until failure)
-  Unload       // servo platens ramp the axial stress down to target_axial_stress
-};
-
-struct Stage {
-  StageKind kind = StageKind::LoadStrain;
-  std::string name;
-  double confining_pressure = 0;    // Pa (Confine; kept by the lateral servo in later stages)
-  double axial_strain_rate = 0.05;  // 1/s of mechanical time (LoadStrain), both platens together
-  double target_axial_stress = 0;   // Pa (LoadStress, Hold, Unload)
-  double stress_rate = 0;           // Pa/s (LoadStress, Unload; informational for the DEM)
-  double duration = std::numeric_limits<double>::infinity();  // s of creep time (Hold)
-  bool until_failure = false;                                 // Hold: stop at failure
-  double post_peak_fraction = 0.7;  // LoadStrain stops when stress < fraction x peak, after the peak
-  double max_axial_strain = 0.02;   // LoadStrain stops here anyway
-};
+// One stage of the loading programme (protocol/stage.h, the same for both engines). In the DEM a
+// strain-controlled ramp runs in mechanical time, stress ramps and unloads at Solver::ramp_strain_rate, and
+// holds in creep time; confinement must be the first stage (the lateral wall is removed otherwise).
+using protocol::Stage;
+using protocol::StageKind;
 
 struct Output {
   int snapshot_count = 5;  // snapshots spread over the run (0: none)

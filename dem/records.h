@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "dem/vec3.h"
+#include "protocol/stage.h"
 
 namespace rockcreep::dem {
 
@@ -53,7 +54,7 @@ struct Snapshot {
   std::vector<Crack> cracks;  // all cracks so far
 };
 
-enum class RunStatus { Completed, Failed, Stable, TimeLimit, Stopped };
+using protocol::RunStatus;  // protocol/stage.h
 
 // Cracks formed in a hold stage that failed, counted from the stage's start, at creep time t = f t_f.
 struct CrackGrowthPoint {
@@ -107,7 +108,7 @@ struct Result {
   double wall_time = 0;        // s
 };
 
-const char *to_string(RunStatus s);
+using protocol::to_string;  // RunStatus, StageKind
 const char *to_string(CrackMode m);
 
 // Callbacks through which a run reports. Default implementations ignore everything.

@@ -13,6 +13,8 @@
 #include "dem/creep_rates.h"
 #include "dem/engine.h"
 #include "dem/genesis.h"
+#include "protocol/monitor.h"
+#include "protocol/runner.h"
 
 namespace rockcreep::dem {
 
@@ -31,22 +33,6 @@ void require(bool ok, const std::string &field, const std::string &allowed, doub
   std::ostringstream s;
   s << field << " = " << value << ": must be " << allowed;
   throw ConfigError(s.str());
-}
-
-const char *stage_name(StageKind k) {
-  switch (k) {
-    case StageKind::Confine:
-      return "confine";
-    case StageKind::LoadStrain:
-      return "ramp (strain)";
-    case StageKind::LoadStress:
-      return "ramp (stress)";
-    case StageKind::Hold:
-      return "hold";
-    case StageKind::Unload:
-      return "unload";
-  }
-  return "?";
 }
 
 // Least-squares slope of y against x (analysis/line_fit.h); 0 with fewer than two points.
@@ -73,49 +59,11 @@ class Simulation {
     } else {
       start_specimen();
     }
-    for (std::size_t s = first_stage; s < cfg_.protocol.size(); ++s) {
-      stage_ = static_cast<int>(s);
-      engine_.stage = stage_;
-      const Stage &st = cfg_.protocol[s];
-      const bool continued = hold_.started;  // a hold resumed from a checkpoint inside it
-      if (!continued) checkpoint(false);     // every stage can restart from its start
-      if (stopped_) {                        // the stop came as the stage before ended: the run resumes here
-        interrupted_ = true;
-        break;
-      }
-      log(std::string("stage ") + std::to_string(s) + ": " + stage_name(st.kind) +
-          (st.name.empty() ? "" : " '" + st.name + "'") +
-          (continued
-               ? format(" (continued at creep time %.6g s)", engine_.creep_time - hold_.start_creep_time)
-               : ""));
-      switch (st.kind) {
-        case StageKind::Confine:
-          confine(st);
-          break;
-        case StageKind::LoadStrain:
-          load_strain(st);
-          break;
-        case StageKind::LoadStress:
-        case StageKind::Unload:
-          load_stress(st);
-          break;
-        case StageKind::Hold:
-          hold(st);
-          break;
-      }
-      // A hold cut short by a stop says so; any other stage may have been cut short if a stop came in it.
-      const bool cut_short = st.kind == StageKind::Hold ? result_.status == RunStatus::Stopped : stopped_;
-      sample();
-      snapshot();
-      if (cut_short) {
-        interrupted_ = true;
-        break;
-      }
-      if (result_.status == RunStatus::Failed) {
-        log("macroscopic failure: the protocol ends here");
-        break;
-      }
-    }
+    auto run_stage = [this](std::size_t s, const Stage &st, const protocol::StagePlan &plan) {
+      return run_stage_(s, st, plan);
+    };
+    auto specimen = protocol::specimen_of([this] { return specimen_state(); }, run_stage);
+    protocol::run_protocol(cfg_.protocol, specimen, first_stage);
     report();
     result_.steps = engine_.steps();
     result_.mechanical_time = engine_.time();
@@ -134,6 +82,62 @@ class Simulation {
   }
 
  private:
+  // What the stage runner (protocol/runner.h) sees: the stresses the walls' servos are set to (the
+  // measured axial stress when the platens move at a set velocity) and the axial strain.
+  protocol::SpecimenState specimen_state() const {
+    const Walls &w = engine_.walls();
+    protocol::SpecimenState st;
+    st.sigma1 = w.top_servo.enabled ? w.top_servo.target_stress : axial_stress();
+    st.sigma3 = sigma3_;
+    st.axial_strain = axial_strain();
+    return st;
+  }
+
+  // Stage s as `plan` says: a checkpoint at its start (unless a hold resumes inside), the stage, a sample and
+  // a snapshot at its end.
+  protocol::StageEnd run_stage_(std::size_t s, const Stage &st, const protocol::StagePlan &plan) {
+    stage_ = static_cast<int>(s);
+    engine_.stage = stage_;
+    const bool continued = hold_.started;  // a hold resumed from a checkpoint inside it
+    if (!continued) checkpoint(false);     // every stage can restart from its start
+    if (stopped_) {                        // the stop came as the stage before ended: the run resumes here
+      interrupted_ = true;
+      return protocol::StageEnd::Stopped;
+    }
+    log(std::string("stage ") + std::to_string(s) + ": " + protocol::to_string(st.kind) +
+        (st.name.empty() ? "" : " '" + st.name + "'") +
+        (continued ? format(" (continued at creep time %.6g s)", engine_.creep_time - hold_.start_creep_time)
+                   : ""));
+    switch (st.kind) {
+      case StageKind::Confine:
+        confine(plan);
+        break;
+      case StageKind::LoadStrain:
+        load_strain(plan);
+        break;
+      case StageKind::LoadStress:
+      case StageKind::Unload:
+        load_stress(plan);
+        break;
+      case StageKind::Hold:
+        hold(plan);
+        break;
+    }
+    // A hold cut short by a stop says so; any other stage may have been cut short if a stop came in it.
+    const bool cut_short = st.kind == StageKind::Hold ? result_.status == RunStatus::Stopped : stopped_;
+    sample();
+    snapshot();
+    if (cut_short) {
+      interrupted_ = true;
+      return protocol::StageEnd::Stopped;
+    }
+    if (result_.status == RunStatus::Failed) {
+      log("macroscopic failure: the protocol ends here");
+      return protocol::StageEnd::Failed;
+    }
+    return protocol::StageEnd::NextStage;
+  }
+
   void log(const std::string &m) {
     if (capture_log_) specimen_log_.push_back(m);
     obs_.on_message(m);
@@ -383,9 +387,9 @@ class Simulation {
   }
 
   // --- stages ---
-  void confine(const Stage &st) {
+  void confine(const protocol::StagePlan &plan) {
     Walls &w = engine_.walls();
-    sigma3_ = st.confining_pressure;
+    sigma3_ = plan.sigma3_end;
     if (sigma3_ <= 0.0) {
       w.lateral.active = false;
       w.lateral_servo.enabled = false;
@@ -410,20 +414,22 @@ class Simulation {
                confining_stress() / 1e6, sigma3_ / 1e6));
   }
 
-  void load_strain(const Stage &st) {
+  void load_strain(const protocol::StagePlan &plan) {
     Walls &w = engine_.walls();
     w.bottom_servo.enabled = w.top_servo.enabled = false;
     const double h = w.top.z - w.bottom.z;
-    const double v = 0.5 * st.axial_strain_rate * h;  // each platen
+    const double v = 0.5 * plan.axial_strain_rate * h;  // each platen
     w.bottom.velocity = v;
     w.top.velocity = -v;
     w.lateral_servo = {w.lateral.active, sigma3_};
     std::vector<double> eps_a, eps_l, sig;
     double peak = -1e300, eps_peak = 0;
-    const double eps_start = axial_strain();
+    // The stage ends by the protocol's rules (the post-peak drop, the strain limit), on the samples.
+    protocol::StageMonitor monitor(plan, engine_.time(), axial_strain());
     const int interval = std::max(1, cfg_.solver.sample_interval);
     std::int64_t n = 0;
     auto wall_clock = std::chrono::steady_clock::now();
+    double last_time = engine_.time();
     while (!stopped_) {
       engine_.step();
       ++n;
@@ -441,9 +447,15 @@ class Simulation {
                    static_cast<double>(hs.cracks_tensile), static_cast<double>(hs.cracks_shear),
                    static_cast<double>(hs.step)));
       }
-      const bool post_peak = hs.axial_strain > eps_peak && hs.axial_stress < st.post_peak_fraction * peak &&
-                             peak > sigma3_ + 1e3;
-      if (post_peak || hs.axial_strain - eps_start >= st.max_axial_strain) break;
+      protocol::StepOutcome o;
+      o.time = engine_.time(), o.dt = o.time - last_time;
+      o.axial_stress = hs.axial_stress, o.axial_strain = hs.axial_strain,
+      o.lateral_strain = hs.lateral_strain;
+      last_time = o.time;
+      // Mechanical time is not the stage's clock: the strain limit ends it, not the duration.
+      if (monitor.after_step(o) != protocol::StageEnd::Continue &&
+          (monitor.past_peak() || hs.axial_strain >= plan.axial_strain_limit))
+        break;
     }
     w.bottom.velocity = w.top.velocity = 0;
     if (peak > result_.peak_axial_stress) {
@@ -465,18 +477,24 @@ class Simulation {
     }
   }
 
-  void load_stress(const Stage &st) {
-    // Quasi-static stress ramp: the platen servo target moves linearly to the target over the mechanical
-    // time that a platen strain rate of Solver::ramp_strain_rate would need on a specimen of modulus E*, then
-    // holds. (The stage's stress rate is lab time; mechanical time in the DEM only has to be quasi-static:
-    // 0.5/s moves the UCS by < 0.1% against 0.25/s.)
+  void load_stress(const protocol::StagePlan &plan) {
+    if (!ramp_axial_stress(plan.sigma1_end)) result_.time_to_failure = 0.0;
+  }
+
+  // Quasi-static stress ramp: the platen servo target moves linearly to `to` over the mechanical time that a
+  // platen strain rate of Solver::ramp_strain_rate would need on a specimen of modulus E*, then holds; the
+  // specimen then equilibrates. (A stage's stress rate is lab time; mechanical time in the DEM only has to
+  // be quasi-static: 0.5/s moves the UCS by < 0.1% against 0.25/s.) False, with the run failed, when the
+  // specimen cannot carry `to`.
+  bool ramp_axial_stress(double to) {
     Walls &w = engine_.walls();
-    const double from = axial_stress(), to = st.target_axial_stress;
+    const double from = axial_stress();
     const double ramp_time =
         std::fabs(to - from) / (cfg_.material.contact_modulus * cfg_.solver.ramp_strain_rate);
     const auto ramp_steps =
         std::max<std::int64_t>(1000, static_cast<std::int64_t>(ramp_time / engine_.timestep()));
     w.lateral_servo = {w.lateral.active, sigma3_};
+    w.bottom.velocity = w.top.velocity = 0;
     const int interval = std::max(1, cfg_.solver.sample_interval);
     for (std::int64_t s = 1; s <= ramp_steps && !stopped_; ++s) {
       const double target = from + (to - from) * static_cast<double>(s) / ramp_steps;
@@ -491,19 +509,29 @@ class Simulation {
     if (!eq) {
       // The specimen cannot carry the target: it failed while the load was being applied.
       result_.status = RunStatus::Failed;
-      result_.time_to_failure = 0.0;
       log(format("failure: no equilibrium at %.4g MPa within %.0f steps (the target exceeds the strength)",
                  to / 1e6, static_cast<double>(cfg_.solver.creep_max_equilibrium_steps)));
     }
+    return eq;
   }
 
   // --- hold: PSC creep at constant boundary stresses (dem/creep.h) ---
-  void hold(const Stage &st) {
+  void hold(const protocol::StagePlan &plan) {
     Walls &w = engine_.walls();
-    if (!w.top_servo.enabled || !w.bottom_servo.enabled) {
-      const double s = axial_stress();
-      w.bottom_servo = {true, s};
-      w.top_servo = {true, s};
+    // The hold's stress: the current one, or a target the servo platens ramp to first (quasi-static; a
+    // step would be an impact in an explicit DEM). A hold resumed inside keeps its servos.
+    if (!hold_.started) {
+      const double current = w.top_servo.enabled ? w.top_servo.target_stress : axial_stress();
+      if (std::fabs(plan.sigma1_start - current) > 1e-9 * std::max(std::fabs(current), 1e6)) {
+        log(format("hold: ramping the axial stress from %.4g MPa to %.4g MPa first", current / 1e6,
+                   plan.sigma1_start / 1e6));
+        if (!ramp_axial_stress(plan.sigma1_start)) {
+          result_.time_to_failure = 0.0;
+          return;
+        }
+      }
+      w.bottom_servo = {true, plan.sigma1_start};
+      w.top_servo = {true, plan.sigma1_start};
       w.bottom.velocity = w.top.velocity = 0;
     }
     w.lateral_servo = {w.lateral.active, sigma3_};
@@ -512,8 +540,8 @@ class Simulation {
     control.equilibrium_ratio = control.scheme.equilibrium_ratio > 0 ? control.scheme.equilibrium_ratio
                                                                      : cfg_.solver.equilibrium_ratio;
     control.max_equilibrium_steps = cfg_.solver.creep_max_equilibrium_steps;
-    control.duration = st.duration;
-    control.until_failure = st.until_failure;
+    control.duration = plan.duration;
+    control.until_failure = plan.until_failure;
     control.fixed_step = cfg_.solver.creep_fixed_step;
     log(format("hold at axial stress %.4g MPa (confining %.4g MPa), creep scheme '",
                w.top_servo.target_stress / 1e6, sigma3_ / 1e6) +
@@ -799,22 +827,14 @@ void validate(const Config &c) {
   for (std::size_t k = 0; k < c.protocol.size(); ++k) {
     const Stage &st = c.protocol[k];
     const std::string at = "protocol[" + std::to_string(k) + "]";
-    require(st.confining_pressure >= 0, at + ".pressure", ">= 0 Pa", st.confining_pressure);
-    if (st.kind == StageKind::LoadStrain) {
-      require(st.axial_strain_rate > 0 && st.axial_strain_rate <= 10, at + ".axial_strain_rate",
-              "in (0, 10] 1/s of mechanical time", st.axial_strain_rate);
-      require(st.post_peak_fraction > 0 && st.post_peak_fraction < 1, at + ".post_peak_fraction", "in (0, 1)",
-              st.post_peak_fraction);
-      require(st.max_axial_strain > 0 && st.max_axial_strain < 0.5, at + ".max_axial_strain", "in (0, 0.5)",
-              st.max_axial_strain);
+    try {
+      protocol::check_stage(st, k);
+    } catch (const protocol::ProtocolError &e) {
+      throw ConfigError(e.what());
     }
-    if (st.kind == StageKind::LoadStress || st.kind == StageKind::Unload || st.kind == StageKind::Hold)
-      require(st.target_axial_stress >= 0, at + ".axial_stress", ">= 0 Pa", st.target_axial_stress);
-    if (st.kind == StageKind::Hold) {
-      require(st.duration > 0, at + ".duration", "> 0 s", st.duration);
-      require(std::isfinite(st.duration) || st.until_failure, at + ".duration",
-              "finite unless 'until: failure'", st.duration);
-    }
+    if (st.kind == StageKind::LoadStrain)
+      require(st.axial_strain_rate <= 10, at + ".axial_strain_rate", "in (0, 10] 1/s of mechanical time",
+              st.axial_strain_rate);
     if (st.kind == StageKind::Confine && k > 0 && st.confining_pressure > 0 &&
         c.protocol.front().kind != StageKind::Confine)
       throw ConfigError(

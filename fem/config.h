@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "protocol/stage.h"
+
 namespace rockcreep::fem {
 
 enum class CreepStressLaw { Exponential, Power };
@@ -54,20 +56,9 @@ struct Mesh {
       2;  // coarse cells along the axis before refinement (GridGenerator::subdivided_cylinder)
 };
 
-enum class StageKind { Confine, LoadStrain, LoadStress, Hold, Unload };
-
-struct Stage {
-  StageKind kind = StageKind::LoadStress;
-  std::string name;
-  double confining_pressure = 0;                              // Pa, on the hull from this stage on
-  double axial_strain_rate = 1e-5;                            // 1/s (LoadStrain)
-  double target_axial_stress = 0;                             // Pa (LoadStress, Hold, Unload)
-  double stress_rate = 1e6;                                   // Pa/s (LoadStress, Unload)
-  double duration = std::numeric_limits<double>::infinity();  // s (Hold)
-  bool until_failure = false;                                 // Hold
-  double post_peak_fraction = 0.7;  // LoadStrain stops when stress < fraction x peak after the peak
-  double max_axial_strain = 0.02;   // LoadStrain stops here anyway
-};
+// One stage of the loading programme (protocol/stage.h, the same for both engines).
+using protocol::Stage;
+using protocol::StageKind;
 
 struct Solver {
   double initial_timestep = 1.0;          // s

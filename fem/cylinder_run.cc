@@ -13,7 +13,6 @@
 
 #include "fem/cylinder.h"
 #include "fem/cylinder_problem.h"
-#include "fem/protocol.h"
 #include "fem/stage_monitor.h"
 
 namespace rockcreep::fem {
@@ -58,20 +57,19 @@ Result CylinderProblem::run() {
   emit_sample(step, t, 0, loads, m);
 
   double dt = sv.initial_timestep;
-  bool stop = false;
   auto last_progress = std::chrono::steady_clock::now();
-  for (std::size_t si = 0; si < config_.protocol.size() && !stop; ++si) {
-    const Stage &stage = config_.protocol[si];
-    const StagePlan plan = plan_stage(stage, loads.sigma1, loads.sigma3, m.axial_strain);
+  // One stage of the protocol: adaptive steps within the stage's duration (protocol/monitor.h ends it).
+  auto run_stage = [&](std::size_t si, const Stage &stage, const StagePlan &plan) {
     const double t0 = t, platen0 = m.platen_displacement;
     if (stage.kind == StageKind::Hold || plan.ramp) dt = sv.initial_timestep;
     predictor_increments_ = 0;
-    StageMonitor monitor(stage, plan, sv, t0, m.axial_strain, m.lateral_strain);
+    StageMonitor monitor(plan, sv, t0, m.axial_strain, m.lateral_strain);
     observer_.on_message("fem: stage " + std::to_string(si) + " (" + stage.name + ")");
 
     StageEnd end = StageEnd::Continue;
-    while (end == StageEnd::Continue && t - t0 < plan.duration * (1 - 1e-12)) {
-      double h = std::min({dt, sv.max_timestep, t0 + plan.duration - t});
+    while (end == StageEnd::Continue) {
+      double h = monitor.step_within(t, std::min(dt, sv.max_timestep));
+      if (h <= 0) break;  // the stage has run its course
       if (plan.ramp) h = std::min(h, plan.duration / sv.min_steps_per_ramp);
       bool at_time_limit = false;
       if (t + h >= sv.max_time) h = sv.max_time - t, at_time_limit = true;
@@ -141,10 +139,18 @@ Result CylinderProblem::run() {
         observer_.on_message("fem: critical damage or runaway creep at t = " + std::to_string(t) + " s");
       dt = h * std::min(2.0, 0.9 / std::max(ratio, 0.45));
     }
-    stop = ends_run(end);
     monitor.finish(result);
     if (!stem.empty()) output_results(stem, output_index_++, t);
-  }
+    return end == StageEnd::Continue ? StageEnd::NextStage : end;
+  };
+  // Ramps and holds start from the loads the boundaries apply (a strain-controlled stage leaves the
+  // measured axial stress there).
+  auto specimen = protocol::specimen_of(
+      [&] {
+        return SpecimenState{loads.sigma1, loads.sigma3, m.axial_strain};
+      },
+      run_stage);
+  protocol::run_protocol(config_.protocol, specimen);
   result.steps = step;
   result.newton_iterations = work_.newton_iterations;
   result.linear_iterations = work_.linear_iterations;

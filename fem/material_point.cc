@@ -13,7 +13,6 @@
 #include <vector>
 
 #include "fem/law.h"
-#include "fem/protocol.h"
 #include "fem/run.h"
 #include "fem/stage_monitor.h"
 
@@ -148,18 +147,17 @@ Result run_material_point(const Config &config, Observer &observer, const Materi
   double t = 0;
   std::int64_t step = 0;
   observer.on_sample(sample_of(law, N_VGetArrayPointer(y), t, 0, step));
-  bool stop = false;
-  for (std::size_t si = 0; si < config.protocol.size() && !stop; ++si) {
-    const Stage &stage = config.protocol[si];
+  // One stage: ARKODE from the stage's start to its end (protocol/monitor.h ends it earlier).
+  auto run_stage = [&](std::size_t si, const Stage &stage, const StagePlan &plan) {
     double *yp = N_VGetArrayPointer(y);
     const double strain_now = sample_of(law, yp, t, 0, 0).axial_strain;
-    Context ctx{&law, plan_stage(stage, yp[i_s1], yp[i_s3], strain_now), sv.failure_strain_rate,
-                stage.kind == StageKind::Hold};
+    Context ctx{&law, plan, sv.failure_strain_rate, stage.kind == StageKind::Hold};
     yp[i_s1] = ctx.plan.sigma1_start;  // a hold or a change of confinement applies its load at once
     yp[i_s3] = ctx.plan.sigma3_start;
     const double t0 = t;
     const double t_end = std::min(t0 + ctx.plan.duration, sv.max_time);
-    if (!(t_end > t)) continue;
+    StageMonitor monitor(ctx.plan, sv, t0, strain_now, sample_of(law, yp, t, 0, 0).lateral_strain);
+    if (!(t_end > t) || monitor.step_within(t, t_end - t) <= 0) return StageEnd::NextStage;
     double max_step = options.max_step > 0 ? options.max_step : sv.max_timestep;
     if (ctx.plan.ramp) max_step = std::min(max_step, ctx.plan.duration / sv.min_steps_per_ramp);
 
@@ -180,7 +178,6 @@ Result run_material_point(const Config &config, Observer &observer, const Materi
               mem, [](int, const char *, const char *, char *, void *) {}, nullptr),
           "ARKStepSetErrHandlerFn");
 
-    StageMonitor monitor(stage, ctx.plan, sv, t0, strain_now, sample_of(law, yp, t, 0, 0).lateral_strain);
     StageEnd end = StageEnd::Continue;
     while (end == StageEnd::Continue) {
       sunrealtype tr = t;
@@ -208,10 +205,17 @@ Result run_material_point(const Config &config, Observer &observer, const Materi
       end = monitor.after_step(o, result);
       if (end == StageEnd::Continue && t >= t_end) end = StageEnd::NextStage;
     }
-    stop = ends_run(end);
     monitor.finish(result);
     ARKStepFree(&mem);
-  }
+    return end;
+  };
+  auto specimen = protocol::specimen_of(
+      [&] {
+        const double *yp = N_VGetArrayPointer(y);
+        return SpecimenState{yp[i_s1], yp[i_s3], sample_of(law, yp, t, 0, 0).axial_strain};
+      },
+      run_stage);
+  protocol::run_protocol(config.protocol, specimen);
   SUNLinSolFree(LS);
   SUNMatDestroy(A);
   N_VDestroy(y);

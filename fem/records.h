@@ -4,6 +4,8 @@
 #include <cstdint>
 #include <string>
 
+#include "protocol/stage.h"
+
 namespace rockcreep::fem {
 
 struct HistorySample {
@@ -19,7 +21,7 @@ struct HistorySample {
   double mean_damage = 0;        // -
 };
 
-enum class RunStatus { Completed, Failed, Stable, TimeLimit, Stopped };
+using protocol::RunStatus;  // protocol/stage.h
 
 struct Result {
   RunStatus status = RunStatus::Completed;

@@ -1,6 +1,6 @@
-// How a stage of the protocol ends, decided after every accepted step. Shared by the 3D cylinder
-// (fem/cylinder_run.cc) and the 0-D driver (fem/material_point.cc), so that both end stages, detect
-// failure, stability, a stop request and the time limit by the same rules and report the same creep rates.
+// The FEM's side of the stage rules (protocol/monitor.h): the same monitor for the 3D cylinder
+// (fem/cylinder_run.cc) and the 0-D driver (fem/material_point.cc), writing what it decides into the
+// FEM's Result and, at the end of a hold, its creep rates.
 #pragma once
 
 #include <algorithm>
@@ -9,80 +9,53 @@
 
 #include "fem/config.h"
 #include "fem/history_stats.h"
-#include "fem/protocol.h"
 #include "fem/records.h"
+#include "protocol/monitor.h"
+#include "protocol/runner.h"
 
 namespace rockcreep::fem {
 
-// What the engine measured over one accepted step.
-struct StepOutcome {
-  double time = 0;              // s, end of the step
-  double dt = 0;                // s, length of the step
-  double axial_stress = 0;      // Pa, compression positive
-  double axial_strain = 0;      // -, shortening positive
-  double lateral_strain = 0;    // -, dilation negative
-  bool failed = false;          // some point reached critical damage or runaway creep
-  double inelastic_rate = 0;    // 1/s, largest equivalent inelastic (viscoplastic) strain rate
-  bool damage_growing = false;  // some point's damage grew over the step
-  bool stop_requested = false;  // the observer asked to stop (reduced over all ranks by the caller)
-  bool at_time_limit = false;   // the step ended on solver.max_time
-};
-
-enum class StageEnd { Continue, NextStage, Failed, Stable, Stopped, TimeLimit };
-
-// True for the outcomes that end the whole run, not only the stage.
-inline bool ends_run(StageEnd e) {
-  return e == StageEnd::Failed || e == StageEnd::Stopped || e == StageEnd::TimeLimit;
-}
+using protocol::ends_run;
+using protocol::plan_stage;
+using protocol::SpecimenState;
+using protocol::StageEnd;
+using protocol::StagePlan;
+using protocol::StepOutcome;
 
 class StageMonitor {
  public:
   // t0: time at the start of the stage; axial, lateral: strains then.
-  StageMonitor(const Stage &stage, const StagePlan &plan, const Solver &solver, double t0, double axial,
-               double lateral)
-      : stage_(stage), plan_(plan), solver_(solver), t0_(t0), t_{t0}, axial_{axial}, lateral_{lateral} {}
+  StageMonitor(const StagePlan &plan, const Solver &solver, double t0, double axial, double lateral)
+      : plan_(plan),
+        monitor_(plan, t0, axial, solver.stable_strain_rate),
+        t_{t0},
+        axial_{axial},
+        lateral_{lateral} {}
 
-  // Records the step and says what follows it; sets result.status (and t_f, the peak) accordingly.
-  // Order: failure, the post-peak end of a strain-controlled stage, stability of a hold until failure,
-  // a stop request, the time limit.
+  // Records the step and says what follows it (protocol::StageMonitor::after_step); sets result.status,
+  // t_f and the peak accordingly.
   StageEnd after_step(const StepOutcome &s, Result &result) {
     t_.push_back(s.time), axial_.push_back(s.axial_strain), lateral_.push_back(s.lateral_strain);
-    if (s.failed) return fail(s.time, result);
-    if (plan_.strain_control) {
-      peak_ = std::max(peak_, s.axial_stress);
-      result.peak_axial_stress = std::max(result.peak_axial_stress, s.axial_stress);
-      if (peak_ > 0 && s.axial_stress < stage_.post_peak_fraction * peak_) return StageEnd::NextStage;
-    }
-    // A hold until failure whose creep has died out (below the threshold) is stable: it would never fail.
-    if (stage_.kind == StageKind::Hold && stage_.until_failure && s.dt > 0 && !s.damage_growing) {
-      const std::size_t n = axial_.size();
-      const double rate = std::abs(axial_[n - 1] - axial_[n - 2]) / s.dt;
-      if (rate < solver_.stable_strain_rate && s.inelastic_rate < solver_.stable_strain_rate) {
-        result.status = RunStatus::Stable;
-        return StageEnd::Stable;
-      }
-    }
-    if (s.stop_requested) {
-      result.status = RunStatus::Stopped;
-      return StageEnd::Stopped;
-    }
-    if (s.at_time_limit) {
-      result.status = RunStatus::TimeLimit;
-      return StageEnd::TimeLimit;
-    }
-    return StageEnd::Continue;
+    const StageEnd e = monitor_.after_step(s);
+    if (plan_.strain_control)
+      result.peak_axial_stress = std::max(result.peak_axial_stress, monitor_.peak_axial_stress());
+    record(result);
+    return e;
   }
 
   // The engine found no equilibrium (3D) or the integrator gave up (0-D) at time t: the specimen failed.
-  StageEnd fail(double t, Result &result) const {
-    result.status = RunStatus::Failed;
-    if (stage_.kind == StageKind::Hold) result.time_to_failure = t - t0_;
-    return StageEnd::Failed;
+  StageEnd fail(double t, Result &result) {
+    const StageEnd e = monitor_.fail(t);
+    record(result);
+    return e;
   }
+
+  // The step the engine may take from t within the stage (0: the stage is over).
+  double step_within(double t, double h) const { return monitor_.step_within(t, h); }
 
   // At the end of a hold stage: its creep rates (history_stats.h) into result.
   void finish(Result &result) const {
-    if (stage_.kind != StageKind::Hold) return;
+    if (plan_.kind != StageKind::Hold) return;
     const CreepRates r = creep_rates(t_, axial_, lateral_);
     result.min_axial_strain_rate = r.min_axial;
     result.secondary_axial_strain_rate = r.secondary_axial;
@@ -91,11 +64,13 @@ class StageMonitor {
   }
 
  private:
-  const Stage &stage_;
+  void record(Result &result) const {
+    if (monitor_.status() != RunStatus::Completed) result.status = monitor_.status();
+    if (std::isfinite(monitor_.time_to_failure())) result.time_to_failure = monitor_.time_to_failure();
+  }
+
   const StagePlan plan_;
-  const Solver &solver_;
-  const double t0_;
-  double peak_ = 0;
+  protocol::StageMonitor monitor_;
   std::vector<double> t_, axial_, lateral_;
 };
 

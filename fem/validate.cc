@@ -4,6 +4,7 @@
 #include <string>
 
 #include "fem/run.h"
+#include "protocol/plan.h"
 
 namespace rockcreep::fem {
 
@@ -84,35 +85,11 @@ void check_solver(const Solver &s) {
   require(s.field_output_every >= 0, "solver.field_output_every", s.field_output_every, ">= 0");
 }
 
-void check_stage(const Stage &st, std::size_t i) {
-  const std::string k = "protocol[" + std::to_string(i) + "].";
-  require(st.confining_pressure >= 0 && std::isfinite(st.confining_pressure), k + "confining_pressure",
-          st.confining_pressure, ">= 0 Pa");
-  switch (st.kind) {
-    case StageKind::Confine:
-      require(st.stress_rate > 0 && std::isfinite(st.stress_rate), k + "stress_rate", st.stress_rate,
-              "> 0 Pa/s");
-      break;
-    case StageKind::LoadStress:
-    case StageKind::Unload:
-      require(st.target_axial_stress >= 0 && std::isfinite(st.target_axial_stress), k + "target_axial_stress",
-              st.target_axial_stress, ">= 0 Pa");
-      require(st.stress_rate > 0 && std::isfinite(st.stress_rate), k + "stress_rate", st.stress_rate,
-              "> 0 Pa/s");
-      break;
-    case StageKind::Hold:
-      require(st.target_axial_stress >= 0 && std::isfinite(st.target_axial_stress), k + "target_axial_stress",
-              st.target_axial_stress, ">= 0 Pa (0: hold the current stress)");
-      require(st.duration > 0, k + "duration", st.duration, "> 0 s (infinity: until failure or stability)");
-      break;
-    case StageKind::LoadStrain:
-      require(st.axial_strain_rate > 0 && std::isfinite(st.axial_strain_rate), k + "axial_strain_rate",
-              st.axial_strain_rate, "> 0 1/s");
-      require(st.post_peak_fraction > 0 && st.post_peak_fraction < 1, k + "post_peak_fraction",
-              st.post_peak_fraction, "(0, 1)");
-      require(st.max_axial_strain > 0 && st.max_axial_strain < 0.5, k + "max_axial_strain",
-              st.max_axial_strain, "(0, 0.5)");
-      break;
+void check_fem_stage(const Stage &st, std::size_t i) {
+  try {
+    protocol::check_stage(st, i);
+  } catch (const protocol::ProtocolError &e) {
+    throw ConfigError(std::string("fem config: ") + e.what());
   }
 }
 
@@ -124,7 +101,7 @@ void validate(const Config &config) {
   check_solver(config.solver);
   if (config.protocol.empty())
     throw ConfigError("fem config: protocol is empty (allowed: at least one stage)");
-  for (std::size_t i = 0; i < config.protocol.size(); ++i) check_stage(config.protocol[i], i);
+  for (std::size_t i = 0; i < config.protocol.size(); ++i) check_fem_stage(config.protocol[i], i);
 }
 
 }  // namespace rockcreep::fem

@@ -1,4 +1,5 @@
 # One GoogleTest executable per component (STYLE.md 11). Labels: unit (default run), long (validation).
+add_subdirectory(protocol)
 add_subdirectory(analysis)
 add_subdirectory(dem)
 if(ROCKCREEP_WITH_FEM)

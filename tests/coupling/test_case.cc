@@ -751,26 +751,26 @@ TEST(coupling_CaseKeys, EveryEngineFieldHasAKey) {
       {"fem::Material::reference_ucs", "material.reference_ucs"},
       {"fem::Mesh::diameter", "specimen.diameter"},
       {"fem::Mesh::height", "specimen.height"},
-      {"dem::Stage::confining_pressure", "confine.pressure"},
-      {"dem::Stage::axial_strain_rate", "ramp.axial_strain_rate"},
-      {"dem::Stage::target_axial_stress", "ramp.axial_stress"},
-      {"dem::Stage::stress_rate", "ramp.rate"},
-      {"dem::Stage::duration", "hold.duration"},
-      {"dem::Stage::until_failure", "hold.until"},
-      {"dem::Stage::post_peak_fraction", "ramp.post_peak_fraction"},
-      {"dem::Stage::max_axial_strain", "ramp.max_axial_strain"},
-      {"dem::Stage::name", "ramp.name"},
+      {"protocol::Stage::confining_pressure", "confine.pressure"},
+      {"protocol::Stage::axial_strain_rate", "ramp.axial_strain_rate"},
+      {"protocol::Stage::target_axial_stress", "ramp.axial_stress"},
+      {"protocol::Stage::stress_rate", "ramp.rate"},
+      {"protocol::Stage::duration", "hold.duration"},
+      {"protocol::Stage::until_failure", "hold.until"},
+      {"protocol::Stage::post_peak_fraction", "ramp.post_peak_fraction"},
+      {"protocol::Stage::max_axial_strain", "ramp.max_axial_strain"},
+      {"protocol::Stage::name", "ramp.name"},
   };
-  const std::set<std::string> set_by_coupling = {"dem::Stage::kind", "fem::Stage::kind"};
+  const std::set<std::string> set_by_coupling = {"protocol::Stage::kind"};
   struct Source {
     std::string ns, header, name, section;
   };
   const std::vector<Source> sources = {
       {"dem", "dem/config.h", "Material", "material.dem"}, {"dem", "dem/config.h", "Specimen", "specimen"},
       {"dem", "dem/config.h", "Genesis", "dem.genesis"},   {"dem", "dem/config.h", "Solver", "dem.solver"},
-      {"dem", "dem/config.h", "Output", "output"},         {"dem", "dem/config.h", "Stage", ""},
+      {"dem", "dem/config.h", "Output", "output"},         {"protocol", "protocol/stage.h", "Stage", ""},
       {"fem", "fem/config.h", "Material", "material.fem"}, {"fem", "fem/config.h", "Mesh", "fem.mesh"},
-      {"fem", "fem/config.h", "Solver", "fem.solver"},     {"fem", "fem/config.h", "Stage", ""},
+      {"fem", "fem/config.h", "Solver", "fem.solver"},
   };
   int checked = 0;
   for (const Source &src : sources) {
@@ -780,8 +780,6 @@ TEST(coupling_CaseKeys, EveryEngineFieldHasAKey) {
       std::string key;
       if (renamed.count(id)) {
         key = renamed.at(id);
-      } else if (src.name == "Stage" && renamed.count("dem::Stage::" + f)) {
-        key = renamed.at("dem::Stage::" + f);  // the FEM stage mirrors the DEM stage
       } else {
         key = src.section + "." + f;
       }

@@ -259,7 +259,7 @@ TEST(coupling_Checkpoint, CodecsNameEveryField) {
       {"dem/engine.h", "Servo"},           {"dem/engine.h", "Walls"},
       {"dem/config.h", "Material"},        {"dem/config.h", "Specimen"},
       {"dem/config.h", "Genesis"},         {"dem/config.h", "Solver"},
-      {"dem/config.h", "Stage"},           {"dem/config.h", "Output"},
+      {"protocol/stage.h", "Stage"},       {"dem/config.h", "Output"},
       {"dem/contact_law.h", "BondParams"}, {"dem/records.h", "CrackGrowthPoint"},
   };
   // Left out of the fingerprint on purpose: they change no result (dem/checkpoint.h).

@@ -342,6 +342,34 @@ TEST(Genesis, ImportedPackingIsUsedAsGiven) {
   EXPECT_GT(r.bonds, r.balls_placed);
 }
 
+TEST(Protocol, AHoldWithItsOwnStressRampsToItFirst) {
+  // The protocol layer's meaning of a hold (protocol/plan.h), as the FEM runs it: a hold given a stress
+  // holds that stress, not the one the stage before left. The DEM gets there by a quasi-static servo ramp.
+  Config c = small_config();
+  Stage ramp;
+  ramp.kind = StageKind::LoadStress;
+  ramp.target_axial_stress = 6e6;
+  Stage hold;
+  hold.kind = StageKind::Hold;
+  hold.target_axial_stress = 10e6;
+  hold.duration = 100;
+  Stage keep = hold;
+  keep.target_axial_stress = 0;  // keeps the stress the hold before it held
+  c.protocol = {ramp, hold, keep};
+  Recorder r;
+  const Result res = run(c, r);
+  EXPECT_EQ(res.status, RunStatus::Completed);
+  double end_ramp = 0, end_hold = 0, end_keep = 0;
+  for (const auto &h : r.samples) {
+    if (h.stage == 0) end_ramp = h.axial_stress;
+    if (h.stage == 1) end_hold = h.axial_stress;
+    if (h.stage == 2) end_keep = h.axial_stress;
+  }
+  EXPECT_NEAR(end_ramp, 6e6, 0.02 * 6e6);
+  EXPECT_NEAR(end_hold, 10e6, 0.02 * 10e6);
+  EXPECT_NEAR(end_keep, 10e6, 0.02 * 10e6);
+}
+
 TEST(Creep, HoldAtHighStressCreepsAndCracksInCreepTime) {
   // Ramp a small specimen to ~80% of its strength (about 20 MPa, see the compression test) and hold:
   // strain grows with creep time and bonds break by corrosion, stamped with their creep time.

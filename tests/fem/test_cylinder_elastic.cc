@@ -2,6 +2,9 @@
 // confined, Q1 and Q2.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
+#include "fem/material_point.h"
 #include "fem/run.h"
 #include "fem_test_util.h"
 
@@ -54,3 +57,19 @@ TEST_P(fem_CylinderElastic, ConfinedMatchesClosedForm) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Degrees, fem_CylinderElastic, ::testing::Values(1, 2));
+
+// Holds too short for the clock at the time they start (issue: the 3D loop took steps of 0 s forever)
+// end at once; a hold of 1e-3 s after a 20 s ramp takes its millisecond; both engines then go on.
+TEST(fem_CylinderProtocol, HoldsShorterThanTheClockEndAndTheRunGoesOn) {
+  for (bool three_d : {true, false}) {
+    Config c = elastic_config(1);
+    c.protocol = {load_stress(20e6, 0, 1e6), hold(1e-11), hold(1e-300), hold(1e-3), hold(10)};
+    Recorder rec;
+    const Result r = three_d ? run(c, rec) : run_material_point(c, rec);
+    EXPECT_EQ(r.status, RunStatus::Completed) << three_d;
+    ASSERT_FALSE(rec.samples.empty());
+    EXPECT_NEAR(rec.samples.back().time, 20 + 1e-3 + 10, 1e-9) << three_d;
+    EXPECT_LT(rel(rec.samples.back().axial_stress, 20e6), 5e-3) << three_d;
+    for (const auto &s : rec.samples) EXPECT_TRUE(std::isfinite(s.axial_strain));
+  }
+}

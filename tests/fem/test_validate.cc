@@ -38,7 +38,7 @@ TEST(fem_Validate, BadFieldsAreNamed) {
   expect_error_naming(c, "solver.max_timestep");
   c = good();
   c.protocol[0].stress_rate = -1;
-  expect_error_naming(c, "protocol[0].stress_rate");
+  expect_error_naming(c, "protocol[0].rate");
   c = good();
   c.protocol.clear();
   expect_error_naming(c, "protocol");
