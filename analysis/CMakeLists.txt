@@ -7,6 +7,7 @@ add_library(rockcreep_analysis
   creep.cc
   stages.cc
   compare.cc
+  creep_laws.cc
 )
 target_include_directories(rockcreep_analysis PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(rockcreep_analysis PUBLIC Eigen3::Eigen)

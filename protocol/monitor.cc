@@ -11,7 +11,11 @@ constexpr double kPeakMargin = 1e3;
 }  // namespace
 
 StageMonitor::StageMonitor(const StagePlan &plan, double t0, double axial, double stable_strain_rate)
-    : plan_(plan), t0_(t0), t_end_(t0 + plan.duration), stable_rate_(stable_strain_rate), last_axial_(axial) {}
+    : plan_(plan),
+      t0_(t0),
+      t_end_(t0 + plan.duration),
+      stable_rate_(stable_strain_rate),
+      last_axial_(axial) {}
 
 StageEnd StageMonitor::after_step(const StepOutcome &s) {
   const double previous_axial = last_axial_;

@@ -119,8 +119,8 @@ void check_stage(const Stage &st, std::size_t k) {
               st.axial_strain_rate, "> 0 1/s");
       require(st.post_peak_fraction > 0 && st.post_peak_fraction < 1, k, "post_peak_fraction",
               st.post_peak_fraction, "in (0, 1)");
-      require(st.max_axial_strain > 0 && st.max_axial_strain < 0.5, k, "max_axial_strain", st.max_axial_strain,
-              "in (0, 0.5)");
+      require(st.max_axial_strain > 0 && st.max_axial_strain < 0.5, k, "max_axial_strain",
+              st.max_axial_strain, "in (0, 0.5)");
       break;
   }
 }

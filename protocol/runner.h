@@ -42,8 +42,8 @@ SpecimenOf<State, Run> specimen_of(State state, Run run) {
 }
 
 struct ProtocolOutcome {
-  std::size_t next_stage = 0;             // the first stage not run to its end
-  StageEnd last = StageEnd::NextStage;    // how the last stage run ended
+  std::size_t next_stage = 0;           // the first stage not run to its end
+  StageEnd last = StageEnd::NextStage;  // how the last stage run ended
 };
 
 // Runs stages[first..] in order until one ends the run (ends_run) or all have run.

@@ -8,7 +8,7 @@
 namespace rockcreep::protocol {
 
 enum class StageKind {
-  Confine,     // ramp the confining pressure (and the axial stress with it: hydrostatic) to confining_pressure
+  Confine,  // ramp the confining pressure (and the axial stress with it: hydrostatic) to confining_pressure
   LoadStrain,  // platens close at axial_strain_rate until the post-peak drop or max_axial_strain
   LoadStress,  // ramp the axial stress to target_axial_stress at stress_rate
   Hold,        // keep the axial stress (target_axial_stress, or the current one when 0) for duration
@@ -36,7 +36,7 @@ struct Stage {
   double duration = std::numeric_limits<double>::infinity();  // s (Hold); a time limit when until_failure
   bool until_failure = false;                                 // Hold: the run ends at failure
   double post_peak_fraction = 0.7;  // LoadStrain ends when the stress falls below this fraction of the peak
-  double max_axial_strain = 0.02;   // LoadStrain ends at this axial strain anyway (absolute, not an increment)
+  double max_axial_strain = 0.02;  // LoadStrain ends at this axial strain anyway (absolute, not an increment)
 };
 
 }  // namespace rockcreep::protocol

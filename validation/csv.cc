@@ -110,6 +110,7 @@ CsvTable parse_csv(const std::string &text, const std::string &path) {
         if (f.empty())
           throw CsvError(path + ":" + std::to_string(line_number) + ": empty column name in the header");
       table.columns = std::move(fields);
+      table.header_line = line_number;
       have_header = true;
       continue;
     }

@@ -21,6 +21,7 @@ class CsvTable {
   std::string path;                            // file it was read from
   std::vector<std::string> provenance;         // the '#' lines, without the leading '#' and one blank
   std::vector<std::string> columns;            // header names
+  int header_line = 0;                         // line of the header in the file (1-based)
   std::vector<std::vector<std::string>> rows;  // data rows, each with columns.size() fields
   std::vector<int> line_numbers;               // line in the file of each data row (1-based)
 

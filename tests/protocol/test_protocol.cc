@@ -92,8 +92,8 @@ TEST(protocol_Resolve, StagesInheritPressureAndHeldStress) {
   hold.duration = 10;
   Stage hold2 = make(StageKind::Hold, 50e6);
   hold2.duration = 10;
-  std::vector<Stage> p = {confine, make(StageKind::LoadStress, 40e6), hold, hold2, make(StageKind::Unload, 20e6),
-                          hold};
+  std::vector<Stage> p = {confine, make(StageKind::LoadStress, 40e6), hold,
+                          hold2,   make(StageKind::Unload, 20e6),     hold};
   resolve_protocol(p);
   for (const Stage &s : p) EXPECT_DOUBLE_EQ(s.confining_pressure, 5e6);
   EXPECT_DOUBLE_EQ(p[0].target_axial_stress, 5e6) << "a confinement first is hydrostatic";
@@ -193,7 +193,8 @@ TEST(protocol_Monitor, StrainRampEndsAfterThePeakOrAtItsStrainLimit) {
   StageMonitor hard(plan, 0, 0);
   StageEnd end = StageEnd::Continue;
   double e = 0;
-  while (end == StageEnd::Continue && e < 0.1) e += 1e-3, end = hard.after_step(at(e / 1e-3, 5e6 + 1e10 * e, e));
+  while (end == StageEnd::Continue && e < 0.1)
+    e += 1e-3, end = hard.after_step(at(e / 1e-3, 5e6 + 1e10 * e, e));
   EXPECT_EQ(end, StageEnd::NextStage);
   EXPECT_NEAR(e, 0.02, 1e-9);
   EXPECT_FALSE(hard.past_peak());
@@ -282,8 +283,8 @@ TEST(protocol_Runner, PlansEachStageFromTheStateTheOneBeforeLeft) {
   confine.confining_pressure = 5e6;
   Stage hold = make(StageKind::Hold);
   hold.duration = 10;
-  const std::vector<Stage> p = {confine, make(StageKind::LoadStress, 40e6), hold, make(StageKind::Unload, 10e6),
-                                hold};
+  const std::vector<Stage> p = {confine, make(StageKind::LoadStress, 40e6), hold,
+                                make(StageKind::Unload, 10e6), hold};
   FakeSpecimen all(99);
   ProtocolOutcome out = run_protocol(p, all);
   EXPECT_EQ(out.next_stage, 5u);
