@@ -246,12 +246,16 @@ class DemRecorder : public dem::Observer {
 
 class FemRecorder : public fem::Observer {
  public:
-  FemRecorder(Hdf5StreamFile &histories, std::string field_stem, RunLog &log, const std::atomic<bool> *stop)
+  // wall_limit: s of wall time after which the run stops (0: none), counted from now.
+  FemRecorder(Hdf5StreamFile &histories, std::string field_stem, RunLog &log, const std::atomic<bool> *stop,
+              double wall_limit)
       : histories_(histories),
         history_(histories.add_table("fem", table_columns(fem_history_columns()))),
         field_stem_(std::move(field_stem)),
         log_(log),
-        stop_(stop) {}
+        stop_(stop),
+        wall_limit_(wall_limit),
+        start_(wall_now()) {}
   void on_sample(const fem::HistorySample &s) override {
     history_.append(table_row(fem_history_columns(), s));
     histories_.flush_if_due();
@@ -271,7 +275,23 @@ class FemRecorder : public fem::Observer {
   }
   void on_message(const std::string &m) override { log_.write(tagged("fem", m)); }
   std::string field_output_stem() override { return field_stem_; }
-  bool stop_requested() override { return stop_ && stop_->load(); }
+  // A signal, or the wall-time limit (--max-wall-time): the FEM reduces the request over its ranks.
+  bool stop_requested() override {
+    if (stop_ && stop_->load()) return true;
+    if (wall_limit_ > 0 && wall_now() - start_ >= wall_limit_) {
+      if (!wall_logged_) {
+        char m[160];
+        std::snprintf(m, sizeof m,
+                      "fem: wall-time limit of %.6g s reached: stopping (the FEM keeps no checkpoint yet: a "
+                      "rerun starts afresh)",
+                      wall_limit_);
+        log_.write(m);
+        wall_logged_ = true;
+      }
+      return true;
+    }
+    return false;
+  }
   std::int64_t samples() const { return samples_; }
 
  private:
@@ -280,6 +300,8 @@ class FemRecorder : public fem::Observer {
   std::string field_stem_;
   RunLog &log_;
   const std::atomic<bool> *stop_;
+  double wall_limit_, start_;
+  bool wall_logged_ = false;
   analysis::History table_;
   int last_stage_ = -1;
   std::int64_t samples_ = 0;
@@ -466,7 +488,10 @@ RunOutcome run_case(const Case &c, const Engines &engines, const RunOptions &opt
     }
     const bool stopped_in_dem = summary.dem && summary.dem->status == dem::RunStatus::Stopped;
     if (runs_fem(c.engine) && !stopped_in_dem) {
-      FemRecorder recorder(*histories, folder.file("fem_fields").string(), *log, opts.stop);
+      FemRecorder recorder(*histories, folder.file("fem_fields").string(), *log, opts.stop,
+                           c.dem.solver.max_wall_time > 0
+                               ? std::max(1e-9, c.dem.solver.max_wall_time - (wall_now() - start))
+                               : 0.0);
       if (world.size > 1) log->write("fem: " + std::to_string(world.size) + " MPI ranks");
       gate.open();
       const fem::Result r = engines.fem_run(c.fem, recorder);

@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -182,4 +183,25 @@ TEST(fem_Cli, FieldsAreWrittenAndReadable) {
     const double x = nodes[3 * i];
     EXPECT_LT(std::abs(u[3 * i] + axial * (x + H / 2)), 1e-3 * axial * H) << "node " << i;
   }
+}
+
+// --max-wall-time stops a FEM run too (issue: the FEM ignored it): a hold that would take billions of
+// steps stops after the limit, with exit status 1, status "stopped" and the folder written.
+TEST(fem_Cli, MaxWallTimeStopsALongRun) {
+  Scratch dir;
+  std::string text = read_text(source_dir() / "tests" / "coupling" / "data" / "tiny_fem.yaml");
+  text.replace(text.find("material: ../../../"), 19, "material: " + (source_dir() / "").string());
+  text.replace(text.find("{duration: 1 h}"), 15, "{duration: 100 yr}");
+  text.replace(text.find("max_timestep: 600 s"), 19, "max_timestep: 1 s");
+  const fs::path case_file = dir.path() / "long.yaml";
+  std::ofstream(case_file) << text;
+  const auto t0 = std::chrono::steady_clock::now();
+  const Command r = run_command(quoted(binary_dir() / "rockcreep") + " run " + quoted(case_file) + " --out " +
+                                quoted(dir.path() / "run") + " --max-wall-time 3");
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_LT(wall, 60) << "stopped near the limit, not at the end of 100 yr";
+  const std::string summary = read_text(dir.path() / "run" / "summary.json");
+  EXPECT_NE(summary.find("\"status\": \"stopped\""), std::string::npos) << summary;
+  EXPECT_NE(read_text(dir.path() / "run" / "run.log").find("wall-time limit"), std::string::npos);
 }
