@@ -77,7 +77,8 @@ const char *const kRunHelp =
     "A DEM run keeps DIR/checkpoint.bin: at every stage start, every dem.solver.checkpoint_interval\n"
     "(default 120 s) of wall time inside a hold, and when it stops. `--resume` continues a stopped (or\n"
     "killed) run from it and rewrites the folder whole, as if the run had never stopped; a run stopped\n"
-    "inside a ramp restarts that ramp. The checkpoint is removed when the run ends.\n"
+    "inside a ramp restarts that ramp. The checkpoint is removed when the run ends. The DEM runs in one\n"
+    "process (threads); under mpirun only a case with the FEM runs (rank 0 writes DIR).\n"
     "\n"
     "options:\n"
     "  --out DIR          output folder (created; must not exist or be empty)\n"
@@ -85,7 +86,8 @@ const char *const kRunHelp =
     "  --threads N        DEM threads (overrides dem.solver.threads; 0 = automatic)\n"
     "  --force            write into a non-empty DIR (a fresh run: any checkpoint there is removed)\n"
     "  --max-wall-time T  stop the DEM after T of wall time (seconds, or `30 min`, `2 h`), with a\n"
-    "                     checkpoint to resume from (overrides dem.solver.max_wall_time)\n"
+    "                     checkpoint to resume from (overrides dem.solver.max_wall_time for this\n"
+    "                     session; DIR/case.yaml keeps the case's own limit)\n"
     "  --resume           continue the run in DIR from its checkpoint (same case; --threads and\n"
     "                     --max-wall-time may differ)\n"
     "  --specimens STORE  the specimen store (a folder): take the bonded specimen (genesis, bonds,\n"
@@ -361,8 +363,6 @@ Case load_with_overrides(const Parsed &p) {
   Case c = load_case(p.positionals.at(0));
   if (p.values.count("--engine")) c.engine = parse_engine(p.values.at("--engine"));
   if (p.values.count("--threads")) c.dem.solver.threads = parse_threads(p.values.at("--threads"));
-  if (p.values.count("--max-wall-time"))
-    c.dem.solver.max_wall_time = parse_wall_time(p.values.at("--max-wall-time"));
   return c;
 }
 
@@ -406,8 +406,18 @@ class StopSignals {
 int cmd_run(const Parsed &p, std::ostream &err, const CliEnvironment &env) {
   Case c = load_with_overrides(p);
   if (!p.values.count("--out")) throw UsageError("run: --out DIR is required (see rockcreep run --help)");
+  // Under mpirun only the FEM spreads over ranks. A DEM-only run on several ranks would be several runs
+  // into one folder; it is refused on every rank (rank 0 says why) before anything is written.
+  if (started_by_mpirun() && !runs_fem(c.engine)) {
+    if (mpirun_rank() != 0) return 2;
+    throw UsageError(
+        "run: the DEM runs in one process, on threads (--threads N), not on MPI ranks: run this case without "
+        "mpirun (under mpirun, `rockcreep run` spreads the FEM over the ranks, and `rockcreep study` deals "
+        "cases to them)");
+  }
   RunOptions opts;
   opts.out = p.values.at("--out");
+  if (p.values.count("--max-wall-time")) opts.max_wall_time = parse_wall_time(p.values.at("--max-wall-time"));
   opts.overwrite = p.flags.count("--force") > 0;
   opts.resume = p.flags.count("--resume") > 0;
   if (p.values.count("--specimens")) opts.specimens = p.values.at("--specimens");

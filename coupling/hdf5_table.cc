@@ -9,12 +9,36 @@ namespace rockcreep::coupling {
 
 namespace {
 
+// The system's reason for the error HDF5 has just reported, when one is on its error stack (the file
+// driver records errno's message: "No space left on device"), else "".
+std::string system_reason() {
+  std::string reason;
+  H5Ewalk2(
+      H5E_DEFAULT, H5E_WALK_UPWARD,
+      [](unsigned, const H5E_error2_t *e, void *out) -> herr_t {
+        const std::string desc = e->desc ? e->desc : "";
+        const std::string key = "error message = '";
+        const std::size_t b = desc.find(key);
+        if (b == std::string::npos) return 0;
+        const std::size_t e_ = desc.find('\'', b + key.size());
+        *static_cast<std::string *>(out) = desc.substr(b + key.size(), e_ - b - key.size());
+        return 1;  // the innermost one is enough
+      },
+      &reason);
+  return reason;
+}
+
+[[noreturn]] void fail(const std::string &what) {
+  const std::string reason = system_reason();
+  throw Hdf5Error("HDF5: cannot " + what + (reason.empty() ? "" : ": " + reason));
+}
+
 hid_t check(hid_t id, const std::string &what) {
-  if (id < 0) throw Hdf5Error("HDF5: cannot " + what);
+  if (id < 0) fail(what);
   return id;
 }
 void check_status(herr_t status, const std::string &what) {
-  if (status < 0) throw Hdf5Error("HDF5: cannot " + what);
+  if (status < 0) fail(what);
 }
 
 double now_s() {
@@ -90,10 +114,16 @@ H5Id &H5Id::operator=(H5Id &&o) noexcept {
   return *this;
 }
 
-void H5Id::reset() {
-  if (id_ >= 0 && close_) close_(id_);
+void H5Id::reset() { close(); }
+
+herr_t H5Id::close() {
+  herr_t status = 0;
+  if (id_ >= 0 && close_) status = close_(id_);
   id_ = -1;
+  return status;
 }
+
+void hdf5_no_exit_handler() { H5dont_atexit(); }
 
 void hdf5_quiet() {
   static const bool done = [] {
@@ -266,6 +296,20 @@ void Hdf5TableWriter::append(const std::vector<double> &row) {
 
 void Hdf5TableWriter::flush() {
   if (buffered_ == 0) return;
+  try {
+    write_buffered();
+  } catch (...) {
+    // Rows the file could not take (a full disk) are dropped: the columns that took them and those that
+    // did not must not be written again out of step.
+    for (auto &b : buffer_) b.clear();
+    buffered_ = 0;
+    throw;
+  }
+  written_ += buffered_;
+  buffered_ = 0;
+}
+
+void Hdf5TableWriter::write_buffered() {
   const hsize_t start = written_, count = buffered_, total = written_ + buffered_;
   for (std::size_t c = 0; c < columns_.size(); ++c) {
     const hid_t ds = datasets_[c];
@@ -286,8 +330,6 @@ void Hdf5TableWriter::flush() {
     }
     buffer_[c].clear();
   }
-  written_ += buffered_;
-  buffered_ = 0;
 }
 
 Hdf5Table read_hdf5_table(const std::filesystem::path &file, const std::string &group) {
@@ -310,7 +352,10 @@ Hdf5StreamFile::Hdf5StreamFile(std::filesystem::path path, double flush_interval
     : path_(std::move(path)),
       flush_interval_s_(flush_interval_s),
       last_flush_(now_s()),
-      file_(create_h5_file(part_path(path_), false)) {}
+      file_(create_h5_file(part_path(path_), false)) {
+  // Until its first flush the file on disk is a bare superblock that no reader can open.
+  flush();
+}
 
 Hdf5StreamFile::~Hdf5StreamFile() {
   try {
@@ -322,6 +367,7 @@ Hdf5StreamFile::~Hdf5StreamFile() {
 Hdf5TableWriter &Hdf5StreamFile::add_table(const std::string &group, std::vector<Column> columns) {
   auto &slot = tables_[group];
   slot = std::make_unique<Hdf5TableWriter>(file_, group, std::move(columns));
+  flush();  // a reader sees the (empty) table at once
   return *slot;
 }
 
@@ -333,8 +379,12 @@ Hdf5TableWriter &Hdf5StreamFile::table(const std::string &group) {
 
 void Hdf5StreamFile::flush() {
   if (file_.get() < 0) return;
-  for (auto &[name, t] : tables_) t->flush();
-  check_status(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush " + path_.string());
+  try {
+    for (auto &[name, t] : tables_) t->flush();
+  } catch (const Hdf5Error &e) {
+    throw Hdf5Error(std::string(e.what()) + " in " + part_path(path_).string());
+  }
+  check_status(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush " + part_path(path_).string());
   last_flush_ = now_s();
 }
 
@@ -344,9 +394,18 @@ void Hdf5StreamFile::flush_if_due() {
 
 void Hdf5StreamFile::close() {
   if (file_.get() < 0) return;
-  for (auto &[name, t] : tables_) t->flush();
-  tables_.clear();
-  file_.reset();
+  std::string error;
+  try {
+    for (auto &[name, t] : tables_) t->flush();
+  } catch (const Hdf5Error &e) {
+    error = e.what();
+  }
+  tables_.clear();  // each table's destructor closes its datasets and group, without throwing
+  if (file_.close() < 0 && error.empty()) {
+    const std::string reason = system_reason();
+    error = "HDF5: cannot close " + part_path(path_).string() + (reason.empty() ? "" : ": " + reason);
+  }
+  if (!error.empty()) throw Hdf5Error(error);
 }
 
 void Hdf5StreamFile::commit() {

@@ -30,6 +30,9 @@ class H5Id {
   H5Id &operator=(const H5Id &) = delete;
   ~H5Id() { reset(); }
   void reset();
+  // Closes now and returns the close function's status (reset() ignores it). A file whose H5Fclose fails
+  // (its last metadata could not be written: a full disk) counts as closed here: HDF5 has freed it.
+  herr_t close();
   hid_t get() const { return id_; }
   operator hid_t() const { return id_; }
 
@@ -40,6 +43,12 @@ class H5Id {
 
 // Turns off HDF5's automatic error printing (errors become Hdf5Error exceptions instead).
 void hdf5_quiet();
+
+// For a program's main(), before any other HDF5 call: HDF5 installs no exit handler. HDF5 1.10 keeps the
+// identifier of a file whose H5Fclose failed (a full disk) after freeing the file, and its exit handler
+// then closes it again and crashes; without the handler a process that met a full disk exits with its
+// own status. Every file is closed explicitly (H5Id), so the handler has nothing else to do.
+void hdf5_no_exit_handler();
 
 // Truncates. lock = false lets other processes read the file while it is written (after each flush).
 H5Id create_h5_file(const std::filesystem::path &path, bool lock = true);
@@ -86,6 +95,8 @@ class Hdf5TableWriter {
   std::size_t rows() const { return written_ + buffered_; }
 
  private:
+  void write_buffered();  // the buffered rows, column by column; throws on the first failure
+
   std::vector<Column> columns_;
   H5Id group_;
   std::vector<H5Id> datasets_;
@@ -104,7 +115,9 @@ Hdf5Table read_hdf5_table(const std::filesystem::path &file, const std::string &
 
 // A file written under part_path(path) and renamed to `path` by commit(). Tables stream into it;
 // flush_if_due() flushes buffered rows and the file to disk at most every `flush_interval_s`. The file
-// is not locked, so a reader can follow a running job (it sees the state of the last flush).
+// is not locked, so a reader can follow a running job (it sees the state of the last flush); it is
+// flushed when created and when a table is added, so h5py can open it from the start (a killed run leaves
+// a readable .part file with the tables as of the last flush).
 class Hdf5StreamFile {
  public:
   explicit Hdf5StreamFile(std::filesystem::path path, double flush_interval_s = 2.0);
@@ -121,7 +134,8 @@ class Hdf5StreamFile {
   void flush_if_due();
   // Flushes, closes and renames to the final name.
   void commit();
-  // Closes without renaming (the .part file stays).
+  // Closes without renaming (the .part file stays). Every handle is released even when writing the last
+  // rows or closing fails (then it throws Hdf5Error after releasing them); a second close() does nothing.
   void close();
 
  private:

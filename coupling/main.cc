@@ -14,8 +14,10 @@
 #include <iostream>
 
 #include "coupling/cli.h"
+#include "coupling/hdf5_table.h"
 
 int main(int argc, char **argv) {
+  rockcreep::coupling::hdf5_no_exit_handler();  // before any other HDF5 call (hdf5_table.h)
   std::vector<std::string> args(argv, argv + argc);
   return rockcreep::coupling::run_cli(args, std::cout, std::cerr);
 }

@@ -2,6 +2,7 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -51,12 +52,41 @@ PackingError::PackingError(std::string file, long line, std::string message, boo
       line_(line),
       message_(std::move(message)) {}
 
+void check_packing_fills(const dem::Packing &packing, const dem::Specimen &specimen,
+                         const std::string &file) {
+  constexpr double kPi = 3.14159265358979323846;
+  constexpr double kMaxPorosity = 0.8;
+  const std::size_t n = packing.radii.size();
+  if (n < 2)
+    throw PackingError(file, -1,
+                       "a packing of " + std::to_string(n) +
+                           " ball is no specimen: a specimen is balls bonded to each other (at least 2)");
+  double volume = 0;
+  for (double r : packing.radii) volume += 4.0 / 3.0 * kPi * r * r * r;
+  const double vessel = 0.25 * kPi * specimen.diameter * specimen.diameter * specimen.height;
+  const double porosity = 1 - volume / vessel;
+  if (!(porosity < kMaxPorosity)) {
+    char what[300];
+    std::snprintf(
+        what, sizeof what,
+        "%zu balls fill %.3g%% of the %.4g x %.4g mm specimen (porosity %.4f); a packing must fill at "
+        "least %.0f%% (porosity below %.1f): genesis cannot bring sparser balls into contact",
+        n, 100 * (1 - porosity), specimen.diameter * 1e3, specimen.height * 1e3, porosity,
+        100 * (1 - kMaxPorosity), kMaxPorosity);
+    throw PackingError(file, -1, what);
+  }
+}
+
 bool is_packing_extension(const std::filesystem::path &path) {
   const std::string e = extension(path);
   return e == ".csv" || e == ".h5" || e == ".hdf5";
 }
 
 dem::Packing read_packing(const std::filesystem::path &path) {
+  // A FIFO or a device would block the read (or never end): only a regular file is a packing.
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+    throw PackingError(path.string(), -1, "not a regular file (a packing is a CSV or HDF5 file)");
   const std::string e = extension(path);
   if (e == ".csv") return read_packing_csv(path);
   if (e == ".h5" || e == ".hdf5") return read_packing_hdf5(path);
@@ -179,11 +209,17 @@ void write_packing_hdf5(const std::filesystem::path &path, const dem::Packing &p
     const dem::Vec3 &c = packing.centers.at(i);
     centers.insert(centers.end(), {c.x, c.y, c.z});
   }
-  {
-    H5Id f = create_h5_file(part_path(path));
+  const std::filesystem::path part = part_path(path);
+  try {
+    H5Id f = create_h5_file(part);
     write_dataset(f, "centers", {n, 3}, centers.data());
     write_dataset(f, "radii", {n}, packing.radii.data());
     write_string_attribute(f, "units", "m");
+    if (f.close() < 0) throw Hdf5Error("HDF5: cannot close " + part.string());
+  } catch (const Hdf5Error &) {
+    std::error_code ec;
+    std::filesystem::remove(part, ec);  // a file that could not be written whole is no packing
+    throw;
   }
   commit_part(path);
 }

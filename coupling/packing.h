@@ -34,6 +34,15 @@ dem::Packing read_packing_hdf5(const std::filesystem::path &path);
 void write_packing_csv(const std::filesystem::path &path, const dem::Packing &packing);
 void write_packing_hdf5(const std::filesystem::path &path, const dem::Packing &packing);
 
+// Throws PackingError (naming `file`) unless `packing` can become a specimen of `specimen`'s size: at
+// least two balls (a specimen is balls bonded to each other), and balls that fill at least 20% of the
+// specimen's volume (a porosity below 0.8, the loosest dem.genesis.target_porosity): genesis grows the
+// balls of an imported packing by a few percent at most, so sparser balls never touch, and every one of
+// them would be removed as a floater. (The engine's own checks, dem::validate, refuse balls outside the
+// specimen, balls wider than half of it, nested or coincident balls, and more ball volume than the
+// specimen holds.)
+void check_packing_fills(const dem::Packing &packing, const dem::Specimen &specimen, const std::string &file);
+
 // True for .csv, .h5 and .hdf5.
 bool is_packing_extension(const std::filesystem::path &path);
 

@@ -1,7 +1,11 @@
 #include "coupling/run_folder.h"
 
+#include <unistd.h>
+
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <system_error>
 
@@ -10,6 +14,29 @@
 #include "coupling/version.h"
 
 namespace rockcreep::coupling {
+
+namespace {
+
+// The folder `path` is, or the nearest existing folder above it; empty if an existing ancestor is not a
+// folder.
+std::filesystem::path nearest_existing(const std::filesystem::path &path) {
+  std::error_code ec;
+  std::filesystem::path p = std::filesystem::absolute(path, ec);
+  if (ec) p = path;
+  while (!std::filesystem::exists(p, ec)) {
+    if (!p.has_relative_path()) return p;  // the root
+    p = p.parent_path();
+  }
+  return std::filesystem::is_directory(p, ec) ? p : std::filesystem::path();
+}
+
+// "" if this process can create files in the existing folder `dir`, else why not.
+std::string why_not_writable(const std::filesystem::path &dir) {
+  if (::access(dir.c_str(), W_OK | X_OK) == 0) return "";
+  return std::strerror(errno);
+}
+
+}  // namespace
 
 void check_out_dir(const std::filesystem::path &dir, bool overwrite) {
   std::error_code ec;
@@ -21,13 +48,37 @@ void check_out_dir(const std::filesystem::path &dir, bool overwrite) {
       throw UsageError("--out: '" + dir.string() +
                        "' exists and is not empty (use --force to write into it)");
     }
+    if (const std::string why = why_not_writable(dir); !why.empty())
+      throw UsageError("--out: cannot write into the folder '" + dir.string() + "': " + why);
+    return;
   }
+  const std::filesystem::path base = nearest_existing(dir);
+  if (base.empty())
+    throw UsageError("--out: cannot create the folder '" + dir.string() + "': a part of its path is a file");
+  if (const std::string why = why_not_writable(base); !why.empty())
+    throw UsageError("--out: cannot create the folder '" + dir.string() + "' in '" + base.string() +
+                     "': " + why);
+}
+
+void check_out_file(const std::filesystem::path &path, const std::string &option) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw UsageError(option + ": '" + path.string() + "' is a folder; name a file");
+  const std::filesystem::path folder = path.has_parent_path() ? path.parent_path() : ".";
+  const std::filesystem::path base = nearest_existing(folder);
+  if (base.empty())
+    throw UsageError(option + ": cannot create '" + path.string() + "': a part of its path is a file");
+  if (const std::string why = why_not_writable(base); !why.empty())
+    throw UsageError(option + ": cannot create '" + path.string() + "': cannot write into '" + base.string() +
+                     "': " + why);
 }
 
 RunFolder::RunFolder(std::filesystem::path dir) : dir_(std::move(dir)) {
   std::error_code ec;
   created_ = std::filesystem::create_directories(dir_, ec);
   if (ec) throw UsageError("--out: cannot create the folder '" + dir_.string() + "': " + ec.message());
+  if (const std::string why = why_not_writable(dir_); !why.empty())
+    throw UsageError("--out: cannot write into the folder '" + dir_.string() + "': " + why);
 }
 
 void RunFolder::remove(const std::vector<std::string> &names) {

@@ -31,9 +31,16 @@ struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Throws UsageError if `dir` exists and is not an empty folder (unless overwrite), or if its parent
-// cannot be created. Creates nothing.
+// Throws UsageError if `dir` exists and is not an empty folder (unless overwrite), or if it cannot be
+// written into: an existing folder that this process cannot write (a read-only file system), or a new one
+// whose nearest existing parent it cannot write. Creates nothing. Either way the run has not started:
+// exit status 2, as for any bad --out.
 void check_out_dir(const std::filesystem::path &dir, bool overwrite);
+
+// Throws UsageError naming `option` and the path unless the file `path` can be created: its folder exists
+// and this process can write into it, or the folder's nearest existing parent is one it can write into
+// (the missing folders are created then). Creates nothing.
+void check_out_file(const std::filesystem::path &path, const std::string &option);
 
 // Creates the folder (UsageError if it cannot); remembers whether it was new so that discard() can remove
 // exactly what it made.

@@ -13,6 +13,7 @@
 #include "coupling/snapshots.h"
 #include "coupling/specimen_store.h"
 #include "coupling/version.h"
+#include "dem/genesis.h"
 #include "dem/run.h"
 #ifdef ROCKCREEP_HAVE_FEM
 #include "fem/run.h"
@@ -86,6 +87,7 @@ void validate_case(const Case &c, const Engines &engines) {
   if (runs_dem(c.engine)) {
     if (!engines.dem_validate || !engines.dem_run) throw UsageError("this rockcreep has no DEM engine");
     engines.dem_validate(c.dem);
+    if (c.dem.specimen.packing) check_packing_fills(*c.dem.specimen.packing, c.dem.specimen, c.packing_file);
   }
   if (runs_fem(c.engine)) {
     if (!engines.fem_validate || !engines.fem_run) {
@@ -150,6 +152,7 @@ class DemRecorder : public dem::Observer {
   void on_sample(const dem::HistorySample &s) override {
     history_.append(table_row(dem_history_columns(), s));
     histories_.flush_if_due();
+    cracks_.flush_if_due();  // cracks buffered since the last flush reach the disk though no new one comes
     append(table_, s.creep_time, s.stage, s.axial_stress, s.confining_stress, s.axial_strain,
            s.lateral_strain, s.volumetric_strain, static_cast<double>(s.cracks_tensile + s.cracks_shear));
     last_ = s;
@@ -366,12 +369,15 @@ dem::Checkpoint checkpoint_to_resume(const Case &c, const Engines &engines,
   if (!std::filesystem::is_regular_file(file, ec)) {
     const bool finished = std::filesystem::exists(dir / "summary.json", ec);
     const bool started = std::filesystem::is_directory(dir, ec) && !std::filesystem::is_empty(dir, ec);
+    const std::string again = "`rockcreep run " + c.file.string() + " --out " + dir.string() + " --force`";
     throw UsageError("--resume: no checkpoint " + file.string() +
                      (finished ? " (the run finished, or stopped before its first checkpoint: run it again "
-                                 "without --resume, with --force)"
+                                 "without --resume, with --force: " +
+                                     again + ")"
                       : started
                           ? " (the run stopped before its first checkpoint, which is written once "
-                            "genesis has built the specimen: run it again without --resume, with --force)"
+                            "genesis has built the specimen: run it again without --resume, with --force: " +
+                                again + ")"
                           : " (no run there: run the case without --resume)"));
   }
   dem::Checkpoint ck;
@@ -392,7 +398,11 @@ dem::Checkpoint checkpoint_to_resume(const Case &c, const Engines &engines,
 
 // ---- run ---------------------------------------------------------------------------------------------
 
-RunOutcome run_case(const Case &c, const Engines &engines, const RunOptions &opts) {
+RunOutcome run_case(const Case &the_case, const Engines &engines, const RunOptions &opts) {
+  // The engines run `c`, this session's case; the folder's case.yaml is `the_case`, without the session's
+  // wall-time limit.
+  Case c = the_case;
+  if (opts.max_wall_time > 0) c.dem.solver.max_wall_time = opts.max_wall_time;
   validate_case(c, engines);
   const FemWorld world = runs_fem(c.engine) && engines.fem_world ? engines.fem_world() : FemWorld{};
   if (world.rank != 0) return follow_fem_run(c, engines, opts, world);
@@ -423,10 +433,11 @@ RunOutcome run_case(const Case &c, const Engines &engines, const RunOptions &opt
   const std::filesystem::path checkpoint = folder.file(kCheckpointFile);
   RunOutcome outcome;
   RunSummary &summary = outcome.summary;
+  bool run_over = false;  // the run ended neither stopped nor with an error: its checkpoint goes
   summary.case_name = c.name;
   summary.engine = to_string(c.engine);
 
-  write_file_atomically(folder.file("case.yaml"), resolved_yaml(c));
+  write_file_atomically(folder.file("case.yaml"), resolved_yaml(the_case));
   auto log = std::make_unique<RunLog>(folder.file("run.log"), opts.progress, earlier_log);
   log->write(std::string("rockcreep ") + version() + " (" + build_id() + "): case " + c.file.string() +
              ", engine " + to_string(c.engine) + ", output " + opts.out.string() +
@@ -501,10 +512,24 @@ RunOutcome run_case(const Case &c, const Engines &engines, const RunOptions &opt
           "rockcreep run " + c.file.string() + " --out " + opts.out.string() + " --resume";
       log->write("stopped: resume with `" + outcome.resume_command + "`");
     } else if (stopped && runs_dem(c.engine)) {
-      log->write("stopped before the first checkpoint: nothing to resume (run it again with --force)");
+      log->write(
+          "stopped before the first checkpoint: nothing to resume; run the case again with "
+          "`rockcreep run " +
+          c.file.string() + " --out " + opts.out.string() + " --force`");
     } else {
-      std::filesystem::remove(checkpoint, ec);  // the run is over: nothing to resume
+      run_over = true;  // nothing to resume: the checkpoint goes once summary.json is written
     }
+  } catch (const dem::GenesisStopped &) {
+    // A stop (SIGINT/SIGTERM) during genesis: there is no specimen yet, so no checkpoint to resume from.
+    summary.status = "stopped";
+    outcome.exit_status = 1;
+    snapshots.reset();
+    cracks.reset();
+    histories.reset();
+    log->write(
+        "stopped during genesis, before the first checkpoint: nothing to resume; run the case again "
+        "with `rockcreep run " +
+        c.file.string() + " --out " + opts.out.string() + " --force`");
   } catch (const EngineConfigError &) {
     // The engine rejected its input after validation passed: still bad input, so nothing stays (but the
     // checkpoint a resumed run started from).
@@ -521,24 +546,49 @@ RunOutcome run_case(const Case &c, const Engines &engines, const RunOptions &opt
     summary.error = e.what();
     outcome.exit_status = 1;
     // Streams stay under their .part names: they are not complete. Closing may fail as well (a full
-    // disk); the first error is the one reported.
-    try {
-      if (snapshots) snapshots->close();
-      if (cracks) cracks->close();
-      histories->close();
-    } catch (const std::exception &) {
-    }
+    // disk); every file is closed all the same, and the first error is the one reported.
+    snapshots.reset();
+    cracks.reset();
+    histories.reset();
     std::error_code ec;
     if (std::filesystem::exists(checkpoint, ec))
       log->write("the last checkpoint stays: once the cause is fixed, `rockcreep run " + c.file.string() +
                  " --out " + opts.out.string() + " --resume` continues from it");
   }
   summary.wall_time = wall_now() - start;
-  write_file_atomically(folder.file("summary.json"), summary_json(summary));
+  // The folder's last two files. A failure here (a full disk) is a runtime failure like any other: the
+  // run says so and exits 1, and a checkpoint stays until summary.json is written.
+  try {
+    write_file_atomically(folder.file("summary.json"), summary_json(summary));
+  } catch (const std::exception &e) {
+    const bool first_error = summary.status != "error";
+    if (first_error) {
+      summary.status = "error";
+      summary.error = e.what();
+    }
+    outcome.exit_status = 1;
+    outcome.resume_command.clear();
+    run_over = false;
+    log->write(std::string("error: ") + e.what());
+    std::error_code ec;
+    if (first_error && std::filesystem::exists(checkpoint, ec))
+      log->write("the last checkpoint stays: once the cause is fixed, `rockcreep run " + c.file.string() +
+                 " --out " + opts.out.string() + " --resume` continues from it");
+  }
   char wall[32];
   std::snprintf(wall, sizeof wall, "%.3f", summary.wall_time);
   log->write("status: " + summary.status + ", wall time " + wall + " s");
-  log->commit();
+  try {
+    log->commit();
+  } catch (const std::exception &e) {
+    if (opts.progress) opts.progress(std::string("error: ") + e.what() + " (run.log stays run.log.part)");
+    outcome.exit_status = 1;
+    if (summary.status != "error") summary.status = "error", summary.error = e.what();
+  }
+  if (run_over) {
+    std::error_code ec;
+    std::filesystem::remove(checkpoint, ec);
+  }
   // An error on rank 0 during a multi-rank FEM run leaves the other ranks waiting in a collective.
   if (summary.status == "error" && gate.opened() && world.size > 1) world.abort(outcome.exit_status);
   return outcome;
@@ -554,6 +604,7 @@ void export_packing(const Case &c, const Engines &engines, const std::filesystem
   if (!engines.dem_validate || !engines.dem_generate_packing)
     throw UsageError("this rockcreep has no DEM engine");
   engines.dem_validate(c.dem);
+  check_out_file(out, "--out");  // before genesis, which takes a while
   struct Echo : dem::Observer {
     const std::function<void(const std::string &)> &progress;
     explicit Echo(const std::function<void(const std::string &)> &p) : progress(p) {}
@@ -562,7 +613,11 @@ void export_packing(const Case &c, const Engines &engines, const std::filesystem
     }
   } echo(progress);
   const dem::Packing p = engines.dem_generate_packing(c.dem, echo);
-  if (!out.parent_path().empty()) std::filesystem::create_directories(out.parent_path());
+  std::error_code ec;
+  if (!out.parent_path().empty()) std::filesystem::create_directories(out.parent_path(), ec);
+  if (ec)
+    throw std::runtime_error("cannot create the folder '" + out.parent_path().string() + "' for " +
+                             out.string() + ": " + ec.message());
   write_packing(out, p);
   if (progress) progress("wrote " + std::to_string(p.radii.size()) + " balls to " + out.string());
 }

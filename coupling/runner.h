@@ -62,6 +62,10 @@ struct RunOptions {
   std::function<void(const std::string &)> progress;  // each log message (the CLI prints it to stderr)
   const std::atomic<bool> *stop = nullptr;            // set by SIGINT/SIGTERM; polled by the engines
   double flush_interval_s = 2.0;                      // histories and cracks reach the disk this often
+  // s of wall time after which this session stops with a checkpoint (--max-wall-time): given to the DEM
+  // in place of dem.solver.max_wall_time, and not written into the folder's case.yaml (a run resumed from
+  // that case.yaml is not limited by it). 0: the case's own dem.solver.max_wall_time.
+  double max_wall_time = 0;
   // The specimen store's folder (specimen_store.h): a fresh DEM run takes its bonded specimen from there
   // when it holds one of the same key, and stores the one it builds otherwise. Empty: no store.
   std::filesystem::path specimens;

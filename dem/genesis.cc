@@ -26,7 +26,35 @@ double mean_wall_stress(const Engine &e) {
   const double lateral = w.lateral.force / (2.0 * kPi * w.lateral.radius * h);
   return (platen + 2.0 * lateral) / 3.0;
 }
+
+// A stop request is polled this often (in mechanical steps) while genesis cycles.
+constexpr std::int64_t kStopPollSteps = 25;
+
+// Engine::cycle(n), polling `stop` every kStopPollSteps steps: the same steps, so the same specimen.
+void cycle(Engine &engine, std::int64_t n, const GenesisStop &stop) {
+  for (std::int64_t s = 0; s < n; ++s) {
+    if (stop && s % kStopPollSteps == 0 && stop()) throw GenesisStopped();
+    engine.step();
+  }
+}
+
+// Engine::equilibrate on the polling cycle() above (the same chunks and checks).
+bool equilibrate(Engine &engine, const GenesisStop &stop, double ratio, std::int64_t max_steps,
+                 std::int64_t chunk = 500, std::int64_t first = 10) {
+  std::int64_t done = 0;
+  cycle(engine, first, stop);
+  done += first;
+  while (engine.unbalanced_ratio() > ratio) {
+    if (done >= max_steps) return false;
+    const std::int64_t n = std::min(chunk, max_steps - done);
+    cycle(engine, n, stop);
+    done += n;
+  }
+  return true;
+}
 }  // namespace
+
+GenesisStopped::GenesisStopped() : std::runtime_error("genesis: stopped (a stop was requested)") {}
 
 namespace {
 
@@ -113,7 +141,7 @@ double genesis_timestep(const Engine &e, const std::vector<double> &target, doub
 
 // Step 4, Delete: remove every floater; removing one can make another, so repeat (at most 10 passes).
 void delete_floaters(Engine &engine, const Genesis &g, GenesisReport &rep,
-                     const std::function<std::int64_t()> &budget_left) {
+                     const std::function<std::int64_t()> &budget_left, const GenesisStop &stop) {
   int removed = 0;
   for (int pass = 0; pass < 10; ++pass) {
     engine.compute_forces();
@@ -128,8 +156,8 @@ void delete_floaters(Engine &engine, const Genesis &g, GenesisReport &rep,
   }
   rep.floaters_removed += removed;
   if (removed > 0)
-    engine.equilibrate(5e-3, std::min<std::int64_t>(5000, std::max<std::int64_t>(budget_left(), 100)), 200,
-                       50);
+    equilibrate(engine, stop, 5e-3, std::min<std::int64_t>(5000, std::max<std::int64_t>(budget_left(), 100)),
+                200, 50);
 }
 
 // Step 4, Grow (Potyondy & Cundall 2004): a floater's radius is raised in passes until it has min_contacts
@@ -141,7 +169,7 @@ void delete_floaters(Engine &engine, const Genesis &g, GenesisReport &rep,
 // floater_max_growth x its original radius is removed; removing it can make its neighbours floaters, which
 // then grow in turn. All of it is serial, in ball order: the specimen stays a function of the seed alone.
 void grow_floaters(Engine &engine, const Genesis &g, GenesisReport &rep,
-                   const std::function<std::int64_t()> &budget_left) {
+                   const std::function<std::int64_t()> &budget_left, const GenesisStop &stop) {
   constexpr double kGrowthPerPass = 0.02;
   constexpr int kMaxPasses = 200;
   const Balls &b = engine.balls();
@@ -211,11 +239,11 @@ void grow_floaters(Engine &engine, const Genesis &g, GenesisReport &rep,
       engine.remove_balls(remove);
       rep.floaters_removed += removals;
     }
-    engine.equilibrate(1e-3, std::min<std::int64_t>(1000, std::max<std::int64_t>(budget_left(), 100)), 100,
-                       50);
+    equilibrate(engine, stop, 1e-3, std::min<std::int64_t>(1000, std::max<std::int64_t>(budget_left(), 100)),
+                100, 50);
   }
   // Out of passes or steps: whatever still floats goes, as with Delete.
-  if (pass == kMaxPasses || budget_left() <= 0) delete_floaters(engine, g, rep, budget_left);
+  if (pass == kMaxPasses || budget_left() <= 0) delete_floaters(engine, g, rep, budget_left, stop);
   double growth_sum = 0.0;
   for (std::size_t i = 0; i < b.size(); ++i)
     if (grown[b.id[i]]) growth_sum += b.radius[i] / r0[b.id[i]], ++rep.floaters_grown;
@@ -240,7 +268,8 @@ void set_vessel(Engine &engine, const Config &cfg) {
 
 }  // namespace
 
-CompactedPacking compact_packing(const Config &cfg, const std::function<void(const std::string &)> &log) {
+CompactedPacking compact_packing(const Config &cfg, const std::function<void(const std::string &)> &log,
+                                 const GenesisStop &stop) {
   const Genesis &g = cfg.genesis;
   // The compaction's own linear contact: the packing does not depend on the material's stiffnesses.
   Material m = cfg.material;
@@ -261,10 +290,12 @@ CompactedPacking compact_packing(const Config &cfg, const std::function<void(con
   for (int s = 0; s < grow_steps; ++s) {
     engine.scale_radii(per_step);
     size *= per_step;
+    if (stop && s % kStopPollSteps == 0 && stop()) throw GenesisStopped();
     engine.step();
   }
-  engine.equilibrate(
-      1e-2, std::max<std::int64_t>(0, std::min<std::int64_t>(20000, g.max_steps - engine.steps())), 500, 100);
+  equilibrate(engine, stop, 1e-2,
+              std::max<std::int64_t>(0, std::min<std::int64_t>(20000, g.max_steps - engine.steps())), 500,
+              100);
   log(fmt(
       "genesis: grown to %.4f of full size, mean wall stress %.3g MPa (compaction contact E* %.3g GPa) after "
       "%.0f steps",
@@ -279,7 +310,8 @@ CompactedPacking compact_packing(const Config &cfg, const std::function<void(con
 }
 
 GenesisReport build_specimen(Engine &engine, const Config &cfg,
-                             const std::function<void(const std::string &)> &log, bool install_bonds) {
+                             const std::function<void(const std::string &)> &log, bool install_bonds,
+                             const GenesisStop &stop) {
   GenesisReport rep;
   const Material &m = cfg.material;
   const Genesis &g = cfg.genesis;
@@ -291,7 +323,7 @@ GenesisReport build_specimen(Engine &engine, const Config &cfg,
   std::int64_t compaction_steps = 0;
   Packing compacted;
   if (!cfg.specimen.packing) {
-    CompactedPacking c = compact_packing(cfg, log);
+    CompactedPacking c = compact_packing(cfg, log, stop);
     compaction_steps = c.steps;
     rep.radius_scale = c.radius_scale;
     compacted = std::move(c.packing);
@@ -318,7 +350,7 @@ GenesisReport build_specimen(Engine &engine, const Config &cfg,
     // Far from the target only the trend matters; near it the packing must be in equilibrium.
     const bool near = std::fabs(p - sigma0) < 2.0 * sigma0;
     const bool settled =
-        engine.equilibrate(near ? 1e-3 : 1e-2, std::min<std::int64_t>(4000, budget_left()), 200, 100);
+        equilibrate(engine, stop, near ? 1e-3 : 1e-2, std::min<std::int64_t>(4000, budget_left()), 200, 100);
     p = mean_wall_stress(engine);
     if (std::getenv("ROCKCREEP_DEBUG_GENESIS"))
       log(fmt("  iso %.0f: p %.5g MPa ratio %.3g steps %.0f", iterations, p / 1e6, engine.unbalanced_ratio(),
@@ -344,13 +376,13 @@ GenesisReport build_specimen(Engine &engine, const Config &cfg,
           p / 1e6, sigma0 / 1e6, iterations, rep.radius_scale));
 
   if (g.floaters == FloaterTreatment::Grow) {
-    grow_floaters(engine, g, rep, budget_left);
+    grow_floaters(engine, g, rep, budget_left, stop);
     log(fmt("genesis: %.0f floaters grown to %.0f contacts (mean radius x %.4f), %.0f removed",
             rep.floaters_grown, g.min_contacts, rep.floater_growth, rep.floaters_removed) +
         fmt(" (still floating at %.3g x their radius); mean wall stress %.4g MPa", g.floater_max_growth,
             mean_wall_stress(engine) / 1e6));
   } else {
-    delete_floaters(engine, g, rep, budget_left);
+    delete_floaters(engine, g, rep, budget_left, stop);
     log("genesis: removed " + std::to_string(rep.floaters_removed) + " floaters (< " +
         std::to_string(g.min_contacts) + " contacts)");
   }

@@ -13,6 +13,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <stdexcept>
 #include <string>
 
 #include "dem/config.h"
@@ -20,6 +21,13 @@
 #include "dem/random.h"
 
 namespace rockcreep::dem {
+
+// Polled while genesis cycles (every few mechanical steps); true stops it: genesis throws GenesisStopped.
+// Empty: genesis runs to the end. A stop leaves no specimen (there is nothing to checkpoint yet).
+using GenesisStop = std::function<bool()>;
+struct GenesisStopped : std::runtime_error {
+  GenesisStopped();
+};
 
 struct GenesisReport {
   int balls_placed = 0;       // balls before step 4; the specimen has balls_placed - floaters_removed
@@ -47,12 +55,14 @@ struct CompactedPacking {
   std::int64_t steps = 0;   // mechanical steps it took
   double radius_scale = 1;  // final radius / nominal radius
 };
-CompactedPacking compact_packing(const Config &config, const std::function<void(const std::string &)> &log);
+CompactedPacking compact_packing(const Config &config, const std::function<void(const std::string &)> &log,
+                                 const GenesisStop &stop = {});
 
 // Sets up the vessel walls in `engine` and fills it. Uses the engine's solver settings, but runs with
-// zero friction until bonding. `log` receives progress lines.
+// zero friction until bonding. `log` receives progress lines; `stop` is polled (GenesisStop).
 GenesisReport build_specimen(Engine &engine, const Config &config,
-                             const std::function<void(const std::string &)> &log, bool install_bonds = true);
+                             const std::function<void(const std::string &)> &log, bool install_bonds = true,
+                             const GenesisStop &stop = {});
 
 // Volume of the part of a sphere (centre c, radius r) inside the cylinder {hypot(x, y) <= radius,
 // z0 <= z <= z1} (axis z). Integrates the exact area of each horizontal slice (circle-circle intersection)

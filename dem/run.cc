@@ -259,7 +259,9 @@ class Simulation {
     if (cfg_.solver.density_scale != 1.0)
       log(format("density scaling: every mass and inertia x %.4g (quasi-static runs only)",
                  cfg_.solver.density_scale));
-    const GenesisReport g = build_specimen(engine_, cfg_, [this](const std::string &m) { log(m); });
+    const GenesisReport g = build_specimen(
+        engine_, cfg_, [this](const std::string &m) { log(m); }, true,
+        [this] { return obs_.stop_requested(); });
     result_.balls = static_cast<int>(engine_.balls().size());
     // A specimen needs bonded balls: a packing too sparse for any (every ball a floater, removed) is
     // refused here rather than run as a specimen of nothing.

@@ -13,6 +13,7 @@ rockcreep_add_test(NAME test_coupling
     test_least_squares.cc
     test_report.cc
     test_study.cc
+    test_faults.cc
   LIBS rockcreep_coupling
   TIMEOUT 120
 )

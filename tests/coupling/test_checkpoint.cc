@@ -214,16 +214,24 @@ TEST(coupling_Checkpoint, MaxWallTimeOptionIsChecked) {
     EXPECT_NE(r.err.find("--max-wall-time"), std::string::npos) << r.err;
   }
   EXPECT_FALSE(fs::exists(dir / "r"));
-  const std::vector<std::pair<std::string, std::string>> good = {
-      {"90", "90 s"}, {"2h", "7200 s"}, {"30 min", "1800 s"}};
+  // The engine gets the limit; the folder's case.yaml keeps the case's own (none), so a run resumed
+  // from that case.yaml is not stopped by the limit of the session before (it used to be written there).
+  double engine_limit = -1;
+  CliEnvironment seen = env;
+  seen.engines.dem_run = [&engine_limit, run = env.engines.dem_run](const dem::Config &c, dem::Observer &o) {
+    engine_limit = c.solver.max_wall_time;
+    return run(c, o);
+  };
+  const std::vector<std::pair<std::string, double>> good = {{"90", 90}, {"2h", 7200}, {"30 min", 1800}};
   for (std::size_t k = 0; k < good.size(); ++k) {
     const std::string out = (dir / ("ok" + std::to_string(k))).string();
     const CliResult r =
-        cli({"run", creep_case().string(), "--out", out, "--max-wall-time", good[k].first}, env);
+        cli({"run", creep_case().string(), "--out", out, "--max-wall-time", good[k].first}, seen);
     EXPECT_EQ(r.status, 1) << good[k].first << ": " << r.err;  // the fake engine stops with a checkpoint
-    EXPECT_NE(testing::read_text(fs::path(out) / "case.yaml").find("max_wall_time: " + good[k].second),
-              std::string::npos)
-        << good[k].first;
+    EXPECT_EQ(engine_limit, good[k].second) << good[k].first;
+    const std::string yaml = testing::read_text(fs::path(out) / "case.yaml");
+    EXPECT_NE(yaml.find("max_wall_time: 0 s"), std::string::npos) << good[k].first << "\n" << yaml;
+    EXPECT_EQ(load_case(fs::path(out) / "case.yaml").dem.solver.max_wall_time, 0) << good[k].first;
   }
 }
 

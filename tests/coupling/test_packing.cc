@@ -1,5 +1,6 @@
 // Packings: CSV and HDF5 round trips; every bad packing names the file and the row.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <cmath>
 #include <limits>
@@ -150,6 +151,60 @@ TEST(coupling_Packing, Hdf5BadValueNamesTheRow) {
   const PackingError e = packing_error(dir / "nan.h5");
   EXPECT_EQ(e.line(), 1);
   EXPECT_EQ(std::string(e.what()), (dir / "nan.h5").string() + ": row 1: z_m is not finite (nan)");
+}
+
+TEST(coupling_Packing, FifoIsNoPacking) {
+  // A FIFO named as the packing used to block `check` for ever (the material file's was refused already).
+  ScratchDir dir;
+  for (const char *name : {"p.csv", "p.h5"}) {
+    ASSERT_EQ(::mkfifo((dir / name).c_str(), 0600), 0);
+    EXPECT_NE(packing_error(dir / name).message().find("not a regular file"), std::string::npos) << name;
+  }
+  EXPECT_NE(packing_error(dir.path()).message().find("not a regular file"), std::string::npos);
+}
+
+TEST(coupling_Packing, PackingThatCannotBecomeASpecimenIsRefused) {
+  // A packing of one ball, or of balls too sparse to touch, passed `check` and ran (a time step of inf s,
+  // strains of nan, or every ball removed as a floater). Refused with the packing file's name.
+  dem::Specimen s;  // 50 x 100 mm
+  const auto message = [&](const dem::Packing &p) -> std::string {
+    try {
+      check_packing_fills(p, s, "pack.csv");
+    } catch (const PackingError &e) {
+      EXPECT_EQ(e.file(), "pack.csv");
+      return e.what();
+    }
+    return "";
+  };
+  dem::Packing one;
+  one.centers = {{0, 0, 0.05}};
+  one.radii = {0.02};
+  EXPECT_NE(message(one).find("pack.csv: a packing of 1 ball is no specimen"), std::string::npos)
+      << message(one);
+  // 50 balls of about 2 mm in the 196 cm^3 specimen: they fill about 1% of it.
+  EXPECT_NE(
+      message(sample_packing()).find("50 balls fill 1.22% of the 50 x 100 mm specimen (porosity 0.9878)"),
+      std::string::npos)
+      << message(sample_packing());
+  EXPECT_NE(message(sample_packing()).find("porosity below 0.8"), std::string::npos);
+  // Balls on a cubic lattice of their diameter fill pi/6 = 52% of the space: accepted (the porosity genesis
+  // reaches is about 0.4).
+  dem::Packing lattice;
+  const double r = 0.0025;
+  for (double x = -0.025 + r; x < 0.025 - r; x += 2 * r)
+    for (double y = -0.025 + r; y < 0.025 - r; y += 2 * r)
+      for (double z = r; z < 0.1 - r; z += 2 * r)
+        if (std::hypot(x, y) < 0.025 - r) lattice.centers.push_back({x, y, z}), lattice.radii.push_back(r);
+  EXPECT_EQ(message(lattice), "");
+  // Through `check`, which names the packing file: exit status 2.
+  ScratchDir dir;
+  write_text(dir / "one.csv", "x_m,y_m,z_m,radius_m\n0,0,0.02,0.002\n");
+  write_text(dir / "one.yaml", testing::minimal_case("", "packing: one.csv"));
+  const auto r1 = testing::run_command(testing::quoted(testing::rockcreep_exe()) + " check " +
+                                       testing::quoted(dir / "one.yaml"));
+  EXPECT_EQ(r1.status, 2) << r1.output;
+  EXPECT_NE(r1.output.find((dir / "one.csv").string() + ": a packing of 1 ball"), std::string::npos)
+      << r1.output;
 }
 
 }  // namespace
