@@ -112,22 +112,28 @@ TEST(coupling_Faults, FullDiskIsExitOneWithTheLastCheckpointIntact) {
 }
 
 TEST(coupling_Faults, ReadOnlyOutIsBadInputWhetherTheFolderIsNewOrEmpty) {
-  // --out on a read-only file system: exit 2 and one error line naming the folder, both for a folder to
-  // create and for an existing empty one (that one used to be exit 1, after validation wrote nothing);
+  // --out on a read-only file system: exit 2 and one error line naming the folder, for a folder to create,
+  // an existing empty one (that one used to be exit 1) and a stopped run to resume;
   // `pack` is refused before genesis with the path (it used to end in a raw "filesystem error").
   ScratchDir dir;
   const fs::path ro = dir / "ro";
-  Tmpfs tmpfs(ro, 256);
+  Tmpfs tmpfs(ro, 4096);
   if (!tmpfs.mounted()) GTEST_SKIP() << "cannot mount a tmpfs (needs root)";
   fs::create_directories(ro / "empty");
-  ASSERT_TRUE(tmpfs.make_read_only());
   const std::string c = quoted(creep_case());
+  // A run stopped with a checkpoint, to resume once the file system is read-only.
+  const auto stopped =
+      run_command(exe() + " run " + c + " --out " + quoted(ro / "stopped") + " --max-wall-time 0.3");
+  ASSERT_EQ(stopped.status, 1) << stopped.output;
+  ASSERT_TRUE(fs::exists(ro / "stopped" / kCheckpointFile));
+  ASSERT_TRUE(tmpfs.make_read_only());
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"run " + c + " --out " + quoted(ro / "new"), "cannot create the folder '" + (ro / "new").string()},
       {"run " + c + " --out " + quoted(ro / "new/deeper"), "cannot create the folder"},
       {"run " + c + " --out " + quoted(ro / "empty"),
        "cannot write into the folder '" + (ro / "empty").string()},
       {"run " + c + " --out " + quoted(ro / "empty") + " --force", "cannot write into the folder"},
+      {"run " + c + " --out " + quoted(ro / "stopped") + " --resume", "cannot write into the folder"},
       {"pack " + c + " --out " + quoted(ro / "p.csv"), "cannot create '" + (ro / "p.csv").string()},
       {"pack " + c + " --out " + quoted(ro / "sub/p.h5"), "cannot create '" + (ro / "sub/p.h5").string()},
   };
@@ -154,7 +160,10 @@ TEST(coupling_Faults, DemRunUnderMpirunIsRefusedOnEveryRank) {
   EXPECT_EQ(rank1.status, 2) << rank1.output;
   EXPECT_EQ(rank1.output, "") << "rank 0 alone reports";
   EXPECT_FALSE(fs::exists(dir / "out"));
-  if (run_command("command -v mpirun").status != 0) GTEST_SKIP() << "no mpirun";
+  if (run_command("command -v mpirun").status != 0) {
+    std::printf("no mpirun: the refusal was checked with the launcher's environment only\n");
+    return;
+  }
   const auto r = run_command(
       "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe --bind-to none -np "
       "2 " +
