@@ -16,7 +16,8 @@ void same_length(std::size_t a, std::size_t b, const char *what) {
 }
 }  // namespace
 
-MonkmanGrant monkman_grant(const std::vector<double> &min_rates, const std::vector<double> &times_to_failure) {
+MonkmanGrant monkman_grant(const std::vector<double> &min_rates,
+                           const std::vector<double> &times_to_failure) {
   same_length(min_rates.size(), times_to_failure.size(), "monkman_grant");
   std::vector<double> log_rate, log_tf, log_product;
   for (std::size_t i = 0; i < min_rates.size(); ++i) {
@@ -77,7 +78,8 @@ SemiLogRateLaw semi_log_rate_law(const std::vector<double> &stresses, const std:
   const LineFit f = fit_line(s, log_rate);
   law.ok = f.ok;
   if (f.ok)
-    law.slope = f.slope, law.slope_error = f.slope_error, law.intercept = f.intercept, law.r_squared = f.r_squared;
+    law.slope = f.slope, law.slope_error = f.slope_error, law.intercept = f.intercept,
+    law.r_squared = f.r_squared;
   return law;
 }
 

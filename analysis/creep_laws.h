@@ -13,12 +13,12 @@
 namespace rockcreep::analysis {
 
 struct MonkmanGrant {
-  std::size_t tests = 0;          // tests used (failed, with a positive rate and t_f)
-  double constant = 0;            // C: geometric mean of rate_min t_f (-)
-  double log10_spread = 0;        // standard deviation of log10(rate_min t_f) (0 with one test)
+  std::size_t tests = 0;    // tests used (failed, with a positive rate and t_f)
+  double constant = 0;      // C: geometric mean of rate_min t_f (-)
+  double log10_spread = 0;  // standard deviation of log10(rate_min t_f) (0 with one test)
   double min_product = 0, max_product = 0;
-  double exponent = 0;            // m of log10 t_f = log10 C - m log10 rate_min (0 with fewer than 2 tests)
-  double exponent_error = 0;      // its standard error
+  double exponent = 0;        // m of log10 t_f = log10 C - m log10 rate_min (0 with fewer than 2 tests)
+  double exponent_error = 0;  // its standard error
   double r_squared = 0;
 };
 // rates (1/s) and t_f (s) per test; tests with a rate or t_f that is not positive and finite are left out.
@@ -26,9 +26,9 @@ MonkmanGrant monkman_grant(const std::vector<double> &min_rates, const std::vect
 
 struct MinimumTimeLaw {
   std::size_t tests = 0;
-  double mean_ratio = 0;          // mean of t_min / t_f
+  double mean_ratio = 0;  // mean of t_min / t_f
   double min_ratio = 0, max_ratio = 0;
-  double log_slope = 0;           // b of log10 t_min = a + b log10 t_f (1: proportional; 0 with < 2 tests)
+  double log_slope = 0;  // b of log10 t_min = a + b log10 t_f (1: proportional; 0 with < 2 tests)
   double log_slope_error = 0;
   double r_squared = 0;
 };
@@ -38,11 +38,11 @@ MinimumTimeLaw minimum_time_law(const std::vector<double> &times_of_minimum,
 
 struct SemiLogRateLaw {
   std::size_t tests = 0;
-  double slope = 0;               // b of log10(rate) = a + b sigma, per Pa
+  double slope = 0;  // b of log10(rate) = a + b sigma, per Pa
   double slope_error = 0;
-  double intercept = 0;           // a
+  double intercept = 0;  // a
   double r_squared = 0;
-  bool ok = false;                // at least two tests at different stresses
+  bool ok = false;  // at least two tests at different stresses
 };
 // Stress (Pa: sigma1, or the deviatoric stress, as the caller chooses) and rate (1/s) per test; rates that
 // are not positive are left out.

@@ -78,8 +78,13 @@ std::optional<double> lab_unit_factor(const std::string &dimension, const std::s
       {"stress", {{"Pa", 1}, {"kPa", 1e3}, {"MPa", 1e6}, {"GPa", 1e9}, {"psi", 6894.757293168}}},
       {"time", {{"s", 1}, {"min", 60}, {"h", 3600}, {"d", 86400}, {"yr", 31557600}}},
       {"rate",
-       {{"1/s", 1}, {"1/min", 1.0 / 60}, {"1/h", 1.0 / 3600}, {"1/d", 1.0 / 86400}, {"1/yr", 1.0 / 31557600},
-        {"%/s", 0.01}, {"%/h", 0.01 / 3600}}},
+       {{"1/s", 1},
+        {"1/min", 1.0 / 60},
+        {"1/h", 1.0 / 3600},
+        {"1/d", 1.0 / 86400},
+        {"1/yr", 1.0 / 31557600},
+        {"%/s", 0.01},
+        {"%/h", 0.01 / 3600}}},
       {"strain", {{"-", 1}, {"%", 0.01}, {"microstrain", 1e-6}}},
       {"ratio", {{"-", 1}, {"%", 0.01}}},
       {"text", {{"", 1}, {"-", 1}}},
@@ -101,10 +106,13 @@ std::string trim(const std::string &s) {
 }
 
 std::string units_of(const std::string &dimension) {
-  static const std::map<std::string, std::string> list = {
-      {"stress", "Pa, kPa, MPa, GPa, psi"}, {"time", "s, min, h, d, yr"},
-      {"rate", "1/s, 1/min, 1/h, 1/d, 1/yr, %/s, %/h"}, {"strain", "-, %, microstrain"},
-      {"ratio", "-, %"}, {"text", "none"}, {"integer", "none"}};
+  static const std::map<std::string, std::string> list = {{"stress", "Pa, kPa, MPa, GPa, psi"},
+                                                          {"time", "s, min, h, d, yr"},
+                                                          {"rate", "1/s, 1/min, 1/h, 1/d, 1/yr, %/s, %/h"},
+                                                          {"strain", "-, %, microstrain"},
+                                                          {"ratio", "-, %"},
+                                                          {"text", "none"},
+                                                          {"integer", "none"}};
   return list.at(dimension);
 }
 
@@ -149,11 +157,12 @@ class Bound {
       const auto mapped = options.columns.find(col.name);
       std::optional<std::size_t> at;
       for (std::size_t i = 0; i < headers.size(); ++i) {
-        const bool match = mapped != options.columns.end() ? t.columns[i] == mapped->second
-                                                            : headers[i].first == col.name;
+        const bool match =
+            mapped != options.columns.end() ? t.columns[i] == mapped->second : headers[i].first == col.name;
         if (!match) continue;
-        if (at) throw CsvError(t.path + ":" + std::to_string(header_line()) + ": column '" + col.name +
-                               "' appears twice");
+        if (at)
+          throw CsvError(t.path + ":" + std::to_string(header_line()) + ": column '" + col.name +
+                         "' appears twice");
         at = i;
       }
       if (!at) {
@@ -168,9 +177,10 @@ class Bound {
       const auto factor = lab_unit_factor(col.dimension, unit);
       if (!factor) {
         throw CsvError(t.path + ":" + std::to_string(header_line()) + ": column '" + t.columns[*at] + "': " +
-                       (unit.empty() ? std::string("no unit; write it in the header, e.g. '") + col.name +
-                                           " [" + units_of(col.dimension).substr(0, units_of(col.dimension).find(',')) + "]'"
-                                     : "unit '" + unit + "' is not a " + col.dimension + " unit") +
+                       (unit.empty()
+                            ? std::string("no unit; write it in the header, e.g. '") + col.name + " [" +
+                                  units_of(col.dimension).substr(0, units_of(col.dimension).find(',')) + "]'"
+                            : "unit '" + unit + "' is not a " + col.dimension + " unit") +
                        " (" + col.dimension + " units: " + units_of(col.dimension) + ")");
       }
       columns_[col.name] = {*at, *factor};
@@ -270,13 +280,15 @@ LabData parse_lab_data(const std::string &text, const std::string &path, const L
     const auto colon = line.find(':');
     if (d.source.empty() && colon != std::string::npos) {
       std::string label = line.substr(0, colon);
-      std::transform(label.begin(), label.end(), label.begin(), [](unsigned char c) { return std::tolower(c); });
+      std::transform(label.begin(), label.end(), label.begin(),
+                     [](unsigned char c) { return std::tolower(c); });
       if (label.find("source") != std::string::npos) d.source = trim(line.substr(colon + 1));
     }
     if (line.rfind("kind:", 0) == 0) {
       const std::string k = trim(line.substr(5));
       std::optional<LabKind> found;
-      for (LabKind c : {LabKind::Strength, LabKind::CreepCurve, LabKind::CreepSummary, LabKind::StaticFatigue})
+      for (LabKind c :
+           {LabKind::Strength, LabKind::CreepCurve, LabKind::CreepSummary, LabKind::StaticFatigue})
         if (k == to_string(c)) found = c;
       if (!found)
         throw CsvError(path + ": '# kind: " + k +
@@ -285,11 +297,13 @@ LabData parse_lab_data(const std::string &text, const std::string &path, const L
     }
   }
   if (!kind)
-    throw CsvError(path + ":1: no '# kind:' line; the file must say what it holds (strength, creep_curve, "
-                          "creep_summary, static_fatigue)");
+    throw CsvError(path +
+                   ":1: no '# kind:' line; the file must say what it holds (strength, creep_curve, "
+                   "creep_summary, static_fatigue)");
   if (d.source.empty())
-    throw CsvError(path + ":1: no '# source:' line; name where the numbers come from (publication, lab, "
-                          "figure digitised, ...)");
+    throw CsvError(path +
+                   ":1: no '# source:' line; name where the numbers come from (publication, lab, "
+                   "figure digitised, ...)");
   d.kind = *kind;
   if (t.rows.empty()) throw CsvError(path + ": no data rows");
   const Bound b(t, d.kind, options);
@@ -337,8 +351,9 @@ LabData parse_lab_data(const std::string &text, const std::string &path, const L
         } else {
           const CreepCurveSample &prev = curve->samples.back();
           if (s.time < prev.time)
-            b.fail(r, "time", "goes back in time (line " + std::to_string(prev.line) + " is later) in test '" +
-                                  test + "'");
+            b.fail(
+                r, "time",
+                "goes back in time (line " + std::to_string(prev.line) + " is later) in test '" + test + "'");
           if (s.stage < prev.stage)
             b.fail(r, "stage", "goes back to an earlier stage in test '" + test + "'");
         }
@@ -356,7 +371,8 @@ LabData parse_lab_data(const std::string &text, const std::string &path, const L
         s.time_to_failure = b.optional(r, "time_to_failure");
         s.no_failure_by = b.optional(r, "no_failure_by");
         if (s.sigma3 < 0) b.fail(r, "sigma3", "must be >= 0 (compression positive)");
-        if (!(s.sigma1 > s.sigma3)) b.fail(r, "sigma1", mpa(s.sigma1) + " is not above sigma3 = " + mpa(s.sigma3));
+        if (!(s.sigma1 > s.sigma3))
+          b.fail(r, "sigma1", mpa(s.sigma1) + " is not above sigma3 = " + mpa(s.sigma3));
         if (s.stress_ratio && !(*s.stress_ratio > 0 && *s.stress_ratio <= 2))
           b.fail(r, "stress_ratio", "must be in (0, 2]");
         if (s.min_axial_rate && *s.min_axial_rate < 0) b.fail(r, "min_axial_rate", "must be >= 0");

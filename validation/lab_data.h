@@ -22,8 +22,8 @@ const char *to_string(LabKind k);  // "strength", "creep_curve", "creep_summary"
 
 // A conventional triaxial (or uniaxial, sigma3 = 0) compression test.
 struct StrengthTest {
-  std::string test;  // id (the row's line when the file has no test column)
-  double sigma3 = 0;  // Pa, confining pressure (effective, as the specimen carries it)
+  std::string test;                       // id (the row's line when the file has no test column)
+  double sigma3 = 0;                      // Pa, confining pressure (effective, as the specimen carries it)
   double sigma1_peak = 0;                 // Pa, peak axial stress
   std::optional<double> youngs_modulus;   // Pa
   std::optional<double> poisson_ratio;    // -
@@ -33,9 +33,9 @@ struct StrengthTest {
 
 // One sample of a creep curve; a file may hold several tests and stages.
 struct CreepCurveSample {
-  double time = 0;            // s, from the start of the test
-  double axial_strain = 0;    // -, shortening positive
-  double lateral_strain = 0;  // -, dilation negative; NaN when the file has no lateral strain
+  double time = 0;                // s, from the start of the test
+  double axial_strain = 0;        // -, shortening positive
+  double lateral_strain = 0;      // -, dilation negative; NaN when the file has no lateral strain
   double sigma1 = 0, sigma3 = 0;  // Pa
   int stage = 0;
   int line = 0;
@@ -48,8 +48,8 @@ struct CreepCurve {
 // One creep test as its published summary: rates and whether (and when) it failed.
 struct CreepSummary {
   std::string test;
-  double sigma1 = 0, sigma3 = 0;        // Pa
-  std::optional<double> stress_ratio;   // -, sigma1 (or the deviatoric stress, as the source says) / strength
+  double sigma1 = 0, sigma3 = 0;       // Pa
+  std::optional<double> stress_ratio;  // -, sigma1 (or the deviatoric stress, as the source says) / strength
   std::optional<double> min_axial_rate;    // 1/s
   std::optional<double> min_lateral_rate;  // 1/s, dilation rate (positive when the specimen dilates)
   std::optional<double> time_to_failure;   // s, when it failed
@@ -60,8 +60,8 @@ struct CreepSummary {
 // Static fatigue: time to failure at a constant stress ratio.
 struct StaticFatiguePoint {
   std::string test;
-  double stress_ratio = 0;  // -
-  double sigma3 = 0;        // Pa
+  double stress_ratio = 0;     // -
+  double sigma3 = 0;           // Pa
   double time_to_failure = 0;  // s; with `failed` false, the time the test ran without failing (a run-out)
   bool failed = true;
   int line = 0;

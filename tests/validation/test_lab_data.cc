@@ -27,11 +27,12 @@ const std::string kHead = "# kind: strength\n# source: a test\n";
 }  // namespace
 
 TEST(validation_LabData, StrengthTestsInAnyUnitComeOutInSi) {
-  const LabData d = parse_lab_data(kHead +
-                                       "poisson_ratio [-],sigma1_peak [MPa],sigma3 [psi],youngs_modulus_GPa,test\n"
-                                       "0.25,47.3,0,12.4,A\n"
-                                       ",98.1,1450.377,,B\n",
-                                   "mine.csv");
+  const LabData d =
+      parse_lab_data(kHead +
+                         "poisson_ratio [-],sigma1_peak [MPa],sigma3 [psi],youngs_modulus_GPa,test\n"
+                         "0.25,47.3,0,12.4,A\n"
+                         ",98.1,1450.377,,B\n",
+                     "mine.csv");
   EXPECT_EQ(d.kind, LabKind::Strength);
   EXPECT_EQ(d.source, "a test");
   ASSERT_EQ(d.strength.size(), 2u);
@@ -66,9 +67,10 @@ TEST(validation_LabData, TheShippedFilesRead) {
   LabReadOptions dd;
   dd.kind = LabKind::Strength;
   dd.columns = {{"sigma3", "sig3_eff_MPa"}, {"sigma1_peak", "sig1_eff_MPa"}};
-  EXPECT_EQ(read_lab_data(data_dir + "/lab/darley_dale_murrell_peak_stress_vs_pore_pressure_digitized.csv", dd)
-                .strength.size(),
-            14u);
+  EXPECT_EQ(
+      read_lab_data(data_dir + "/lab/darley_dale_murrell_peak_stress_vs_pore_pressure_digitized.csv", dd)
+          .strength.size(),
+      14u);
 }
 
 TEST(validation_LabData, CreepCurvesAreSplitByTestAndKeptInOrder) {
@@ -116,7 +118,8 @@ TEST(validation_LabData, SummariesAndFatiguePointsSayWhetherTheTestFailed) {
 TEST(validation_LabData, MalformedFilesNameFileLineAndColumn) {
   // What the file is and where it comes from must be said.
   EXPECT_TRUE(has(error_of("# source: x\nsigma3 [MPa],sigma1_peak [MPa]\n0,40\n"), "no '# kind:' line"));
-  EXPECT_TRUE(has(error_of("# kind: strength\nsigma3 [MPa],sigma1_peak [MPa]\n0,40\n"), "no '# source:' line"));
+  EXPECT_TRUE(
+      has(error_of("# kind: strength\nsigma3 [MPa],sigma1_peak [MPa]\n0,40\n"), "no '# source:' line"));
   EXPECT_TRUE(has(error_of("# kind: strenght\n# source: x\nsigma3 [MPa]\n0\n"), "expected one of strength"));
   // Columns: missing, without a unit, with a unit of the wrong kind, a typo, twice.
   std::string e = error_of(kHead + "sigma3 [MPa]\n0\n");
@@ -140,9 +143,12 @@ TEST(validation_LabData, MalformedFilesNameFileLineAndColumn) {
   EXPECT_TRUE(has(e, "mine.csv:4: column 'sigma1_peak [MPa]': 4 MPa is not above sigma3 = 10 MPa")) << e;
   e = error_of(kHead + "sigma3 [MPa],sigma1_peak [MPa],poisson_ratio [-]\n0,40,0.7\n");
   EXPECT_TRUE(has(e, "column 'poisson_ratio [-]': must be in (-1, 0.5)")) << e;
-  e = error_of("# kind: creep_curve\n# source: x\ntime [s],axial_strain [-],sigma1 [MPa]\n0,0,30\n10,1e-4,30\n5,2e-4,30\n");
+  e = error_of(
+      "# kind: creep_curve\n# source: x\ntime [s],axial_strain [-],sigma1 "
+      "[MPa]\n0,0,30\n10,1e-4,30\n5,2e-4,30\n");
   EXPECT_TRUE(has(e, "mine.csv:6: column 'time [s]': goes back in time")) << e;
-  e = error_of("# kind: creep_summary\n# source: x\nsigma1 [MPa],time_to_failure [h],no_failure_by [h]\n40,2,3\n");
+  e = error_of(
+      "# kind: creep_summary\n# source: x\nsigma1 [MPa],time_to_failure [h],no_failure_by [h]\n40,2,3\n");
   EXPECT_TRUE(has(e, "mine.csv:4: column 'no_failure_by [h]'")) << e;
   EXPECT_TRUE(has(e, "not both")) << e;
   e = error_of("# kind: static_fatigue\n# source: x\nstress_ratio [-],time_to_failure [h]\n0.9,\n");
