@@ -192,12 +192,15 @@ TEST(fem_Cli, MaxWallTimeStopsALongRun) {
   std::string text = read_text(source_dir() / "tests" / "coupling" / "data" / "tiny_fem.yaml");
   text.replace(text.find("material: ../../../"), 19, "material: " + (source_dir() / "").string());
   text.replace(text.find("{duration: 1 h}"), 15, "{duration: 100 yr}");
-  text.replace(text.find("max_timestep: 600 s"), 19, "max_timestep: 1 s");
+  text.replace(text.find("initial_timestep: 10 s, max_timestep: 600 s"), 43,
+               "initial_timestep: 1 s, max_timestep: 1 s");
   const fs::path case_file = dir.path() / "long.yaml";
   std::ofstream(case_file) << text;
   const auto t0 = std::chrono::steady_clock::now();
-  const Command r = run_command(quoted(binary_dir() / "rockcreep") + " run " + quoted(case_file) + " --out " +
-                                quoted(dir.path() / "run") + " --max-wall-time 3");
+  // `timeout`: a rockcreep that ignores the limit fails here (exit 124) instead of running for days.
+  const Command r =
+      run_command("timeout 120 " + quoted(binary_dir() / "rockcreep") + " run " + quoted(case_file) +
+                  " --out " + quoted(dir.path() / "run") + " --max-wall-time 3");
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_EQ(r.status, 1) << r.output;
   EXPECT_LT(wall, 60) << "stopped near the limit, not at the end of 100 yr";
