@@ -358,7 +358,8 @@ TEST(Protocol, AHoldWithItsOwnStressRampsToItFirst) {
   c.protocol = {ramp, hold, keep};
   Recorder r;
   const Result res = run(c, r);
-  EXPECT_EQ(res.status, RunStatus::Completed);
+  // Below the strength: the holds run their course, or their creep dies out (stable).
+  EXPECT_TRUE(res.status == RunStatus::Completed || res.status == RunStatus::Stable) << to_string(res.status);
   double end_ramp = 0, end_hold = 0, end_keep = 0;
   for (const auto &h : r.samples) {
     if (h.stage == 0) end_ramp = h.axial_stress;
