@@ -20,6 +20,7 @@ add_library(rockcreep_coupling
   study_mpi.cc
   study_run.cc
   units.cc
+  validate.cc
   version.cc
 )
 target_include_directories(rockcreep_coupling PUBLIC ${PROJECT_SOURCE_DIR})

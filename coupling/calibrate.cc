@@ -49,11 +49,13 @@ const Table<CalibrationSpec> &calibration_table() {
     quantity<CalibrationSpec>("targets.friction_angle", D::Angle, Range::open(0, 1.5707963267948966), kEngine, "friction angle of the Mohr-Coulomb line through the peaks (ignored when targets.triaxial is given)", field(&CalibrationSpec::friction_angle)),
     number<CalibrationSpec>("targets.tensile_crack_share", Range::closed(0, 1), kNone, "share of tensile cracks up to the uniaxial peak (default: not a target)", field(&CalibrationSpec::tensile_share)),
     section<CalibrationSpec>("targets.triaxial", "list of {confining, peak}", kNone, "lab triaxial peaks: their Mohr-Coulomb line through the UCS target sets the friction angle target"),
-    section<CalibrationSpec>("confinements", "list of stresses", kNone, "confining pressures of the triaxial runs (default [5 MPa, 10 MPa])"),
+    section<CalibrationSpec>("confinements", "list of stresses", kNone, "confining pressures of the triaxial runs (default [5 MPa, 10 MPa]; [] with a `fit` that leaves out friction_angle: none)"),
+    section<CalibrationSpec>("fit", "list of target names", kNone, "the targets fitted, of ucs, youngs_modulus, poisson_ratio, friction_angle, tensile_crack_share, triaxial_peaks (each peak of targets.triaxial; default: every target; the others are measured and recorded)"),
     number<CalibrationSpec>("tolerances.ucs", Range::positive(), kEngine, "relative", field(&CalibrationSpec::tol_ucs)),
     number<CalibrationSpec>("tolerances.youngs_modulus", Range::positive(), kEngine, "relative", field(&CalibrationSpec::tol_youngs_modulus)),
     number<CalibrationSpec>("tolerances.poisson_ratio", Range::positive(), kEngine, "absolute", field(&CalibrationSpec::tol_poisson_ratio)),
     quantity<CalibrationSpec>("tolerances.friction_angle", D::Angle, Range::positive(), kEngine, "absolute", field(&CalibrationSpec::tol_friction_angle)),
+    number<CalibrationSpec>("tolerances.triaxial_peak", Range::positive(), kEngine, "relative, each peak of targets.triaxial when `fit` lists triaxial_peaks", field(&CalibrationSpec::tol_triaxial_peak)),
     number<CalibrationSpec>("tolerances.tensile_crack_share", Range::positive(), kEngine, "absolute", field(&CalibrationSpec::tol_tensile_share)),
     integer<CalibrationSpec>("optimizer.max_evaluations", Range::closed(1, 1000), kEngine, "strength evaluations (each runs every seed and test) before giving up", field(&CalibrationSpec::max_evaluations)),
     integer<CalibrationSpec>("optimizer.jobs", Range::closed(1, 256), kEngine, "DEM runs at a time, one thread each (`--jobs` overrides)", field(&CalibrationSpec::jobs)),
@@ -238,11 +240,57 @@ CalibrationSpec load_calibration(const std::filesystem::path &file) {
       fail(s, tx, "targets.triaxial", std::string("no friction angle from these peaks: ") + e.what());
     }
   }
-  if (root["confinements"].IsDefined()) {
+  if (root["fit"].IsDefined()) {
+    const YAML::Node f = root["fit"];
+    if (!f.IsSequence() || f.size() == 0)
+      fail(s, f, "fit", "expected a non-empty list of targets, e.g. [ucs, youngs_modulus]");
+    s.fit_ucs = s.fit_youngs_modulus = s.fit_poisson_ratio = s.fit_friction_angle = false;
+    bool share = false;
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      const std::string t = f[i].IsScalar() ? f[i].Scalar() : "";
+      bool *flag = t == "ucs"                   ? &s.fit_ucs
+                   : t == "youngs_modulus"      ? &s.fit_youngs_modulus
+                   : t == "poisson_ratio"       ? &s.fit_poisson_ratio
+                   : t == "friction_angle"      ? &s.fit_friction_angle
+                   : t == "tensile_crack_share" ? &share
+                   : t == "triaxial_peaks"      ? &s.fit_triaxial_peaks
+                                                : nullptr;
+      const std::string key = "fit[" + std::to_string(i) + "]";
+      if (!flag)
+        fail(s, f[i], key,
+             "'" + t +
+                 "' is not a target; the targets are ucs, youngs_modulus, poisson_ratio, friction_angle, "
+                 "tensile_crack_share, triaxial_peaks");
+      if (*flag) fail(s, f[i], key, "'" + t + "' is listed twice");
+      *flag = true;
+    }
+    if (share && s.tensile_share < 0)
+      fail(s, f, "fit", "tensile_crack_share is fitted but targets.tensile_crack_share is not given");
+    if (!share) s.tensile_share = -1;
+    if (s.fit_triaxial_peaks && s.triaxial_peaks.empty())
+      fail(s, f, "fit", "triaxial_peaks is fitted but targets.triaxial gives no peaks");
+  }
+  if (root["confinements"].IsDefined() && root["confinements"].IsSequence() &&
+      root["confinements"].size() == 0) {
+    if (s.fit_friction_angle)
+      fail(s, root["confinements"], "confinements",
+           "the friction angle target needs triaxial runs (or a `fit` list without friction_angle)");
+    s.confinements.clear();
+  } else if (root["confinements"].IsDefined()) {
     s.confinements = read_quantities(s, root["confinements"], "confinements", D::Stress);
     for (double c : s.confinements)
       if (!(c > 0)) fail(s, root["confinements"], "confinements", "every confining pressure must be > 0");
   }
+  if (s.fit_triaxial_peaks)
+    for (const auto &[s3, s1] : s.triaxial_peaks) {
+      (void)s1;
+      if (!(s3 > 0))
+        fail(s, targets["triaxial"], "targets.triaxial",
+             "a fitted triaxial peak needs a confining pressure > 0 (a uniaxial peak is the ucs target)");
+      if (std::none_of(s.confinements.begin(), s.confinements.end(),
+                       [&](double c) { return std::fabs(c - s3) <= 1e-6 * s3; }))
+        s.confinements.push_back(s3);
+    }
   const YAML::Node creep = root["creep"];
   if (creep.IsDefined() && creep.IsMap()) {
     if (creep["levels"].IsDefined()) {
@@ -519,10 +567,18 @@ std::vector<double> strength_residuals(const CalibrationSpec &s, const StrengthO
   const auto log_ratio = [](double v, double target, double tol) {
     return v > 0 ? std::log(v / target) / std::log1p(tol) : -1e3;
   };
-  std::vector<double> r = {log_ratio(o.ucs, s.ucs, s.tol_ucs),
-                           log_ratio(o.youngs_modulus, s.youngs_modulus, s.tol_youngs_modulus),
-                           (o.poisson_ratio - s.poisson_ratio) / s.tol_poisson_ratio,
-                           (o.friction_angle - s.friction_angle) / s.tol_friction_angle};
+  std::vector<double> r;
+  if (s.fit_ucs) r.push_back(log_ratio(o.ucs, s.ucs, s.tol_ucs));
+  if (s.fit_youngs_modulus) r.push_back(log_ratio(o.youngs_modulus, s.youngs_modulus, s.tol_youngs_modulus));
+  if (s.fit_poisson_ratio) r.push_back((o.poisson_ratio - s.poisson_ratio) / s.tol_poisson_ratio);
+  if (s.fit_friction_angle) r.push_back((o.friction_angle - s.friction_angle) / s.tol_friction_angle);
+  if (s.fit_triaxial_peaks)
+    for (const auto &[s3, s1] : s.triaxial_peaks)
+      for (std::size_t i = 0; i < s.confinements.size() && i < o.peaks.size(); ++i)
+        if (std::fabs(s.confinements[i] - s3) <= 1e-6 * s3) {
+          r.push_back(log_ratio(o.peaks[i], s1, s.tol_triaxial_peak));
+          break;
+        }
   if (s.tensile_share >= 0)
     r.push_back(tensile_share_residual(o.tensile_share, s.tensile_share, s.tol_tensile_share));
   return r;
@@ -1021,11 +1077,22 @@ std::string calibrated_material_yaml(const CalibrationSpec &spec, const Calibrat
   for (auto s : spec.seeds) rec["seeds"].push_back(s);
   for (const auto &p : spec.free) rec["free"].push_back(p.name());
   YAML::Node t = rec["targets"];
-  t["ucs"] = pretty(spec.ucs, Dimension::Stress);
-  t["youngs_modulus"] = pretty(spec.youngs_modulus, Dimension::Stress);
-  t["poisson_ratio"] = fmt("%.3g", spec.poisson_ratio);
-  t["friction_angle"] = pretty(spec.friction_angle, Dimension::Angle);
+  if (spec.fit_ucs) t["ucs"] = pretty(spec.ucs, Dimension::Stress);
+  if (spec.fit_youngs_modulus) t["youngs_modulus"] = pretty(spec.youngs_modulus, Dimension::Stress);
+  if (spec.fit_poisson_ratio) t["poisson_ratio"] = fmt("%.3g", spec.poisson_ratio);
+  if (spec.fit_friction_angle) t["friction_angle"] = pretty(spec.friction_angle, Dimension::Angle);
   if (spec.tensile_share >= 0) t["tensile_crack_share"] = fmt("%.3g", spec.tensile_share);
+  if (spec.fit_triaxial_peaks)
+    for (const auto &[s3, s1] : spec.triaxial_peaks)
+      t["triaxial_peaks"][fmt("%.4g MPa", s3 / 1e6)] = pretty(s1, Dimension::Stress);
+  for (const auto &[name, fitted] :
+       std::vector<std::pair<const char *, bool>>{{"ucs", spec.fit_ucs},
+                                                  {"youngs_modulus", spec.fit_youngs_modulus},
+                                                  {"poisson_ratio", spec.fit_poisson_ratio},
+                                                  {"friction_angle", spec.fit_friction_angle},
+                                                  {"tensile_crack_share", spec.tensile_share >= 0},
+                                                  {"triaxial_peaks", spec.fit_triaxial_peaks}})
+    if (fitted) rec["fitted_targets"].push_back(std::string(name));
   const StrengthOutcome &o = res.strength;
   YAML::Node r = rec["reached"];
   r["ucs"] = fmt("%.2f MPa (sd %.2f)", o.ucs / 1e6, o.ucs_sd / 1e6);

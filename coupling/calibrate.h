@@ -76,6 +76,14 @@ struct CalibrationSpec {
   // Strength targets (SI; friction angle in rad). tensile_share < 0: not a target.
   double ucs = 47.27e6, youngs_modulus = 12.4e9, poisson_ratio = 0.29, friction_angle = 0.6108652381980153;
   double tensile_share = -1;
+  // The targets the residuals hold (`fit`; default: all four, and the tensile share when it is a target).
+  // One left out is still measured and recorded: a suite that calibrates on the UCS alone predicts the
+  // others.
+  bool fit_ucs = true, fit_youngs_modulus = true, fit_poisson_ratio = true, fit_friction_angle = true;
+  // `fit: [triaxial_peaks]`: each lab peak of targets.triaxial is a target of its own, the DEM's peak at
+  // that confinement (which then joins `confinements`), within tol_triaxial_peak (relative).
+  bool fit_triaxial_peaks = false;
+  double tol_triaxial_peak = 0.05;
   std::vector<double> confinements = {5e6, 10e6};
   std::vector<std::pair<double, double>> triaxial_peaks;  // lab (sigma3, sigma1): the friction angle target
   // Tolerances: ucs and youngs_modulus relative, the others absolute.

@@ -23,8 +23,10 @@
 #include "coupling/study.h"
 #include "coupling/study_mpi.h"
 #include "coupling/units.h"
+#include "coupling/validate.h"
 #include "coupling/version.h"
 #include "dem/run.h"
+#include "validation/csv.h"
 
 namespace rockcreep::coupling {
 
@@ -58,6 +60,8 @@ const char *const kMainHelp =
     "  pair <case.yaml> --out DIR   run the DEM and the FEM on the case and compare them\n"
     "  fit-fem RUN... --out MATERIAL.yaml [--predict RUN...]\n"
     "                               fit the FEM law to DEM run folders, predict held-out runs\n"
+    "  validate <suite.yaml> --out DIR\n"
+    "                               calibrate on lab data, predict the rest with both engines, check\n"
     "  case-keys                    print every case, material and study key (Markdown)\n"
     "\n"
     "options:\n"
@@ -209,6 +213,28 @@ const char *const kStudyHelp =
     "\n"
     "exit status: 0 every case done, 1 a case failed, was stopped or was not run, 2 bad input\n";
 
+const char *const kValidateHelp =
+    "usage: rockcreep validate <suite.yaml> --out DIR [-j N] [--quick]\n"
+    "\n"
+    "Validates the DEM and the FEM against a user's lab data. The suite names lab data files\n"
+    "(validation/data/lab/README.md), a base case (specimen, starting material), the tests to calibrate\n"
+    "on and those to predict, and the checks' tolerances. validate calibrates the DEM on the chosen\n"
+    "strength (and creep) tests (DIR/calibration.yaml, DIR/material.yaml), runs the DEM on every test\n"
+    "(a study in DIR/runs), fits the FEM to the DEM's calibration creep runs (DIR/material_fem.yaml),\n"
+    "predicts every test with the FEM's 0-D driver, checks both engines against the lab (Monkman-Grant,\n"
+    "time of the minimum rate and the semi-log rate law on every creep set as well), prints the checks\n"
+    "table and writes DIR/checks.csv, DIR/checks.md, DIR/validation.json and the report page\n"
+    "DIR/report/index.html. Run again into the same DIR, it reuses every step that is done (a stop with\n"
+    "SIGINT/SIGTERM loses no finished run). Suite keys: coupling/README.md, \"Validation suites\".\n"
+    "\n"
+    "options:\n"
+    "  --out DIR       output folder (created; run again, it goes on where it stopped)\n"
+    "  -j, --jobs N    DEM runs at a time (default: the suite's `jobs`, 2)\n"
+    "  --quick         run the suite's quick variant instead (its `quick:` suite file)\n"
+    "\n"
+    "exit status: 0 every step ran (whatever the checks say; see the status column), 1 stopped or a\n"
+    "step failed, 2 bad input\n";
+
 const char *const kCaseKeysHelp =
     "usage: rockcreep case-keys\n"
     "\n"
@@ -243,6 +269,7 @@ const std::map<std::string, Command> &commands() {
         1,
         "the study file"}},
       {"case-keys", {kCaseKeysHelp, {}, {}, 0}},
+      {"validate", {kValidateHelp, {"--out", "-j", "--jobs"}, {"--quick"}, 1, "the suite file"}},
       {"pair", {kPairHelp, {"--out", "--threads", "--specimens"}, {"--force"}, 1}},
       {"fit-fem",
        {kFitFemHelp,
@@ -566,6 +593,40 @@ int cmd_fit_fem(const Parsed &p, std::ostream &err) {
 #endif
 }
 
+int cmd_validate(const Parsed &p, std::ostream &out, std::ostream &err, const CliEnvironment &env) {
+  ValidationSuite suite = load_suite(p.positionals.at(0));
+  const bool quick = p.flags.count("--quick") > 0;
+  if (quick) {
+    if (suite.quick.empty())
+      throw UsageError("--quick: " + suite.file.string() + " names no quick variant (its `quick:` key)");
+    suite = load_suite(suite.quick);
+  }
+  if (!p.values.count("--out"))
+    throw UsageError("validate: --out DIR is required (see rockcreep validate --help)");
+  ValidateOptions opts;
+  opts.out = p.values.at("--out");
+  opts.quick = quick;
+  for (const char *j : {"-j", "--jobs"}) {
+    if (!p.values.count(j)) continue;
+    opts.jobs = parse_threads(p.values.at(j));
+    if (opts.jobs < 1) throw UsageError(std::string(j) + ": expected an integer >= 1");
+  }
+  opts.exe = std::filesystem::read_symlink("/proc/self/exe");
+  opts.log = [&err](const std::string &m) { err << "rockcreep: " << m << "\n" << std::flush; };
+  opts.study_log = &err;
+  opts.stop = &stop_flag();
+  ValidationOutcome r;
+  {
+    const StopSignals signals(env.install_signal_handlers);
+    r = validate(suite, opts);
+  }
+  out << checks_table(r.checks);
+  err << "rockcreep: validate: " << r.checks.size() << " checks: " << r.passed << " pass, " << r.failed
+      << " fail, " << r.not_reached << " not reached, " << r.not_run << " not run (" << opts.out.string()
+      << "/checks.csv, " << opts.out.string() << "/report/index.html)\n";
+  return r.exit_status;
+}
+
 int cmd_report(const Parsed &p) {
   if (!p.values.count("--out"))
     throw UsageError("report: --out DIR is required (see rockcreep report --help)");
@@ -666,6 +727,7 @@ int run_cli(const std::vector<std::string> &args, std::ostream &out, std::ostrea
     if (name == "study") return cmd_study(p, out, err, env);
     if (name == "fit-fem") return cmd_fit_fem(p, err);
     if (name == "pair") return cmd_pair(p, err, env);
+    if (name == "validate") return cmd_validate(p, out, err, env);
     print_case_keys(out);
     print_study_keys(out);
     return 0;
@@ -680,6 +742,9 @@ int run_cli(const std::vector<std::string> &args, std::ostream &out, std::ostrea
     return 2;
   } catch (const dem::ConfigError &e) {
     err << "rockcreep: error: " << case_file << ": dem: " << e.what() << "\n";
+    return 2;
+  } catch (const validation::CsvError &e) {
+    err << "rockcreep: error: " << e.what() << "\n";
     return 2;
   } catch (const PackingError &e) {
     err << "rockcreep: error: " << e.what() << "\n";
