@@ -1271,8 +1271,9 @@ ValidationOutcome validate(const ValidationSuite &s, const ValidateOptions &opts
                   fem_u ? std::optional<double>(*fem_u / 1e6) : std::nullopt, "no uniaxial test in the data");
       (void)c;
     }
-    const std::optional<double> de = dem_e.empty() ? std::nullopt : std::optional<double>(mean(dem_e));
-    const std::optional<double> dn = dem_nu.empty() ? std::nullopt : std::optional<double>(mean(dem_nu));
+    std::optional<double> de, dn;
+    if (!dem_e.empty()) de = mean(dem_e);
+    if (!dem_nu.empty()) dn = mean(dem_nu);
     if (!e.empty()) {
       auto &c = cb.relative(cal ? "calibration" : "strength", "Young's modulus", "uniaxial", "GPa", 1e9,
                             mean(e), de, fem_e, s.tol.youngs_modulus);

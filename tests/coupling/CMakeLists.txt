@@ -14,6 +14,7 @@ rockcreep_add_test(NAME test_coupling
     test_report.cc
     test_study.cc
     test_faults.cc
+    test_validate.cc
   LIBS rockcreep_coupling
   TIMEOUT 120
 )

@@ -111,6 +111,40 @@ TEST(coupling_Calibration, BadFilesNameTheKey) {
       "optimizer.small_design");
 }
 
+// `fit` chooses the targets the residuals hold; `triaxial_peaks` makes each lab peak a target and adds its
+// confinement to the runs; a friction angle with no triaxial runs, a fitted target the file does not give
+// and an unknown target are refused.
+TEST(coupling_Calibration, FitChoosesTheTargets) {
+  ScratchDir dir;
+  write_text(dir / "cal.yaml",
+             small_calibration("free: [dem.bond_tensile_strength]\nfit: [ucs]\nconfinements: []\n"));
+  CalibrationSpec s = load_calibration(dir / "cal.yaml");
+  EXPECT_TRUE(s.fit_ucs);
+  EXPECT_FALSE(s.fit_youngs_modulus || s.fit_poisson_ratio || s.fit_friction_angle || s.fit_triaxial_peaks);
+  EXPECT_TRUE(s.confinements.empty());
+  write_text(dir / "cal.yaml",
+             small_calibration("free: [dem.bond_tensile_strength]\nfit: [triaxial_peaks]\nconfinements: []\n"
+                               "targets: {triaxial: [{confining: 10 MPa, peak: 126 MPa}, "
+                               "{confining: 12 MPa, peak: 131 MPa}]}\n"
+                               "tolerances: {triaxial_peak: 0.04}\n"));
+  s = load_calibration(dir / "cal.yaml");
+  EXPECT_TRUE(s.fit_triaxial_peaks);
+  EXPECT_FALSE(s.fit_ucs);
+  EXPECT_EQ(s.confinements, (std::vector<double>{10e6, 12e6}));
+  EXPECT_DOUBLE_EQ(s.tol_triaxial_peak, 0.04);
+  const auto key = [&](const std::string &extra) {
+    return calibration_error(dir, small_calibration("free: [dem.bond_tensile_strength]\n" + extra)).key();
+  };
+  EXPECT_EQ(key("fit: [ucs, friction]\n"), "fit[1]");
+  EXPECT_EQ(key("fit: [ucs, ucs]\n"), "fit[1]");
+  EXPECT_EQ(key("fit: []\n"), "fit");
+  EXPECT_EQ(key("confinements: []\n"), "confinements");  // the friction angle is fitted by default
+  EXPECT_EQ(key("fit: [triaxial_peaks]\n"), "fit");
+  EXPECT_EQ(key("fit: [tensile_crack_share]\n"), "fit");
+  EXPECT_EQ(key("fit: [triaxial_peaks]\ntargets: {triaxial: [{confining: 0 MPa, peak: 50 MPa}]}\n"),
+            "targets.triaxial");
+}
+
 // The whole pipeline on a small specimen: the moduli move towards the E target, the material file holds
 // the values evaluated and the record, and the confirmation with fresh genesis builds the same specimens
 // as the evaluations did (same E as the evaluation of the best point).
