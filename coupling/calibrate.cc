@@ -73,6 +73,7 @@ const Table<CalibrationSpec> &calibration_table() {
     section<CalibrationSpec>("creep.axial_rates", "list of strain rates", kNone, "target secondary axial creep rate at each level"),
     section<CalibrationSpec>("creep.free", "list", kNone, "free PSC keys (default [psc.beta1, psc.beta2])"),
     section<CalibrationSpec>("creep.seeds", "list of integers", kNone, "seeds of the creep runs (default: the first of `seeds`)"),
+    choice<CalibrationSpec>("creep.rate", {"secondary", "minimum"}, "secondary", "what axial_rates are: secondary (the slope over the middle third of the hold) or minimum rates", Binding<CalibrationSpec>{[](CalibrationSpec &s, const Value &v) { s.creep_minimum_rates = v.text == "minimum"; }, [](const CalibrationSpec &s) -> std::optional<Value> { Value v; v.text = s.creep_minimum_rates ? "minimum" : "secondary"; return v; }}),
     number<CalibrationSpec>("creep.rate_factor", Range::positive(), kEngine, "success: every rate within this factor of its target", field(&CalibrationSpec::rate_factor)),
     section<CalibrationSpec>("creep.check_levels", "list of numbers", kNone, "levels (fractions of UCS) run once on the calibrated material and recorded, not fitted (e.g. [0.5, 0.6], where the seed's specimen does not fail)"),
     integer<CalibrationSpec>("creep.max_evaluations", Range::closed(1, 100), kEngine, "creep evaluations before giving up", field(&CalibrationSpec::creep_max_evaluations)),
@@ -447,7 +448,7 @@ struct CreepRun {
 };
 
 CreepRun creep_run(const Case &c, std::uint64_t seed, const std::optional<dem::Packing> &packing,
-                   double stress, const std::atomic<bool> *stop) {
+                   double stress, const std::atomic<bool> *stop, bool minimum_rates) {
   dem::Config cfg = run_config(c, seed, packing);
   cfg.protocol.clear();
   dem::Stage ramp;
@@ -464,7 +465,8 @@ CreepRun creep_run(const Case &c, std::uint64_t seed, const std::optional<dem::P
   const dem::Result r = dem::run(cfg, obs);
   if (r.status == dem::RunStatus::Stopped) throw std::runtime_error("calibration stopped");
   CreepRun out;
-  out.axial_rate = r.secondary_axial_strain_rate, out.lateral_rate = r.secondary_lateral_strain_rate;
+  out.axial_rate = minimum_rates ? r.min_axial_strain_rate : r.secondary_axial_strain_rate;
+  out.lateral_rate = minimum_rates ? r.min_lateral_strain_rate : r.secondary_lateral_strain_rate;
   out.time_to_failure = r.time_to_failure, out.failed = r.status == dem::RunStatus::Failed;
   out.status = r.status;
   out.creep_time = obs.last_creep_time;
@@ -893,7 +895,8 @@ CalibrationResult calibrate(const CalibrationSpec &spec, const CalibrateOptions 
         for (std::size_t k = 0; k < ns; ++k)
           tasks.push_back([&, l, k]() {
             const auto seed = spec.creep_seeds[k];
-            runs[l * ns + k] = creep_run(c, seed, packings.at(seed), spec.creep_levels[l] * ucs, opts.stop);
+            runs[l * ns + k] = creep_run(c, seed, packings.at(seed), spec.creep_levels[l] * ucs, opts.stop,
+                                         spec.creep_minimum_rates);
           });
       run_parallel(tasks, jobs);
       CreepOutcome o;
@@ -992,8 +995,8 @@ CalibrationResult calibrate(const CalibrationSpec &spec, const CalibrateOptions 
         for (std::size_t k = 0; k < ns; ++k)
           tasks.push_back([&, l, k]() {
             const auto seed = spec.creep_seeds[k];
-            runs[l * ns + k] =
-                creep_run(current, seed, packings.at(seed), spec.creep_check_levels[l] * ucs, opts.stop);
+            runs[l * ns + k] = creep_run(current, seed, packings.at(seed), spec.creep_check_levels[l] * ucs,
+                                         opts.stop, spec.creep_minimum_rates);
           });
       run_parallel(tasks, jobs);
       std::string check = "calibrate: creep check:";
@@ -1140,6 +1143,7 @@ std::string calibrated_material_yaml(const CalibrationSpec &spec, const Calibrat
       c["levels"].push_back(row);
     }
     for (auto s : spec.creep_seeds) c["seeds"].push_back(s);
+    c["rate"] = std::string(spec.creep_minimum_rates ? "minimum" : "secondary");
     c["beta1_relative_to_start"] = fmt("%.4g", res.beta1_ratio);
     c["targets_met"] = res.creep_met;
     for (const auto &k : res.creep_checks) {

@@ -110,7 +110,8 @@ struct CalibrationSpec {
   double post_peak_fraction = 0.9;
   // Creep targets.
   std::vector<double> creep_levels;       // fractions of the specimen's UCS
-  std::vector<double> creep_axial_rates;  // 1/s, secondary axial rate at each level
+  std::vector<double> creep_axial_rates;  // 1/s, secondary (or minimum) axial rate at each level
+  bool creep_minimum_rates = false;       // creep.rate: minimum: the targets are minimum rates
   std::vector<std::string> creep_free = {"psc.beta1", "psc.beta2"};
   std::vector<std::uint64_t> creep_seeds;  // default: the first seed
   double rate_factor = 2;                  // success: every rate within this factor

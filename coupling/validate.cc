@@ -228,7 +228,7 @@ ValidationSuite load_suite(const fs::path &file) {
     const std::string name = it->first.Scalar();
     const std::string key = "datasets." + name;
     const YAML::Node d = it->second;
-    check_keys(file, d, key, {"file", "kind", "columns"});
+    check_keys(file, d, key, {"file", "kind", "columns", "rates"});
     if (!d["file"]) fail(file, d, key + ".file", "is required: the lab data file (CSV)");
     SuiteDataset sd;
     sd.name = name;
@@ -250,6 +250,12 @@ ValidationSuite load_suite(const fs::path &file) {
         fail(file, c, key + ".columns", "expected a mapping of schema names to the file's headers");
       for (auto ci = c.begin(); ci != c.end(); ++ci)
         ro.columns[ci->first.Scalar()] = text(file, ci->second, key + ".columns." + ci->first.Scalar());
+    }
+    if (d["rates"]) {
+      const std::string r = text(file, d["rates"], key + ".rates");
+      if (r != "minimum" && r != "secondary")
+        fail(file, d["rates"], key + ".rates", "'" + r + "' is not a rate; one of minimum, secondary");
+      sd.secondary_rates = r == "secondary";
     }
     if (!fs::is_regular_file(sd.file))
       fail(file, d["file"], key + ".file", sd.file.string() + ": no such file");
@@ -396,6 +402,7 @@ struct CreepItem {
   std::string dataset, test, id;
   bool calibrate = false;
   bool fem_only_fit = false;  // a DEM run for the FEM fit, no lab test
+  bool secondary = false;     // the lab's rates are secondary rates (else minimum rates)
   double sigma1 = 0, sigma3 = 0;
   std::optional<double> ratio;  // stress over the UCS
   std::optional<double> lab_min_axial, lab_min_lateral, lab_t_f, lab_no_failure_by;
@@ -464,6 +471,7 @@ std::vector<CreepItem> creep_items(const ValidationSuite &s) {
       it.sigma1 = t.sigma1, it.sigma3 = t.sigma3, it.ratio = t.stress_ratio;
       it.lab_min_axial = t.min_axial_rate, it.lab_min_lateral = t.min_lateral_rate;
       it.lab_t_f = t.time_to_failure, it.lab_no_failure_by = t.no_failure_by;
+      it.secondary = d.secondary_rates;
       out.push_back(it);
     }
     for (const auto &t : d.data.fatigue) {
@@ -492,6 +500,7 @@ struct Targets {
   std::optional<double> ucs, e, nu;
   std::vector<std::pair<double, double>> triaxial;  // (sigma3, sigma1)
   std::vector<double> creep_levels, creep_rates;
+  bool minimum_rates = false;
   std::vector<std::string> fit;
 };
 
@@ -537,6 +546,10 @@ Targets calibration_targets(const ValidationSuite &s, const std::vector<Strength
       throw CaseError(
           s.file.string(), s.calibrate_creep.front().line, "calibrate_on.creep",
           "test '" + c.test + "' needs a stress_ratio in (0, 1) (or a uniaxial test to refer sigma1 to)");
+    if (!t.creep_levels.empty() && t.minimum_rates == c.secondary)
+      throw CaseError(s.file.string(), s.calibrate_creep.front().line, "calibrate_on.creep",
+                      "the tests calibrated on mix minimum and secondary rates (their datasets' `rates`)");
+    t.minimum_rates = !c.secondary;
     t.creep_levels.push_back(r), t.creep_rates.push_back(*c.lab_min_axial);
   }
   return t;
@@ -576,6 +589,7 @@ std::string calibration_file_text(const ValidationSuite &s, const fs::path &base
     for (double l : t.creep_levels) cr["levels"].push_back(l);
     for (double r : t.creep_rates) cr["axial_rates"].push_back(q(r, "1/s", 1));
     if (!cr["rate_factor"]) cr["rate_factor"] = s.tol.creep_rate_factor;
+    if (t.minimum_rates) cr["rate"] = "minimum";
     c["creep"] = cr;
   } else if (c["creep"]) {
     c.remove("creep");
@@ -1106,7 +1120,7 @@ ValidationOutcome validate(const ValidationSuite &s, const ValidateOptions &opts
     c.run_dir = run_dir(runs_dir, c.id, s, s.seeds.front());
     // Rates as geometric means and t_f as means over the seeds that ran.
     int n = 0, nf = 0;
-    double la = 0, lsa = 0, ll = 0, lt = 0, tf = 0, tmin = 0, dur = 0, sig = 0;
+    double la = 0, lsa = 0, ll = 0, lsl = 0, lt = 0, tf = 0, tmin = 0, dur = 0, sig = 0;
     bool all_failed = true;
     for (auto seed : s.seeds) {
       const DemRun r = read_dem_run(run_dir(runs_dir, c.id, s, seed));
@@ -1115,6 +1129,7 @@ ValidationOutcome validate(const ValidationSuite &s, const ValidateOptions &opts
       la += std::log(std::max(r.hold.rates.min_axial, 1e-300));
       lsa += std::log(std::max(r.hold.rates.secondary_axial, 1e-300));
       ll += std::log(std::max(r.hold.rates.min_lateral, 1e-300));
+      lsl += std::log(std::max(r.hold.rates.secondary_lateral, 1e-300));
       sig += r.hold.axial_stress_start;
       dur += r.hold.end_time - r.hold.start_time;
       if (r.hold.failed) {
@@ -1129,6 +1144,7 @@ ValidationOutcome validate(const ValidationSuite &s, const ValidateOptions &opts
     c.dem.ran = true, c.dem.failed = all_failed && nf > 0;
     c.dem.min_axial = std::exp(la / n), c.dem.secondary_axial = std::exp(lsa / n),
     c.dem.min_lateral = std::exp(ll / n);
+    c.dem.secondary_lateral = std::exp(lsl / n);
     c.dem.sigma1 = sig / n, c.dem.duration = dur / n;
     c.dem.t_f = c.dem.failed ? tf / nf : -1;
     c.dem.t_min = c.dem.failed && lt > 0 ? tmin / nf : -1;
@@ -1329,19 +1345,22 @@ ValidationOutcome validate(const ValidationSuite &s, const ValidateOptions &opts
                                 (c.sigma3 > 0 ? fmt(", sigma3 %.3g MPa)", c.sigma3 / 1e6) : ")")
                           : fmt(" (sigma1 %.4g MPa)", c.sigma1 / 1e6));
     const std::optional<double> da =
-        c.dem.ran ? opt_pos(c.calibrate ? c.dem.secondary_axial : c.dem.min_axial) : std::nullopt;
+        c.dem.ran ? opt_pos(c.secondary ? c.dem.secondary_axial : c.dem.min_axial) : std::nullopt;
     const std::optional<double> fa =
-        c.fem.ran ? opt_pos(c.calibrate ? c.fem.secondary_axial : c.fem.min_axial) : std::nullopt;
+        c.fem.ran ? opt_pos(c.secondary ? c.fem.secondary_axial : c.fem.min_axial) : std::nullopt;
+    const std::string kind = c.secondary ? "secondary" : "min";
     if (c.lab_min_axial) {
-      auto &r = cb.factor(grp, c.calibrate ? "secondary axial rate" : "min axial rate", test, "1/s",
-                          c.lab_min_axial, da, fa, s.tol.creep_rate_factor);
+      auto &r =
+          cb.factor(grp, kind + " axial rate", test, "1/s", c.lab_min_axial, da, fa, s.tol.creep_rate_factor);
       if (!c.dem.ran) r.note = "the DEM run did not finish";
       settle(r, c.calibrate);
     }
     if (c.lab_min_lateral) {
-      auto &r = cb.factor("creep", "min lateral rate", test, "1/s", c.lab_min_lateral,
-                          c.dem.ran ? opt_pos(c.dem.min_lateral) : std::nullopt,
-                          c.fem.ran ? opt_pos(c.fem.min_lateral) : std::nullopt, s.tol.lateral_rate_factor);
+      const auto lateral = [&](const CreepItem::Engine &e) {
+        return e.ran ? opt_pos(c.secondary ? e.secondary_lateral : e.min_lateral) : std::nullopt;
+      };
+      auto &r = cb.factor("creep", kind + " lateral rate", test, "1/s", c.lab_min_lateral, lateral(c.dem),
+                          lateral(c.fem), s.tol.lateral_rate_factor);
       settle(r, false);
     }
     if (c.lab_t_f) {
@@ -1374,20 +1393,21 @@ ValidationOutcome validate(const ValidationSuite &s, const ValidateOptions &opts
       L.engine = engine;
       std::vector<double> rates, tfs, tmins, tf_min, stress, srates;
       for (const auto &c : creep) {
-        double rate = 0, tf = -1, tmin = -1, sig = 0;
+        double rate = 0, srate = 0, tf = -1, tmin = -1, sig = 0;
         if (engine == "lab") {
-          rate = c.lab_min_axial.value_or(0), tf = c.lab_t_f.value_or(-1);
+          rate = srate = c.lab_min_axial.value_or(0), tf = c.lab_t_f.value_or(-1);
           sig = c.ratio && c.sigma1 == 0 ? 0 : c.sigma1;
         } else {
           const CreepItem::Engine &e = engine == "dem" ? c.dem : c.fem;
           if (!e.ran) continue;
           rate = e.min_axial, tf = e.t_f, tmin = e.t_min, sig = e.sigma1;
+          srate = c.secondary ? e.secondary_axial : e.min_axial;
         }
         if (c.sigma3 > 0) continue;  // the laws over uniaxial levels
         ++L.tests;
         if (rate > 0 && tf > 0) rates.push_back(rate), tfs.push_back(tf);
         if (tmin > 0 && tf > 0) tmins.push_back(tmin), tf_min.push_back(tf);
-        if (rate > 0 && sig > 0) stress.push_back(sig), srates.push_back(rate);
+        if (srate > 0 && sig > 0) stress.push_back(sig), srates.push_back(srate);
       }
       L.mg = analysis::monkman_grant(rates, tfs);
       L.mt = analysis::minimum_time_law(tmins, tf_min);
@@ -1528,6 +1548,8 @@ ValidationOutcome validate(const ValidationSuite &s, const ValidateOptions &opts
     opt_value(j, "secondary_axial_rate",
               e.secondary_axial > 0 ? std::optional<double>(e.secondary_axial) : std::nullopt);
     opt_value(j, "min_lateral_rate", e.min_lateral > 0 ? std::optional<double>(e.min_lateral) : std::nullopt);
+    opt_value(j, "secondary_lateral_rate",
+              e.secondary_lateral > 0 ? std::optional<double>(e.secondary_lateral) : std::nullopt);
     opt_value(j, "time_to_failure", e.t_f > 0 ? std::optional<double>(e.t_f) : std::nullopt);
     opt_value(j, "time_of_minimum", e.t_min > 0 ? std::optional<double>(e.t_min) : std::nullopt);
     j.field("failed", e.failed).field("duration", e.duration).field("sigma1", e.sigma1);

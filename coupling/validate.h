@@ -61,6 +61,9 @@ struct SuiteDataset {
   std::string name;
   std::filesystem::path file;
   validation::LabData data;
+  // What the rate columns of a creep dataset are: the minimum rates (default) or the secondary (steady)
+  // rates; the engines' rates of the same kind are compared with them.
+  bool secondary_rates = false;
 };
 
 struct SuiteTolerances {

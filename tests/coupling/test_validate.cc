@@ -60,7 +60,7 @@ assert len(dem) == 3, v['creep']
 c = math.exp(sum(math.log(d['min_axial_rate'] * d['time_to_failure']) for d in dem) / 3)
 mg = rows[('Monkman-Grant constant', 'creep set')]
 assert abs(mg['dem'] / c - 1) < 1e-6, (mg, c)
-pred = rows[('min axial rate', 'creep_80 (80% UCS)')]
+pred = rows[('secondary axial rate', 'creep_80 (80% UCS)')]
 assert pred['group'] == 'creep' and pred['lab'] == 3.32e-8 and pred['dem'] > 0, pred
 for row in v['checks']:
     verdicts = [p for p in (row['dem_pass'], row['fem_pass']) if p is not None]

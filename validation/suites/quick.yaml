@@ -7,7 +7,7 @@ title: The seed's sandstone, quick (20 x 40 mm specimen, one seed)
 base_case: ../cases/small_ucs.yaml
 datasets:
   strength: {file: ../data/lab/xu2024_sandstone_strength.csv}
-  creep: {file: ../data/lab/xu2024_sandstone_dem_creep_summary.csv}
+  creep: {file: ../data/lab/xu2024_sandstone_dem_creep_summary.csv, rates: secondary}   # the seed's steady rates
 calibrate_on:
   strength: {dataset: strength}                     # UCS, E and nu of the lab's uniaxial test
   creep: {dataset: creep, tests: [creep_70, creep_90]}

@@ -11,7 +11,7 @@ base_case: ../cases/ucs.yaml
 quick: quick.yaml
 datasets:
   strength: {file: ../data/lab/xu2024_sandstone_strength.csv}
-  creep: {file: ../data/lab/xu2024_sandstone_dem_creep_summary.csv}
+  creep: {file: ../data/lab/xu2024_sandstone_dem_creep_summary.csv, rates: secondary}   # the seed's steady rates
 calibrate_on:
   strength: {dataset: strength}
   creep: {dataset: creep, tests: [creep_70, creep_90]}
