@@ -108,6 +108,53 @@ print('ok')
   EXPECT_EQ(testing::read_text(out / "checks.csv"), checks);
 }
 
+// A static-fatigue dataset (here a synthetic one, in the test's folder) is predicted by creep runs at its
+// stress ratios: a point that failed gets a time-to-failure check, a run-out a "no failure by" check that
+// the DEM passes when its hold outlasts the run-out without failing.
+TEST(coupling_Validate, StaticFatiguePointsAndRunOutsArePredicted) {
+  ScratchDir dir;
+  const fs::path lab = testing::source_dir() / "validation" / "data" / "lab";
+  testing::write_text(
+      dir / "fatigue.csv",
+      "# kind: static_fatigue\n# source: synthetic points for this test, not measured\n"
+      "test,stress_ratio [-],time_to_failure [s],no_failure_by [d]\nsf90,0.9,2000,\nsf40,0.4,,1\n");
+  testing::write_text(
+      dir / "suite.yaml",
+      "name: fatigue\nbase_case: " +
+          (testing::source_dir() / "validation" / "cases" / "small_ucs.yaml").string() +
+          "\ndatasets:\n  s: {file: " + (lab / "xu2024_sandstone_strength.csv").string() +
+          "}\n  f: {file: fatigue.csv}\ncalibrate_on: {strength: {dataset: s}}\npredict: {creep: {dataset: "
+          "f}}\n"
+          "calibration: {seeds: [7], free: [[dem.bond_tensile_strength, dem.bond_shear_strength]],\n"
+          "              optimizer: {max_evaluations: 1}}\n"
+          "fem_fit: {max_evaluations: 20}\ntolerances: {ucs: 0.1}\n");
+  const fs::path out = dir / "v";
+  const auto r = run_command(validate(dir / "suite.yaml", out));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const char *script = R"PY(
+import json, os, sys
+out = sys.argv[1]
+v = json.load(open(os.path.join(out, 'validation.json')))
+rows = {(c['quantity'], c['test']): c for c in v['checks']}
+tf = rows[('time to failure', 'sf90 (90% UCS)')]
+run = json.load(open(os.path.join(out, 'runs', 'sf90', 'summary.json')))
+assert run['status'] == 'failed', run['status']
+assert abs(tf['dem'] / run['time_to_failure_s'] - 1) < 1e-9 and tf['lab'] == 2000, tf
+ro = rows[('no failure by', 'sf40 (40% UCS)')]
+assert ro['lab'] == 86400 and ro['dem_pass'] is True and ro['status'] in ('pass', 'fail'), ro
+held = json.load(open(os.path.join(out, 'runs', 'sf40', 'summary.json')))
+assert held['status'] != 'failed', held['status']
+pts = v['static_fatigue']
+assert sorted((p['test'], p['failed']) for p in pts) == [('sf40', False), ('sf90', True)], pts
+print('ok')
+)PY";
+  testing::write_text(dir / "check.py", script);
+  const auto c =
+      run_command(std::string(testing::system_python()) + " " + quoted(dir / "check.py") + " " + quoted(out));
+  EXPECT_EQ(c.status, 0) << c.output;
+  EXPECT_NE(c.output.find("ok"), std::string::npos) << c.output;
+}
+
 // Each bad suite names the file, the line and the key, exits 2 and writes nothing.
 TEST(coupling_Validate, BadSuitesNameTheKeyAndWriteNothing) {
   ScratchDir dir;
