@@ -1323,12 +1323,27 @@ ValidationOutcome validate(const ValidationSuite &s, const ValidateOptions &opts
     };
     auto &c = cb.absolute("strength", "friction angle", "envelope", "deg", kDeg, lab_env.fit.friction_angle,
                           val(dem_env), val(fem_env), s.tol.friction_angle);
-    if (c.dem_pass == false)
-      c.note = "the DEM reaches " + fmt("%.1f deg", dem_env.fit.friction_angle / kDeg) +
-               " with bond friction angle " + bond_phi +
-               " (bonded spheres: the envelope's slope is set by the bond strengths' ratio and friction, "
-               "which the calibration did not free for it)";
-    settle(c, false);
+    // Calibrated on: the friction angle itself, or confined peaks with the bond friction angle free.
+    bool friction_fitted = false, phi_free = false;
+    if (cal_record && cal_record["fitted_targets"])
+      for (const auto &t : cal_record["fitted_targets"])
+        friction_fitted = friction_fitted || t.as<std::string>() == "friction_angle";
+    if (cal_record && cal_record["free"])
+      for (const auto &f : cal_record["free"])
+        phi_free = phi_free || f.as<std::string>().find("dem.bond_friction_angle") != std::string::npos;
+    if (c.dem_pass == false) {
+      c.note = "the closest the DEM reaches: " + fmt("%.1f deg", dem_env.fit.friction_angle / kDeg) +
+               " (bond friction angle " + bond_phi + ")";
+      if (friction_fitted)
+        c.note += "; calibrated on, the calibration's best: " + reached("friction_angle");
+      else if (!phi_free)
+        c.note +=
+            "; the calibration held the bond friction angle, so the envelope's slope is the starting "
+            "material's (free dem.bond_friction_angle and calibrate on confined peaks to move it)";
+      else
+        c.note += "; the calibrated bond friction angle, fitted without this envelope";
+    }
+    settle(c, friction_fitted);
     const auto coh = [](const Envelope &e) {
       return e.ok ? std::optional<double>(e.fit.cohesion) : std::nullopt;
     };
@@ -1562,6 +1577,7 @@ ValidationOutcome validate(const ValidationSuite &s, const ValidateOptions &opts
     j.field("sigma1", c.dem.ran ? (c.sigma1 > 0 ? c.sigma1 : c.dem.sigma1) : c.sigma1)
         .field("sigma3", c.sigma3);
     opt_value(j, "stress_ratio", c.ratio);
+    j.field("rates", c.secondary ? "secondary" : "minimum");
     j.key("lab");
     if (c.fem_only_fit) {
       j.null();

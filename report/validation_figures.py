@@ -172,7 +172,7 @@ def strength_envelope(data, out):
                + [num(envs[e]["ucs"]) / MPA + num(envs[e]["slope"]) * x[1] for e in envs])
     ax.set_ylim(0, 1.08 * ytop)
     _finish(ax, "confining stress σ3 (MPa)", "peak axial stress σ1 (MPa)",
-            "Strength envelope: peak σ1 against σ3", handles, loc="lower right")
+            "Strength envelope: peak σ1 against σ3", handles, loc="upper left")
     name = _save(fig, out, "strength_envelope.png")
     lines = [f"{NAME[e]} (φ = {_friction_angle(envs[e]):.1f}° from {envs[e].get('points', '?')} points)"
              if _friction_angle(envs[e]) is not None else NAME[e] for e in ENGINES if e in envs]
@@ -201,9 +201,16 @@ def _sigma1(row, e):
     return v / MPA if v is not None else None
 
 
+def _rate_key(row, e, key):
+    """The engine's rate of the kind the lab gives: its secondary rate where the data are secondary rates."""
+    if e != "lab" and row.get("rates") == "secondary":
+        return key.replace("min_", "secondary_")
+    return key
+
+
 def _series(rows, e, key):
     """[(sigma1 in MPa, value, role)] sorted by sigma1, for the rows where both are drawable."""
-    pts = [(_sigma1(r, e), pos(_engine(r, e).get(key)), r.get("role")) for r in rows]
+    pts = [(_sigma1(r, e), pos(_engine(r, e).get(_rate_key(r, e, key))), r.get("role")) for r in rows]
     return sorted((p for p in pts if p[0] is not None and p[1] is not None), key=lambda p: p[0])
 
 
@@ -226,13 +233,19 @@ def creep_rates(data, out):
                 _mark(ax, xv, y, e, calibrated(role), marker=marker,
                       size=SIZE[e] if marker == MARKER[e] else SIZE[e] - 0.5)
     handles = _proxies([e for e in ENGINES if axial[e]], lateral=any(lateral.values()))
-    _finish(ax, "axial stress σ1 (MPa)", "minimum creep strain rate (1/s)",
-            "Minimum creep strain rate against axial stress", handles, logy=True, loc="upper left")
+    secondary = any(r.get("rates") == "secondary" for r in rows)
+    _finish(ax, "axial stress σ1 (MPa)",
+            "secondary creep strain rate (1/s)" if secondary else "minimum creep strain rate (1/s)",
+            ("Secondary" if secondary else "Minimum") + " creep strain rate against axial stress", handles,
+            logy=True, loc="upper left")
     name = _save(fig, out, "creep_rate_vs_stress.png")
     s3 = sorted({num(r.get("sigma3")) / MPA for r in rows if num(r.get("sigma3")) is not None})
-    cap = ("Minimum axial creep strain rate against axial stress σ1 for each creep test, lab, DEM and FEM (each "
-           "run at the stress it held)"
-           + ("; the minimum lateral rates are drawn as downward triangles with dotted lines in the same colours"
+    kind = "Secondary" if secondary else "Minimum"
+    cap = (kind + " axial creep strain rate against axial stress σ1 for each creep test, lab, DEM and FEM (each "
+           "run at the stress it held"
+           + ("; the engines' secondary rates, over the middle third of each hold, where the data are secondary "
+              "rates)" if secondary else ")")
+           + ("; the " + kind.lower() + " lateral rates are drawn as downward triangles with dotted lines in the same colours"
               if any(lateral.values()) else "") + ". "
            + (f"Confining stress σ3 = {', '.join(f'{v:g}' for v in s3)} MPa. " if s3 else "")
            + _roles_sentence([(r.get("test"), r.get("role")) for r in rows]) + " " + DODGE_NOTE)
