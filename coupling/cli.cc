@@ -622,8 +622,9 @@ int cmd_validate(const Parsed &p, std::ostream &out, std::ostream &err, const Cl
   }
   out << checks_table(r.checks);
   err << "rockcreep: validate: " << r.checks.size() << " checks: " << r.passed << " pass, " << r.failed
-      << " fail, " << r.not_reached << " not reached, " << r.not_run << " not run (" << opts.out.string()
-      << "/checks.csv, " << opts.out.string() << "/report/index.html)\n";
+      << " fail, " << r.not_reached << " not reached, " << r.not_run << " not run; within tolerance: DEM "
+      << r.dem_passed << " of " << r.dem_checked << ", FEM " << r.fem_passed << " of " << r.fem_checked
+      << " (" << opts.out.string() << "/checks.csv, " << opts.out.string() << "/report/index.html)\n";
   return r.exit_status;
 }
 

@@ -1485,6 +1485,8 @@ ValidationOutcome validate(const ValidationSuite &s, const ValidateOptions &opts
               "time of the minimum rate over t_f, mean over the levels");
   }
   for (auto &r : cb.rows) {
+    if (r.dem_pass) ++outcome.dem_checked, outcome.dem_passed += *r.dem_pass;
+    if (r.fem_pass) ++outcome.fem_checked, outcome.fem_passed += *r.fem_pass;
     if (r.status == "pass") ++outcome.passed;
     if (r.status == "fail") ++outcome.failed;
     if (r.status == "not reached") ++outcome.not_reached;
@@ -1665,7 +1667,9 @@ ValidationOutcome validate(const ValidationSuite &s, const ValidateOptions &opts
   j.field("checks", static_cast<int>(outcome.checks.size()))
       .field("passed", outcome.passed)
       .field("failed", outcome.failed);
-  j.field("not_reached", outcome.not_reached).field("not_run", outcome.not_run).end_object();
+  j.field("not_reached", outcome.not_reached).field("not_run", outcome.not_run);
+  j.field("dem_checked", outcome.dem_checked).field("dem_passed", outcome.dem_passed);
+  j.field("fem_checked", outcome.fem_checked).field("fem_passed", outcome.fem_passed).end_object();
   j.end_object();
   write_file_atomically(dir / "validation.json", j.str() + "\n");
 

@@ -132,7 +132,8 @@ struct ValidationCheck {
 
 struct ValidationOutcome {
   std::vector<ValidationCheck> checks;
-  int passed = 0, failed = 0, not_reached = 0, not_run = 0;
+  int passed = 0, failed = 0, not_reached = 0, not_run = 0;              // rows, by status
+  int dem_checked = 0, dem_passed = 0, fem_checked = 0, fem_passed = 0;  // each engine's verdicts
   int exit_status = 0;  // 0 every step ran (whatever the checks say), 1 stopped or a step failed
 };
 

@@ -285,6 +285,11 @@ def summary_html(data):
             + " ".join(f'<span class="chip {c}">{esc(t)}</span>' for t, c in parts)
             + (f"; {n['info']} information row{'s' if n['info'] != 1 else ''} without a verdict" if n["info"] else "")
             + ".</p>")
+    engines = [(name, s.get(k + "_passed"), s.get(k + "_checked")) for name, k in (("DEM", "dem"), ("FEM", "fem"))]
+    engines = [(name, p, c) for name, p, c in engines if isinstance(c, (int, float)) and c > 0]
+    if engines:
+        line += ("<p>Within tolerance, engine by engine (a row passes only when every engine checked does): "
+                 + "; ".join(f"{name} {fmt(p)} of {fmt(c)}" for name, p, c in engines) + ".</p>")
     mismatch = [k for k, st in (("passed", "pass"), ("failed", "fail"), ("not_reached", "not reached"),
                                 ("not_run", "not run")) if s[k] != n[st]]
     if s["checks"] not in (len(data["checks"]), len(data["checks"]) - n["info"]):
