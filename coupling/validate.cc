@@ -13,6 +13,7 @@
 #include <set>
 #include <sstream>
 
+#include "analysis/creep.h"
 #include "analysis/creep_laws.h"
 #include "analysis/stages.h"
 #include "coupling/atomic_file.h"
@@ -135,10 +136,11 @@ std::vector<TestSelection> read_selection(const ValidationSuite &s, const YAML::
     if (strength && kind != LabKind::Strength)
       fail(s.file, m["dataset"], k + ".dataset",
            "'" + t.dataset + "' holds " + validation::to_string(kind) + " data, not strength tests");
-    if (!strength && kind != LabKind::CreepSummary && kind != LabKind::StaticFatigue)
+    if (!strength && kind != LabKind::CreepSummary && kind != LabKind::StaticFatigue &&
+        kind != LabKind::CreepCurve)
       fail(s.file, m["dataset"], k + ".dataset",
            "'" + t.dataset + "' holds " + validation::to_string(kind) +
-               " data; creep steps take creep_summary or static_fatigue datasets");
+               " data; creep steps take creep_summary, creep_curve or static_fatigue datasets");
     if (m["tests"]) {
       const YAML::Node l = m["tests"];
       if (!l.IsSequence() || l.size() == 0)
@@ -187,6 +189,66 @@ std::vector<std::uint64_t> read_seed_list(const fs::path &file, const YAML::Node
     }
     out.push_back(v);
   }
+  return out;
+}
+
+// A lab creep curve as a creep-test summary: its creep stage is the last stage (of the `stage` column)
+// with at least five samples whose sigma1 stays within 2% of its mean; rates from analysis::creep_rates on
+// that stage. The test failed in it when it is the test's last stage and the axial rate over its last 5% of
+// time is at least three times the minimum rate (tertiary creep); then t_f is its last time, otherwise
+// the stage's duration is a run-out ("no failure by").
+std::optional<validation::CreepSummary> curve_summary(const validation::CreepCurve &c, std::string &why,
+                                                      double &t_min) {
+  std::map<int, std::vector<const validation::CreepCurveSample *>> stages;
+  for (const auto &x : c.samples) stages[x.stage].push_back(&x);
+  const validation::CreepCurveSample *none = nullptr;
+  int chosen = -1;
+  for (const auto &[k, v] : stages) {
+    if (v.size() < 5) continue;
+    double lo = 1e300, hi = -1e300, sum = 0;
+    for (const auto *x : v) lo = std::min(lo, x->sigma1), hi = std::max(hi, x->sigma1), sum += x->sigma1;
+    if (sum > 0 && hi - lo <= 0.02 * sum / v.size()) chosen = k;
+  }
+  (void)none;
+  if (chosen < 0) {
+    why = "no creep stage (a stage of five samples or more at constant sigma1, within 2%)";
+    return std::nullopt;
+  }
+  const auto &v = stages.at(chosen);
+  std::vector<double> t, ax, lat;
+  bool has_lat = true;
+  double s1 = 0, s3 = 0;
+  for (const auto *x : v) {
+    t.push_back(x->time - v.front()->time), ax.push_back(x->axial_strain);
+    has_lat = has_lat && std::isfinite(x->lateral_strain);
+    lat.push_back(std::isfinite(x->lateral_strain) ? x->lateral_strain : 0.0);
+    s1 += x->sigma1 / v.size(), s3 += x->sigma3 / v.size();
+  }
+  const double T = t.back();
+  if (!(T > 0)) {
+    why = "its creep stage has no duration";
+    return std::nullopt;
+  }
+  const analysis::CreepRates r = analysis::creep_rates(t, ax, lat, 0.05);
+  if (!(r.min_axial > 0)) {
+    why = "its creep stage has no positive axial creep rate";
+    return std::nullopt;
+  }
+  // The rate over the last 5% of the stage
+  std::size_t i0 = t.size() - 1;
+  while (i0 > 0 && t[i0] > 0.95 * T) --i0;
+  const double end_rate = t.back() > t[i0] ? (ax.back() - ax[i0]) / (t.back() - t[i0]) : 0.0;
+  const bool last_stage = chosen == stages.rbegin()->first;
+  validation::CreepSummary out;
+  out.test = c.test, out.sigma1 = s1, out.sigma3 = s3;
+  out.min_axial_rate = r.min_axial;
+  if (has_lat && r.min_lateral > 0) out.min_lateral_rate = r.min_lateral;
+  if (last_stage && end_rate >= 3 * r.min_axial)
+    out.time_to_failure = T;
+  else
+    out.no_failure_by = T;
+  out.line = v.front()->line;
+  t_min = r.time_of_min_axial;
   return out;
 }
 
@@ -260,9 +322,16 @@ ValidationSuite load_suite(const fs::path &file) {
     if (!fs::is_regular_file(sd.file))
       fail(file, d["file"], key + ".file", sd.file.string() + ": no such file");
     sd.data = validation::read_lab_data(sd.file.string(), ro);
-    if (sd.data.kind == LabKind::CreepCurve)
-      fail(file, d, key,
-           "creep curves are not validated yet: give the tests as a creep_summary (rates, t_f) instead");
+    if (sd.data.kind == LabKind::CreepCurve) {
+      for (const auto &c : sd.data.curves) {
+        std::string why;
+        double t_min = -1;
+        const auto sum = curve_summary(c, why, t_min);
+        if (!sum) fail(file, d, key, sd.file.string() + ": test '" + c.test + "': " + why);
+        sd.data.summaries.push_back(*sum);
+        sd.curve_time_of_minimum[c.test] = t_min;
+      }
+    }
     s.datasets.push_back(std::move(sd));
   }
   // Selections
@@ -406,6 +475,7 @@ struct CreepItem {
   double sigma1 = 0, sigma3 = 0;
   std::optional<double> ratio;  // stress over the UCS
   std::optional<double> lab_min_axial, lab_min_lateral, lab_t_f, lab_no_failure_by;
+  std::optional<double> lab_t_min;  // s, the time of the minimum rate (creep curves)
   double max_duration = 0;
   // results
   struct Engine {
@@ -472,6 +542,8 @@ std::vector<CreepItem> creep_items(const ValidationSuite &s) {
       it.lab_min_axial = t.min_axial_rate, it.lab_min_lateral = t.min_lateral_rate;
       it.lab_t_f = t.time_to_failure, it.lab_no_failure_by = t.no_failure_by;
       it.secondary = d.secondary_rates;
+      if (d.curve_time_of_minimum.count(t.test) && d.curve_time_of_minimum.at(t.test) >= 0)
+        it.lab_t_min = d.curve_time_of_minimum.at(t.test);
       out.push_back(it);
     }
     for (const auto &t : d.data.fatigue) {
@@ -487,9 +559,13 @@ std::vector<CreepItem> creep_items(const ValidationSuite &s) {
     }
   }
   for (auto &c : out) {
-    c.max_duration = c.lab_no_failure_by ? *c.lab_no_failure_by
-                     : c.lab_t_f         ? std::max(s.creep_max_duration, 0.0)
-                                         : s.creep_max_duration;
+    c.max_duration = c.lab_no_failure_by ? *c.lab_no_failure_by : s.creep_max_duration;
+    // A stress ratio refers to the specimen's own UCS, which a confined test cannot use.
+    if (!(c.sigma1 > 0) && !(c.ratio && c.sigma3 == 0))
+      throw CaseError(
+          s.file.string(), 1, "predict.creep",
+          "test '" + c.test + "' of " + c.dataset +
+              " is confined and gives no sigma1: its stress ratio cannot be turned into a stress");
   }
   return out;
 }
@@ -673,9 +749,7 @@ std::string study_text(const ValidationSuite &s, const fs::path &material,
          "\n";
   }
   for (const auto &c : creep) {
-    const std::string stress = c.ratio && c.sigma3 == 0
-                                   ? fmt("%.6g UCS", *c.ratio)
-                                   : stress_text(c.ratio ? *c.ratio * lab_ucs : c.sigma1);
+    const std::string stress = c.ratio && c.sigma3 == 0 ? fmt("%.6g UCS", *c.ratio) : stress_text(c.sigma1);
     y += "  - name: " + c.id + "\n    protocol: " + creep_protocol(c.sigma3, stress, c.max_duration) + "\n";
   }
   return y;
@@ -1154,12 +1228,16 @@ ValidationOutcome validate(const ValidationSuite &s, const ValidateOptions &opts
   // 3-4. FEM fit and predictions
   std::string fem_note;
   fs::path fem_material;
+  bool fem_fit_confined = false;  // a DEM run the FEM is fitted to was confined
 #ifdef ROCKCREEP_HAVE_FEM
   if (fem_built && !stopped()) {
     std::vector<fs::path> fit_runs, held_runs;
     for (const auto &c : runs) {
       if (!c.dem.ran) continue;
-      if (c.calibrate || c.fem_only_fit) (c.dem.failed ? fit_runs : held_runs).push_back(c.run_dir);
+      if (c.calibrate || c.fem_only_fit) {
+        (c.dem.failed ? fit_runs : held_runs).push_back(c.run_dir);
+        fem_fit_confined = fem_fit_confined || (c.dem.failed && c.sigma3 > 0);
+      }
     }
     fem_material = dir / "material_fem.yaml";
     if (fit_runs.empty()) {
@@ -1343,6 +1421,9 @@ ValidationOutcome validate(const ValidationSuite &s, const ValidateOptions &opts
       else
         c.note += "; the calibrated bond friction angle, fitted without this envelope";
     }
+    if (c.fem_pass == false && !fem_fit_confined)
+      c.note += std::string(c.note.empty() ? "" : "; ") +
+                "FEM: fitted to uniaxial creep only, so its pressure sensitivity is the starting material's";
     settle(c, friction_fitted);
     const auto coh = [](const Envelope &e) {
       return e.ok ? std::optional<double>(e.fit.cohesion) : std::nullopt;
@@ -1407,10 +1488,13 @@ ValidationOutcome validate(const ValidationSuite &s, const ValidateOptions &opts
       Laws L;
       L.engine = engine;
       std::vector<double> rates, tfs, tmins, tf_min, stress, srates;
-      for (const auto &c : creep) {
+      // The lab's tests; the engines' runs of them and of the FEM fit's levels.
+      for (const auto &c : engine == "lab" ? creep : runs) {
         double rate = 0, srate = 0, tf = -1, tmin = -1, sig = 0;
         if (engine == "lab") {
+          if (c.fem_only_fit) continue;
           rate = srate = c.lab_min_axial.value_or(0), tf = c.lab_t_f.value_or(-1);
+          tmin = c.lab_t_min.value_or(-1);
           sig = c.ratio && c.sigma1 == 0 ? 0 : c.sigma1;
         } else {
           const CreepItem::Engine &e = engine == "dem" ? c.dem : c.fem;
@@ -1589,6 +1673,7 @@ ValidationOutcome validate(const ValidationSuite &s, const ValidateOptions &opts
       opt_value(j, "min_lateral_rate", c.lab_min_lateral);
       opt_value(j, "time_to_failure", c.lab_t_f);
       opt_value(j, "no_failure_by", c.lab_no_failure_by);
+      opt_value(j, "time_of_minimum", c.lab_t_min);
       j.end_object();
     }
     j.key("dem");

@@ -64,6 +64,9 @@ struct SuiteDataset {
   // What the rate columns of a creep dataset are: the minimum rates (default) or the secondary (steady)
   // rates; the engines' rates of the same kind are compared with them.
   bool secondary_rates = false;
+  // Creep curves: each test's creep stage as a summary (in data.summaries) and its time of the minimum
+  // rate (s from the stage's start).
+  std::map<std::string, double> curve_time_of_minimum;
 };
 
 struct SuiteTolerances {

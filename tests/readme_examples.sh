@@ -29,7 +29,8 @@ for cmd in "${cmds[@]}"; do
   n=$((n + 1))
 done
 # The run examples produced complete run folders; a study's folder holds study.json, one per case and the
-# specimen store with at least one bonded specimen; a report folder its page and tables.
+# specimen store with at least one bonded specimen; a report folder its page and tables; a validation
+# folder its calibration, checks, page and complete DEM runs.
 complete() { [[ -f "$1/summary.json" && -f "$1/histories.h5" && -f "$1/case.yaml" ]] || { echo "readme_examples: incomplete run folder $1"; exit 1; }; }
 for d in "$work"/*/; do
   if [[ -f "$d/study.json" ]]; then
@@ -44,6 +45,13 @@ for d in "$work"/*/; do
     complete "$d/dem"
     complete "$d/fem"
     [[ -f "$d/comparison.png" ]] || { echo "readme_examples: no comparison.png in $d"; exit 1; }
+  elif [[ -f "$d/validation.json" ]]; then
+    for f in calibration.yaml material.yaml checks.csv report/index.html runs/study.json; do
+      [[ -f "$d/$f" ]] || { echo "readme_examples: no $f in the validation folder $d"; exit 1; }
+    done
+    for c in "$d"/runs/*/; do
+      case "$(basename "$c")" in cases | specimens) ;; *) complete "$c" ;; esac
+    done
   elif [[ -f "$d/index.html" ]]; then
     [[ -f "$d/tables.json" ]] || { echo "readme_examples: incomplete report folder $d"; exit 1; }
   else

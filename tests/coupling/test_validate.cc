@@ -3,6 +3,8 @@
 // fixture.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <string>
 
@@ -108,23 +110,46 @@ print('ok')
   EXPECT_EQ(testing::read_text(out / "checks.csv"), checks);
 }
 
-// A static-fatigue dataset (here a synthetic one, in the test's folder) is predicted by creep runs at its
-// stress ratios: a point that failed gets a time-to-failure check, a run-out a "no failure by" check that
-// the DEM passes when its hold outlasts the run-out without failing.
-TEST(coupling_Validate, StaticFatiguePointsAndRunOutsArePredicted) {
+// A static-fatigue dataset and a creep-curve dataset (synthetic, in the test's folder) are predicted by
+// creep runs: a fatigue point that failed gets a time-to-failure check, a run-out a "no failure by" check
+// that the DEM passes when its hold outlasts the run-out without failing; a curve's creep stage gives its
+// lab rate, time of the minimum and t_f (it ends in tertiary creep) and the DEM runs at its sigma1.
+TEST(coupling_Validate, StaticFatigueAndCreepCurveDatasetsArePredicted) {
   ScratchDir dir;
   const fs::path lab = testing::source_dir() / "validation" / "data" / "lab";
   testing::write_text(
       dir / "fatigue.csv",
       "# kind: static_fatigue\n# source: synthetic points for this test, not measured\n"
       "test,stress_ratio [-],time_to_failure [s],no_failure_by [d]\nsf90,0.9,2000,\nsf40,0.4,,1\n");
+  // A creep curve (synthetic): a ramp, then a hold at 30 MPa whose axial strain is
+  // 0.003 + 1e-8 t - 1e-4 ln(1 - t/1e5), lateral strain -(0.0009 + 2e-8 t - 2e-4 ln(1 - t/1e5)), to t =
+  // 99,900 s: its rate, 1e-8 + 1e-4/(1e5 - t), is least at the start of [0.1 T, 0.9 T] (1.111e-8 1/s at 0.1
+  // T) and grows tenfold at the end (it failed).
+  {
+    std::string curve =
+        "# kind: creep_curve\n# source: synthetic curve for this test, not measured\n"
+        "test,stage,time [s],axial_strain [-],lateral_strain [-],sigma1 [MPa]\n";
+    char line[256];
+    for (int i = 0; i <= 10; ++i) {
+      std::snprintf(line, sizeof line, "c30,0,%.6g,%.9g,%.9g,%.6g\n", 3.0 * i, 0.003 * i / 10,
+                    -0.0009 * i / 10, 3.0 * i);
+      curve += line;
+    }
+    for (int i = 0; i <= 400; ++i) {
+      const double t = 99900.0 * i / 400, l = std::log(1 - t / 1e5);
+      std::snprintf(line, sizeof line, "c30,1,%.9g,%.9g,%.9g,30\n", 30 + t, 0.003 + 1e-8 * t - 1e-4 * l,
+                    -(0.0009 + 2e-8 * t - 2e-4 * l));
+      curve += line;
+    }
+    testing::write_text(dir / "curve.csv", curve);
+  }
   testing::write_text(
       dir / "suite.yaml",
       "name: fatigue\nbase_case: " +
           (testing::source_dir() / "validation" / "cases" / "small_ucs.yaml").string() +
           "\ndatasets:\n  s: {file: " + (lab / "xu2024_sandstone_strength.csv").string() +
-          "}\n  f: {file: fatigue.csv}\ncalibrate_on: {strength: {dataset: s}}\npredict: {creep: {dataset: "
-          "f}}\n"
+          "}\n  f: {file: fatigue.csv}\n  k: {file: curve.csv}\ncalibrate_on: {strength: {dataset: s}}\n"
+          "predict: {creep: [{dataset: f}, {dataset: k}]}\n"
           "calibration: {seeds: [7], free: [[dem.bond_tensile_strength, dem.bond_shear_strength]],\n"
           "              optimizer: {max_evaluations: 1}}\n"
           "fem_fit: {max_evaluations: 20}\ntolerances: {ucs: 0.1}\n");
@@ -144,6 +169,12 @@ ro = rows[('no failure by', 'sf40 (40% UCS)')]
 assert ro['lab'] == 86400 and ro['dem_pass'] is True and ro['status'] in ('pass', 'fail'), ro
 held = json.load(open(os.path.join(out, 'runs', 'sf40', 'summary.json')))
 assert held['status'] != 'failed', held['status']
+c30 = [c for c in v['creep'] if c['test'] == 'c30'][0]
+lab = c30['lab']
+assert abs(lab['min_axial_rate'] / 1.111e-8 - 1) < 0.05, lab
+assert abs(lab['time_to_failure'] / 99900 - 1) < 1e-6 and lab['no_failure_by'] is None, lab
+assert abs(lab['time_of_minimum'] / 99900 - 0.1) < 0.05, lab
+assert abs(c30['sigma1'] - 30e6) < 1e3 and c30['dem'] is not None, c30
 pts = v['static_fatigue']
 assert sorted((p['test'], p['failed']) for p in pts) == [('sf40', False), ('sf90', True)], pts
 print('ok')
