@@ -283,8 +283,8 @@ CalibrationSpec load_calibration(const std::filesystem::path &file) {
       if (!(c > 0)) fail(s, root["confinements"], "confinements", "every confining pressure must be > 0");
   }
   if (s.fit_triaxial_peaks)
-    for (const auto &[s3, s1] : s.triaxial_peaks) {
-      (void)s1;
+    for (const auto &peak : s.triaxial_peaks) {
+      const double s3 = peak.first;
       if (!(s3 > 0))
         fail(s, targets["triaxial"], "targets.triaxial",
              "a fitted triaxial peak needs a confining pressure > 0 (a uniaxial peak is the ucs target)");

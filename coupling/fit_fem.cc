@@ -86,6 +86,13 @@ HoldCurve hold_curve(const analysis::History &h, int stage, bool failed, double 
 
 // ---- DEM run folders ---------------------------------------------------------------------------------
 
+void FemHistory::on_sample(const fem::HistorySample &s) {
+  h.time.push_back(s.time), h.stage.push_back(s.stage), h.axial_stress.push_back(s.axial_stress);
+  h.confining_stress.push_back(s.confining_stress), h.axial_strain.push_back(s.axial_strain);
+  h.lateral_strain.push_back(s.lateral_strain), h.volumetric_strain.push_back(s.volumetric_strain);
+  h.damage.push_back(s.mean_damage);
+}
+
 DemCurve load_dem_run(const fs::path &dir) {
   std::string name;
   std::error_code ec;
@@ -205,17 +212,6 @@ void put(fem::Material &m, const std::string &key, double v) {
   m = c.fem.material;
 }
 
-// An FEM run's history as the analysis layer reads it (damage: the mean damage).
-struct Collect : fem::Observer {
-  analysis::History h;
-  void on_sample(const fem::HistorySample &s) override {
-    h.time.push_back(s.time), h.stage.push_back(s.stage), h.axial_stress.push_back(s.axial_stress);
-    h.confining_stress.push_back(s.confining_stress), h.axial_strain.push_back(s.axial_strain);
-    h.lateral_strain.push_back(s.lateral_strain), h.volumetric_strain.push_back(s.volumetric_strain);
-    h.damage.push_back(s.mean_damage);
-  }
-};
-
 // The 0-D driver on one run's protocol up to its hold, with material m; the hold is cut at `limit`.
 struct Simulated {
   analysis::History history;
@@ -228,7 +224,7 @@ Simulated simulate(const DemCurve &d, const fem::Material &m, double limit) {
   fem::Stage &hold = cfg.protocol.back();
   hold.duration = std::min(hold.duration, limit);
   cfg.solver.max_time = std::numeric_limits<double>::max();
-  Collect obs;
+  FemHistory obs;
   // ARKODE steps by accuracy; the FEM's step cap (solver.max_timestep, a day) would only make a hold of
   // years slow. A hold gets at least 200 steps.
   fem::MaterialPointOptions mo;
@@ -737,7 +733,7 @@ FitFemResult fit_fem(const std::vector<DemCurve> &runs, const std::vector<DemCur
     cfg.solver.max_time = std::max(cfg.solver.max_time, 1.01 * limit_of(d));
     cfg.solver.max_timestep = std::max(cfg.solver.max_timestep, limit_of(d) / 400);
     cfg.mesh.bonded_ends = false;
-    Collect obs;
+    FemHistory obs;
     log(fmt("fit-fem: 3D check: the cylinder (refinements %.0f, frictionless ends) on ",
             opts.refinements_3d) +
         d.name);

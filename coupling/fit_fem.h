@@ -44,6 +44,7 @@
 
 #include "analysis/stages.h"
 #include "coupling/case.h"
+#include "fem/records.h"
 
 namespace rockcreep::coupling {
 
@@ -123,6 +124,12 @@ struct FitFemResult {
   CurveComparison curve_3d;   // the 3D run against the DEM (its fem_* fields from the cylinder)
   double t_f_0d_for_3d = -1;  // the 0-D driver's t_f on that run
   double wall_time = 0;
+};
+
+// An FEM run's history as the analysis layer reads it (damage: the mean damage).
+struct FemHistory : fem::Observer {
+  analysis::History h;
+  void on_sample(const fem::HistorySample &s) override;
 };
 
 // Fits, writes opts.out (when not empty), returns what it found. UsageError for bad input.

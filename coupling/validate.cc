@@ -817,24 +817,10 @@ DemRun read_dem_run(const fs::path &dir) {
 // ---- FEM predictions -----------------------------------------------------------------------------------
 
 #ifdef ROCKCREEP_HAVE_FEM
-struct Collect : fem::Observer {
-  analysis::History h;
-  void on_sample(const fem::HistorySample &s) override {
-    h.time.push_back(s.time), h.stage.push_back(s.stage), h.axial_stress.push_back(s.axial_stress);
-    h.confining_stress.push_back(s.confining_stress), h.axial_strain.push_back(s.axial_strain);
-    h.lateral_strain.push_back(s.lateral_strain), h.volumetric_strain.push_back(s.volumetric_strain);
-    h.damage.push_back(s.mean_damage);
-  }
-};
-
-fem::Config fem_config(const Case &c) {
+// The case's FEM with no time limit, its protocol cleared, then confined to sigma3 (if > 0) at 1 MPa/s.
+fem::Config fem_config(const Case &c, double sigma3) {
   fem::Config cfg = c.fem;
   cfg.solver.max_time = std::numeric_limits<double>::max();
-  return cfg;
-}
-
-double fem_peak(const Case &c, double sigma3, double strain_rate) {
-  fem::Config cfg = fem_config(c);
   cfg.protocol.clear();
   if (sigma3 > 0) {
     fem::Stage conf;
@@ -843,28 +829,25 @@ double fem_peak(const Case &c, double sigma3, double strain_rate) {
     conf.stress_rate = 1e6;
     cfg.protocol.push_back(conf);
   }
+  return cfg;
+}
+
+double fem_peak(const Case &c, double sigma3, double strain_rate) {
+  fem::Config cfg = fem_config(c, sigma3);
   fem::Stage ramp;
   ramp.kind = fem::StageKind::LoadStrain;
   ramp.axial_strain_rate = strain_rate;
   ramp.post_peak_fraction = 0.8;
   ramp.max_axial_strain = 0.2;
   cfg.protocol.push_back(ramp);
-  Collect obs;
+  FemHistory obs;
   fem::MaterialPointOptions mo;
   const fem::Result r = fem::run_material_point(cfg, obs, mo);
   return r.peak_axial_stress;
 }
 
 CreepItem::Engine fem_creep(const Case &c, double sigma3, double sigma1, double max_duration) {
-  fem::Config cfg = fem_config(c);
-  cfg.protocol.clear();
-  if (sigma3 > 0) {
-    fem::Stage conf;
-    conf.kind = fem::StageKind::Confine;
-    conf.confining_pressure = sigma3;
-    conf.stress_rate = 1e6;
-    cfg.protocol.push_back(conf);
-  }
+  fem::Config cfg = fem_config(c, sigma3);
   fem::Stage ramp;
   ramp.kind = fem::StageKind::LoadStress;
   ramp.target_axial_stress = sigma1;
@@ -876,7 +859,7 @@ CreepItem::Engine fem_creep(const Case &c, double sigma3, double sigma1, double 
   hold.until_failure = true;
   hold.duration = max_duration;
   cfg.protocol.push_back(hold);
-  Collect obs;
+  FemHistory obs;
   fem::MaterialPointOptions mo;
   mo.max_step = std::max(cfg.solver.max_timestep, std::min(max_duration, 1e3 * kYear) / 200);
   const fem::Result r = fem::run_material_point(cfg, obs, mo);

@@ -146,7 +146,7 @@ TEST(coupling_Validate, StaticFatigueAndCreepCurveDatasetsArePredicted) {
   testing::write_text(
       dir / "suite.yaml",
       "name: fatigue\nbase_case: " +
-          (testing::source_dir() / "validation" / "cases" / "small_ucs.yaml").string() +
+          (testing::source_dir() / "validation" / "cases" / "ucs_20x40.yaml").string() +
           "\ndatasets:\n  s: {file: " + (lab / "xu2024_sandstone_strength.csv").string() +
           "}\n  f: {file: fatigue.csv}\n  k: {file: curve.csv}\ncalibrate_on: {strength: {dataset: s}}\n"
           "predict: {creep: [{dataset: f}, {dataset: k}]}\n"
@@ -190,7 +190,7 @@ print('ok')
 TEST(coupling_Validate, BadSuitesNameTheKeyAndWriteNothing) {
   ScratchDir dir;
   const fs::path lab = testing::source_dir() / "validation" / "data" / "lab";
-  const fs::path base = testing::source_dir() / "validation" / "cases" / "small_ucs.yaml";
+  const fs::path base = testing::source_dir() / "validation" / "cases" / "ucs_20x40.yaml";
   const auto suite = [&](const std::string &datasets, const std::string &rest) {
     return "name: bad\nbase_case: " + base.string() + "\ndatasets:\n" + datasets +
            "calibration: {seeds: [7], free: [[dem.bond_tensile_strength, dem.bond_shear_strength]]}\n" + rest;

@@ -1,10 +1,10 @@
 # The quick variant of xu2024_sandstone.yaml, for CI (`rockcreep validate validation/suites/xu2024_sandstone.yaml
-# --quick`): the 20 x 40 mm specimen (validation/cases/small_ucs.yaml) on one seed, few evaluations. The
+# --quick`): the 20 x 40 mm specimen (validation/cases/ucs_20x40.yaml) on one seed, few evaluations. The
 # small specimen is weaker than the 50 x 100 mm one, so the calibration moves the bond strengths.
 #   rockcreep validate validation/suites/quick.yaml --out runs/validate_quick
 name: quick
 title: The seed's sandstone, quick (20 x 40 mm specimen, one seed)
-base_case: ../cases/small_ucs.yaml
+base_case: ../cases/ucs_20x40.yaml
 datasets:
   strength: {file: ../data/lab/xu2024_sandstone_strength.csv}
   creep: {file: ../data/lab/xu2024_sandstone_dem_creep_summary.csv, rates: secondary}   # the seed's steady rates

@@ -1,7 +1,7 @@
 # Uniaxial compression of a 20 x 40 mm specimen of the calibrated sandstone (a few hundred balls): the base
 # case of the quick validation suite (validation/suites/quick.yaml), seconds per run.
-#   rockcreep run validation/cases/small_ucs.yaml --out runs/small_ucs
-name: small_ucs
+#   rockcreep run validation/cases/ucs_20x40.yaml --out runs/ucs_20x40
+name: ucs_20x40
 engine: dem
 specimen:
   diameter: 20 mm
