@@ -891,75 +891,70 @@ std::string factor_text(double ratio) { return ratio >= 1 ? fmt("x%.2f", ratio) 
 
 struct CheckBuilder {
   std::vector<ValidationCheck> rows;
-  bool fem_built = false;
 
   // A relative check: |engine / lab - 1| <= tol.
   ValidationCheck &relative(const std::string &group, const std::string &quantity, const std::string &test,
                             const std::string &unit, double scale, std::optional<double> lab,
                             std::optional<double> dem, std::optional<double> fem, double tol) {
-    ValidationCheck c;
-    c.group = group, c.quantity = quantity, c.test = test, c.unit = unit;
-    if (lab) c.lab = *lab / scale;
-    if (dem) c.dem = *dem / scale;
-    if (fem) c.fem = *fem / scale;
+    ValidationCheck &c = add(group, quantity, test, unit, scale, lab, dem, fem);
     c.tolerance = fmt("±%.3g%%", 100 * tol);
-    if (lab && dem && *lab != 0) {
-      const double e = *dem / *lab - 1;
-      c.dem_error = signed_pct(e), c.dem_pass = std::fabs(e) <= tol * (1 + 1e-9);
-    }
-    if (lab && fem && *lab != 0) {
-      const double e = *fem / *lab - 1;
-      c.fem_error = signed_pct(e), c.fem_pass = std::fabs(e) <= tol * (1 + 1e-9);
-    }
-    rows.push_back(c);
-    return rows.back();
+    judge(c, lab, dem, fem, [&](double v, double l, std::string &error, std::optional<bool> &pass) {
+      if (l == 0) return;
+      const double e = v / l - 1;
+      error = signed_pct(e), pass = std::fabs(e) <= tol * (1 + 1e-9);
+    });
+    return c;
   }
   ValidationCheck &absolute(const std::string &group, const std::string &quantity, const std::string &test,
                             const std::string &unit, double scale, std::optional<double> lab,
                             std::optional<double> dem, std::optional<double> fem, double tol) {
-    ValidationCheck c;
-    c.group = group, c.quantity = quantity, c.test = test, c.unit = unit;
-    if (lab) c.lab = *lab / scale;
-    if (dem) c.dem = *dem / scale;
-    if (fem) c.fem = *fem / scale;
+    ValidationCheck &c = add(group, quantity, test, unit, scale, lab, dem, fem);
     c.tolerance = fmt("±%.3g", tol / scale) + (unit == "-" ? "" : " " + unit);
-    if (lab && dem)
-      c.dem_error = fmt("%+.3g", (*dem - *lab) / scale),
-      c.dem_pass = std::fabs(*dem - *lab) <= tol * (1 + 1e-9);
-    if (lab && fem)
-      c.fem_error = fmt("%+.3g", (*fem - *lab) / scale),
-      c.fem_pass = std::fabs(*fem - *lab) <= tol * (1 + 1e-9);
-    rows.push_back(c);
-    return rows.back();
+    judge(c, lab, dem, fem, [&](double v, double l, std::string &error, std::optional<bool> &pass) {
+      error = fmt("%+.3g", (v - l) / scale), pass = std::fabs(v - l) <= tol * (1 + 1e-9);
+    });
+    return c;
   }
   // Within a factor: max(engine/lab, lab/engine) <= factor.
   ValidationCheck &factor(const std::string &group, const std::string &quantity, const std::string &test,
                           const std::string &unit, std::optional<double> lab, std::optional<double> dem,
                           std::optional<double> fem, double f) {
-    ValidationCheck c;
-    c.group = group, c.quantity = quantity, c.test = test, c.unit = unit;
-    c.lab = lab, c.dem = dem, c.fem = fem;
+    ValidationCheck &c = add(group, quantity, test, unit, 1, lab, dem, fem);
     c.tolerance = fmt("within x%.3g", f);
-    const auto within = [&](double v, double l) { return std::max(v / l, l / v) <= f * (1 + 1e-9); };
-    if (lab && dem && *lab > 0) {
-      c.dem_error = *dem > 0 ? factor_text(*dem / *lab) : "none";
-      c.dem_pass = *dem > 0 && within(*dem, *lab);
-    }
-    if (lab && fem && *lab > 0) {
-      c.fem_error = *fem > 0 ? factor_text(*fem / *lab) : "none";
-      c.fem_pass = *fem > 0 && within(*fem, *lab);
-    }
-    rows.push_back(c);
-    return rows.back();
+    judge(c, lab, dem, fem, [&](double v, double l, std::string &error, std::optional<bool> &pass) {
+      if (!(l > 0)) return;
+      error = v > 0 ? factor_text(v / l) : "none";
+      pass = v > 0 && std::max(v / l, l / v) <= f * (1 + 1e-9);
+    });
+    return c;
   }
   ValidationCheck &info(const std::string &group, const std::string &quantity, const std::string &test,
                         const std::string &unit, std::optional<double> lab, std::optional<double> dem,
                         std::optional<double> fem, const std::string &note) {
+    ValidationCheck &c = add(group, quantity, test, unit, 1, lab, dem, fem);
+    c.status = "info", c.note = note;
+    return c;
+  }
+
+ private:
+  // A new row with the values in `unit` (SI / scale).
+  ValidationCheck &add(const std::string &group, const std::string &quantity, const std::string &test,
+                       const std::string &unit, double scale, std::optional<double> lab,
+                       std::optional<double> dem, std::optional<double> fem) {
     ValidationCheck c;
     c.group = group, c.quantity = quantity, c.test = test, c.unit = unit;
-    c.lab = lab, c.dem = dem, c.fem = fem, c.status = "info", c.note = note;
+    if (lab) c.lab = *lab / scale;
+    if (dem) c.dem = *dem / scale;
+    if (fem) c.fem = *fem / scale;
     rows.push_back(c);
     return rows.back();
+  }
+  // Each engine's error and verdict against the lab, where both have a value (SI).
+  template <class Verdict>
+  static void judge(ValidationCheck &c, std::optional<double> lab, std::optional<double> dem,
+                    std::optional<double> fem, Verdict verdict) {
+    if (lab && dem) verdict(*dem, *lab, c.dem_error, c.dem_pass);
+    if (lab && fem) verdict(*fem, *lab, c.fem_error, c.fem_pass);
   }
 };
 
@@ -1288,7 +1283,6 @@ ValidationOutcome validate(const ValidationSuite &s, const ValidateOptions &opts
 
   // 5. Checks
   CheckBuilder cb;
-  cb.fem_built = fem_built;
   std::optional<double> fem_e, fem_nu;
   if (!fem_material.empty()) {
     try {
@@ -1558,9 +1552,6 @@ ValidationOutcome validate(const ValidationSuite &s, const ValidateOptions &opts
     if (r.status == "fail") ++outcome.failed;
     if (r.status == "not reached") ++outcome.not_reached;
     if (r.status == "not run") ++outcome.not_run;
-    if (!fem_built && r.note.find("FEM") == std::string::npos && r.status != "info" && !r.fem) {
-      // the FEM column is empty everywhere: say why once, on the first row
-    }
   }
   outcome.checks = cb.rows;
 
