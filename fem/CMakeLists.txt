@@ -32,6 +32,11 @@ add_library(rockcreep_fem
   cylinder_output.cc
   cylinder_run.cc
   nonlocal_drive.cc
+  krylov.cc
+  opening_setup.cc
+  opening_assemble.cc
+  opening_run.cc
+  structure.cc
   material_point.cc
   tao_least_squares.cc
 )

@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "fem/config.h"
+#include "fem/krylov.h"
 #include "fem/law.h"
 #include "fem/nonlocal_drive.h"
 #include "fem/records.h"
@@ -89,16 +90,9 @@ struct TangentLayout {
   std::vector<PetscInt> position;
 };
 
-// Work counters of a run (Result reports them).
-struct WorkCounters {
-  std::int64_t newton_iterations = 0, linear_iterations = 0;
-  double assembly_time = 0, preconditioner_time = 0, krylov_time = 0;  // s
-};
-
 class CylinderProblem {
  public:
   CylinderProblem(const Config &config, Observer &observer, MPI_Comm communicator);
-  ~CylinderProblem();
   CylinderProblem(const CylinderProblem &) = delete;
   CylinderProblem &operator=(const CylinderProblem &) = delete;
   Result run();
@@ -156,11 +150,8 @@ class CylinderProblem {
   dealii::CellDataStorage<typename dealii::Triangulation<3>::cell_iterator, QuadraturePointData>
       quadrature_point_history_;
 
-  KSP ksp_ = nullptr;                        // Krylov solver with its AMG preconditioner, kept across solves
+  KrylovSolver krylov_;                      // with its AMG preconditioner, kept across solves
   std::unique_ptr<NonlocalDrive> nonlocal_;  // material.nonlocal_length > 0 only
-  // Krylov iterations of the first solve with the current AMG hierarchy and of the last solve (0: no
-  // hierarchy yet); solve_linear rebuilds the hierarchy when the count has grown too far.
-  unsigned fresh_preconditioner_iterations_ = 0, last_iterations_ = 0;
   WorkCounters work_;
 
   std::vector<dealii::XDMFEntry> xdmf_entries_;  // one per field output so far

@@ -29,7 +29,8 @@ CylinderProblem::CylinderProblem(const Config &config, Observer &observer, MPI_C
       mapping_(config.mesh.degree),
       dof_handler_(triangulation_),
       quadrature_(config.mesh.degree + 1),
-      face_quadrature_(config.mesh.degree + 1) {}
+      face_quadrature_(config.mesh.degree + 1),
+      krylov_(communicator) {}
 
 // 50 x 100 mm by default; the hull keeps its CylindricalManifold through refinement.
 void CylinderProblem::make_grid() {

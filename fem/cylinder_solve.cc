@@ -16,16 +16,6 @@ namespace rockcreep::fem {
 
 using namespace dealii;
 
-namespace {
-// Adds the wall time of its scope to `sum`.
-struct ScopedTime {
-  explicit ScopedTime(double &sum) : sum(sum) {}
-  ~ScopedTime() { sum += timer.wall_time(); }
-  double &sum;
-  Timer timer;
-};
-}  // namespace
-
 // The Krylov solver: CG where the tangent is symmetric, GMRES(200) otherwise, preconditioned by
 // smoothed-aggregation AMG (PETSc GAMG) built on the rigid-body modes of the mesh. Each solve stops when
 // the true (unpreconditioned) residual has dropped by `tolerance` from its start (solve_step chooses it);
@@ -56,11 +46,7 @@ void CylinderProblem::setup_linear_solver() {
                   points.at(first + k).distance(points.at(first + k - k % 3)) == 0;
   interleaved = Utilities::MPI::min(interleaved ? 1 : 0, comm_) == 1;
 
-  KSPCreate(comm_, &ksp_);
-  KSPSetOperators(ksp_, A, A);
-  PC pc;
-  KSPGetPC(ksp_, &pc);
-  PCSetType(pc, PCGAMG);
+  MatNullSpace rigid = nullptr;
   if (interleaved) {
     Vec coordinates;
     VecCreateMPI(comm_, static_cast<PetscInt>(component.size()), PETSC_DETERMINE, &coordinates);
@@ -69,74 +55,22 @@ void CylinderProblem::setup_linear_solver() {
     VecGetArray(coordinates, &c);
     for (std::size_t k = 0; k < component.size(); ++k) c[k] = points.at(first + k)[component[k]];
     VecRestoreArray(coordinates, &c);
-    MatSetBlockSize(A, 3);
-    MatNullSpace rigid;
     MatNullSpaceCreateRigidBody(coordinates, &rigid);
-    MatSetNearNullSpace(A, rigid);
-    MatNullSpaceDestroy(&rigid);
     VecDestroy(&coordinates);
   } else {
     observer_.on_message("fem: dofs not node-interleaved: AMG without rigid-body modes");
   }
-  KSPSetFromOptions(ksp_);
+  krylov_.create(A, rigid, 3);
+  if (rigid) MatNullSpaceDestroy(&rigid);
 }
 
-// The AMG hierarchy is kept across Newton iterations and time steps (the tangent changes slowly while
-// the specimen creeps) until a solve takes more than kRebuildGrowth times the Krylov iterations of the
-// first solve with it; the next solve then builds a new one. A solve that fails with a kept hierarchy is
-// repeated with a new one. The matrix is always the current tangent.
+// The matrix is always the current tangent (fem/krylov.h keeps or rebuilds the AMG hierarchy).
 bool CylinderProblem::solve_linear(bool symmetric, double tolerance, unsigned &iterations) {
-  constexpr double kRebuildGrowth = 1.5;
-  const double rhs_norm = system_rhs_.l2_norm();
   newton_update_ = 0;
   iterations = 0;
-  if (rhs_norm == 0) return true;
-  if (!ksp_) setup_linear_solver();
-  Mat A = system_matrix_;
-  KSPSetOperators(ksp_, A, A);
-  KSPSetType(ksp_, symmetric ? KSPCG : KSPGMRES);
-  if (!symmetric) {
-    KSPGMRESSetRestart(ksp_, 200);
-    KSPSetPCSide(ksp_, PC_RIGHT);
-  } else {
-    KSPSetPCSide(ksp_, PC_LEFT);
-  }
-  KSPSetNormType(ksp_, KSP_NORM_UNPRECONDITIONED);  // the tolerance is on the true residual
-  KSPSetTolerances(ksp_, tolerance, 0.0, PETSC_DEFAULT, 5000);
-  KSPSetFromOptions(ksp_);
-  bool reuse = fresh_preconditioner_iterations_ > 0 &&
-               last_iterations_ <= kRebuildGrowth * fresh_preconditioner_iterations_;
-  for (;;) {
-    KSPSetReusePreconditioner(ksp_, reuse ? PETSC_TRUE : PETSC_FALSE);
-    {
-      const ScopedTime time(work_.preconditioner_time);
-      KSPSetUp(ksp_);
-      PC pc;
-      KSPGetPC(ksp_, &pc);
-      PCSetUp(pc);
-    }
-    PetscErrorCode error;
-    {
-      const ScopedTime time(work_.krylov_time);
-      error = KSPSolve(ksp_, system_rhs_, newton_update_);
-    }
-    PetscInt its = 0;
-    KSPGetIterationNumber(ksp_, &its);
-    KSPConvergedReason reason;
-    KSPGetConvergedReason(ksp_, &reason);
-    iterations = static_cast<unsigned>(its);
-    work_.linear_iterations += its;
-    last_iterations_ = iterations;
-    if (!reuse) fresh_preconditioner_iterations_ = std::max(iterations, 1u);
-    if (error == 0 && reason > 0) return true;
-    if (!reuse) return false;
-    reuse = false;  // the kept hierarchy may no longer fit the tangent
-    newton_update_ = 0;
-  }
-}
-
-CylinderProblem::~CylinderProblem() {
-  if (ksp_) KSPDestroy(&ksp_);
+  if (system_rhs_.l2_norm() == 0) return true;
+  if (!krylov_.ready()) setup_linear_solver();
+  return krylov_.solve(system_matrix_, system_rhs_, newton_update_, symmetric, tolerance, work_, iterations);
 }
 
 // One time step: Newton to equilibrium at `loads` over `dt`, from the accepted solution extrapolated along

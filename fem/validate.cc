@@ -4,6 +4,7 @@
 #include <string>
 
 #include "fem/run.h"
+#include "fem/structure.h"
 #include "protocol/plan.h"
 
 namespace rockcreep::fem {
@@ -102,6 +103,60 @@ void validate(const Config &config) {
   if (config.protocol.empty())
     throw ConfigError("fem config: protocol is empty (allowed: at least one stage)");
   for (std::size_t i = 0; i < config.protocol.size(); ++i) check_fem_stage(config.protocol[i], i);
+}
+
+const char *to_string(StructureStageKind k) {
+  switch (k) {
+    case StructureStageKind::Excavate:
+      return "excavate";
+    case StructureStageKind::Hold:
+      return "hold";
+    case StructureStageKind::Support:
+      return "support";
+  }
+  return "?";
+}
+
+void validate(const StructureConfig &config) {
+  check_material(config.material);
+  check_solver(config.solver);
+  const OpeningMesh &m = config.mesh;
+  require(m.radius > 0 && std::isfinite(m.radius), "mesh.radius", m.radius, "> 0 m");
+  require(
+      m.outer_radius >= 10 * m.radius && m.outer_radius <= 1000 * m.radius && std::isfinite(m.outer_radius),
+      "mesh.outer_radius", m.outer_radius, "[10, 1000] x mesh.radius");
+  require(m.circumferential_cells >= 8 && m.circumferential_cells <= 1024 && m.circumferential_cells % 4 == 0,
+          "mesh.circumferential_cells", m.circumferential_cells, "a multiple of 4 in [8, 1024]");
+  require(m.refinements >= 0 && m.refinements <= 6, "mesh.refinements", m.refinements, "[0, 6]");
+  require(m.degree == 1 || m.degree == 2, "mesh.degree", m.degree, "1 or 2");
+  for (unsigned i = 0; i < 3; ++i)
+    for (unsigned j = i; j < 3; ++j)
+      require(std::isfinite(config.in_situ[i][j]), "in_situ", config.in_situ[i][j], "finite stresses");
+  require(config.damage_threshold > 0 && config.damage_threshold <= config.material.critical_damage,
+          "damage_threshold", config.damage_threshold, "(0, material.critical_damage]");
+  const double step = 2 * M_PI / m.circumferential_cells;
+  for (const WallPoint &p : config.wall_points) {
+    const double k = p.angle / step;
+    require(std::isfinite(p.angle) && std::abs(k - std::round(k)) < 1e-6, "wall_points." + p.name, p.angle,
+            "an angle on a mesh vertex: a multiple of 360/circumferential_cells degrees, in rad");
+  }
+  for (const double t : config.field_times) require(t >= 0 && std::isfinite(t), "field_times", t, ">= 0 s");
+  if (config.protocol.empty())
+    throw ConfigError("fem config: protocol is empty (allowed: at least one stage)");
+  bool excavated = false;
+  for (std::size_t i = 0; i < config.protocol.size(); ++i) {
+    const StructureStage &st = config.protocol[i];
+    const std::string key = "protocol[" + std::to_string(i) + "]";
+    require(st.duration > 0 && std::isfinite(st.duration), key + ".duration", st.duration, "> 0 s, finite");
+    require(st.support_pressure >= 0 && std::isfinite(st.support_pressure), key + ".support_pressure",
+            st.support_pressure, ">= 0 Pa");
+    if (st.kind == StructureStageKind::Excavate && excavated)
+      throw ConfigError("fem config: " + key + ": the opening is excavated once (a second excavate stage)");
+    if (st.kind == StructureStageKind::Support && !excavated)
+      throw ConfigError("fem config: " + key +
+                        ": support comes after the excavation (an excavate stage first)");
+    excavated = excavated || st.kind == StructureStageKind::Excavate;
+  }
 }
 
 }  // namespace rockcreep::fem

@@ -1,0 +1,218 @@
+// Opening, part 1: the log-polar mesh, degrees of freedom, pins, and the AMG's rigid-body modes.
+#include <deal.II/base/mpi.h>
+#include <deal.II/dofs/dof_tools.h>
+#include <deal.II/fe/fe_q.h>
+#include <deal.II/grid/grid_tools.h>
+#include <deal.II/grid/manifold_lib.h>
+#include <deal.II/grid/tria_description.h>
+#include <deal.II/lac/dynamic_sparsity_pattern.h>
+#include <deal.II/lac/sparsity_tools.h>
+
+#include <cmath>
+#include <map>
+
+#include "fem/opening_problem.h"
+
+namespace rockcreep::fem {
+
+using namespace dealii;
+
+OpeningProblem::OpeningProblem(const StructureConfig &config, StructureObserver &observer,
+                               MPI_Comm communicator)
+    : config_(config),
+      observer_(observer),
+      comm_(communicator),
+      law_(config.material),
+      triangulation_(communicator),
+      fe_(FE_Q<2>(config.mesh.degree), 3),
+      mapping_(config.mesh.degree),
+      dof_handler_(triangulation_),
+      quadrature_(config.mesh.degree + 1),
+      face_quadrature_(config.mesh.degree + 1),
+      krylov_(communicator) {
+  // The in-situ state at zero displacement: its elastic strain plus the Kelvin strain in equilibrium with
+  // its deviator (the rock has long been at rest under it), so the first step starts from sigma0.
+  const Stress &s0 = config.in_situ;
+  const Strain kelvin = 1.5 / config.material.primary_modulus * deviator(s0);
+  initial_strain_ = law_.elastic_strain(s0) + kelvin;
+}
+
+// Rings at r_i = a (R/a)^(i/n_r) and spokes at theta_j = 2 pi j / n_theta, with n_r chosen so that the
+// cells are about square (d ln r = d theta); periodic in theta. The cells and both circles follow a
+// polar manifold, so refinement and the degree-p mapping keep them round.
+void OpeningProblem::make_grid() {
+  const OpeningMesh &mesh = config_.mesh;
+  const unsigned n_theta = static_cast<unsigned>(mesh.circumferential_cells);
+  const double log_ratio = std::log(mesh.outer_radius / mesh.radius);
+  const unsigned n_r = std::max(1u, static_cast<unsigned>(std::lround(log_ratio * n_theta / (2 * M_PI))));
+  std::vector<Point<2>> vertices;
+  for (unsigned i = 0; i <= n_r; ++i) {
+    const double r = mesh.radius * std::exp(log_ratio * i / n_r);
+    for (unsigned j = 0; j < n_theta; ++j) {
+      const double theta = 2 * M_PI * j / n_theta;
+      vertices.emplace_back(r * std::cos(theta), r * std::sin(theta));
+    }
+  }
+  std::vector<CellData<2>> cells;
+  for (unsigned i = 0; i < n_r; ++i)
+    for (unsigned j = 0; j < n_theta; ++j) {
+      CellData<2> c;
+      const unsigned j1 = (j + 1) % n_theta;
+      c.vertices = {i * n_theta + j, (i + 1) * n_theta + j, i * n_theta + j1, (i + 1) * n_theta + j1};
+      cells.push_back(c);
+    }
+  triangulation_.create_triangulation(vertices, cells, SubCellData());
+  const double middle = std::sqrt(mesh.radius * mesh.outer_radius);
+  for (const auto &cell : triangulation_.active_cell_iterators())
+    for (const auto f : cell->face_indices())
+      if (cell->face(f)->at_boundary())
+        cell->face(f)->set_boundary_id(cell->face(f)->center().norm() < middle ? 1 : 2);
+  triangulation_.set_all_manifold_ids(0);
+  triangulation_.set_manifold(0, SphericalManifold<2>(Point<2>()));
+  triangulation_.refine_global(mesh.refinements);
+}
+
+void OpeningProblem::setup_system() {
+  dof_handler_.distribute_dofs(fe_);
+  locally_owned_ = dof_handler_.locally_owned_dofs();
+  DoFTools::extract_locally_relevant_dofs(dof_handler_, locally_relevant_);
+
+  // The four vertices of the outer circle on the axes (for the rigid-body constraints), and the wall
+  // points' vertex dofs where owned.
+  const double R = config_.mesh.outer_radius, a = config_.mesh.radius, tol = 1e-9 * R;
+  const Point<2> axis_points[4] = {Point<2>(R, 0), Point<2>(-R, 0), Point<2>(0, R), Point<2>(0, -R)};
+  std::vector<types::global_dof_index> axis_dofs(12, 0);  // 1 + the dof, 0 where this rank does not see it
+  wall_dofs_.assign(config_.wall_points.size(), {numbers::invalid_dof_index, numbers::invalid_dof_index});
+  for (const auto &cell : dof_handler_.active_cell_iterators()) {
+    if (cell->is_artificial()) continue;
+    for (const auto v : cell->vertex_indices()) {
+      const Point<2> &p = cell->vertex(v);
+      for (unsigned k = 0; k < 4; ++k)
+        if (p.distance(axis_points[k]) < tol)
+          for (unsigned c = 0; c < 3; ++c) axis_dofs[3 * k + c] = cell->vertex_dof_index(v, c) + 1;
+      for (std::size_t k = 0; k < config_.wall_points.size(); ++k) {
+        const double angle = config_.wall_points[k].angle;
+        if (p.distance(Point<2>(a * std::cos(angle), a * std::sin(angle))) < 1e-9 * a &&
+            locally_owned_.is_element(cell->vertex_dof_index(v, 0)))
+          wall_dofs_[k] = {cell->vertex_dof_index(v, 0), cell->vertex_dof_index(v, 1)};
+      }
+    }
+  }
+  Utilities::MPI::max(ArrayView<const types::global_dof_index>(axis_dofs), comm_,
+                      ArrayView<types::global_dof_index>(axis_dofs));
+  for (auto &d : axis_dofs) {
+    AssertThrow(d > 0, ExcMessage("fem: no vertex of the outer circle on an axis"));
+    --d;
+  }
+  axis_dofs_ = axis_dofs;
+  for (const auto d : axis_dofs_) locally_relevant_.add_index(d);
+  for (std::size_t k = 0; k < wall_dofs_.size(); ++k) {
+    const unsigned found =
+        Utilities::MPI::sum(wall_dofs_[k][0] != numbers::invalid_dof_index ? 1u : 0u, comm_);
+    AssertThrow(found == 1, ExcMessage("fem: wall point '" + config_.wall_points[k].name +
+                                       "' is not on a mesh vertex of the wall"));
+  }
+  constraints_ = make_constraints();
+
+  DynamicSparsityPattern dsp(locally_relevant_);
+  DoFTools::make_sparsity_pattern(dof_handler_, dsp, constraints_, false);
+  SparsityTools::distribute_sparsity_pattern(dsp, locally_owned_, comm_, locally_relevant_);
+  system_matrix_.reinit(locally_owned_, locally_owned_, dsp, comm_);
+  for (auto *v : {&system_rhs_, &newton_update_, &solution_, &trial_, &last_increment_})
+    v->reinit(locally_owned_, comm_);
+  trial_ghosted_.reinit(locally_owned_, locally_relevant_, comm_);
+  solution_ghosted_.reinit(locally_owned_, locally_relevant_, comm_);
+
+  // Quadrature-point history: the in-situ Kelvin strain, each point's radius and whether its cell is at
+  // the wall.
+  FEValues<2> fv(mapping_, fe_, quadrature_, update_quadrature_points);
+  const Strain kelvin = 1.5 / config_.material.primary_modulus * deviator(config_.in_situ);
+  for (const auto &cell : triangulation_.active_cell_iterators()) {
+    if (!cell->is_locally_owned()) continue;
+    history_.initialize(cell, quadrature_.size());
+    bool wall = false;
+    for (const auto f : cell->face_indices())
+      wall = wall || (cell->face(f)->at_boundary() && cell->face(f)->boundary_id() == 1);
+    fv.reinit(cell);
+    const auto points = history_.get_data(cell);
+    for (unsigned q = 0; q < points.size(); ++q) {
+      points[q]->old_state.primary_strain = kelvin;
+      points[q]->new_state = points[q]->old_state;
+      points[q]->radius = fv.quadrature_point(q).norm();
+      points[q]->wall_cell = wall;
+    }
+  }
+}
+
+// Rigid-body modes out without restraining the rock: the loads and the disc are symmetric under
+// p -> -p, so is the displacement, and the constraints say just that at the four axis vertices of the
+// outer circle (x and z translations: u(R, 0) = -u(-R, 0); y: u_y(0, R) = -u_y(0, -R)), plus no mean
+// rotation: u_y(R, 0) - u_y(-R, 0) = u_x(0, R) - u_x(0, -R). They hold for the exact solution, so they
+// carry no load.
+AffineConstraints<double> OpeningProblem::make_constraints() const {
+  AffineConstraints<double> c(locally_relevant_);
+  const auto &d = axis_dofs_;  // 3 k + component of vertex k: (R, 0), (-R, 0), (0, R), (0, -R)
+  auto opposite = [&](types::global_dof_index a, types::global_dof_index b) {
+    c.add_line(a);
+    c.add_entry(a, b, -1.0);
+  };
+  opposite(d[0], d[3]);
+  opposite(d[2], d[5]);
+  opposite(d[7], d[10]);
+  c.add_line(d[1]);
+  c.add_entry(d[1], d[4], 1.0);
+  c.add_entry(d[1], d[6], 1.0);
+  c.add_entry(d[1], d[9], -1.0);
+  c.close();
+  return c;
+}
+
+// The AMG's near-null space: translations in x, y, z and the rotation about z (the other two rotations
+// strain a section whose d/dz is zero), orthonormalised.
+void OpeningProblem::setup_linear_solver() {
+  std::map<types::global_dof_index, Point<2>> points;
+  DoFTools::map_dofs_to_support_points(mapping_, dof_handler_, points);
+  std::vector<unsigned> component(locally_owned_.n_elements(), 0);
+  std::vector<types::global_dof_index> dofs(fe_.n_dofs_per_cell());
+  for (const auto &cell : dof_handler_.active_cell_iterators()) {
+    if (!cell->is_locally_owned()) continue;
+    cell->get_dof_indices(dofs);
+    for (unsigned i = 0; i < dofs.size(); ++i)
+      if (locally_owned_.is_element(dofs[i]))
+        component[locally_owned_.index_within_set(dofs[i])] = fe_.system_to_component_index(i).first;
+  }
+  bool interleaved = locally_owned_.n_elements() % 3 == 0;
+  for (std::size_t k = 0; interleaved && k < component.size(); ++k) interleaved = component[k] == k % 3;
+  interleaved = Utilities::MPI::min(interleaved ? 1 : 0, comm_) == 1;
+
+  Vec modes[4];
+  const auto n_local = static_cast<PetscInt>(locally_owned_.n_elements());
+  for (auto &m : modes) VecCreateMPI(comm_, n_local, PETSC_DETERMINE, &m);
+  PetscScalar *v[4];
+  for (unsigned m = 0; m < 4; ++m) VecGetArray(modes[m], &v[m]);
+  std::size_t k = 0;
+  for (const auto dof : locally_owned_) {
+    const Point<2> &p = points.at(dof);
+    const unsigned c = component[k];
+    for (unsigned m = 0; m < 3; ++m) v[m][k] = c == m ? 1.0 : 0.0;
+    v[3][k] = c == 0 ? -p[1] : c == 1 ? p[0] : 0.0;
+    ++k;
+  }
+  for (unsigned m = 0; m < 4; ++m) VecRestoreArray(modes[m], &v[m]);
+  for (unsigned m = 0; m < 4; ++m) {  // Gram-Schmidt
+    for (unsigned l = 0; l < m; ++l) {
+      PetscScalar dot;
+      VecDot(modes[m], modes[l], &dot);
+      VecAXPY(modes[m], -dot, modes[l]);
+    }
+    VecNormalize(modes[m], nullptr);
+  }
+  MatNullSpace space;
+  MatNullSpaceCreate(comm_, PETSC_FALSE, 4, modes, &space);
+  krylov_.create(system_matrix_, interleaved ? space : nullptr, 3);
+  MatNullSpaceDestroy(&space);
+  for (auto &m : modes) VecDestroy(&m);
+  if (!interleaved) observer_.on_message("fem: dofs not node-interleaved: AMG without rigid-body modes");
+}
+
+}  // namespace rockcreep::fem
