@@ -34,7 +34,7 @@ OpeningStats OpeningProblem::assemble(const WallLoads &loads, double dt, bool wi
   for (unsigned i = 0; i < n; ++i) component[i] = fe_.system_to_component_index(i).first;
   detail::CellTangent<2> cell_tangent(fe_);
   double force_scale_sq = 0;
-  const Stress &s0 = config_.in_situ;
+  const Stress &s0 = in_situ_;
 
   for (const auto &cell : dof_handler_.active_cell_iterators()) {
     if (!cell->is_locally_owned()) continue;

@@ -78,6 +78,7 @@ class OpeningProblem {
   StructureObserver &observer_;
   MPI_Comm comm_;
   const ViscoplasticDamageLaw law_;
+  Stress in_situ_;         // config_.in_situ as a tensor
   Strain initial_strain_;  // total strain of the in-situ state at zero displacement
 
   dealii::parallel::distributed::Triangulation<2> triangulation_;

@@ -150,7 +150,7 @@ StructureResult OpeningProblem::run() {
                   static_cast<long long>(result.dofs));
     observer_.on_message(line);
   }
-  const LawUpdate rest = law_.update(LawState{}, law_.elastic_strain(config_.in_situ), 0);
+  const LawUpdate rest = law_.update(LawState{}, law_.elastic_strain(in_situ_), 0);
   if (law_.creep_rate(rest.equivalent_stress) > 0 || law_.damage_drive(rest.equivalent_stress) > 0)
     observer_.on_message(
         "fem: the in-situ stress lies above the law's creep threshold: the far field creeps and damages "

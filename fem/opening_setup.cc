@@ -30,9 +30,12 @@ OpeningProblem::OpeningProblem(const StructureConfig &config, StructureObserver 
       quadrature_(config.mesh.degree + 1),
       face_quadrature_(config.mesh.degree + 1),
       krylov_(communicator) {
+  const StressTensor &t = config.in_situ;
+  in_situ_[0][0] = t.xx, in_situ_[1][1] = t.yy, in_situ_[2][2] = t.zz;
+  in_situ_[0][1] = t.xy, in_situ_[0][2] = t.xz, in_situ_[1][2] = t.yz;
   // The in-situ state at zero displacement: its elastic strain plus the Kelvin strain in equilibrium with
   // its deviator (the rock has long been at rest under it), so the first step starts from sigma0.
-  const Stress &s0 = config.in_situ;
+  const Stress &s0 = in_situ_;
   const Strain kelvin = 1.5 / config.material.primary_modulus * deviator(s0);
   initial_strain_ = law_.elastic_strain(s0) + kelvin;
 }
@@ -126,7 +129,7 @@ void OpeningProblem::setup_system() {
   // Quadrature-point history: the in-situ Kelvin strain, each point's radius and whether its cell is at
   // the wall.
   FEValues<2> fv(mapping_, fe_, quadrature_, update_quadrature_points);
-  const Strain kelvin = 1.5 / config_.material.primary_modulus * deviator(config_.in_situ);
+  const Strain kelvin = 1.5 / config_.material.primary_modulus * deviator(in_situ_);
   for (const auto &cell : triangulation_.active_cell_iterators()) {
     if (!cell->is_locally_owned()) continue;
     history_.initialize(cell, quadrature_.size());

@@ -12,8 +12,6 @@
 //   auto result = rockcreep::fem::run_opening(config, observer);
 #pragma once
 
-#include <deal.II/base/symmetric_tensor.h>
-
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -48,6 +46,11 @@ struct StructureStage {
   double support_pressure = 0;  // Pa, compression positive: at the end of an Excavate or Support stage
 };
 
+// A symmetric stress in the section's axes, Pa.
+struct StressTensor {
+  double xx = 0, yy = 0, zz = 0, xy = 0, xz = 0, yz = 0;
+};
+
 // A point on the wall whose radial convergence is reported (its angle from x must fall on a mesh vertex:
 // a multiple of 360 / circumferential_cells degrees).
 struct WallPoint {
@@ -60,7 +63,7 @@ struct StructureConfig {
   OpeningMesh mesh;
   // Pre-excavation stress in the section's axes, continuum signs (tension positive), Pa. Uniform; the
   // rock holds it at rest before the excavation (its Kelvin strain in equilibrium with it).
-  dealii::SymmetricTensor<2, 3> in_situ;
+  StressTensor in_situ;
   Solver solver;
   std::vector<StructureStage> protocol;
   std::vector<WallPoint> wall_points = {{"springline", 0.0}, {"crown", 1.5707963267948966}};

@@ -129,9 +129,9 @@ void validate(const StructureConfig &config) {
           "mesh.circumferential_cells", m.circumferential_cells, "a multiple of 4 in [8, 1024]");
   require(m.refinements >= 0 && m.refinements <= 6, "mesh.refinements", m.refinements, "[0, 6]");
   require(m.degree == 1 || m.degree == 2, "mesh.degree", m.degree, "1 or 2");
-  for (unsigned i = 0; i < 3; ++i)
-    for (unsigned j = i; j < 3; ++j)
-      require(std::isfinite(config.in_situ[i][j]), "in_situ", config.in_situ[i][j], "finite stresses");
+  const StressTensor &t = config.in_situ;
+  for (const double x : {t.xx, t.yy, t.zz, t.xy, t.xz, t.yz})
+    require(std::isfinite(x) && std::abs(x) < 1e12, "in_situ", x, "finite stresses below 1e12 Pa");
   require(config.damage_threshold > 0 && config.damage_threshold <= config.material.critical_damage,
           "damage_threshold", config.damage_threshold, "(0, material.critical_damage]");
   const double step = 2 * M_PI / m.circumferential_cells;

@@ -70,8 +70,7 @@ KirschError kirsch_error(int circumferential_cells) {
   c.mesh.circumferential_cells = circumferential_cells;
   // Rock-mechanics 20 MPa across, 10 MPa up, 15 MPa along the axis, with in-plane and antiplane shears.
   const double Px = -20e6, Py = -10e6, T = 3e6, Pz = -15e6, Sxz = 2e6, Syz = -1e6;
-  c.in_situ[0][0] = Px, c.in_situ[1][1] = Py, c.in_situ[2][2] = Pz;
-  c.in_situ[0][1] = T, c.in_situ[0][2] = Sxz, c.in_situ[1][2] = Syz;
+  c.in_situ = {Px, Py, Pz, T, Sxz, Syz};
   StructureRecorder rec;
   const StructureResult result = run_opening(c, rec);
   EXPECT_EQ(result.status, RunStatus::Completed);
@@ -126,7 +125,7 @@ TEST(Opening, HydrostaticBurgersWallDisplacementFollowsItsCreepCompliance) {
   c.mesh.circumferential_cells = 16;
   c.mesh.degree = 2;
   const double p0 = 20e6;
-  c.in_situ = -p0 * dealii::unit_symmetric_tensor<3>();
+  c.in_situ = {-p0, -p0, -p0, 0, 0, 0};
   c.wall_points = {{"springline", 0.0}, {"crown", M_PI / 2}};
   const double excavation = 1e-3;
   c.protocol = {{StructureStageKind::Excavate, "excavate", excavation, 0.0}};
