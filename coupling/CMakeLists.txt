@@ -17,6 +17,7 @@ add_library(rockcreep_coupling
   snapshots.cc
   specimen_store.cc
   study.cc
+  estimate.cc
   study_mpi.cc
   study_run.cc
   units.cc

@@ -596,6 +596,10 @@ void print_case_keys(std::ostream &os) {
 
 YAML::Node load_yaml_text(const std::string &text, const std::string &file) { return load_yaml(text, file); }
 
+void read_case_material(const YAML::Node &node, const ReadContext &ctx, int key_line, Case &c) {
+  read_material(node, ctx, key_line, c);
+}
+
 std::string read_input_file(const std::filesystem::path &path, const std::string &file, int line,
                             const std::string &key, const std::string &what) {
   return read_text(path, file, line, key, what);

@@ -83,6 +83,10 @@ std::string resolved_yaml(const Case &c);
 // Markdown documentation of every key (case file, material file, protocol stages).
 void print_case_keys(std::ostream &os);
 
+// Reads a `material:` value (a mapping of material keys, or the path of a material file relative to
+// ctx.base_dir) into c as a case would, for other readers (structure estimates); throws CaseError.
+void read_case_material(const YAML::Node &node, const ReadContext &ctx, int key_line, Case &c);
+
 // YAML input helpers for other readers (calibration files); both throw CaseError naming `file`.
 YAML::Node load_yaml_text(const std::string &text, const std::string &file);
 std::string read_input_file(const std::filesystem::path &path, const std::string &file, int line,

@@ -14,8 +14,10 @@
 
 #include "coupling/calibrate.h"
 #include "coupling/case.h"
+#include "coupling/estimate.h"
 #ifdef ROCKCREEP_HAVE_FEM
 #include "coupling/fit_fem.h"
+#include "fem/run.h"
 #endif
 #include "coupling/packing.h"
 #include "coupling/pair.h"
@@ -394,7 +396,31 @@ Case load_with_overrides(const Parsed &p) {
   return c;
 }
 
+// A case with `structure:` (coupling/estimate.h): checked by the schema and the FEM's structure checks.
+int check_estimate(const Parsed &p, std::ostream &out, std::ostream &err) {
+  const Estimate e = load_estimate(p.positionals.at(0));
+#ifdef ROCKCREEP_HAVE_FEM
+  try {
+    fem::validate(e.config);
+  } catch (const fem::ConfigError &x) {
+    throw EngineConfigError(std::string("fem: ") + x.what());
+  }
+#else
+  err << "rockcreep: note: built without the FEM; the structure was checked against the schema only\n";
+#endif
+  const fem::StressTensor &s = e.config.in_situ;
+  out << "structure: " << e.type << ", radius " << e.config.mesh.radius << " m, disc "
+      << e.config.mesh.outer_radius << " m, axis " << e.axis
+      << "\nsection stress (MPa, compression positive): xx " << -s.xx / 1e6 << ", yy " << -s.yy / 1e6
+      << ", zz " << -s.zz / 1e6 << ", xy " << -s.xy / 1e6 << ", xz " << -s.xz / 1e6 << ", yz " << -s.yz / 1e6
+      << "\n";
+  err << "rockcreep: " << p.positionals.at(0) << ": ok (" << e.config.protocol.size() << " stages, structure "
+      << e.type << ")\n";
+  return 0;
+}
+
 int cmd_check(const Parsed &p, std::ostream &out, std::ostream &err, const CliEnvironment &env) {
+  if (is_estimate_file(p.positionals.at(0))) return check_estimate(p, out, err);
   Case c = load_with_overrides(p);
   Engines engines = env.engines;
   if (runs_fem(c.engine) && !engines.fem_validate) {
@@ -432,6 +458,21 @@ class StopSignals {
 };
 
 int cmd_run(const Parsed &p, std::ostream &err, const CliEnvironment &env) {
+  if (is_estimate_file(p.positionals.at(0))) {
+    const Estimate e = load_estimate(p.positionals.at(0));
+    if (!p.values.count("--out")) throw UsageError("run: --out DIR is required (see rockcreep run --help)");
+    if (p.flags.count("--resume"))
+      throw UsageError("run: a structure run has no checkpoint to resume from yet; rerun it with --force");
+    EstimateOptions opts;
+    opts.out = p.values.at("--out");
+    opts.overwrite = p.flags.count("--force") > 0;
+    if (p.values.count("--max-wall-time"))
+      opts.max_wall_time = parse_wall_time(p.values.at("--max-wall-time"));
+    opts.progress = [&err](const std::string &m) { err << "rockcreep: " << m << "\n" << std::flush; };
+    opts.stop = &stop_flag();
+    const StopSignals signals(env.install_signal_handlers);
+    return run_estimate(e, opts);
+  }
   Case c = load_with_overrides(p);
   if (!p.values.count("--out")) throw UsageError("run: --out DIR is required (see rockcreep run --help)");
   // Under mpirun only the FEM spreads over ranks. A DEM-only run on several ranks would be several runs
@@ -731,6 +772,7 @@ int run_cli(const std::vector<std::string> &args, std::ostream &out, std::ostrea
     if (name == "validate") return cmd_validate(p, out, err, env);
     print_case_keys(out);
     print_study_keys(out);
+    print_estimate_keys(out);
     return 0;
   } catch (const CaseError &e) {
     err << "rockcreep: error: " << e.what() << "\n";

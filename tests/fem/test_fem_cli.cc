@@ -19,6 +19,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "coupling/hdf5_table.h"
 #include "test_util.h"  // tests/coupling: paths, scratch folders, commands
@@ -207,4 +208,57 @@ TEST(fem_Cli, MaxWallTimeStopsALongRun) {
   const std::string summary = read_text(dir.path() / "run" / "summary.json");
   EXPECT_NE(summary.find("\"status\": \"stopped\""), std::string::npos) << summary;
   EXPECT_NE(read_text(dir.path() / "run" / "run.log").find("wall-time limit"), std::string::npos);
+}
+
+// A structure case (coupling/estimate.h) through the command line: check, then the shipped tunnel
+// example on 1 and 2 ranks. Both write the same folder (rank 0 alone), with the same convergence at the
+// report times within solver tolerance; a bad key is exit 2 naming it, with no folder.
+TEST(fem_Cli, StructureEstimateRunsOnOneAndTwoRanks) {
+  Scratch dir;
+  const fs::path example = source_dir() / "validation" / "cases" / "estimate_tunnel_750m.yaml";
+  const std::string exe = quoted(binary_dir() / "rockcreep");
+  const Command check = run_command(exe + " check " + quoted(example));
+  ASSERT_EQ(check.status, 0) << check.output;
+  EXPECT_NE(check.output.find("xx 16, yy 19, zz 7"), std::string::npos) << check.output;
+  std::array<fs::path, 2> out = {dir.path() / "np1", dir.path() / "np2"};
+  for (int ranks = 1; ranks <= 2; ++ranks) {
+    const Command r = rockcreep_run(example, out[ranks - 1], ranks);
+    ASSERT_EQ(r.status, 0) << r.output;
+  }
+  for (const auto &o : out) {
+    for (const char *f : {"case.yaml", "run.log", "history.csv", "profiles.csv", "summary.json",
+                          "estimate.png", "fields/opening.pvd"})
+      EXPECT_TRUE(fs::exists(o / f)) << o / f;
+    EXPECT_FALSE(fs::exists(o / "history.csv.part"));
+  }
+  const std::string one = read_text(out[0] / "summary.json"), two = read_text(out[1] / "summary.json");
+  // The four report times, each with both wall points.
+  for (const char *t : {"\"1 d\"", "\"30 d\"", "\"1 yr\"", "\"10 yr\""})
+    EXPECT_NE(one.find(t), std::string::npos) << t;
+  auto numbers_after = [](const std::string &text, const std::string &key) {
+    std::vector<double> v;
+    for (auto at = text.find(key); at != std::string::npos; at = text.find(key, at + 1))
+      v.push_back(std::strtod(text.c_str() + text.find(':', at) + 1, nullptr));
+    return v;
+  };
+  const auto s1 = numbers_after(one, "\"springline\""), s2 = numbers_after(two, "\"springline\"");
+  ASSERT_EQ(s1.size(), s2.size());
+  ASSERT_GE(s1.size(), 4u);
+  for (std::size_t k = 0; k < s1.size(); ++k) {
+    EXPECT_GT(s1[k], 1.0) << "the unsupported 6 m tunnel converges by millimetres";
+    EXPECT_LT(rel(s2[k], s1[k]), 1e-6) << k;
+  }
+  EXPECT_NEAR(summary_number(out[0], "hoop_stress_over_ucs"), 41.0 / 47.27, 0.01);
+  EXPECT_NE(read_text(out[1] / "run.log").find("fem: 2 MPI ranks"), std::string::npos);
+
+  // A misspelt key: exit 2, file:line: key, nothing written.
+  const fs::path bad = dir.path() / "bad.yaml";
+  std::string text = read_text(example);
+  text.replace(text.find("radius: 3 m"), 11, "radious: 3 m");
+  text.replace(text.find("../materials"), 12, (source_dir() / "validation" / "materials").string());
+  std::ofstream(bad) << text;
+  const Command r = run_command(exe + " run " + quoted(bad) + " --out " + quoted(dir.path() / "bad"));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("structure.radious"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir.path() / "bad"));
 }

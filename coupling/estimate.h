@@ -1,0 +1,72 @@
+// Engineering estimates: a case file with a `structure:` section runs the calibrated FEM law on a
+// structure instead of the lab cylinder (fem/structure.h; keys in coupling/README.md "Structures").
+//
+//   name: tunnel_600m
+//   structure: {type: opening, radius: 2.5 m, domain: 20, axis: horizontal, azimuth: 0 deg}
+//   in_situ: {sigma_v: 16 MPa, sigma_H: 24 MPa, sigma_h: 12 MPa}
+//   material: ../materials/xu2024_sandstone_fem_fit.yaml
+//   protocol:
+//     - excavate: {duration: 1 d, support_pressure: 0 MPa}
+//     - hold: {duration: 30 d}
+//     - support: {pressure: 0.5 MPa, duration: 1 d}
+//     - hold: {duration: 10 yr}
+//   output: {fields_at: [30 d, 1 yr, 10 yr], report_times: [30 d, 1 yr, 10 yr]}
+//
+// `rockcreep run` writes case.yaml, run.log, history.csv (wall convergence and damaged depth per step),
+// profiles.csv (stresses next to each wall point at every stage end), summary.json, fields/ (ParaView)
+// and estimate.png.
+#pragma once
+
+#include <atomic>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "fem/config.h"
+#include "fem/structure.h"
+
+namespace rockcreep::coupling {
+
+struct Estimate {
+  std::string name;
+  std::filesystem::path file;
+  std::string text;  // the case file as given
+  std::string type = "opening";
+  std::string axis = "horizontal";  // horizontal (tunnel) | vertical (shaft, borehole)
+  double azimuth = 0;               // rad: from sigma_H to the tunnel axis (horizontal) or to x (vertical)
+  double domain = 20;               // outer radius / radius
+  double sigma_v = 0, sigma_H = 0, sigma_h = 0;  // Pa, compression positive
+  std::string material_name;
+  std::filesystem::path material_file;
+  std::vector<double> report_times;  // s: convergence and damaged depth reported then
+  fem::StructureConfig config;
+};
+
+// True when the YAML file has a top-level `structure:` key (then it is read by load_estimate).
+bool is_estimate_file(const std::filesystem::path &file);
+
+// Reads and checks an estimate case; throws CaseError ("<file>:<line>: <key>: <what>").
+Estimate load_estimate(const std::filesystem::path &file);
+Estimate parse_estimate(const std::string &yaml, const std::filesystem::path &file);
+
+// The in-situ stress in the section's axes (continuum signs) from sigma_v, sigma_H, sigma_h, the axis
+// and the azimuth.
+fem::StressTensor section_stress(const Estimate &e);
+
+struct EstimateOptions {
+  std::filesystem::path out;
+  bool overwrite = false;
+  double max_wall_time = 0;  // s, 0: none
+  std::function<void(const std::string &)> progress;
+  const std::atomic<bool> *stop = nullptr;
+};
+
+// Runs the estimate into opts.out; returns the exit status (0 done, 1 failed to run or stopped; a bad
+// case or folder throws before anything is written).
+int run_estimate(const Estimate &e, const EstimateOptions &opts);
+
+// Markdown documentation of the estimate keys.
+void print_estimate_keys(std::ostream &os);
+
+}  // namespace rockcreep::coupling

@@ -1,0 +1,71 @@
+#!/usr/bin/python3
+"""The figure of a structure estimate (rockcreep run on a case with `structure:`): DIR/estimate.png from
+DIR/history.csv and DIR/summary.json. Top: inward radial convergence of each wall point (mm) against the
+time since the excavation started (days, logarithmic); bottom: the depth of the damaged zone (D above
+the case's threshold) and of the zone where viscoplastic flow is active (m from the wall). The spalling
+onset (a wall point at critical damage) is marked on both.
+Exit status: 0 written, 2 bad input (a missing file), 1 failure."""
+import csv
+import json
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def main(argv):
+    if len(argv) != 2:
+        print("usage: estimate_figure.py DIR", file=sys.stderr)
+        return 2
+    d = argv[1]
+    history, summary_path = os.path.join(d, "history.csv"), os.path.join(d, "summary.json")
+    for f in (history, summary_path):
+        if not os.path.isfile(f):
+            print(f"estimate_figure.py: {f} does not exist", file=sys.stderr)
+            return 2
+    with open(summary_path) as f:
+        summary = json.load(f)
+    with open(history) as f:
+        rows = list(csv.DictReader(f))
+    rows = [r for r in rows if float(r["time_d"]) > 0]
+    if not rows:
+        print("estimate_figure.py: no step after the start", file=sys.stderr)
+        return 1
+    t = [float(r["time_d"]) for r in rows]
+    points = [k[len("convergence_"):-len("_mm")] for k in rows[0] if k.startswith("convergence_")]
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7.5, 7), sharex=True)
+    for p in points:
+        ax1.plot(t, [float(r[f"convergence_{p}_mm"]) for r in rows], label=p)
+    ax1.set_ylabel("wall convergence, inward (mm)")
+    ax2.plot(t, [float(r["damaged_depth_m"]) for r in rows], label="damaged zone (D ≥ %g)" %
+             summary["structure"]["damage_threshold"])
+    ax2.plot(t, [float(r["yielded_depth_m"]) for r in rows], "--", label="viscoplastic flow active")
+    ax2.set_ylabel("depth from the wall (m)")
+    ax2.set_xlabel("time since the excavation started (days)")
+    ax2.set_xscale("log")
+    spall = summary.get("spalling_time_s")
+    if spall is not None:
+        for ax in (ax1, ax2):
+            ax.axvline(spall / 86400, color="tab:red", lw=1, ls=":")
+        ax1.text(spall / 86400, ax1.get_ylim()[1], " spalling onset", color="tab:red", va="top", fontsize=9)
+    for ax in (ax1, ax2):
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(loc="upper left", fontsize=9)
+    s = summary["structure"]
+    ins = summary["in_situ_MPa"]
+    fig.suptitle(f"{summary['name']}: {s['axis']} opening, a = {s['radius_m']:g} m; σv {ins['sigma_v']:g}, "
+                 f"σH {ins['sigma_H']:g}, σh {ins['sigma_h']:g} MPa\nelastic wall hoop stress "
+                 f"{summary['elastic_wall_hoop_stress_MPa']:.1f} MPa = {summary['hoop_stress_over_ucs']:.2f} UCS; "
+                 f"material {summary['material']}", fontsize=10)
+    fig.tight_layout()
+    out = os.path.join(d, "estimate.png")
+    fig.savefig(out + ".part.png", dpi=120)
+    os.replace(out + ".part.png", out)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
