@@ -48,6 +48,7 @@ const Table<Estimate> &estimate_table() {
     integer<Estimate>("structure.mesh.circumferential_cells", Range::closed(8, 1024), "32", "cells around the opening before refinement (a multiple of 4; the rings follow, cells about square)", mesh_field(&fem::OpeningMesh::circumferential_cells)),
     integer<Estimate>("structure.mesh.refinements", Range::closed(0, 6), "0", "global refinements", mesh_field(&fem::OpeningMesh::refinements)),
     integer<Estimate>("structure.mesh.degree", Range::closed(1, 2), "2", "finite-element degree", mesh_field(&fem::OpeningMesh::degree)),
+    boolean<Estimate>("structure.stop_at_spalling", "false", "end the run at the spalling onset (a point of the wall's ring of cells at critical damage)", field(&Estimate::config, &fem::StructureConfig::stop_at_spalling)),
     number<Estimate>("structure.damage_threshold", Range::left_open(0, 1), "0.3", "damage above which a point counts in the damaged zone", field(&Estimate::config, &fem::StructureConfig::damage_threshold)),
     quantity<Estimate>("in_situ.sigma_v", D::Stress, Range::closed(0, 1e10), kRequired, "vertical in-situ stress (compression positive)", field(&Estimate::sigma_v)),
     quantity<Estimate>("in_situ.sigma_H", D::Stress, Range::closed(0, 1e10), kRequired, "major horizontal in-situ stress", field(&Estimate::sigma_H)),

@@ -236,6 +236,10 @@ StructureResult OpeningProblem::run() {
             "fem: spalling onset at t = %.6g s: a wall point at critical damage, damaged depth %.4g m", t,
             stats.damaged_depth);
         observer_.on_message(line);
+        if (config_.stop_at_spalling) {
+          result.status = RunStatus::Failed;
+          over = true;
+        }
       }
       if (!stem.empty() && next_field < field_times.size() && t >= field_times[next_field]) {
         output_fields(stem, t);

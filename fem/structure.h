@@ -70,6 +70,7 @@ struct StructureConfig {
   double damage_threshold = 0.3;  // D above which a point counts in the damaged zone
   std::vector<double>
       field_times;  // s from the start of the excavation: fields written then (and at the end)
+  bool stop_at_spalling = false;  // end the run at the spalling onset (status Failed)
 };
 
 struct StructureSample {
@@ -96,7 +97,8 @@ struct ProfilePoint {
 };
 
 struct StructureResult {
-  RunStatus status = RunStatus::Completed;  // Failed: no equilibrium even at solver.min_timestep
+  // Failed: no equilibrium even at solver.min_timestep, or the spalling onset with stop_at_spalling.
+  RunStatus status = RunStatus::Completed;
   double spalling_time = -1;          // s from the start of the excavation: a wall point at critical damage
   double spalling_damaged_depth = 0;  // m, damaged depth then
   double failure_time = -1;           // s: no equilibrium found (the opening collapses)

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs every command of the README's "Examples" block (lines starting with ./build/rockcreep), with the
 # build folder and the output folders replaced by this test's own, and fails if any of them fails.
-# Commands that need the FEM (pair, fit-fem) are skipped when the build has none (third argument OFF).
+# Commands that need the FEM (pair, fit-fem, runs of structure estimates) are skipped when the build has none (third argument OFF).
 #   tests/readme_examples.sh <source dir> <build dir> [ON|OFF]
 set -euo pipefail
 src=$1
@@ -14,7 +14,7 @@ mapfile -t cmds < <(awk '/^## Examples/{on=1; next} /^## /{on=0} on && /^\.\/bui
 if ((${#cmds[@]} == 0)); then echo "readme_examples: no example commands found in README.md"; exit 1; fi
 n=0
 for cmd in "${cmds[@]}"; do
-  if [[ $with_fem == OFF && $cmd =~ rockcreep\ (pair|fit-fem)\  ]]; then
+  if [[ $with_fem == OFF && ($cmd =~ rockcreep\ (pair|fit-fem)\  || $cmd =~ rockcreep\ run\ .*estimate_) ]]; then
     echo "readme_examples: skipped (no FEM in this build): $cmd"
     continue
   fi
@@ -51,6 +51,10 @@ for d in "$work"/*/; do
     done
     for c in "$d"/runs/*/; do
       case "$(basename "$c")" in cases | specimens) ;; *) complete "$c" ;; esac
+    done
+  elif [[ -f "$d/profiles.csv" ]]; then
+    for f in case.yaml history.csv summary.json estimate.png fields/opening.pvd; do
+      [[ -f "$d/$f" ]] || { echo "readme_examples: no $f in the structure folder $d"; exit 1; }
     done
   elif [[ -f "$d/index.html" ]]; then
     [[ -f "$d/tables.json" ]] || { echo "readme_examples: incomplete report folder $d"; exit 1; }

@@ -163,6 +163,61 @@ TEST(Opening, HydrostaticBurgersWallDisplacementFollowsItsCreepCompliance) {
   EXPECT_GT(rec.samples.back().convergence[0], 1.5 * p0 / (2 * G));
 }
 
+// A hydrostatic in-situ stress of 25 MPa on a damage law with little creep and no threshold: the wall's
+// hoop stress (50 MPa) drives damage there first; the run stops at the spalling onset.
+StructureConfig spalling_opening(int circumferential_cells, int refinements) {
+  StructureConfig c;
+  c.material = testing::fast_creep_material();
+  c.material.reference_ucs = 47e6;
+  c.material.creep_rate = 1e-12;
+  c.material.creep_threshold = 0;
+  c.material.damage_rate = 1e-4;
+  c.mesh.radius = 1;
+  c.mesh.outer_radius = 20;
+  c.mesh.circumferential_cells = circumferential_cells;
+  c.mesh.refinements = refinements;
+  c.in_situ = {-25e6, -25e6, -25e6, 0, 0, 0};
+  c.protocol = {{StructureStageKind::Excavate, "excavate", 1.0, 0.0},
+                {StructureStageKind::Hold, "hold", 30 * 86400.0, 0.0}};
+  c.stop_at_spalling = true;
+  c.solver.initial_timestep = 0.1;
+  c.solver.min_steps_per_ramp = 2;
+  c.solver.max_timestep = 86400;
+  return c;
+}
+
+// Mesh convergence: the spalling time (a wall-cell point at critical damage) and the wall convergence at
+// half the finest mesh's spalling time converge as the cells halve (16, 32, 64 around the opening).
+TEST(Opening, SpallingTimeAndWallConvergenceConvergeWithTheMesh) {
+  std::vector<double> t_s, u;
+  std::vector<StructureRecorder> recs(3);
+  for (int level = 0; level < 3; ++level) {
+    const StructureResult r = run_opening(spalling_opening(16, level), recs[level]);
+    ASSERT_GT(r.spalling_time, 1.0) << "level " << level;
+    EXPECT_GT(r.spalling_damaged_depth, 0) << "the damaged zone is in the wall ring at spalling";
+    t_s.push_back(r.spalling_time);
+  }
+  const double t_ref = t_s.back() * 0.5;  // before any level spalls
+  for (const auto &rec : recs) {
+    const StructureSample *s = nullptr;
+    for (const auto &x : rec.samples)
+      if (x.time <= t_ref) s = &x;
+    ASSERT_NE(s, nullptr);
+    u.push_back(s->convergence[0]);
+  }
+  const double dt1 = std::abs(t_s[1] - t_s[0]), dt2 = std::abs(t_s[2] - t_s[1]);
+  // At least first-order convergence (the wall ring's points approach the wall, where the hoop stress
+  // peaks); the Richardson estimate of the finest mesh's error stays below 15%.
+  EXPECT_GT(dt1 / dt2, 2.0) << t_s[0] << " " << t_s[1] << " " << t_s[2];
+  EXPECT_LT(dt2 / (dt1 / dt2 - 1) / t_s[2], 0.15) << t_s[0] << " " << t_s[1] << " " << t_s[2];
+  const double du1 = std::abs(u[1] - u[0]), du2 = std::abs(u[2] - u[1]);
+  EXPECT_LT(du2, du1) << u[0] << " " << u[1] << " " << u[2];
+  EXPECT_LT(du2 / u[2], 0.01) << u[0] << " " << u[1] << " " << u[2];
+  // Hydrostatic: the damaged ring is the same all around (springline and crown converge alike).
+  EXPECT_NEAR(recs[2].samples.back().convergence[0], recs[2].samples.back().convergence[1],
+              1e-6 * recs[2].samples.back().convergence[0]);
+}
+
 TEST(Opening, BadConfigurationsNameTheirField) {
   auto message = [](StructureConfig c) {
     try {
