@@ -16,23 +16,24 @@ namespace rockcreep::fem {
 
 using namespace dealii;
 
-OpeningStats OpeningProblem::assemble(const WallLoads &loads, double dt, bool with_matrix) {
+template <int dim>
+OpeningStats OpeningProblem<dim>::assemble(const WallLoads &loads, double dt, bool with_matrix) {
   if (with_matrix) system_matrix_ = 0;
   system_rhs_ = 0;
   OpeningStats stats;
   const double a = config_.mesh.radius, threshold = config_.damage_threshold;
   const double critical = law_.material().critical_damage;
 
-  FEValues<2> fe_values(mapping_, fe_, quadrature_, update_gradients | update_JxW_values);
-  FEFaceValues<2> fe_face_values(mapping_, fe_, face_quadrature_,
-                                 update_values | update_normal_vectors | update_JxW_values);
+  FEValues<dim> fe_values(mapping_, fe_, quadrature_, update_gradients | update_JxW_values);
+  FEFaceValues<dim> fe_face_values(mapping_, fe_, face_quadrature_,
+                                   update_values | update_normal_vectors | update_JxW_values);
   const unsigned n = fe_.n_dofs_per_cell(), n_q = quadrature_.size();
   FullMatrix<double> cell_matrix(n, n);
   Vector<double> cell_rhs(n), cell_internal(n), local(n);
   std::vector<types::global_dof_index> dofs(n);
   std::vector<unsigned> component(n);
   for (unsigned i = 0; i < n; ++i) component[i] = fe_.system_to_component_index(i).first;
-  detail::CellTangent<2> cell_tangent(fe_);
+  detail::CellTangent<dim> cell_tangent(fe_);
   double force_scale_sq = 0;
   const Stress &s0 = in_situ_;
 
@@ -44,18 +45,14 @@ OpeningStats OpeningProblem::assemble(const WallLoads &loads, double dt, bool wi
     cell_rhs = 0;
     const auto history = history_.get_data(cell);
     for (unsigned q = 0; q < n_q; ++q) {
-      double G[3][2] = {{0, 0}, {0, 0}, {0, 0}};  // du_c/dx_d
+      double G[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};  // du_c/dx_d (d/dz = 0 in a section)
       for (unsigned i = 0; i < n; ++i) {
-        const Tensor<1, 2> g = fe_values.shape_grad(i, q);
-        G[component[i]][0] += local[i] * g[0];
-        G[component[i]][1] += local[i] * g[1];
+        const Tensor<1, dim> g = fe_values.shape_grad(i, q);
+        for (unsigned d = 0; d < dim; ++d) G[component[i]][d] += local[i] * g[d];
       }
       Strain strain = initial_strain_;
-      strain[0][0] += G[0][0];
-      strain[1][1] += G[1][1];
-      strain[0][1] += 0.5 * (G[0][1] + G[1][0]);
-      strain[0][2] += 0.5 * G[2][0];
-      strain[1][2] += 0.5 * G[2][1];
+      for (unsigned r = 0; r < 3; ++r)
+        for (unsigned s = r; s < 3; ++s) strain[r][s] += 0.5 * (G[r][s] + G[s][r]);
 
       OpeningPointData &point = *history[q];
       const LawUpdate up = law_.update(point.old_state, strain, dt, point.flow_rate * dt);
@@ -81,9 +78,11 @@ OpeningStats OpeningProblem::assemble(const WallLoads &loads, double dt, bool wi
 
       const double JxW = fe_values.JxW(q);
       for (unsigned i = 0; i < n; ++i) {
-        const Tensor<1, 2> g = fe_values.shape_grad(i, q);
+        const Tensor<1, dim> g = fe_values.shape_grad(i, q);
         const unsigned c = component[i];
-        cell_internal(i) += (up.stress[c][0] * g[0] + up.stress[c][1] * g[1]) * JxW;
+        double f = 0;
+        for (unsigned d = 0; d < dim; ++d) f += up.stress[c][d] * g[d];
+        cell_internal(i) += f * JxW;
       }
     }
     if (with_matrix) cell_tangent.compute(fe_values, history, cell_matrix);
@@ -93,15 +92,18 @@ OpeningStats OpeningProblem::assemble(const WallLoads &loads, double dt, bool wi
     // Tractions: the in-situ stress on the outer circle; on the wall the in-situ part not yet excavated
     // plus the support pressure on the excavated part.
     for (const auto f : cell->face_indices()) {
-      if (!cell->face(f)->at_boundary()) continue;
+      if (!cell->face(f)->at_boundary() || cell->face(f)->boundary_id() > 2) continue;  // not a slice face
       const bool wall = cell->face(f)->boundary_id() == 1;
       const double in_situ_part = wall ? 1 - loads.excavated : 1.0;
       const double pressure = wall ? loads.excavated * loads.pressure : 0.0;
       fe_face_values.reinit(cell, f);
       for (unsigned q = 0; q < face_quadrature_.size(); ++q) {
-        const Tensor<1, 2> n2 = fe_face_values.normal_vector(q);
+        const Tensor<1, dim> n2 = fe_face_values.normal_vector(q);
         double t[3];
-        for (unsigned c = 0; c < 3; ++c) t[c] = in_situ_part * (s0[c][0] * n2[0] + s0[c][1] * n2[1]);
+        for (unsigned c = 0; c < 3; ++c) {
+          t[c] = 0;
+          for (unsigned d = 0; d < dim; ++d) t[c] += in_situ_part * s0[c][d] * n2[d];
+        }
         t[0] -= pressure * n2[0];
         t[1] -= pressure * n2[1];
         const double JxW = fe_face_values.JxW(q);
@@ -132,7 +134,8 @@ OpeningStats OpeningProblem::assemble(const WallLoads &loads, double dt, bool wi
 // Newton from the accepted solution extrapolated along the last accepted increment (within a stage).
 // The residual is measured against the internal force; each Krylov solve is asked for ten times the
 // accuracy Newton still needs, and at least solver.linear_tolerance.
-bool OpeningProblem::solve_step(const WallLoads &loads, double dt, OpeningStats &stats) {
+template <int dim>
+bool OpeningProblem<dim>::solve_step(const WallLoads &loads, double dt, OpeningStats &stats) {
   trial_ = solution_;
   if (predictor_valid_ && dt > 0 && last_dt_ > 0) trial_.add(dt / last_dt_, last_increment_);
   double previous = std::numeric_limits<double>::infinity();
@@ -166,7 +169,8 @@ bool OpeningProblem::solve_step(const WallLoads &loads, double dt, OpeningStats 
   return false;
 }
 
-void OpeningProblem::accept_step(double dt) {
+template <int dim>
+void OpeningProblem<dim>::accept_step(double dt) {
   last_increment_ = trial_;
   last_increment_ -= solution_;
   last_dt_ = dt;
@@ -181,5 +185,8 @@ void OpeningProblem::accept_step(double dt) {
     }
   }
 }
+
+template class OpeningProblem<2>;
+template class OpeningProblem<3>;
 
 }  // namespace rockcreep::fem

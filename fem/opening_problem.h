@@ -1,13 +1,14 @@
-// The circular opening in generalised plane strain (internal to fem/; the public entry is fem/structure.h;
-// the model is described in fem/STRUCTURES.md).
+// The circular opening in generalised plane strain, as a 2D section or a 3D slice (internal to fem/; the
+// public entry is fem/structure.h; the model is described in fem/STRUCTURES.md).
 //
 // 2D cells in the section (x, y) carry a displacement with three components u_x, u_y, u_z(x, y): the strain
 // is the 3D symmetric gradient with d/dz = 0, so eps_zz = 0 (plane strain along the axis) and the
 // antiplane shears eps_xz, eps_yz come from u_z. An in-situ stress of any orientation is then carried
-// exactly. Boundary ids: 1 the wall (r = a), 2 the outer circle (r = R). Loads are tractions on both:
-// the in-situ stress on the outer circle; on the wall (1 - x) sigma0 n - x p n with x the excavated
-// fraction and p the support pressure. Constraints of the point symmetry at the outer circle remove the
-// rigid-body modes (they carry no load: both tractions are self-equilibrated).
+// exactly. A slice (dim 3) extrudes the section over mesh.slice_thickness with u_z = 0 on both faces.
+// Boundary ids: 1 the wall (r = a), 2 the outer circle (r = R). Loads are tractions on both: the in-situ
+// stress on the outer circle; on the wall (1 - x) sigma0 n - x p n with x the excavated fraction and p the
+// support pressure. Constraints of the point symmetry at the outer circle remove the rigid-body modes (they
+// carry no load: both tractions are self-equilibrated).
 #pragma once
 
 #include <deal.II/base/quadrature_lib.h>
@@ -57,6 +58,7 @@ struct OpeningStats {
   bool law_converged = true, symmetric = true;
 };
 
+template <int dim>
 class OpeningProblem {
  public:
   OpeningProblem(const StructureConfig &config, StructureObserver &observer, MPI_Comm communicator);
@@ -81,12 +83,12 @@ class OpeningProblem {
   Stress in_situ_;         // config_.in_situ as a tensor
   Strain initial_strain_;  // total strain of the in-situ state at zero displacement
 
-  dealii::parallel::distributed::Triangulation<2> triangulation_;
-  const dealii::FESystem<2> fe_;
-  const dealii::MappingQ<2> mapping_;
-  dealii::DoFHandler<2> dof_handler_;
-  const dealii::QGauss<2> quadrature_;
-  const dealii::QGauss<1> face_quadrature_;
+  dealii::parallel::distributed::Triangulation<dim> triangulation_;
+  const dealii::FESystem<dim> fe_;
+  const dealii::MappingQ<dim> mapping_;
+  dealii::DoFHandler<dim> dof_handler_;
+  const dealii::QGauss<dim> quadrature_;
+  const dealii::QGauss<dim - 1> face_quadrature_;
   dealii::IndexSet locally_owned_, locally_relevant_;
   std::vector<dealii::types::global_dof_index>
       axis_dofs_;  // x, y, z dofs of (R, 0), (-R, 0), (0, R), (0, -R)
@@ -101,7 +103,7 @@ class OpeningProblem {
   bool predictor_valid_ = false;
   KrylovSolver krylov_;
   WorkCounters work_;
-  dealii::CellDataStorage<typename dealii::Triangulation<2>::cell_iterator, OpeningPointData> history_;
+  dealii::CellDataStorage<typename dealii::Triangulation<dim>::cell_iterator, OpeningPointData> history_;
 
   std::vector<std::pair<double, std::string>> pvd_records_;
   unsigned output_index_ = 0;

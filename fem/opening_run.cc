@@ -17,7 +17,8 @@ namespace rockcreep::fem {
 
 using namespace dealii;
 
-std::vector<double> OpeningProblem::wall_convergence() const {
+template <int dim>
+std::vector<double> OpeningProblem<dim>::wall_convergence() const {
   std::vector<double> u(config_.wall_points.size(), 0.0);
   for (std::size_t k = 0; k < u.size(); ++k) {
     if (wall_dofs_[k][0] == numbers::invalid_dof_index) continue;
@@ -30,18 +31,22 @@ std::vector<double> OpeningProblem::wall_convergence() const {
 
 // Quadrature points whose angle is within 0.3 of a cell's angular width from a wall point's radial line
 // (the row of points nearest the line on each side of it), in polar axes and rock-mechanics signs.
-void OpeningProblem::emit_profile(int stage, double time) {
+template <int dim>
+void OpeningProblem<dim>::emit_profile(int stage, double time) {
   const double width =
       2 * M_PI / (config_.mesh.circumferential_cells * std::pow(2.0, config_.mesh.refinements));
   constexpr unsigned kFields = 11;
+  const double layer = config_.mesh.slice_thickness /
+                       (std::max(1, config_.mesh.slice_cells) * std::pow(2.0, config_.mesh.refinements));
   std::vector<double> packed;
-  FEValues<2> fv(mapping_, fe_, quadrature_, update_quadrature_points);
+  FEValues<dim> fv(mapping_, fe_, quadrature_, update_quadrature_points);
   for (const auto &cell : dof_handler_.active_cell_iterators()) {
     if (!cell->is_locally_owned()) continue;
     fv.reinit(cell);
     const auto history = history_.get_data(cell);
     for (unsigned q = 0; q < history.size(); ++q) {
-      const Point<2> &p = fv.quadrature_point(q);
+      const Point<dim> &p = fv.quadrature_point(q);
+      if (dim == 3 && p[dim - 1] > layer) continue;  // a slice: the layer of cells at z = 0
       const double theta = std::atan2(p[1], p[0]);
       for (std::size_t ray = 0; ray < config_.wall_points.size(); ++ray) {
         const double d = std::remainder(theta - config_.wall_points[ray].angle, 2 * M_PI);
@@ -52,8 +57,9 @@ void OpeningProblem::emit_profile(int stage, double time) {
         const double tt = sn * sn * s[0][0] - 2 * c * sn * s[0][1] + c * c * s[1][1];
         const double rt = (c * c - sn * sn) * s[0][1] + c * sn * (s[1][1] - s[0][0]);
         const double rz = c * s[0][2] + sn * s[1][2], tz = -sn * s[0][2] + c * s[1][2];
-        packed.insert(packed.end(), {static_cast<double>(ray), p.norm(), theta, -rr, -tt, -s[2][2], -rt, -rz,
-                                     -tz, history[q]->old_state.damage, history[q]->equivalent_stress});
+        packed.insert(packed.end(),
+                      {static_cast<double>(ray), std::hypot(p[0], p[1]), theta, -rr, -tt, -s[2][2], -rt, -rz,
+                       -tz, history[q]->old_state.damage, history[q]->equivalent_stress});
       }
     }
   }
@@ -78,11 +84,12 @@ void OpeningProblem::emit_profile(int stage, double time) {
 // Fields for ParaView: displacement (x, y in-plane as a vector, z along the axis), and cell averages of the
 // damage, the equivalent stress, the accumulated viscoplastic strain and the stress in polar axes
 // (compression positive). One .pvtu (with a .vtu per rank) per output time, and a .pvd series.
-void OpeningProblem::output_fields(const std::string &stem, double time) {
+template <int dim>
+void OpeningProblem<dim>::output_fields(const std::string &stem, double time) {
   const std::size_t n_cells = triangulation_.n_active_cells();
   Vector<float> damage(n_cells), seq(n_cells), gamma(n_cells), srr(n_cells), stt(n_cells), szz(n_cells),
       srt(n_cells);
-  FEValues<2> fv(mapping_, fe_, quadrature_, update_quadrature_points);
+  FEValues<dim> fv(mapping_, fe_, quadrature_, update_quadrature_points);
   for (const auto &cell : dof_handler_.active_cell_iterators()) {
     if (!cell->is_locally_owned()) continue;
     fv.reinit(cell);
@@ -91,7 +98,7 @@ void OpeningProblem::output_fields(const std::string &stem, double time) {
     const auto i = cell->active_cell_index();
     for (unsigned q = 0; q < history.size(); ++q) {
       const OpeningPointData &pt = *history[q];
-      const Point<2> &p = fv.quadrature_point(q);
+      const Point<dim> &p = fv.quadrature_point(q);
       const double theta = std::atan2(p[1], p[0]), c = std::cos(theta), sn = std::sin(theta);
       const Stress &s = pt.stress;
       damage[i] += pt.old_state.damage / n_q;
@@ -103,14 +110,15 @@ void OpeningProblem::output_fields(const std::string &stem, double time) {
       srt[i] -= ((c * c - sn * sn) * s[0][1] + c * sn * (s[1][1] - s[0][0])) / n_q;
     }
   }
-  DataOut<2> data_out;
+  DataOut<dim> data_out;
   data_out.attach_dof_handler(dof_handler_);
   std::vector<DataComponentInterpretation::DataComponentInterpretation> kind(
-      2, DataComponentInterpretation::component_is_part_of_vector);
-  kind.push_back(DataComponentInterpretation::component_is_scalar);
-  data_out.add_data_vector(solution_ghosted_,
-                           std::vector<std::string>{"displacement", "displacement", "displacement_z"},
-                           DataOut<2>::type_dof_data, kind);
+      dim, DataComponentInterpretation::component_is_part_of_vector);
+  if (dim == 2) kind.push_back(DataComponentInterpretation::component_is_scalar);
+  data_out.add_data_vector(
+      solution_ghosted_,
+      std::vector<std::string>{"displacement", "displacement", dim == 2 ? "displacement_z" : "displacement"},
+      DataOut<dim>::type_dof_data, kind);
   data_out.add_data_vector(damage, "damage");
   data_out.add_data_vector(seq, "equivalent_stress");
   data_out.add_data_vector(gamma, "viscoplastic_strain");
@@ -118,7 +126,7 @@ void OpeningProblem::output_fields(const std::string &stem, double time) {
   data_out.add_data_vector(stt, "stress_tt");
   data_out.add_data_vector(szz, "stress_zz");
   data_out.add_data_vector(srt, "stress_rt");
-  data_out.build_patches(mapping_, config_.mesh.degree, DataOut<2>::curved_inner_cells);
+  data_out.build_patches(mapping_, config_.mesh.degree, DataOut<dim>::curved_inner_cells);
   const auto slash = stem.find_last_of('/');
   const std::string dir = slash == std::string::npos ? "./" : stem.substr(0, slash + 1);
   const std::string base = slash == std::string::npos ? stem : stem.substr(slash + 1);
@@ -134,7 +142,8 @@ void OpeningProblem::output_fields(const std::string &stem, double time) {
   }
 }
 
-StructureResult OpeningProblem::run() {
+template <int dim>
+StructureResult OpeningProblem<dim>::run() {
   const auto wall_start = std::chrono::steady_clock::now();
   const Solver &sv = config_.solver;
   make_grid();
@@ -277,5 +286,8 @@ StructureResult OpeningProblem::run() {
   result.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return result;
 }
+
+template class OpeningProblem<2>;
+template class OpeningProblem<3>;
 
 }  // namespace rockcreep::fem

@@ -2,6 +2,8 @@
 #include <deal.II/base/mpi.h>
 #include <deal.II/dofs/dof_tools.h>
 #include <deal.II/fe/fe_q.h>
+#include <deal.II/fe/fe_values.h>
+#include <deal.II/grid/grid_generator.h>
 #include <deal.II/grid/grid_tools.h>
 #include <deal.II/grid/manifold_lib.h>
 #include <deal.II/grid/tria_description.h>
@@ -17,14 +19,15 @@ namespace rockcreep::fem {
 
 using namespace dealii;
 
-OpeningProblem::OpeningProblem(const StructureConfig &config, StructureObserver &observer,
-                               MPI_Comm communicator)
+template <int dim>
+OpeningProblem<dim>::OpeningProblem(const StructureConfig &config, StructureObserver &observer,
+                                    MPI_Comm communicator)
     : config_(config),
       observer_(observer),
       comm_(communicator),
       law_(config.material),
       triangulation_(communicator),
-      fe_(FE_Q<2>(config.mesh.degree), 3),
+      fe_(FE_Q<dim>(config.mesh.degree), 3),
       mapping_(config.mesh.degree),
       dof_handler_(triangulation_),
       quadrature_(config.mesh.degree + 1),
@@ -40,10 +43,23 @@ OpeningProblem::OpeningProblem(const StructureConfig &config, StructureObserver 
   initial_strain_ = law_.elastic_strain(s0) + kelvin;
 }
 
+namespace {
+// The point (x, y) of the section (z = 0 in a slice).
+template <int dim>
+Point<dim> section_point(double x, double y) {
+  Point<dim> p;
+  p[0] = x, p[1] = y;
+  return p;
+}
+}  // namespace
+
 // Rings at r_i = a (R/a)^(i/n_r) and spokes at theta_j = 2 pi j / n_theta, with n_r chosen so that the
-// cells are about square (d ln r = d theta); periodic in theta. The cells and both circles follow a
-// polar manifold, so refinement and the degree-p mapping keep them round.
-void OpeningProblem::make_grid() {
+// cells are about square (d ln r = d theta); periodic in theta. A slice extrudes that section over its
+// thickness. The cells and both circles follow a polar (cylindrical) manifold, so refinement and the
+// degree-p mapping keep them round. Boundary ids: 1 the wall, 2 the outer circle, 3 and 4 the faces
+// z = 0 and z = thickness of a slice.
+template <int dim>
+void OpeningProblem<dim>::make_grid() {
   const OpeningMesh &mesh = config_.mesh;
   const unsigned n_theta = static_cast<unsigned>(mesh.circumferential_cells);
   const double log_ratio = std::log(mesh.outer_radius / mesh.radius);
@@ -64,18 +80,36 @@ void OpeningProblem::make_grid() {
       c.vertices = {i * n_theta + j, (i + 1) * n_theta + j, i * n_theta + j1, (i + 1) * n_theta + j1};
       cells.push_back(c);
     }
-  triangulation_.create_triangulation(vertices, cells, SubCellData());
-  const double middle = std::sqrt(mesh.radius * mesh.outer_radius);
+  Triangulation<2> section;
+  section.create_triangulation(vertices, cells, SubCellData());
+  if constexpr (dim == 2) {
+    triangulation_.copy_triangulation(section);
+  } else {
+    Triangulation<3> slice;
+    GridGenerator::extrude_triangulation(section, static_cast<unsigned>(mesh.slice_cells) + 1,
+                                         mesh.slice_thickness, slice);
+    triangulation_.copy_triangulation(slice);
+  }
+  const double middle = std::sqrt(mesh.radius * mesh.outer_radius), tol = 1e-9 * mesh.outer_radius;
   for (const auto &cell : triangulation_.active_cell_iterators())
-    for (const auto f : cell->face_indices())
-      if (cell->face(f)->at_boundary())
-        cell->face(f)->set_boundary_id(cell->face(f)->center().norm() < middle ? 1 : 2);
+    for (const auto f : cell->face_indices()) {
+      if (!cell->face(f)->at_boundary()) continue;
+      const Point<dim> c = cell->face(f)->center();
+      types::boundary_id id = std::hypot(c[0], c[1]) < middle ? 1 : 2;
+      if (dim == 3 && std::abs(c[dim - 1]) < tol) id = 3;
+      if (dim == 3 && std::abs(c[dim - 1] - mesh.slice_thickness) < tol) id = 4;
+      cell->face(f)->set_boundary_id(id);
+    }
   triangulation_.set_all_manifold_ids(0);
-  triangulation_.set_manifold(0, SphericalManifold<2>(Point<2>()));
+  if constexpr (dim == 2)
+    triangulation_.set_manifold(0, SphericalManifold<2>(Point<2>()));
+  else
+    triangulation_.set_manifold(0, CylindricalManifold<3>(2));
   triangulation_.refine_global(mesh.refinements);
 }
 
-void OpeningProblem::setup_system() {
+template <int dim>
+void OpeningProblem<dim>::setup_system() {
   dof_handler_.distribute_dofs(fe_);
   locally_owned_ = dof_handler_.locally_owned_dofs();
   DoFTools::extract_locally_relevant_dofs(dof_handler_, locally_relevant_);
@@ -83,19 +117,20 @@ void OpeningProblem::setup_system() {
   // The four vertices of the outer circle on the axes (for the rigid-body constraints), and the wall
   // points' vertex dofs where owned.
   const double R = config_.mesh.outer_radius, a = config_.mesh.radius, tol = 1e-9 * R;
-  const Point<2> axis_points[4] = {Point<2>(R, 0), Point<2>(-R, 0), Point<2>(0, R), Point<2>(0, -R)};
+  const Point<dim> axis_points[4] = {section_point<dim>(R, 0), section_point<dim>(-R, 0),
+                                     section_point<dim>(0, R), section_point<dim>(0, -R)};
   std::vector<types::global_dof_index> axis_dofs(12, 0);  // 1 + the dof, 0 where this rank does not see it
   wall_dofs_.assign(config_.wall_points.size(), {numbers::invalid_dof_index, numbers::invalid_dof_index});
   for (const auto &cell : dof_handler_.active_cell_iterators()) {
     if (cell->is_artificial()) continue;
     for (const auto v : cell->vertex_indices()) {
-      const Point<2> &p = cell->vertex(v);
+      const Point<dim> &p = cell->vertex(v);
       for (unsigned k = 0; k < 4; ++k)
         if (p.distance(axis_points[k]) < tol)
           for (unsigned c = 0; c < 3; ++c) axis_dofs[3 * k + c] = cell->vertex_dof_index(v, c) + 1;
       for (std::size_t k = 0; k < config_.wall_points.size(); ++k) {
         const double angle = config_.wall_points[k].angle;
-        if (p.distance(Point<2>(a * std::cos(angle), a * std::sin(angle))) < 1e-9 * a &&
+        if (p.distance(section_point<dim>(a * std::cos(angle), a * std::sin(angle))) < 1e-9 * a &&
             locally_owned_.is_element(cell->vertex_dof_index(v, 0)))
           wall_dofs_[k] = {cell->vertex_dof_index(v, 0), cell->vertex_dof_index(v, 1)};
       }
@@ -128,7 +163,7 @@ void OpeningProblem::setup_system() {
 
   // Quadrature-point history: the in-situ Kelvin strain, each point's radius and whether its cell is at
   // the wall.
-  FEValues<2> fv(mapping_, fe_, quadrature_, update_quadrature_points);
+  FEValues<dim> fv(mapping_, fe_, quadrature_, update_quadrature_points);
   const Strain kelvin = 1.5 / config_.material.primary_modulus * deviator(in_situ_);
   for (const auto &cell : triangulation_.active_cell_iterators()) {
     if (!cell->is_locally_owned()) continue;
@@ -141,7 +176,7 @@ void OpeningProblem::setup_system() {
     for (unsigned q = 0; q < points.size(); ++q) {
       points[q]->old_state.primary_strain = kelvin;
       points[q]->new_state = points[q]->old_state;
-      points[q]->radius = fv.quadrature_point(q).norm();
+      points[q]->radius = std::hypot(fv.quadrature_point(q)[0], fv.quadrature_point(q)[1]);
       points[q]->wall_cell = wall;
     }
   }
@@ -152,7 +187,8 @@ void OpeningProblem::setup_system() {
 // outer circle (x and z translations: u(R, 0) = -u(-R, 0); y: u_y(0, R) = -u_y(0, -R)), plus no mean
 // rotation: u_y(R, 0) - u_y(-R, 0) = u_x(0, R) - u_x(0, -R). They hold for the exact solution, so they
 // carry no load.
-AffineConstraints<double> OpeningProblem::make_constraints() const {
+template <int dim>
+AffineConstraints<double> OpeningProblem<dim>::make_constraints() const {
   AffineConstraints<double> c(locally_relevant_);
   const auto &d = axis_dofs_;  // 3 k + component of vertex k: (R, 0), (-R, 0), (0, R), (0, -R)
   auto opposite = [&](types::global_dof_index a, types::global_dof_index b) {
@@ -160,8 +196,16 @@ AffineConstraints<double> OpeningProblem::make_constraints() const {
     c.add_entry(a, b, -1.0);
   };
   opposite(d[0], d[3]);
-  opposite(d[2], d[5]);
   opposite(d[7], d[10]);
+  if constexpr (dim == 2) {
+    opposite(d[2], d[5]);
+  } else {
+    // A slice: u_z = 0 on both faces (plane strain), which also holds the z translation.
+    const FEValuesExtractors::Scalar uz(2);
+    const IndexSet faces = DoFTools::extract_boundary_dofs(dof_handler_, fe_.component_mask(uz), {3, 4});
+    for (const auto dof : faces)
+      if (!c.is_constrained(dof)) c.add_line(dof);
+  }
   c.add_line(d[1]);
   c.add_entry(d[1], d[4], 1.0);
   c.add_entry(d[1], d[6], 1.0);
@@ -172,8 +216,9 @@ AffineConstraints<double> OpeningProblem::make_constraints() const {
 
 // The AMG's near-null space: translations in x, y, z and the rotation about z (the other two rotations
 // strain a section whose d/dz is zero), orthonormalised.
-void OpeningProblem::setup_linear_solver() {
-  std::map<types::global_dof_index, Point<2>> points;
+template <int dim>
+void OpeningProblem<dim>::setup_linear_solver() {
+  std::map<types::global_dof_index, Point<dim>> points;
   DoFTools::map_dofs_to_support_points(mapping_, dof_handler_, points);
   std::vector<unsigned> component(locally_owned_.n_elements(), 0);
   std::vector<types::global_dof_index> dofs(fe_.n_dofs_per_cell());
@@ -195,7 +240,7 @@ void OpeningProblem::setup_linear_solver() {
   for (unsigned m = 0; m < 4; ++m) VecGetArray(modes[m], &v[m]);
   std::size_t k = 0;
   for (const auto dof : locally_owned_) {
-    const Point<2> &p = points.at(dof);
+    const Point<dim> &p = points.at(dof);
     const unsigned c = component[k];
     for (unsigned m = 0; m < 3; ++m) v[m][k] = c == m ? 1.0 : 0.0;
     v[3][k] = c == 0 ? -p[1] : c == 1 ? p[0] : 0.0;
@@ -217,5 +262,8 @@ void OpeningProblem::setup_linear_solver() {
   for (auto &m : modes) VecDestroy(&m);
   if (!interleaved) observer_.on_message("fem: dofs not node-interleaved: AMG without rigid-body modes");
 }
+
+template class OpeningProblem<2>;
+template class OpeningProblem<3>;
 
 }  // namespace rockcreep::fem

@@ -9,7 +9,11 @@ namespace rockcreep::fem {
 StructureResult run_opening(const StructureConfig &config, StructureObserver &observer) {
   validate(config);
   ensure_mpi_and_petsc();
-  OpeningProblem problem(config, observer, MPI_COMM_WORLD);
+  if (config.mesh.slice_thickness > 0) {
+    OpeningProblem<3> problem(config, observer, MPI_COMM_WORLD);
+    return problem.run();
+  }
+  OpeningProblem<2> problem(config, observer, MPI_COMM_WORLD);
   return problem.run();
 }
 

@@ -30,6 +30,10 @@ struct OpeningMesh {
   int circumferential_cells = 32;  // cells around the opening before refinement (a multiple of 4)
   int refinements = 0;             // global refinements
   int degree = 2;                  // Q1 or Q2 displacement
+  // > 0: a 3D slice of this thickness along the axis (u_z = 0 on both faces, plane strain), slice_cells
+  // cells across it before refinement; 0: the 2D section.
+  double slice_thickness = 0;  // m
+  int slice_cells = 1;
 };
 
 enum class StructureStageKind {
@@ -69,7 +73,7 @@ struct StructureConfig {
   std::vector<WallPoint> wall_points = {{"springline", 0.0}, {"crown", 1.5707963267948966}};
   double damage_threshold = 0.3;  // D above which a point counts in the damaged zone
   std::vector<double>
-      field_times;  // s from the start of the excavation: fields written then (and at the end)
+      field_times;                // s from the start of the excavation: fields written then (and at the end)
   bool stop_at_spalling = false;  // end the run at the spalling onset (status Failed)
 };
 

@@ -129,7 +129,14 @@ void validate(const StructureConfig &config) {
           "mesh.circumferential_cells", m.circumferential_cells, "a multiple of 4 in [8, 1024]");
   require(m.refinements >= 0 && m.refinements <= 6, "mesh.refinements", m.refinements, "[0, 6]");
   require(m.degree == 1 || m.degree == 2, "mesh.degree", m.degree, "1 or 2");
+  require(m.slice_thickness >= 0 && m.slice_thickness <= 100 * m.outer_radius, "mesh.slice_thickness",
+          m.slice_thickness, "0 (a 2D section) or a thickness up to 100 x mesh.outer_radius");
+  require(m.slice_cells >= 1 && m.slice_cells <= 1000, "mesh.slice_cells", m.slice_cells, "[1, 1000]");
   const StressTensor &t = config.in_situ;
+  if (m.slice_thickness > 0 && (t.xz != 0 || t.yz != 0))
+    throw ConfigError(
+        "fem config: in_situ: a slice holds u_z = 0 on its faces and cannot carry the antiplane shears "
+        "xz, yz of an opening oblique to the principal stresses; use the 2D section (slice_thickness 0)");
   for (const double x : {t.xx, t.yy, t.zz, t.xy, t.xz, t.yz})
     require(std::isfinite(x) && std::abs(x) < 1e12, "in_situ", x, "finite stresses below 1e12 Pa");
   require(config.damage_threshold > 0 && config.damage_threshold <= config.material.critical_damage,

@@ -163,6 +163,38 @@ TEST(Opening, HydrostaticBurgersWallDisplacementFollowsItsCreepCompliance) {
   EXPECT_GT(rec.samples.back().convergence[0], 1.5 * p0 / (2 * G));
 }
 
+// The 3D slice (u_z = 0 on both faces) is the same plane-strain problem: its stresses next to the
+// springline and the crown match Kirsch as the section's do, and its wall convergence the section's.
+TEST(Opening, SliceMatchesTheSectionAndKirsch) {
+  StructureConfig c = elastic_opening();
+  c.mesh.circumferential_cells = 32;
+  const double Px = -20e6, Py = -10e6, T = 3e6, Pz = -15e6;
+  c.in_situ = {Px, Py, Pz, T, 0, 0};
+  StructureRecorder section, slice;
+  ASSERT_EQ(run_opening(c, section).status, RunStatus::Completed);
+  c.mesh.slice_thickness = 0.4;
+  c.mesh.slice_cells = 2;
+  const StructureResult r = run_opening(c, slice);
+  ASSERT_EQ(r.status, RunStatus::Completed);
+  double scale = 0, worst = 0;
+  for (const ProfilePoint &p : slice.profiles.at(0))
+    scale = std::max(scale, std::abs(kirsch(Px, Py, T, Pz, 0, 0, 0.29, 1.0, p.radius, p.angle)[1]));
+  ASSERT_GT(slice.profiles.at(0).size(), 20u);
+  for (const ProfilePoint &p : slice.profiles.at(0)) {
+    if (p.radius > 10) continue;
+    const auto k = kirsch(Px, Py, T, Pz, 0, 0, c.material.poisson_ratio, 1.0, p.radius, p.angle);
+    const double got[4] = {-p.sigma_rr, -p.sigma_tt, -p.sigma_rt, -p.sigma_zz};
+    for (unsigned i = 0; i < 4; ++i) worst = std::max(worst, std::abs(got[i] - k[i]) / scale);
+  }
+  EXPECT_LT(worst, 0.015);
+  for (std::size_t k = 0; k < 2; ++k)
+    EXPECT_NEAR(slice.samples.back().convergence[k], section.samples.back().convergence[k],
+                1e-3 * section.samples.back().convergence[k]);
+  // Antiplane shears cannot be carried by a slice.
+  c.in_situ.xz = 1e6;
+  EXPECT_THROW(validate(c), ConfigError);
+}
+
 // A hydrostatic in-situ stress of 25 MPa on a damage law with little creep and no threshold: the wall's
 // hoop stress (50 MPa) drives damage there first; the run stops at the spalling onset.
 StructureConfig spalling_opening(int circumferential_cells, int refinements) {
