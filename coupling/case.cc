@@ -137,20 +137,20 @@ const Table<Case> &case_table() {
     text<Case>("name", kEngine, "case name (default: the case file's name without extension)", field(&Case::name)),
     choice<Case>("engine", {"dem", "fem", "both"}, "dem", "engine(s) that `rockcreep run` runs", field(&Case::engine)),
     choice<Case>("specimen.shape", {"cylinder"}, "cylinder", "specimen shape: a right circular cylinder, axis z, bottom face at z = 0", field(&Case::shape)),
-    quantity<Case>("specimen.diameter", D::Length, Range::positive(), kEngine, "cylinder diameter (DEM specimen and FEM mesh)", dem_specimen(&dem::Specimen::diameter) + fem_mesh(&fem::Mesh::diameter)),
-    quantity<Case>("specimen.height", D::Length, Range::positive(), kEngine, "cylinder height (DEM specimen and FEM mesh)", dem_specimen(&dem::Specimen::height) + fem_mesh(&fem::Mesh::height)),
+    quantity<Case>("specimen.diameter", D::Length, Range::closed(1e-3, 100), kEngine, "cylinder diameter (DEM specimen and FEM mesh)", dem_specimen(&dem::Specimen::diameter) + fem_mesh(&fem::Mesh::diameter)),
+    quantity<Case>("specimen.height", D::Length, Range::closed(1e-3, 100), kEngine, "cylinder height (DEM specimen and FEM mesh)", dem_specimen(&dem::Specimen::height) + fem_mesh(&fem::Mesh::height)),
     number<Case>("specimen.resolution", Range::left_open(0, 1), kEngine, "radius scale: < 1 shrinks the balls (more balls) without editing the material", dem_specimen(&dem::Specimen::resolution_scale)),
     integer<Case>("specimen.seed", Range::at_least(0), kEngine, "random seed; one seed fixes a specimen", dem_specimen(&dem::Specimen::seed)),
     file_path<Case>("specimen.packing", kNone, "CSV or HDF5 packing (ball centres and radii) to use instead of genesis placement; relative to the case file", packing_binding()),
     quantity<Case>("ucs", D::Stress, Range::positive(), kNone, "what '0.7 UCS' in this case's protocol refers to, e.g. the DEM specimen's own UCS (default: the material's reference_ucs)", case_ucs_binding()),
     section<Case>("material", "a mapping of material keys, or the path of a material file", kRequired, "the material (see Material file); a path is relative to the case file"),
     section<Case>("protocol", "a list of stages", kRequired, "loading programme, in order (see Protocol stages)"),
-    number<Case>("dem.genesis.target_porosity", Range::open(0, 1), kEngine, "porosity that sets the ball count", dem_genesis(&dem::Genesis::target_porosity)),
-    number<Case>("dem.genesis.initial_radius_factor", Range::left_open(0, 1), kEngine, "balls are placed at this fraction of their size, then grown", dem_genesis(&dem::Genesis::initial_radius_factor)),
-    quantity<Case>("dem.genesis.isotropic_stress", D::Stress, Range::at_least(0), kEngine, "locked-in isotropic stress installed by radius scaling", dem_genesis(&dem::Genesis::isotropic_stress)),
-    number<Case>("dem.genesis.isotropic_tolerance", Range::positive(), kEngine, "relative tolerance on the installed isotropic stress", dem_genesis(&dem::Genesis::isotropic_tolerance)),
-    number<Case>("dem.genesis.bond_gap_tolerance", Range::at_least(0), kEngine, "bond contacts whose surface gap <= this x Rmin", dem_genesis(&dem::Genesis::bond_gap_tolerance)),
-    integer<Case>("dem.genesis.min_contacts", Range::at_least(0), kEngine, "balls with fewer contacts (walls included) are floaters", dem_genesis(&dem::Genesis::min_contacts)),
+    number<Case>("dem.genesis.target_porosity", Range::open(0.2, 0.8), kEngine, "porosity that sets the ball count", dem_genesis(&dem::Genesis::target_porosity)),
+    number<Case>("dem.genesis.initial_radius_factor", Range::left_open(0.1, 1), kEngine, "balls are placed at this fraction of their size, then grown", dem_genesis(&dem::Genesis::initial_radius_factor)),
+    quantity<Case>("dem.genesis.isotropic_stress", D::Stress, Range::positive(), kEngine, "locked-in isotropic stress installed by radius scaling", dem_genesis(&dem::Genesis::isotropic_stress)),
+    number<Case>("dem.genesis.isotropic_tolerance", Range::open(0, 1), kEngine, "relative tolerance on the installed isotropic stress", dem_genesis(&dem::Genesis::isotropic_tolerance)),
+    number<Case>("dem.genesis.bond_gap_tolerance", Range::closed(0, 1), kEngine, "bond contacts whose surface gap <= this x Rmin", dem_genesis(&dem::Genesis::bond_gap_tolerance)),
+    integer<Case>("dem.genesis.min_contacts", Range::closed(0, 12), kEngine, "balls with fewer contacts (walls included) are floaters", dem_genesis(&dem::Genesis::min_contacts)),
     choice<Case>("dem.genesis.floaters", {"grow", "delete"}, kEngine, "grow: raise each floater's radius until it has min_contacts contacts (Potyondy & Cundall 2004), remove it only if it still floats at floater_max_growth; delete: remove floaters", dem_genesis(&dem::Genesis::floaters)),
     number<Case>("dem.genesis.floater_max_growth", Range::closed(1, 3), kEngine, "grow: cap on a floater's radius, x its radius before growing", dem_genesis(&dem::Genesis::floater_max_growth)),
     integer<Case>("dem.genesis.max_steps", Range::at_least(1), kEngine, "cap on the genesis cycling", dem_genesis(&dem::Genesis::max_steps)),
@@ -160,33 +160,33 @@ const Table<Case> &case_table() {
     quantity<Case>("dem.solver.fixed_timestep", D::Time, Range::at_least(0), kEngine, "> 0 overrides the estimate (must stay below it)", dem_solver(&dem::Solver::fixed_timestep)),
     number<Case>("dem.solver.local_damping", Range::right_open(0, 1), kEngine, "Cundall local damping alpha", dem_solver(&dem::Solver::local_damping)),
     number<Case>("dem.solver.density_scale", Range::at_least(1), kEngine, "multiplies every mass and inertia (logged)", dem_solver(&dem::Solver::density_scale)),
-    number<Case>("dem.solver.skin_factor", Range::positive(), kEngine, "Verlet skin = skin_factor x Rmin", dem_solver(&dem::Solver::skin_factor)),
+    number<Case>("dem.solver.skin_factor", Range::left_open(0, 2), kEngine, "Verlet skin = skin_factor x Rmin", dem_solver(&dem::Solver::skin_factor)),
     integer<Case>("dem.solver.threads", Range::at_least(0), kEngine, "OpenMP threads, 0 = automatic: up to all cores, fewer for small specimens (`--threads` overrides)", dem_solver(&dem::Solver::threads)),
     integer<Case>("dem.solver.sample_interval", Range::at_least(1), kEngine, "mechanical steps between history samples", dem_solver(&dem::Solver::sample_interval)),
-    number<Case>("dem.solver.equilibrium_ratio", Range::positive(), kEngine, "unbalanced-force ratio that counts as equilibrium", dem_solver(&dem::Solver::equilibrium_ratio)),
+    number<Case>("dem.solver.equilibrium_ratio", Range::open(0, 1), kEngine, "unbalanced-force ratio that counts as equilibrium", dem_solver(&dem::Solver::equilibrium_ratio)),
     boolean<Case>("dem.solver.average_ratio", kEngine, "false: max|Fu|/max|Fc| (PFC's maximum form); true: mean/mean", dem_solver(&dem::Solver::average_ratio)),
     number<Case>("dem.solver.servo_gain", Range::left_open(0, 1), kEngine, "servo alpha of G = alpha/(Kc dt)", dem_solver(&dem::Solver::servo_gain)),
     quantity<Case>("dem.solver.servo_max_velocity", D::Velocity, Range::positive(), kEngine, "cap on any servo wall speed", dem_solver(&dem::Solver::servo_max_velocity)),
     choice<Case>("dem.solver.creep_scheme", dem::creep_scheme_names(), kEngine, "PSC creep loop, by registered name (dem/creep.h): fast, or reference (Itasca's loop, the baseline)", dem_solver(&dem::Solver::creep_scheme)),
-    integer<Case>("dem.solver.creep_max_equilibrium_steps", Range::at_least(1), kEngine, "not in equilibrium after this many steps: the specimen is failing", dem_solver(&dem::Solver::creep_max_equilibrium_steps)),
+    integer<Case>("dem.solver.creep_max_equilibrium_steps", Range::at_least(100), kEngine, "not in equilibrium after this many steps: the specimen is failing", dem_solver(&dem::Solver::creep_max_equilibrium_steps)),
     quantity<Case>("dem.solver.creep_fixed_step", D::Time, Range::at_least(0), kEngine, "> 0: a fixed creep step instead of the scheme's choice", dem_solver(&dem::Solver::creep_fixed_step)),
     quantity<Case>("dem.solver.ramp_strain_rate", D::StrainRate, Range::left_open(0, 10), kEngine, "platen strain rate (1/s of mechanical time) that paces stress ramps and unloads; their `rate` is lab time", dem_solver(&dem::Solver::ramp_strain_rate)),
     quantity<Case>("dem.solver.checkpoint_interval", D::Time, Range::at_least(0), kEngine, "wall time between checkpoints inside a hold (0: every creep step); also at every stage start and at a stop", dem_solver(&dem::Solver::checkpoint_interval)),
     quantity<Case>("dem.solver.max_wall_time", D::Time, Range::at_least(0), kEngine, "> 0: stop after this much wall time, resumably (`--max-wall-time` overrides); 0: no limit", dem_solver(&dem::Solver::max_wall_time)),
-    integer<Case>("fem.mesh.refinements", Range::at_least(0), kEngine, "global refinements of the cylinder mesh", fem_mesh(&fem::Mesh::refinements)),
+    integer<Case>("fem.mesh.refinements", Range::closed(1, 6), kEngine, "global refinements of the cylinder mesh", fem_mesh(&fem::Mesh::refinements)),
     integer<Case>("fem.mesh.degree", Range::closed(1, 2), kEngine, "finite-element degree (Q1 or Q2)", fem_mesh(&fem::Mesh::degree)),
     boolean<Case>("fem.mesh.bonded_ends", kEngine, "false: frictionless ends; true: ends fixed radially too", fem_mesh(&fem::Mesh::bonded_ends)),
-    integer<Case>("fem.mesh.axial_subdivisions", Range::at_least(1), kEngine, "coarse cells along the axis before refinement", fem_mesh(&fem::Mesh::axial_subdivisions)),
+    integer<Case>("fem.mesh.axial_subdivisions", Range::closed(1, 64), kEngine, "coarse cells along the axis before refinement", fem_mesh(&fem::Mesh::axial_subdivisions)),
     quantity<Case>("fem.solver.initial_timestep", D::Time, Range::positive(), kEngine, "first time step", fem_solver(&fem::Solver::initial_timestep)),
     quantity<Case>("fem.solver.max_timestep", D::Time, Range::positive(), kEngine, "largest time step", fem_solver(&fem::Solver::max_timestep)),
     number<Case>("fem.solver.max_inelastic_increment", Range::positive(), kEngine, "cap on the equivalent inelastic strain per step", fem_solver(&fem::Solver::max_inelastic_increment)),
-    number<Case>("fem.solver.max_damage_increment", Range::positive(), kEngine, "cap on the damage increment per step", fem_solver(&fem::Solver::max_damage_increment)),
-    number<Case>("fem.solver.newton_tolerance", Range::positive(), kEngine, "relative Newton residual", fem_solver(&fem::Solver::newton_tolerance)),
-    integer<Case>("fem.solver.max_newton_iterations", Range::at_least(1), kEngine, "Newton iterations before a step is cut back", fem_solver(&fem::Solver::max_newton_iterations)),
+    number<Case>("fem.solver.max_damage_increment", Range::open(0, 1), kEngine, "cap on the damage increment per step", fem_solver(&fem::Solver::max_damage_increment)),
+    number<Case>("fem.solver.newton_tolerance", Range::open(0, 1), kEngine, "relative Newton residual", fem_solver(&fem::Solver::newton_tolerance)),
+    integer<Case>("fem.solver.max_newton_iterations", Range::closed(1, 1000), kEngine, "Newton iterations before a step is cut back", fem_solver(&fem::Solver::max_newton_iterations)),
     quantity<Case>("fem.solver.max_time", D::Time, Range::positive(), kEngine, "time limit of an FEM run", fem_solver(&fem::Solver::max_time)),
     quantity<Case>("fem.solver.min_timestep", D::Time, Range::positive(), kEngine, "a step that will not converge at this size is a failure", fem_solver(&fem::Solver::min_timestep)),
-    integer<Case>("fem.solver.min_steps_per_ramp", Range::at_least(1), kEngine, "load and unload ramps take at least this many steps", fem_solver(&fem::Solver::min_steps_per_ramp)),
-    number<Case>("fem.solver.linear_tolerance", Range::positive(), kEngine, "relative residual of the Krylov solver", fem_solver(&fem::Solver::linear_tolerance)),
+    integer<Case>("fem.solver.min_steps_per_ramp", Range::closed(1, 100000), kEngine, "load and unload ramps take at least this many steps", fem_solver(&fem::Solver::min_steps_per_ramp)),
+    number<Case>("fem.solver.linear_tolerance", Range::open(0, 1), kEngine, "relative residual of the Krylov solver", fem_solver(&fem::Solver::linear_tolerance)),
     quantity<Case>("fem.solver.stable_strain_rate", D::StrainRate, Range::at_least(0), kEngine, "a hold creeping slower than this with no active flow is stable", fem_solver(&fem::Solver::stable_strain_rate)),
     integer<Case>("fem.solver.field_output_every", Range::at_least(0), kEngine, "write fields every N steps (0: at the end of each stage only)", fem_solver(&fem::Solver::field_output_every)),
     quantity<Case>("fem.solver.failure_strain_rate", D::StrainRate, Range::positive(), kEngine, "axial creep rate at which a hold has run away (tertiary failure)", fem_solver(&fem::Solver::failure_strain_rate)),
@@ -201,7 +201,7 @@ const Table<Case> &material_table() {
     quantity<Case>("reference_ucs", D::Stress, Range::positive(), kRequired, "the strength that '0.7 UCS' in a protocol refers to", dem_material(&dem::Material::reference_ucs) + fem_material(&fem::Material::reference_ucs)),
     quantity<Case>("density", D::Density, Range::positive(), kEngine, "grain density of the balls", dem_material(&dem::Material::density)),
     quantity<Case>("dem.radius_min", D::Length, Range::positive(), kEngine, "smallest ball radius Rmin", dem_material(&dem::Material::radius_min)),
-    number<Case>("dem.radius_ratio", Range::at_least(1), kEngine, "Rmax/Rmin (radii uniform in [Rmin, Rmax])", dem_material(&dem::Material::radius_ratio)),
+    number<Case>("dem.radius_ratio", Range::closed(1, 10), kEngine, "Rmax/Rmin (radii uniform in [Rmin, Rmax])", dem_material(&dem::Material::radius_ratio)),
     quantity<Case>("dem.contact_modulus", D::Stress, Range::positive(), kEngine, "E* of the linear contact: kn = A E*/L", dem_material(&dem::Material::contact_modulus)),
     number<Case>("dem.contact_kratio", Range::positive(), kEngine, "kappa* = kn/ks", dem_material(&dem::Material::contact_kratio)),
     number<Case>("dem.friction", Range::at_least(0), kEngine, "ball-ball Coulomb coefficient", dem_material(&dem::Material::friction)),
@@ -209,7 +209,7 @@ const Table<Case> &material_table() {
     number<Case>("dem.lateral_wall_friction", Range::at_least(0), kEngine, "ball-confining-wall Coulomb coefficient", dem_material(&dem::Material::lateral_wall_friction)),
     quantity<Case>("dem.bond_modulus", D::Stress, Range::positive(), kEngine, "parallel-bond modulus Ebar*: kbar_n = Ebar*/(R1+R2)", dem_material(&dem::Material::bond_modulus)),
     number<Case>("dem.bond_kratio", Range::positive(), kEngine, "kappabar* = kbar_n/kbar_s", dem_material(&dem::Material::bond_kratio)),
-    number<Case>("dem.bond_radius_multiplier", Range::positive(), kEngine, "lambdabar: Rbar = lambdabar min(R1, R2)", dem_material(&dem::Material::bond_radius_multiplier)),
+    number<Case>("dem.bond_radius_multiplier", Range::left_open(0, 1), kEngine, "lambdabar: Rbar = lambdabar min(R1, R2)", dem_material(&dem::Material::bond_radius_multiplier)),
     quantity<Case>("dem.bond_tensile_strength", D::Stress, Range::positive(), kEngine, "sigmabar_c", dem_material(&dem::Material::bond_tensile_strength)),
     quantity<Case>("dem.bond_shear_strength", D::Stress, Range::positive(), kEngine, "mean bond cohesion cbar: taubar_c = cbar - sigma tan(phibar) (= taubar_c when bond_friction_angle is 0)", dem_material(&dem::Material::bond_shear_strength)),
     quantity<Case>("dem.bond_tensile_strength_sd", D::Stress, Range::at_least(0), kEngine, "standard deviation of sigmabar_c over the bonds (each bond draws its own at installation, seeded by specimen.seed)", dem_material(&dem::Material::bond_tensile_strength_sd)),
@@ -219,21 +219,21 @@ const Table<Case> &material_table() {
     quantity<Case>("psc.beta1", D::Velocity, Range::at_least(0), kEngine, "PSC rate constant beta1 of dD/dt = -beta1 exp(beta2 sigma/sigma_c)", dem_material(&dem::Material::psc_beta1)),
     number<Case>("psc.beta2", Range::at_least(0), kEngine, "PSC stress sensitivity beta2", dem_material(&dem::Material::psc_beta2)),
     quantity<Case>("psc.activation_stress", D::Stress, Range::at_least(0), kEngine, "sigma_a: no corrosion below it", dem_material(&dem::Material::psc_activation_stress)),
-    quantity<Case>("fem.youngs_modulus", D::Stress, Range::positive(), kEngine, "Young's modulus", fem_material(&fem::Material::youngs_modulus)),
+    quantity<Case>("fem.youngs_modulus", D::Stress, Range::closed(1e6, 1e13), kEngine, "Young's modulus", fem_material(&fem::Material::youngs_modulus)),
     number<Case>("fem.poisson_ratio", Range::open(-1, 0.5), kEngine, "Poisson's ratio", fem_material(&fem::Material::poisson_ratio)),
     choice<Case>("fem.stress_law", {"exponential", "power"}, kEngine, "stress dependence of the secondary creep rate", fem_material(&fem::Material::stress_law)),
     quantity<Case>("fem.creep_rate", D::StrainRate, Range::at_least(0), kEngine, "secondary creep rate constant", fem_material(&fem::Material::creep_rate)),
-    number<Case>("fem.stress_sensitivity", Range::at_least(0), kEngine, "exponential law: rate ~ exp(sensitivity (s - threshold)/UCS)", fem_material(&fem::Material::stress_sensitivity)),
-    number<Case>("fem.creep_exponent", Range::positive(), kEngine, "power law: rate ~ ((s - threshold)/UCS)^exponent", fem_material(&fem::Material::creep_exponent)),
+    number<Case>("fem.stress_sensitivity", Range::closed(0, 200), kEngine, "exponential law: rate ~ exp(sensitivity (s - threshold)/UCS)", fem_material(&fem::Material::stress_sensitivity)),
+    number<Case>("fem.creep_exponent", Range::closed(1, 100), kEngine, "power law: rate ~ ((s - threshold)/UCS)^exponent", fem_material(&fem::Material::creep_exponent)),
     quantity<Case>("fem.creep_threshold", D::Stress, Range::at_least(0), kEngine, "no creep below this equivalent stress", fem_material(&fem::Material::creep_threshold)),
-    number<Case>("fem.pressure_sensitivity", Range::at_least(0), kEngine, "Drucker-Prager pressure factor (confinement slows creep)", fem_material(&fem::Material::pressure_sensitivity)),
-    number<Case>("fem.dilatancy", Range::any(), kEngine, "plastic potential slope: volumetric/deviatoric flow ratio", fem_material(&fem::Material::dilatancy)),
+    number<Case>("fem.pressure_sensitivity", Range::right_open(0, 3), kEngine, "Drucker-Prager pressure factor (confinement slows creep)", fem_material(&fem::Material::pressure_sensitivity)),
+    number<Case>("fem.dilatancy", Range::open(-1.5, 3), kEngine, "plastic potential slope: volumetric/deviatoric flow ratio", fem_material(&fem::Material::dilatancy)),
     quantity<Case>("fem.primary_modulus", D::Stress, Range::positive(), kEngine, "Kelvin element modulus (primary creep)", fem_material(&fem::Material::primary_modulus)),
     quantity<Case>("fem.primary_viscosity", D::Viscosity, Range::positive(), kEngine, "Kelvin element viscosity (primary creep)", fem_material(&fem::Material::primary_viscosity)),
     choice<Case>("fem.damage_law", {"power", "exponential"}, kEngine, "stress dependence of the damage drive: damage_rate x^exponent or damage_rate (exp(exponent x) - 1)", fem_material(&fem::Material::damage_law)),
     quantity<Case>("fem.damage_rate", D::StrainRate, Range::at_least(0), kEngine, "Kachanov-Rabotnov damage rate constant", fem_material(&fem::Material::damage_rate)),
-    number<Case>("fem.damage_exponent", Range::at_least(0), kEngine, "damage stress exponent", fem_material(&fem::Material::damage_exponent)),
-    number<Case>("fem.damage_power", Range::at_least(0), kEngine, "damage acceleration power on 1/(1-D)", fem_material(&fem::Material::damage_power)),
+    number<Case>("fem.damage_exponent", Range::closed(1, 100), kEngine, "damage stress exponent", fem_material(&fem::Material::damage_exponent)),
+    number<Case>("fem.damage_power", Range::closed(0, 100), kEngine, "damage acceleration power on 1/(1-D)", fem_material(&fem::Material::damage_power)),
     number<Case>("fem.critical_damage", Range::open(0, 1), kEngine, "damage at which a point has failed", fem_material(&fem::Material::critical_damage)),
     boolean<Case>("fem.damage_enabled", kEngine, "switch the damage law on or off", fem_material(&fem::Material::damage_enabled)),
     quantity<Case>("fem.nonlocal_length", D::Length, Range::at_least(0), kEngine, "material length of the damage drive's gradient smoothing (0: local)", fem_material(&fem::Material::nonlocal_length)),
@@ -255,9 +255,9 @@ const Table<StageSpec> &confine_table() {
 
 const Table<StageSpec> &ramp_strain_table() {
   static const Table<StageSpec> t("`- ramp:` strain-controlled (platens close at a constant rate)", {
-    quantity<StageSpec>("axial_strain_rate", D::StrainRate, Range::positive(), kRequired, "axial strain rate of the platens", stage(&protocol::Stage::axial_strain_rate)),
+    quantity<StageSpec>("axial_strain_rate", D::StrainRate, Range::left_open(0, 10), kRequired, "axial strain rate of the platens", stage(&protocol::Stage::axial_strain_rate)),
     number<StageSpec>("post_peak_fraction", Range::open(0, 1), "0.7", "stop when the stress falls below this fraction of the peak", stage(&protocol::Stage::post_peak_fraction)),
-    number<StageSpec>("max_axial_strain", Range::left_open(0, 1), "0.02", "stop at this axial strain anyway", stage(&protocol::Stage::max_axial_strain)),
+    number<StageSpec>("max_axial_strain", Range::open(0, 0.5), "0.02", "stop at this axial strain anyway", stage(&protocol::Stage::max_axial_strain)),
     stage_name(),
   });
   return t;
@@ -640,6 +640,23 @@ void set_material_value(Case &c, const std::string &path, double value) {
   Value v;
   v.number = value;
   material_number_key(path).bind.set(c, v);
+}
+
+std::vector<NumberKey> number_keys() {
+  std::vector<NumberKey> out;
+  const auto numeric = [](const KeySpec &k) {
+    return k.kind == ValueKind::Quantity || k.kind == ValueKind::Integer;
+  };
+  for (const auto &k : case_table().keys())
+    if (numeric(k)) out.push_back({k.path, std::nullopt, &k});
+  for (const auto &k : material_table().keys())
+    if (numeric(k)) out.push_back({"material." + k.path, std::nullopt, &k});
+  for (StageType t : {StageType::Confine, StageType::RampStrain, StageType::RampStress,
+                      StageType::HoldDuration, StageType::HoldUntilFailure, StageType::Unload}) {
+    for (const auto &k : stage_table(t).keys())
+      if (numeric(k)) out.push_back({k.path, t, &k});
+  }
+  return out;
 }
 
 }  // namespace rockcreep::coupling

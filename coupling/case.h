@@ -20,6 +20,7 @@
 
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -94,5 +95,14 @@ const KeySpec *material_key(const std::string &path);
 std::vector<std::string> material_number_keys();
 double material_value(const Case &c, const std::string &path);            // SI
 void set_material_value(Case &c, const std::string &path, double value);  // SI
+
+// Every key of the case, material and stage tables that takes a number (a quantity or an integer), with
+// the range that the parser checks and `rockcreep case-keys` prints.
+struct NumberKey {
+  std::string path;                // "specimen.diameter", "material.dem.radius_ratio"; a stage's own key
+  std::optional<StageType> stage;  // the stage form the key belongs to; none for case and material keys
+  const KeySpec *spec = nullptr;
+};
+std::vector<NumberKey> number_keys();
 
 }  // namespace rockcreep::coupling

@@ -10,6 +10,7 @@
 
 #include "coupling/calibrate.h"
 #include "coupling/case.h"
+#include "coupling/runner.h"
 #include "test_util.h"
 
 namespace rockcreep::coupling {
@@ -495,7 +496,7 @@ TEST(coupling_CaseErrors, MissingRequiredValue) {
 TEST(coupling_CaseErrors, OutOfRange) {
   const CaseError e = case_error(minimal_case("dem: {genesis: {target_porosity: 1.2}}\n"));
   EXPECT_EQ(e.key(), "dem.genesis.target_porosity");
-  EXPECT_TRUE(contains(e.message(), "must be in (0, 1)")) << e.what();
+  EXPECT_TRUE(contains(e.message(), "must be in (0.2, 0.8)")) << e.what();
   EXPECT_TRUE(contains(case_error(minimal_case("", "resolution: 1.5")).message(), "in (0, 1]"));
   EXPECT_TRUE(contains(case_error(minimal_case("", "seed: -1")).message(), ">= 0"));
   EXPECT_TRUE(contains(case_error(minimal_case("fem: {mesh: {degree: 3}}\n")).message(), "in [1, 2]"));
@@ -507,7 +508,8 @@ TEST(coupling_CaseErrors, IntegersTooLargeForTheirFieldAreRefusedNotWrapped) {
            {"output: {snapshots: 2147483648}\n", "output.snapshots"},
            {"dem: {genesis: {max_steps: 4294967297}}\n", "dem.genesis.max_steps"},
            {"dem: {solver: {threads: 4294967297}}\n", "dem.solver.threads"},
-           {"dem: {genesis: {min_contacts: 4294967299}}\n", "dem.genesis.min_contacts"},
+           {"dem: {solver: {creep_max_equilibrium_steps: 4294967299}}\n",
+            "dem.solver.creep_max_equilibrium_steps"},
            {"dem: {solver: {sample_interval: 2147483648}}\n", "dem.solver.sample_interval"}}) {
     const CaseError e = case_error(minimal_case(yaml));
     EXPECT_EQ(e.key(), key) << e.what();
@@ -735,6 +737,106 @@ TEST(coupling_CaseKeys, DocumentEveryKeyOnce) {
 
 // Guards against drift: every field the engines' configuration structs declare (now or after an engine
 // adds one) is reachable from a case key, or is listed here as filled by the coupling itself.
+// Each number key's range is declared once, in its table line: the parser checks it and `case-keys`
+// prints it. It must be the range the engines accept: a value just outside is refused when the case is
+// read (naming the key and the range), a value just inside is read and passes the engines' validation
+// (dem::validate, and fem::validate where the FEM is built). Keys whose engine bound depends on other keys
+// are read just inside their range but not validated alone; `coupled` says what they depend on.
+TEST(coupling_CaseKeys, DocumentedRangesAreTheRangesTheEnginesAccept) {
+  const std::map<std::string, std::string> coupled = {
+      {"specimen.diameter", "at least 6 largest ball radii"},
+      {"specimen.height", "at least 6 largest ball radii"},
+      {"specimen.resolution", "at most ~5 million balls"},
+      {"dem.genesis.target_porosity", "at most ~5 million balls"},
+      {"material.dem.radius_min", "6 largest ball radii within the specimen's diameter"},
+      {"material.dem.radius_ratio", "6 largest ball radii within the specimen's diameter"},
+      {"material.dem.bond_tensile_strength", "above bond_tensile_strength_sd x truncation"},
+      {"material.dem.bond_shear_strength", "above bond_shear_strength_sd x truncation"},
+      {"material.dem.bond_tensile_strength_sd", "below bond_tensile_strength / truncation"},
+      {"material.dem.bond_shear_strength_sd", "below bond_shear_strength / truncation"},
+      {"material.dem.bond_strength_truncation", "below strength / sd"},
+      {"fem.solver.initial_timestep", "within [min_timestep, max_timestep]"},
+      {"fem.solver.max_timestep", "at least initial_timestep"},
+      {"fem.solver.min_timestep", "at most initial_timestep"},
+      {"dem.solver.fixed_timestep", "below the critical time step of the material"},
+      {"axial_stress", "an unload goes down from the stress before it"},
+  };
+  const std::string base =
+      "name: drift\n"
+      "specimen: {diameter: 50 mm, height: 100 mm}\n"
+      "material: {reference_ucs: 40 MPa}\n"
+      "protocol:\n"
+      "  - confine: {pressure: 1 MPa}\n"
+      "  - ramp: {axial_strain_rate: 0.05 1/s}\n"
+      "  - ramp: {axial_stress: 20 MPa}\n"
+      "  - hold: {duration: 1 h}\n"
+      "  - unload: {axial_stress: 0 MPa}\n"
+      "  - hold: {until: failure, max_duration: 1 d}\n";
+  const std::map<StageType, std::pair<std::size_t, const char *>> stage_at = {
+      {StageType::Confine, {0, "confine"}}, {StageType::RampStrain, {1, "ramp"}},
+      {StageType::RampStress, {2, "ramp"}}, {StageType::HoldDuration, {3, "hold"}},
+      {StageType::Unload, {4, "unload"}},   {StageType::HoldUntilFailure, {5, "hold"}}};
+  const Engines engines = Engines::builtin();
+  ASSERT_TRUE(engines.dem_validate);
+  const auto text_of = [](const NumberKey &k, double x) {
+    const char *unit =
+        si_unit(k.spec->dimension == Dimension::StressOrUcs ? Dimension::Stress : k.spec->dimension);
+    return format_number(x) + (*unit ? std::string(" ") + unit : std::string());
+  };
+  const auto with = [&](const NumberKey &k, const std::string &value) {
+    YAML::Node root = YAML::Load(base);
+    if (k.stage) {
+      const auto &at = stage_at.at(*k.stage);
+      root["protocol"][at.first][at.second][k.spec->path] = value;
+    } else {
+      YAML::Node node = root;
+      std::string rest = k.path;
+      for (std::size_t dot; (dot = rest.find('.')) != std::string::npos; rest = rest.substr(dot + 1))
+        node.reset(node[rest.substr(0, dot)]);
+      node[rest] = value;
+    }
+    return root;
+  };
+  int bounds = 0;
+  for (const NumberKey &k : number_keys()) {
+    const Range &r = k.spec->range;
+    const bool integer = k.spec->kind == ValueKind::Integer;
+    for (const bool lower : {true, false}) {
+      const double b = lower ? r.lo : r.hi;
+      if (!std::isfinite(b)) continue;
+      const bool open = lower ? r.lo_open : r.hi_open;
+      const double step = integer ? 1 : (b == 0 ? 1e-9 : std::abs(b) * 1e-9);
+      const double sign = lower ? -1 : 1;
+      const double outside = open ? b : b + sign * step, inside = open ? b - sign * step : b;
+      const std::string where = k.path + (lower ? " (lower bound)" : " (upper bound)");
+      ++bounds;
+      try {
+        parse_case_node(with(k, text_of(k, outside)), "drift.yaml");
+        ADD_FAILURE() << where << ": " << text_of(k, outside) << " is read";
+      } catch (const CaseError &e) {
+        EXPECT_TRUE(e.key() == k.path || contains(e.key(), "." + k.path)) << where << ": " << e.what();
+        EXPECT_TRUE(contains(e.message(), r.describe(k.spec->dimension))) << where << ": " << e.what();
+      }
+      Case c;
+      try {
+        c = parse_case_node(with(k, text_of(k, inside)), "drift.yaml");
+      } catch (const CaseError &e) {
+        ADD_FAILURE() << where << ": " << text_of(k, inside) << " is refused: " << e.what();
+        continue;
+      }
+      if (coupled.count(k.path)) continue;
+      try {
+        engines.dem_validate(c.dem);
+        if (engines.fem_validate) engines.fem_validate(c.fem);
+      } catch (const EngineConfigError &e) {
+        ADD_FAILURE() << where << ": " << text_of(k, inside)
+                      << " is read, but the engine refuses it: " << e.what();
+      }
+    }
+  }
+  EXPECT_GT(bounds, 60);
+}
+
 TEST(coupling_CaseKeys, EveryEngineFieldHasAKey) {
   std::ostringstream os;
   print_case_keys(os);
