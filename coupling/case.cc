@@ -411,6 +411,16 @@ std::string read_text(const std::filesystem::path &path, const std::string &file
   return ss.str();
 }
 
+// The line of `key` in mapping `root`, or the mapping's own line when it has no such key. (An empty
+// value's node is marked at the token after it, on the next line.)
+int key_line(const YAML::Node &root, const std::string &key) {
+  if (root.IsMap()) {
+    for (auto it = root.begin(); it != root.end(); ++it)
+      if (it->first.IsScalar() && it->first.Scalar() == key) return line_of(it->first);
+  }
+  return line_of(root);
+}
+
 void read_material(const YAML::Node &node, const ReadContext &case_ctx, int key_line, Case &c) {
   ReadContext ctx = case_ctx;
   ctx.prefix = "material";
@@ -425,6 +435,7 @@ void read_material(const YAML::Node &node, const ReadContext &case_ctx, int key_
     material = load_yaml(text, ctx.file);
     c.material_file = p;
     c.material_name = p.stem().string();
+    c.places["material"] = {case_ctx.file, line_of(node)};
     if (material.IsNull()) throw CaseError(ctx.file, 1, "material", "the material file is empty");
   } else if (!node.IsMap()) {
     throw CaseError(case_ctx.file, node.IsNull() ? key_line : line_of(node), "material",
@@ -496,6 +507,7 @@ void read_protocol(const YAML::Node &node, const ReadContext &case_ctx, int key_
     stages.push_back(s.stage);
     bodies.push_back(body);
     lines.push_back(body.IsMap() ? line_of(body) : line_of(key));
+    c.places[prefix] = {file, line_of(key)};
   }
   // What each stage inherits from those before it (protocol/plan.h): the confining pressure persists, a
   // hold keeps the stress the stage before ended at.
@@ -536,15 +548,16 @@ Case parse_case_node(const YAML::Node &root, const std::filesystem::path &file) 
   ctx.file = file_name;
   ctx.base_dir = file.parent_path().string();
   ctx.notes = &c.notes;
+  ctx.places = &c.places;
   case_table().read(root, ctx, c);
   // Keep the FEM mesh on the specimen even when the keys take their defaults.
   c.fem.mesh.diameter = c.dem.specimen.diameter;
   c.fem.mesh.height = c.dem.specimen.height;
 
   const YAML::Node material = root["material"];
-  read_material(material, ctx, line_of(root), c);
+  read_material(material, ctx, key_line(root, "material"), c);
   ctx.reference_ucs = c.ucs > 0 ? c.ucs : c.dem.material.reference_ucs;
-  read_protocol(root["protocol"], ctx, line_of(root), c);
+  read_protocol(root["protocol"], ctx, key_line(root, "protocol"), c);
   return c;
 }
 

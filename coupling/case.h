@@ -62,6 +62,10 @@ struct Case {
   // "<key.path>" -> text as written, for values given as UCS fractions (kept as comments in the resolved
   // file).
   std::map<std::string, std::string> notes;
+  // "<key.path>" -> the file and line of its value, for every key the case and material files give
+  // ("protocol[1].ramp.axial_strain_rate", "material.dem.radius_min"; "material" and each stage
+  // "protocol[<k>].<kind>" too), so that what an engine refuses can be placed (runner.h).
+  std::map<std::string, Place> places;
 };
 
 // Reads and checks a case file; throws CaseError ("<file>:<line>: <key>: <what>") on any bad input.

@@ -1,7 +1,9 @@
 #include "coupling/runner.h"
 
+#include <cctype>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <memory>
@@ -83,10 +85,103 @@ bool Engines::fem_built() {
 #endif
 }
 
+namespace {
+
+bool starts_with(const std::string &s, const std::string &prefix) { return s.rfind(prefix, 0) == 0; }
+
+// `key` occurs in `text` as a whole dotted name, not as part of a longer one (a full stop may follow).
+bool names_key(const std::string &text, const std::string &key) {
+  const auto name_char = [](char ch) {
+    return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '[' || ch == ']';
+  };
+  for (std::size_t at = text.find(key); at != std::string::npos; at = text.find(key, at + 1)) {
+    const std::size_t end = at + key.size();
+    const bool starts = at == 0 || !(name_char(text[at - 1]) || text[at - 1] == '.');
+    const bool ends =
+        end == text.size() ||
+        !(name_char(text[end]) || (text[end] == '.' && end + 1 < text.size() && name_char(text[end + 1])));
+    if (starts && ends) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+EngineRejection engine_rejection(const Case &c, const std::string &what) {
+  EngineRejection r;
+  std::string s = what;
+  for (const char *tag : {"dem", "fem"}) {
+    if (starts_with(s, std::string(tag) + ": ")) r.engine = tag, s = s.substr(5);
+  }
+  if (starts_with(s, "fem config: ")) s = s.substr(12);
+  const std::size_t end = s.find_first_of(" :");
+  if (end == 0 || end == std::string::npos) {
+    r.rest = s;
+    return r;
+  }
+  std::string key = s.substr(0, end);
+  r.rest = s.substr(end);
+  if (starts_with(r.rest, " = ")) {
+    r.separator = " = ", r.rest = r.rest.substr(3);
+  } else if (starts_with(r.rest, ": ")) {
+    r.separator = ": ", r.rest = r.rest.substr(2);
+  } else {
+    r.separator = " ", r.rest = r.rest.substr(1);
+  }
+  // The FEM names its own struct's fields (fem::Config): mesh.*, solver.*, material.*.
+  if (r.engine == "fem") {
+    if (key == "mesh.diameter" || key == "mesh.height") {
+      key = "specimen." + key.substr(5);
+    } else if (starts_with(key, "mesh.") || starts_with(key, "solver.")) {
+      key = "fem." + key;
+    } else if (starts_with(key, "material.") && key != "material.reference_ucs") {
+      key = "material.fem." + key.substr(9);
+    }
+  }
+  // A stage's key: "protocol[2].rate" is "protocol[2].ramp.rate" in the case file.
+  if (starts_with(key, "protocol[")) {
+    const std::size_t close = key.find(']');
+    if (close != std::string::npos && close + 1 < key.size() && key[close + 1] == '.') {
+      const std::size_t k = std::strtoul(key.c_str() + 9, nullptr, 10);
+      if (k < c.stages.size())
+        key = key.substr(0, close + 1) + "." + yaml_name(c.stages[k].type) + key.substr(close + 1);
+    }
+  }
+  r.key = key;
+  return r;
+}
+
+void throw_placed(const Case &c, const std::string &what) {
+  const EngineRejection r = engine_rejection(c, what);
+  const std::string engine = r.engine.empty() ? "" : r.engine + ": ";
+  if (r.key.empty()) throw EngineConfigError(what);
+  // The other keys the message names that the files give, with their places.
+  std::vector<std::pair<std::string, Place>> named;
+  for (const auto &entry : c.places)
+    if (entry.first != r.key && names_key(r.rest, entry.first)) named.push_back(entry);
+  const auto it = c.places.find(r.key);
+  if (it != c.places.end()) {
+    std::string also;
+    for (const auto &n : named)
+      also += "; " + n.first + " is given at " + n.second.file + ":" + std::to_string(n.second.line);
+    throw CaseError(it->second.file, it->second.line, r.key, engine + r.rest + also);
+  }
+  // The key took its default: the place of a key the message names that was given.
+  if (!named.empty()) {
+    throw CaseError(named.front().second.file, named.front().second.line, named.front().first,
+                    engine + r.key + (r.separator == " = " ? " (default) = " : r.separator) + r.rest);
+  }
+  throw EngineConfigError(engine + r.key + r.separator + r.rest);
+}
+
 void validate_case(const Case &c, const Engines &engines) {
   if (runs_dem(c.engine)) {
     if (!engines.dem_validate || !engines.dem_run) throw UsageError("this rockcreep has no DEM engine");
-    engines.dem_validate(c.dem);
+    try {
+      engines.dem_validate(c.dem);
+    } catch (const EngineConfigError &e) {
+      throw_placed(c, e.what());
+    }
     if (c.dem.specimen.packing) check_packing_fills(*c.dem.specimen.packing, c.dem.specimen, c.packing_file);
   }
   if (runs_fem(c.engine)) {
@@ -95,7 +190,11 @@ void validate_case(const Case &c, const Engines &engines) {
                        "' needs the FEM, but this rockcreep was built without it (configure with "
                        "-DROCKCREEP_WITH_FEM=ON)");
     }
-    engines.fem_validate(c.fem);
+    try {
+      engines.fem_validate(c.fem);
+    } catch (const EngineConfigError &e) {
+      throw_placed(c, e.what());
+    }
   }
 }
 
@@ -555,7 +654,7 @@ RunOutcome run_case(const Case &the_case, const Engines &engines, const RunOptio
         "stopped during genesis, before the first checkpoint: nothing to resume; run the case again "
         "with `rockcreep run " +
         c.file.string() + " --out " + opts.out.string() + " --force`");
-  } catch (const EngineConfigError &) {
+  } catch (const EngineConfigError &e) {
     // The engine rejected its input after validation passed: still bad input, so nothing stays (but the
     // checkpoint a resumed run started from).
     snapshots.reset();
@@ -564,7 +663,7 @@ RunOutcome run_case(const Case &the_case, const Engines &engines, const RunOptio
     log.reset();
     if (!opts.resume) folder.remove({kCheckpointFile});
     folder.discard(names);
-    throw;
+    throw_placed(c, e.what());
   } catch (const std::exception &e) {
     log->write(std::string("error: ") + e.what());
     summary.status = "error";

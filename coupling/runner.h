@@ -82,7 +82,24 @@ struct RunOutcome {
 // (comments, file names). The case file and the run folder's case.yaml give the same hash.
 std::uint64_t case_hash(const Case &c);
 
-// Checks what the case's engine(s) will get; throws EngineConfigError or UsageError. Writes nothing.
+// What an engine's rejection ("dem: material.dem.radius_ratio = 12: must be in [1, 10]", "fem: fem config:
+// mesh.refinements = 7 is out of range (allowed: [1, 6])") says, with the key as the case file spells it
+// (the FEM's mesh.diameter is specimen.diameter, its solver.* fem.solver.*; a stage's key takes the
+// stage's kind: protocol[2].ramp.rate). `key` is empty when the message names none.
+struct EngineRejection {
+  std::string engine;     // "dem", "fem" or empty
+  std::string key;        // case key
+  std::string separator;  // what stood between the key and the rest: " = ", ": " or " "
+  std::string rest;       // "12: must be in [1, 10]"
+};
+EngineRejection engine_rejection(const Case &c, const std::string &what);
+// Throws the rejection `what` as a CaseError at the file and line where the case gives the key it names
+// (adding the places of the other keys the message names); at the place of another key the message names
+// when the key took its default; else as an EngineConfigError naming the case key.
+[[noreturn]] void throw_placed(const Case &c, const std::string &what);
+
+// Checks what the case's engine(s) will get; throws CaseError (an engine's rejection placed by
+// throw_placed), EngineConfigError or UsageError. Writes nothing.
 void validate_case(const Case &c, const Engines &engines);
 
 // Validates, then runs into opts.out. Bad input (CaseError, UsageError, EngineConfigError; with

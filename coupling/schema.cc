@@ -238,7 +238,9 @@ std::vector<ParsedKey> read_mapping(const YAML::Node &node, const std::vector<co
         const KeySpec &spec = **spec_it;
         given[index] = true;
         if (spec.kind == ValueKind::Section) continue;
-        const int value_line = value.Mark().line >= 0 ? line_of(value) : key_line;
+        // An empty value's node is marked at the token after it (the next line): name the key's line.
+        const int value_line = value.IsNull() || value.Mark().line < 0 ? key_line : line_of(value);
+        if (ctx.places) (*ctx.places)[full] = {ctx.file, value_line};
         if (!value.IsScalar()) {
           throw CaseError(
               ctx.file, value_line, full,
@@ -255,7 +257,7 @@ std::vector<ParsedKey> read_mapping(const YAML::Node &node, const std::vector<co
         continue;
       }
       if (is_section(specs, rel)) {
-        section_lines[rel] = value.Mark().line >= 0 ? line_of(value) : key_line;
+        section_lines[rel] = value.IsNull() || value.Mark().line < 0 ? key_line : line_of(value);
         if (value.IsMap()) {
           walk(value, rel + ".");
         } else if (!value.IsNull()) {

@@ -129,6 +129,12 @@ struct Key : KeySpec {
   Binding<T> bind;
 };
 
+// Where a key's value was given.
+struct Place {
+  std::string file;
+  int line = 1;
+};
+
 // Where a mapping comes from: file name as shown in errors, key-path prefix ("protocol[2].ramp"),
 // folder that relative paths are resolved against, and what UCS fractions refer to.
 struct ReadContext {
@@ -138,6 +144,8 @@ struct ReadContext {
   std::optional<double> reference_ucs;
   // Receives "<full.key.path>" -> text as written, for every value given as a UCS fraction.
   std::map<std::string, std::string> *notes = nullptr;
+  // Receives "<full.key.path>" -> the file and line of its value, for every key given.
+  std::map<std::string, Place> *places = nullptr;
 };
 
 int line_of(const YAML::Node &node);  // 1-based; 1 when the node has no mark

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numeric>
 #include <stdexcept>
@@ -11,6 +12,7 @@
 #endif
 
 #include "dem/random.h"
+#include "dem/run.h"
 
 namespace rockcreep::dem {
 
@@ -831,8 +833,16 @@ double Engine::choose_timestep() {
   if (need_rebuild_) rebuild_neighbours();
   const double crit = critical_timestep();
   if (solver_.fixed_timestep > 0.0) {
-    if (solver_.fixed_timestep > crit)
-      throw std::runtime_error("solver.fixed_timestep exceeds the critical time step estimate");
+    if (solver_.fixed_timestep > crit) {
+      // Bad input, found only once the specimen exists (dem::validate refuses what is above its bound).
+      char what[256];
+      std::snprintf(
+          what, sizeof what,
+          "dem.solver.fixed_timestep = %g: must be at most the specimen's critical time step estimate, "
+          "%g s (0: automatic)",
+          solver_.fixed_timestep, crit);
+      throw ConfigError(what);
+    }
     dt_ = solver_.fixed_timestep;
   } else {
     dt_ = solver_.timestep_safety * crit;

@@ -720,7 +720,9 @@ void validate(const Config &c) {
     what << "a specimen of at most ~5 million balls; " << s.diameter << " x " << s.height
          << " m at resolution " << s.resolution_scale << " needs ~" << expected
          << " (balls of radius_min x resolution = " << m.radius_min * s.resolution_scale << " m)";
-    if (s.resolution_scale < 1) require(false, "specimen.resolution", what.str(), s.resolution_scale);
+    // The resolution is to blame when the specimen would fit at resolution 1.
+    if (s.resolution_scale < 1 && expected * std::pow(s.resolution_scale, 3) < 5e6)
+      require(false, "specimen.resolution", what.str(), s.resolution_scale);
     if (s.diameter >= 0.5 * s.height) require(false, "specimen.diameter", what.str(), s.diameter);
     require(false, "specimen.height", what.str(), s.height);
   }
@@ -818,6 +820,21 @@ void validate(const Config &c) {
   require(v.checkpoint_interval >= 0, "dem.solver.checkpoint_interval", ">= 0 s (0: every creep step)",
           v.checkpoint_interval);
   require(v.max_wall_time >= 0, "dem.solver.max_wall_time", ">= 0 s (0: no limit)", v.max_wall_time);
+  if (v.fixed_timestep > 0) {
+    // Engine::choose_timestep refuses a fixed step above the critical one. A ball's critical step is at
+    // most that against the two walls it may touch, sqrt(m / (2 (kn + ks))) with the wall's kn = pi r E*,
+    // which is r sqrt(2 rho / (3 E* (1 + 1/kappa*))) with rho the scaled density; the smallest ball is
+    // no larger than the largest radius, so a step above this bound at that radius can never be taken.
+    double r_big = rmax;
+    if (s.packing && !s.packing->radii.empty())
+      r_big = *std::max_element(s.packing->radii.begin(), s.packing->radii.end());
+    const double bound = r_big * std::sqrt(2 * v.density_scale * m.density /
+                                           (3 * m.contact_modulus * (1 + 1 / m.contact_kratio)));
+    require(v.fixed_timestep <= bound, "dem.solver.fixed_timestep",
+            "below the critical time step, which for this material and specimen is at most " +
+                format("%g", bound) + " s (0: automatic)",
+            v.fixed_timestep);
+  }
   {
     const auto names = creep_scheme_names();
     if (std::find(names.begin(), names.end(), v.creep_scheme) == names.end()) {

@@ -629,6 +629,113 @@ TEST(coupling_CaseErrors, ErrorInsideMaterialFileNamesThatFile) {
   EXPECT_EQ(e.key(), "material.dem.friction");
 }
 
+// An empty value's node is marked at the token after it: `diameter:` used to name the next line, and an
+// empty `protocol:` the document's first key.
+TEST(coupling_CaseErrors, EmptyValueNamesItsOwnLine) {
+  const CaseError d = case_error(
+      "name: x\nspecimen:\n  diameter:\n  height: 40 mm\nmaterial: {reference_ucs: 40 MPa}\nprotocol: "
+      "[{ramp: "
+      "{axial_strain_rate: 1 1/s}}]\n");
+  EXPECT_EQ(d.key(), "specimen.diameter");
+  EXPECT_EQ(d.line(), 3) << d.what();
+  EXPECT_TRUE(contains(d.message(), "has no value")) << d.what();
+  const CaseError p =
+      case_error("name: x\nmaterial: {reference_ucs: 40 MPa}\nprotocol:\noutput: {snapshots: 0}\n");
+  EXPECT_EQ(p.key(), "protocol");
+  EXPECT_EQ(p.line(), 3) << p.what();
+  const CaseError m = case_error(
+      "name: x\nspecimen: {diameter: 20 mm}\nmaterial:\nprotocol: [{ramp: "
+      "{axial_strain_rate: 1 1/s}}]\n");
+  EXPECT_EQ(m.key(), "material");
+  EXPECT_EQ(m.line(), 3) << m.what();
+}
+
+// What an engine refuses is placed at the key that gave it: `radius_min: 30 mm` in a material file used
+// to be reported against the case file as "specimen.diameter = 0.02: ..." without a line.
+TEST(coupling_CaseErrors, EngineRejectionNamesTheFileLineAndKeyThatGaveIt) {
+  ScratchDir dir;
+  write_text(dir / "materials/m.yaml", "reference_ucs: 40 MPa\ndem:\n  radius_min: 30 mm\n");
+  const Engines engines = Engines::builtin();
+  const auto placed = [&](const std::string &yaml) {
+    const Case c = parse_case(yaml, dir / "cases/x.yaml");
+    try {
+      validate_case(c, engines);
+    } catch (const CaseError &e) {
+      return e;
+    }
+    ADD_FAILURE() << "no CaseError for:\n" << yaml;
+    return CaseError("", 0, "", "");
+  };
+  const std::string protocol = "protocol: [{ramp: {axial_strain_rate: 1 1/s}}]\n";
+  // The diameter is given: its line, and where the radius comes from.
+  const CaseError d = placed("specimen:\n  diameter: 20 mm\nmaterial: ../materials/m.yaml\n" + protocol);
+  EXPECT_EQ(d.file(), (dir / "cases/x.yaml").string());
+  EXPECT_EQ(d.line(), 2);
+  EXPECT_EQ(d.key(), "specimen.diameter");
+  EXPECT_TRUE(contains(d.message(), "6 x the largest ball radius, 6 x 0.0375 m = 0.225 m")) << d.what();
+  EXPECT_TRUE(contains(d.message(),
+                       "material.dem.radius_min is given at " + (dir / "materials/m.yaml").string() + ":3"))
+      << d.what();
+  // The diameter takes its default: the radius's line in the material file.
+  const CaseError r = placed("material: ../materials/m.yaml\n" + protocol);
+  EXPECT_EQ(r.file(), (dir / "materials/m.yaml").string());
+  EXPECT_EQ(r.line(), 3);
+  EXPECT_EQ(r.key(), "material.dem.radius_min");
+  EXPECT_TRUE(contains(r.message(), "specimen.diameter (default) = 0.05")) << r.what();
+  // A specimen too large for the ball count names its size, unless the resolution alone makes it so.
+  const auto sized = [&](const std::string &specimen) {
+    return "name: x\nspecimen: {" + specimen + "}\nmaterial: {reference_ucs: 40 MPa}\n" + protocol;
+  };
+  EXPECT_EQ(placed(sized("diameter: 2 m, height: 4 m, resolution: 0.5")).key(), "specimen.diameter");
+  const CaseError res = placed(sized("diameter: 0.2 m, height: 0.4 m, resolution: 0.2"));
+  EXPECT_EQ(res.key(), "specimen.resolution") << res.what();
+  EXPECT_EQ(res.line(), 2);
+}
+
+// The FEM names its own struct's fields and a stage's check names the stage by index: both are mapped to
+// the keys a case file writes.
+TEST(coupling_CaseErrors, EngineMessagesAreMappedToCaseKeys) {
+  Case c = parse_case(minimal_case("  - ramp: {axial_stress: 10 MPa}\n"), "x.yaml");
+  const auto key = [&](const std::string &what) { return engine_rejection(c, what).key; };
+  EXPECT_EQ(key("fem: fem config: mesh.refinements = 7 is out of range (allowed: [1, 6])"),
+            "fem.mesh.refinements");
+  EXPECT_EQ(key("fem: fem config: mesh.diameter = 0 is out of range (allowed: > 0 m)"), "specimen.diameter");
+  EXPECT_EQ(key("fem: fem config: solver.max_timestep = 1 is out of range"), "fem.solver.max_timestep");
+  EXPECT_EQ(key("fem: fem config: material.youngs_modulus = 1 is out of range"),
+            "material.fem.youngs_modulus");
+  EXPECT_EQ(key("fem: fem config: material.reference_ucs = 0 is out of range"), "material.reference_ucs");
+  EXPECT_EQ(key("dem: protocol[1].rate = 0: must be > 0 Pa/s"), "protocol[1].ramp.rate");
+  EXPECT_EQ(key("dem: material.dem.radius_ratio = 12: must be in [1, 10]"), "material.dem.radius_ratio");
+  EXPECT_EQ(engine_rejection(c, "dem: material.dem.radius_ratio = 12: must be in [1, 10]").rest,
+            "12: must be in [1, 10]");
+  // A rejection of a key the case gives is placed at its line.
+  c = parse_case(minimal_case("fem: {mesh: {refinements: 2}}\n"), "x.yaml");
+  try {
+    throw_placed(c, "fem: fem config: mesh.refinements = 2 is out of range (allowed: [1, 1])");
+  } catch (const CaseError &e) {
+    EXPECT_EQ(e.line(), 6);
+    EXPECT_EQ(e.key(), "fem.mesh.refinements");
+    EXPECT_EQ(e.message(), "fem: 2 is out of range (allowed: [1, 1])");
+  }
+}
+
+// A fixed DEM time step above what the material allows used to pass `check` and fail at run time after
+// the folder was written; it is refused when the case is checked, with the bound.
+TEST(coupling_CaseErrors, FixedTimestepAboveTheCriticalBoundIsRefusedAtCheck) {
+  const Case c = parse_case(minimal_case("dem: {solver: {fixed_timestep: 1 s}}\n"), "x.yaml");
+  try {
+    validate_case(c, Engines::builtin());
+    ADD_FAILURE() << "fixed_timestep: 1 s passes";
+  } catch (const CaseError &e) {
+    EXPECT_EQ(e.key(), "dem.solver.fixed_timestep");
+    EXPECT_EQ(e.line(), 6);
+    EXPECT_TRUE(contains(e.message(), "below the critical time step")) << e.what();
+  }
+  // A step under the bound is left to the engine, which checks it against the specimen's own estimate.
+  EXPECT_NO_THROW(validate_case(
+      parse_case(minimal_case("dem: {solver: {fixed_timestep: 1e-8 s}}\n"), "x.yaml"), Engines::builtin()));
+}
+
 TEST(coupling_CaseErrors, BadPackingNamesTheFileAndRow) {
   ScratchDir dir;
   write_text(dir / "cases/pack.csv", "x_m,y_m,z_m,radius_m\n0,0,0.01,0.002\n0,0,0.02,-0.002\n");
