@@ -158,7 +158,8 @@ void throw_placed(const Case &c, const std::string &what) {
   // The other keys the message names that the files give, with their places.
   std::vector<std::pair<std::string, Place>> named;
   for (const auto &entry : c.places)
-    if (entry.first != r.key && names_key(r.rest, entry.first)) named.push_back(entry);
+    if (entry.first != r.key && entry.first.find('.') != std::string::npos && names_key(r.rest, entry.first))
+      named.push_back(entry);
   const auto it = c.places.find(r.key);
   if (it != c.places.end()) {
     std::string also;

@@ -335,8 +335,36 @@ TEST(coupling_Executable, RealDemConfigErrorIsExitTwo) {
   const auto r = run_command(quoted(rockcreep_exe()) + " run " + quoted(dir / "narrow.yaml") + " --out " +
                              quoted(dir / "run"));
   EXPECT_EQ(r.status, 2) << r.output;
-  // The schema accepts it; dem::validate rejects it (a dem::ConfigError), named after the case file.
-  EXPECT_EQ(r.output.rfind("rockcreep: error: " + (dir / "narrow.yaml").string() + ": dem: ", 0), 0u)
+  // The schema accepts it; dem::validate rejects it (a dem::ConfigError), placed at the key's line.
+  EXPECT_EQ(
+      r.output.rfind("rockcreep: error: " + (dir / "narrow.yaml").string() +
+                         ":4: specimen.diameter: dem: 0.01: must be at least 6 x the largest ball radius",
+                     0),
+      0u)
+      << r.output;
+  EXPECT_FALSE(fs::exists(dir / "run"));
+}
+
+// A fixed time step under the material's bound (dem::validate) but above the specimen's own estimate is
+// found once genesis has made the specimen: it used to end as a runtime error in a written folder; it is
+// bad input (exit 2), placed at its line, and the folder goes.
+TEST(coupling_Executable, FixedTimestepAboveTheSpecimensEstimateIsBadInputWithNothingLeft) {
+  ScratchDir dir;
+  std::string text = testing::read_text(testing::data_dir() / "tiny_real.yaml");
+  const std::string solver = "solver: {sample_interval: 500}";
+  text.replace(text.find(solver), solver.size(), "solver: {sample_interval: 500, fixed_timestep: 8e-7 s}");
+  const std::string rel = "../../../validation/materials/";
+  text.replace(text.find(rel), rel.size(), (source_dir() / "validation/materials").string() + "/");
+  testing::write_text(dir / "step.yaml", text);
+  EXPECT_EQ(run_command(quoted(rockcreep_exe()) + " check " + quoted(dir / "step.yaml")).status, 0);
+  const auto r = run_command(quoted(rockcreep_exe()) + " run " + quoted(dir / "step.yaml") + " --out " +
+                             quoted(dir / "run") + " --threads 1");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(
+      r.output.find("rockcreep: error: " + (dir / "step.yaml").string() +
+                    ":8: dem.solver.fixed_timestep: dem: 8e-07: must be at most the specimen's critical "
+                    "time step estimate"),
+      std::string::npos)
       << r.output;
   EXPECT_FALSE(fs::exists(dir / "run"));
 }
