@@ -1,5 +1,7 @@
 // Cylinder problem, part 4: specimen-scale measurements (as a lab would take them) and field output
-// (XDMF + HDF5 through DataOut::write_hdf5_parallel, one .h5 per output time, one .xdmf for the series).
+// (XDMF + HDF5, one .h5 per output time, one .xdmf for the series). Rank 0 gathers every rank's patches
+// and writes them as one mesh, so that a vertex on a partition boundary is one node, as on one rank
+// (DataOut::write_hdf5_parallel writes each rank's own nodes, and so the shared ones once per rank).
 #include <deal.II/base/mpi.h>
 #include <deal.II/fe/fe_values.h>
 #include <deal.II/lac/vector.h>
@@ -9,6 +11,9 @@
 #include <cstdio>
 #include <iomanip>
 #include <sstream>
+#include <string>
+#include <tuple>
+#include <vector>
 
 #include "fem/cylinder_problem.h"
 
@@ -60,6 +65,80 @@ Measurements CylinderProblem::measure(const AssemblyStats &stats) const {
   return m;
 }
 
+namespace {
+
+using FieldPatch = DataOutBase::Patch<3, 3>;
+using NonscalarRanges = std::vector<std::tuple<unsigned int, unsigned int, std::string,
+                                               DataComponentInterpretation::DataComponentInterpretation>>;
+
+// DataOut with its dataset names and vector ranges readable, for the gathered copy below.
+class FieldDataOut : public DataOut<3> {
+ public:
+  using DataOut<3>::get_dataset_names;
+  using DataOut<3>::get_nonscalar_data_ranges;
+};
+
+// Patches gathered from every rank, written by the DataOutInterface writers.
+class GatheredPatches : public DataOutInterface<3, 3> {
+ public:
+  std::vector<FieldPatch> patches;
+  std::vector<std::string> names;
+  NonscalarRanges ranges;
+
+ protected:
+  const std::vector<FieldPatch> &get_patches() const override { return patches; }
+  std::vector<std::string> get_dataset_names() const override { return names; }
+  NonscalarRanges get_nonscalar_data_ranges() const override { return ranges; }
+};
+
+// A rank's patches as numbers (hexahedra: vertices, neighbours, subdivisions, whether the data rows end
+// with the points, the data table). Every integer involved is exact in a double.
+std::vector<double> pack_patches(const std::vector<FieldPatch> &patches) {
+  std::vector<double> out{static_cast<double>(patches.size())};
+  for (const FieldPatch &p : patches) {
+    AssertThrow(p.reference_cell == ReferenceCells::Hexahedron, ExcMessage("field output: hexahedra only"));
+    for (const auto &v : p.vertices)
+      for (unsigned d = 0; d < 3; ++d) out.push_back(v[d]);
+    for (const unsigned n : p.neighbors) out.push_back(n);
+    out.push_back(p.n_subdivisions);
+    out.push_back(p.points_are_available ? 1 : 0);
+    out.push_back(p.data.n_rows());
+    out.push_back(p.data.n_cols());
+    for (unsigned r = 0; r < p.data.n_rows(); ++r)
+      for (unsigned c = 0; c < p.data.n_cols(); ++c) out.push_back(p.data(r, c));
+  }
+  return out;
+}
+
+// Appends the patches of `in` (pack_patches) to `patches`, numbered (and their neighbours) on from those
+// already there.
+void unpack_patches(const std::vector<double> &in, std::vector<FieldPatch> &patches) {
+  std::size_t i = 0;
+  const auto next = [&]() { return in.at(i++); };
+  const auto count = static_cast<std::size_t>(next());
+  const unsigned offset = patches.size();
+  for (std::size_t k = 0; k < count; ++k) {
+    FieldPatch p;
+    p.reference_cell = ReferenceCells::Hexahedron;
+    for (auto &v : p.vertices)
+      for (unsigned d = 0; d < 3; ++d) v[d] = next();
+    for (unsigned &n : p.neighbors) {
+      const double x = next();
+      n = x == FieldPatch::no_neighbor ? FieldPatch::no_neighbor : offset + static_cast<unsigned>(x);
+    }
+    p.patch_index = offset + k;
+    p.n_subdivisions = static_cast<unsigned>(next());
+    p.points_are_available = next() != 0;
+    const auto rows = static_cast<unsigned>(next()), cols = static_cast<unsigned>(next());
+    p.data.reinit(rows, cols);
+    for (unsigned r = 0; r < rows; ++r)
+      for (unsigned c = 0; c < cols; ++c) p.data(r, c) = static_cast<float>(next());
+    patches.push_back(std::move(p));
+  }
+}
+
+}  // namespace
+
 // Fields for ParaView: the displacement (nodal), and cell averages over the quadrature points of the
 // damage, the equivalent stress, the viscoplastic strain, and the six components of the stress and of the
 // total strain. Stress and strain follow the rock-mechanics signs (compression and shortening positive:
@@ -95,7 +174,7 @@ void CylinderProblem::output_results(const std::string &stem, unsigned index, do
     damage[i] = d / n_q, seq[i] = s / n_q, sxx[i] = x / n_q, gamma[i] = g / n_q;
     for (unsigned c = 0; c < 6; ++c) stress[c][i] = sig[c] / n_q, strain[c][i] = e[c] / n_q;
   }
-  DataOut<3> data_out;
+  FieldDataOut data_out;
   data_out.attach_dof_handler(dof_handler_);
   std::vector<DataComponentInterpretation::DataComponentInterpretation> vector_kind(
       3, DataComponentInterpretation::component_is_part_of_vector);
@@ -115,13 +194,20 @@ void CylinderProblem::output_results(const std::string &stem, unsigned index, do
   name << stem << "-" << std::setw(4) << std::setfill('0') << index << ".h5";
   const std::string h5 = name.str(), tmp = h5 + ".tmp";
   const std::string h5_base = h5.substr(h5.find_last_of('/') + 1);
-  DataOutBase::DataOutFilter filter(DataOutBase::DataOutFilterFlags(true, true));
-  data_out.write_filtered_data(filter);
-  data_out.write_hdf5_parallel(filter, tmp, comm_);
-  xdmf_entries_.push_back(data_out.create_xdmf_entry(filter, h5_base, time, comm_));
-  const std::string xdmf = stem + ".xdmf";
-  data_out.write_xdmf_file(xdmf_entries_, xdmf + ".tmp", comm_);
+  const std::vector<std::vector<double>> gathered =
+      Utilities::MPI::gather(comm_, pack_patches(data_out.get_patches()), 0);
   if (Utilities::MPI::this_mpi_process(comm_) == 0) {
+    GatheredPatches all;
+    for (const auto &rank : gathered) unpack_patches(rank, all.patches);
+    all.names = data_out.get_dataset_names();
+    all.ranges = data_out.get_nonscalar_data_ranges();
+    // Merging duplicate vertices makes the nodes shared by neighbouring cells (of any rank) one node.
+    DataOutBase::DataOutFilter filter(DataOutBase::DataOutFilterFlags(true, true));
+    all.write_filtered_data(filter);
+    all.write_hdf5_parallel(filter, tmp, MPI_COMM_SELF);
+    xdmf_entries_.push_back(all.create_xdmf_entry(filter, h5_base, time, MPI_COMM_SELF));
+    const std::string xdmf = stem + ".xdmf";
+    all.write_xdmf_file(xdmf_entries_, xdmf + ".tmp", MPI_COMM_SELF);
     std::rename(tmp.c_str(), h5.c_str());
     std::rename((xdmf + ".tmp").c_str(), xdmf.c_str());
   }

@@ -108,9 +108,21 @@ TEST(fem_Cli, TwoRanksMatchOneRank) {
     ++compared;
   }
   EXPECT_GT(compared, 10u);
-  // The fields written by 2 ranks in parallel (parallel HDF5) hold the same extremes as those of 1 rank
-  // (vertices on the partition boundary appear once per rank, so only order-free statistics compare).
+  // The fields of 2 ranks (rank 0 gathers the patches) have the nodes and cells of 1 rank: a vertex on
+  // the partition boundary is one node (it was one per rank: 174 nodes against 125). The nodes come in
+  // another order (rank by rank), so only order-free statistics of the values compare.
   rockcreep::coupling::hdf5_quiet();
+  for (const char *name : {"nodes", "cells", "damage", "displacement"}) {
+    std::vector<hsize_t> dims[2];
+    for (int k = 0; k < 2; ++k) {
+      const auto file =
+          rockcreep::coupling::open_h5_file(dir.path() / (k == 0 ? "np1" : "np2") / "fem_fields-0001.h5");
+      rockcreep::coupling::read_dataset(file, name, dims[k]);
+    }
+    ASSERT_FALSE(dims[0].empty()) << name;
+    EXPECT_EQ(dims[1], dims[0]) << name << ": " << dims[1][0] << " rows on 2 ranks, " << dims[0][0]
+                                << " on 1";
+  }
   for (const char *name : {"damage", "stress_xx", "strain_yy", "displacement"}) {
     double lo[2], hi[2];
     for (int k = 0; k < 2; ++k) {
