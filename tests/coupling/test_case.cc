@@ -7,6 +7,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "coupling/calibrate.h"
 #include "coupling/case.h"
@@ -734,6 +735,24 @@ TEST(coupling_CaseErrors, FixedTimestepAboveTheCriticalBoundIsRefusedAtCheck) {
   // A step under the bound is left to the engine, which checks it against the specimen's own estimate.
   EXPECT_NO_THROW(validate_case(
       parse_case(minimal_case("dem: {solver: {fixed_timestep: 1e-8 s}}\n"), "x.yaml"), Engines::builtin()));
+}
+
+// Values finite in SI but physically meaningless used to pass `check` and break the engines at run time
+// (PETSc traces, a deal.II assertion): they are refused when the case is read, with the key and the range.
+TEST(coupling_CaseErrors, PhysicallyMeaninglessValuesAreRefusedWithTheirRange) {
+  for (const auto &[specimen, material, key, range] :
+       std::vector<std::tuple<std::string, std::string, std::string, std::string>>{
+           {"diameter: 1e-300 mm, height: 40 mm", "", "specimen.diameter", "in [0.001, 100] m"},
+           {"diameter: 20 mm, height: 1e300 mm", "", "specimen.height", "in [0.001, 100] m"},
+           {"diameter: 20 mm, height: 40 mm", ", fem: {youngs_modulus: 1e-300 GPa}",
+            "material.fem.youngs_modulus", "in [1e6, 1e13] Pa"}}) {
+    const CaseError e =
+        case_error("name: x\nspecimen: {" + specimen + "}\nmaterial: {reference_ucs: 40 MPa" + material +
+                   "}\nprotocol: [{hold: {duration: 1 h, axial_stress: 1 MPa}}]\n");
+    EXPECT_EQ(e.key(), key) << e.what();
+    EXPECT_EQ(e.line(), key == "material.fem.youngs_modulus" ? 3 : 2) << e.what();
+    EXPECT_TRUE(contains(e.message(), "must be " + range)) << e.what();
+  }
 }
 
 TEST(coupling_CaseErrors, BadPackingNamesTheFileAndRow) {
