@@ -59,6 +59,7 @@ class Simulation {
     } else {
       start_specimen();
     }
+    session_first_stage_ = first_stage;
     auto run_stage = [this](std::size_t s, const Stage &st, const protocol::StagePlan &plan) {
       return run_stage_(s, st, plan);
     };
@@ -100,7 +101,11 @@ class Simulation {
     engine_.stage = stage_;
     const bool continued = hold_.started;  // a hold resumed from a checkpoint inside it
     if (!continued) checkpoint(false);     // every stage can restart from its start
-    if (stopped_) {                        // the stop came as the stage before ended: the run resumes here
+    // The session's first stage, begun at its start, runs to its end whatever the wall-time limit: only a
+    // hold checkpoints inside itself, so a stage stopped there would start again on resume, and a limit
+    // shorter than the stage would never get past it.
+    first_stage_grace_ = !continued && s == session_first_stage_;
+    if (stopped_) {  // the stop came as the stage before ended: the run resumes here
       interrupted_ = true;
       return protocol::StageEnd::Stopped;
     }
@@ -135,6 +140,10 @@ class Simulation {
       log("macroscopic failure: the protocol ends here");
       return protocol::StageEnd::Failed;
     }
+    if (first_stage_grace_) {
+      first_stage_grace_ = false;
+      poll_stop();  // a limit passed in the stage stops the run at the next stage's start, checkpointed
+    }
     return protocol::StageEnd::NextStage;
   }
 
@@ -155,8 +164,16 @@ class Simulation {
       log("stop requested");
     } else if (wall_limit && cfg_.solver.max_wall_time > 0 &&
                session_wall_time() >= cfg_.solver.max_wall_time) {
-      stopped_ = true;
-      log(format("wall-time limit of %.6g s reached: stopping", cfg_.solver.max_wall_time));
+      if (!first_stage_grace_) {
+        stopped_ = true;
+        log(format("wall-time limit of %.6g s reached: stopping", cfg_.solver.max_wall_time));
+      } else if (!grace_logged_) {
+        grace_logged_ = true;
+        log(
+            format("wall-time limit of %.6g s reached in stage %.0f, the first of this session: it can "
+                   "resume only from its start, so it runs to its end first",
+                   cfg_.solver.max_wall_time, static_cast<double>(stage_)));
+      }
     }
   }
 
@@ -550,6 +567,7 @@ class Simulation {
         control.scheme.name + "'");
     auto wall_clock = std::chrono::steady_clock::now();
     if (!hold_.started) hold_first_sample_ = samples_.size();
+    first_stage_grace_ = false;  // the creep loop checkpoints inside, and waits for one creep step itself
     CreepHooks hooks;
     hooks.log = [this](const std::string &m) { log(m); };
     // Checkpoints at creep-step boundaries: every checkpoint_interval s of wall time, and at a stop. The
@@ -652,7 +670,10 @@ class Simulation {
   std::chrono::steady_clock::time_point start_, last_checkpoint_;
   double wall_before_ = 0;  // s of wall time of the sessions before the checkpoint this run resumed from
   int stage_ = 0;
-  bool stopped_ = false;      // a stop was asked for (or the wall-time limit passed)
+  bool stopped_ = false;                 // a stop was asked for (or the wall-time limit passed)
+  std::size_t session_first_stage_ = 0;  // the stage this session began with
+  bool first_stage_grace_ = false;       // in that stage, begun at its start: the wall-time limit waits
+  bool grace_logged_ = false;
   bool interrupted_ = false;  // ... and the run ended before its protocol did
   double sigma3_ = 0;
   double h0_ = 0, r0_ = 0, lateral_r0_ = 0, area0_ = 0;

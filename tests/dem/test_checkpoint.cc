@@ -201,6 +201,46 @@ TEST(Checkpoint, RunStoppedInARampRestartsTheRampToTheSameResult) {
   expect_same_run(a, whole, c, second);
 }
 
+// A wall-time limit shorter than a ramp used to stop every session inside it, and each resume restarted
+// the stage from its start checkpoint: no session got on. The first stage of a session now runs to its
+// end, so every session gets one stage further, and the sessions together are the run that never stopped.
+TEST(Checkpoint, WallTimeLimitShorterThanARampStillGetsOnEverySession) {
+  Config cfg = creep_config();
+  Stage strain;
+  strain.kind = StageKind::LoadStrain;
+  strain.axial_strain_rate = 0.05;
+  strain.max_axial_strain = 5e-4;
+  Stage up;
+  up.kind = StageKind::LoadStress;
+  up.target_axial_stress = 8e6;
+  Stage down;
+  down.kind = StageKind::Unload;
+  down.target_axial_stress = 4e6;
+  cfg.protocol = {strain, up, down};
+  cfg.output.snapshot_count = 0;
+  Recorder whole;
+  const Result a = run(cfg, whole);
+  ASSERT_EQ(a.status, RunStatus::Completed);
+  Config limited = cfg;
+  limited.solver.max_wall_time = 1e-9;  // passed at every poll
+  Recorder session;
+  Result r = run(limited, session);
+  int sessions = 1, stage = -1;
+  while (r.status == RunStatus::Stopped && sessions < 10) {
+    ASSERT_TRUE(session.last);
+    EXPECT_GT(session.last->simulation.next_stage, stage) << "session " << sessions << " got nowhere";
+    stage = session.last->simulation.next_stage;
+    const Checkpoint from = decode_checkpoint(encode_checkpoint(*session.last));
+    session = Recorder();
+    r = resume(limited, session, from);
+    ++sessions;
+  }
+  EXPECT_EQ(r.status, RunStatus::Completed);
+  // Genesis, then one stage per session.
+  EXPECT_EQ(sessions, 1 + static_cast<int>(cfg.protocol.size()));
+  expect_same_run(a, whole, r, session);
+}
+
 TEST(Checkpoint, EngineStateContinuesBitIdentically) {
   Config cfg = creep_config();
   Engine a(cfg.material, cfg.solver);
