@@ -142,7 +142,8 @@ class Simulation {
     }
     if (first_stage_grace_) {
       first_stage_grace_ = false;
-      poll_stop();  // a limit passed in the stage stops the run at the next stage's start, checkpointed
+      // A limit passed in the stage stops the run at the next stage's start, checkpointed.
+      if (s + 1 < cfg_.protocol.size()) poll_stop();
     }
     return protocol::StageEnd::NextStage;
   }
