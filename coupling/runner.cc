@@ -138,6 +138,13 @@ EngineRejection engine_rejection(const Case &c, const std::string &what) {
       key = "material.fem." + key.substr(9);
     }
   }
+  // ... and its ranges may name another of its fields: "(0, solver.initial_timestep]".
+  if (r.engine == "fem") {
+    for (std::size_t at = r.rest.find("solver."); at != std::string::npos;
+         at = r.rest.find("solver.", at + 11))
+      if (at == 0 || r.rest[at - 1] == ' ' || r.rest[at - 1] == '(' || r.rest[at - 1] == '[')
+        r.rest.insert(at, "fem.");
+  }
   // A stage's key: "protocol[2].rate" is "protocol[2].ramp.rate" in the case file.
   if (starts_with(key, "protocol[")) {
     const std::size_t close = key.find(']');

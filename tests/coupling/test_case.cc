@@ -709,6 +709,11 @@ TEST(coupling_CaseErrors, EngineMessagesAreMappedToCaseKeys) {
   EXPECT_EQ(key("dem: material.dem.radius_ratio = 12: must be in [1, 10]"), "material.dem.radius_ratio");
   EXPECT_EQ(engine_rejection(c, "dem: material.dem.radius_ratio = 12: must be in [1, 10]").rest,
             "12: must be in [1, 10]");
+  EXPECT_EQ(engine_rejection(c,
+                             "fem: fem config: solver.min_timestep = 10 is out of range (allowed: (0, "
+                             "solver.initial_timestep])")
+                .rest,
+            "10 is out of range (allowed: (0, fem.solver.initial_timestep])");
   // A rejection of a key the case gives is placed at its line.
   c = parse_case(minimal_case("fem: {mesh: {refinements: 2}}\n"), "x.yaml");
   try {
