@@ -9,6 +9,7 @@
 #include <limits>
 #include <map>
 #include <sstream>
+#include <stdexcept>
 
 #include <yaml-cpp/yaml.h>
 
@@ -180,15 +181,24 @@ struct ParameterSpec {
   double unit;          // linear keys: the scaled unit (SI per unit of x)
 };
 
+// The bounds lie within each key's range (case.cc), so that a fitted material reads back.
 const std::vector<ParameterSpec> &parameter_specs() {
-  static const std::vector<ParameterSpec> p = {
-      {"fem.creep_rate", true, 1e-20, 1e2, 0},        {"fem.stress_sensitivity", true, 0.1, 500, 0},
-      {"fem.creep_exponent", true, 0.2, 100, 0},      {"fem.creep_threshold", false, 0, 200e6, 5e6},
-      {"fem.pressure_sensitivity", false, 0, 3, 0.2}, {"fem.dilatancy", false, 0, 10, 0.5},
-      {"fem.primary_modulus", true, 1e7, 1e14, 0},    {"fem.primary_viscosity", true, 1e8, 1e22, 0},
-      {"fem.damage_rate", true, 1e-20, 1e6, 0},       {"fem.damage_exponent", true, 1, 100, 0},
-      {"fem.damage_power", true, 0.05, 50, 0},        {"fem.critical_damage", false, 0.05, 0.99, 0.05},
-  };
+  static const std::vector<ParameterSpec> p = [] {
+    const std::vector<ParameterSpec> specs = {
+        {"fem.creep_rate", true, 1e-20, 1e2, 0},          {"fem.stress_sensitivity", true, 0.1, 200, 0},
+        {"fem.creep_exponent", true, 1, 100, 0},          {"fem.creep_threshold", false, 0, 200e6, 5e6},
+        {"fem.pressure_sensitivity", false, 0, 2.9, 0.2}, {"fem.dilatancy", false, 0, 2.9, 0.5},
+        {"fem.primary_modulus", true, 1e7, 1e14, 0},      {"fem.primary_viscosity", true, 1e8, 1e22, 0},
+        {"fem.damage_rate", true, 1e-20, 1e6, 0},         {"fem.damage_exponent", true, 1, 100, 0},
+        {"fem.damage_power", true, 0.05, 50, 0},          {"fem.critical_damage", false, 0.05, 0.99, 0.05},
+    };
+    for (const ParameterSpec &s : specs) {
+      const KeySpec *k = material_key(s.key);
+      if (!k || !k->range.contains(s.lower) || !k->range.contains(s.upper))
+        throw std::logic_error("fit-fem: the bounds of " + s.key + " leave the key's range");
+    }
+    return specs;
+  }();
   return p;
 }
 
