@@ -741,7 +741,8 @@ void validate(const Config &c) {
     std::ostringstream what;
     what << "a specimen of at most ~5 million balls; " << s.diameter << " x " << s.height
          << " m at resolution " << s.resolution_scale << " needs ~" << expected
-         << " (balls of radius_min x resolution = " << m.radius_min * s.resolution_scale << " m)";
+         << " (balls of material.dem.radius_min x specimen.resolution = " << m.radius_min * s.resolution_scale
+         << " m)";
     // The resolution is to blame when the specimen would fit at resolution 1.
     if (s.resolution_scale < 1 && expected * std::pow(s.resolution_scale, 3) < 5e6)
       require(false, "specimen.resolution", what.str(), s.resolution_scale);

@@ -683,6 +683,15 @@ TEST(coupling_CaseErrors, EngineRejectionNamesTheFileLineAndKeyThatGaveIt) {
   EXPECT_EQ(r.line(), 3);
   EXPECT_EQ(r.key(), "material.dem.radius_min");
   EXPECT_TRUE(contains(r.message(), "specimen.diameter (default) = 0.05")) << r.what();
+  // Balls too small for the ball count, from the material file: placed there too.
+  write_text(dir / "materials/fine.yaml", "reference_ucs: 40 MPa\ndem:\n  radius_min: 0.01 mm\n");
+  const CaseError f = placed("material: ../materials/fine.yaml\n" + protocol);
+  EXPECT_EQ(f.file(), (dir / "materials/fine.yaml").string());
+  EXPECT_EQ(f.line(), 3);
+  EXPECT_EQ(f.key(), "material.dem.radius_min");
+  EXPECT_TRUE(
+      contains(f.message(), "specimen.diameter (default) = 0.05: must be a specimen of at most ~5 million"))
+      << f.what();
   // A specimen too large for the ball count names its size, unless the resolution alone makes it so.
   const auto sized = [&](const std::string &specimen) {
     return "name: x\nspecimen: {" + specimen + "}\nmaterial: {reference_ucs: 40 MPa}\n" + protocol;
@@ -875,22 +884,13 @@ TEST(coupling_CaseKeys, DocumentEveryKeyOnce) {
 // are read just inside their range but not validated alone; `coupled` says what they depend on.
 TEST(coupling_CaseKeys, DocumentedRangesAreTheRangesTheEnginesAccept) {
   const std::map<std::string, std::string> coupled = {
-      {"specimen.diameter", "at least 6 largest ball radii"},
+      {"specimen.diameter", "at least 6 largest ball radii, at most ~5 million balls"},
       {"specimen.height", "at least 6 largest ball radii"},
       {"specimen.resolution", "at most ~5 million balls"},
-      {"dem.genesis.target_porosity", "at most ~5 million balls"},
-      {"material.dem.radius_min", "6 largest ball radii within the specimen's diameter"},
+      {"material.dem.radius_min", "at most ~5 million balls"},
       {"material.dem.radius_ratio", "6 largest ball radii within the specimen's diameter"},
-      {"material.dem.bond_tensile_strength", "above bond_tensile_strength_sd x truncation"},
-      {"material.dem.bond_shear_strength", "above bond_shear_strength_sd x truncation"},
-      {"material.dem.bond_tensile_strength_sd", "below bond_tensile_strength / truncation"},
-      {"material.dem.bond_shear_strength_sd", "below bond_shear_strength / truncation"},
-      {"material.dem.bond_strength_truncation", "below strength / sd"},
       {"fem.solver.initial_timestep", "within [min_timestep, max_timestep]"},
       {"fem.solver.max_timestep", "at least initial_timestep"},
-      {"fem.solver.min_timestep", "at most initial_timestep"},
-      {"dem.solver.fixed_timestep", "below the critical time step of the material"},
-      {"axial_stress", "an unload goes down from the stress before it"},
   };
   const std::string base =
       "name: drift\n"
