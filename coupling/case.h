@@ -20,6 +20,7 @@
 
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -61,6 +62,10 @@ struct Case {
   // "<key.path>" -> text as written, for values given as UCS fractions (kept as comments in the resolved
   // file).
   std::map<std::string, std::string> notes;
+  // "<key.path>" -> the file and line of its value, for every key the case and material files give
+  // ("protocol[1].ramp.axial_strain_rate", "material.dem.radius_min"; "material" and each stage
+  // "protocol[<k>].<kind>" too), so that what an engine refuses can be placed (runner.h).
+  std::map<std::string, Place> places;
 };
 
 // Reads and checks a case file; throws CaseError ("<file>:<line>: <key>: <what>") on any bad input.
@@ -98,5 +103,14 @@ const KeySpec *material_key(const std::string &path);
 std::vector<std::string> material_number_keys();
 double material_value(const Case &c, const std::string &path);            // SI
 void set_material_value(Case &c, const std::string &path, double value);  // SI
+
+// Every key of the case, material and stage tables that takes a number (a quantity or an integer), with
+// the range that the parser checks and `rockcreep case-keys` prints.
+struct NumberKey {
+  std::string path;                // "specimen.diameter", "material.dem.radius_ratio"; a stage's own key
+  std::optional<StageType> stage;  // the stage form the key belongs to; none for case and material keys
+  const KeySpec *spec = nullptr;
+};
+std::vector<NumberKey> number_keys();
 
 }  // namespace rockcreep::coupling

@@ -7,9 +7,11 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "coupling/calibrate.h"
 #include "coupling/case.h"
+#include "coupling/runner.h"
 #include "test_util.h"
 
 namespace rockcreep::coupling {
@@ -495,7 +497,7 @@ TEST(coupling_CaseErrors, MissingRequiredValue) {
 TEST(coupling_CaseErrors, OutOfRange) {
   const CaseError e = case_error(minimal_case("dem: {genesis: {target_porosity: 1.2}}\n"));
   EXPECT_EQ(e.key(), "dem.genesis.target_porosity");
-  EXPECT_TRUE(contains(e.message(), "must be in (0, 1)")) << e.what();
+  EXPECT_TRUE(contains(e.message(), "must be in (0.2, 0.8)")) << e.what();
   EXPECT_TRUE(contains(case_error(minimal_case("", "resolution: 1.5")).message(), "in (0, 1]"));
   EXPECT_TRUE(contains(case_error(minimal_case("", "seed: -1")).message(), ">= 0"));
   EXPECT_TRUE(contains(case_error(minimal_case("fem: {mesh: {degree: 3}}\n")).message(), "in [1, 2]"));
@@ -507,7 +509,8 @@ TEST(coupling_CaseErrors, IntegersTooLargeForTheirFieldAreRefusedNotWrapped) {
            {"output: {snapshots: 2147483648}\n", "output.snapshots"},
            {"dem: {genesis: {max_steps: 4294967297}}\n", "dem.genesis.max_steps"},
            {"dem: {solver: {threads: 4294967297}}\n", "dem.solver.threads"},
-           {"dem: {genesis: {min_contacts: 4294967299}}\n", "dem.genesis.min_contacts"},
+           {"dem: {solver: {creep_max_equilibrium_steps: 4294967299}}\n",
+            "dem.solver.creep_max_equilibrium_steps"},
            {"dem: {solver: {sample_interval: 2147483648}}\n", "dem.solver.sample_interval"}}) {
     const CaseError e = case_error(minimal_case(yaml));
     EXPECT_EQ(e.key(), key) << e.what();
@@ -627,6 +630,145 @@ TEST(coupling_CaseErrors, ErrorInsideMaterialFileNamesThatFile) {
   EXPECT_EQ(e.key(), "material.dem.friction");
 }
 
+// An empty value's node is marked at the token after it: `diameter:` used to name the next line, and an
+// empty `protocol:` the document's first key.
+TEST(coupling_CaseErrors, EmptyValueNamesItsOwnLine) {
+  const CaseError d = case_error(
+      "name: x\nspecimen:\n  diameter:\n  height: 40 mm\nmaterial: {reference_ucs: 40 MPa}\nprotocol: "
+      "[{ramp: "
+      "{axial_strain_rate: 1 1/s}}]\n");
+  EXPECT_EQ(d.key(), "specimen.diameter");
+  EXPECT_EQ(d.line(), 3) << d.what();
+  EXPECT_TRUE(contains(d.message(), "has no value")) << d.what();
+  const CaseError p =
+      case_error("name: x\nmaterial: {reference_ucs: 40 MPa}\nprotocol:\noutput: {snapshots: 0}\n");
+  EXPECT_EQ(p.key(), "protocol");
+  EXPECT_EQ(p.line(), 3) << p.what();
+  const CaseError m = case_error(
+      "name: x\nspecimen: {diameter: 20 mm}\nmaterial:\nprotocol: [{ramp: "
+      "{axial_strain_rate: 1 1/s}}]\n");
+  EXPECT_EQ(m.key(), "material");
+  EXPECT_EQ(m.line(), 3) << m.what();
+}
+
+// What an engine refuses is placed at the key that gave it: `radius_min: 30 mm` in a material file used
+// to be reported against the case file as "specimen.diameter = 0.02: ..." without a line.
+TEST(coupling_CaseErrors, EngineRejectionNamesTheFileLineAndKeyThatGaveIt) {
+  ScratchDir dir;
+  write_text(dir / "materials/m.yaml", "reference_ucs: 40 MPa\ndem:\n  radius_min: 30 mm\n");
+  const Engines engines = Engines::builtin();
+  const auto placed = [&](const std::string &yaml) {
+    const Case c = parse_case(yaml, dir / "cases/x.yaml");
+    try {
+      validate_case(c, engines);
+    } catch (const CaseError &e) {
+      return e;
+    }
+    ADD_FAILURE() << "no CaseError for:\n" << yaml;
+    return CaseError("", 0, "", "");
+  };
+  const std::string protocol = "protocol: [{ramp: {axial_strain_rate: 1 1/s}}]\n";
+  // The diameter is given: its line, and where the radius comes from.
+  const CaseError d = placed("specimen:\n  diameter: 20 mm\nmaterial: ../materials/m.yaml\n" + protocol);
+  EXPECT_EQ(d.file(), (dir / "cases/x.yaml").string());
+  EXPECT_EQ(d.line(), 2);
+  EXPECT_EQ(d.key(), "specimen.diameter");
+  EXPECT_TRUE(contains(d.message(), "6 x the largest ball radius, 6 x 0.0375 m = 0.225 m")) << d.what();
+  EXPECT_TRUE(contains(d.message(),
+                       "material.dem.radius_min is given at " + (dir / "materials/m.yaml").string() + ":3"))
+      << d.what();
+  // The diameter takes its default: the radius's line in the material file.
+  const CaseError r = placed("material: ../materials/m.yaml\n" + protocol);
+  EXPECT_EQ(r.file(), (dir / "materials/m.yaml").string());
+  EXPECT_EQ(r.line(), 3);
+  EXPECT_EQ(r.key(), "material.dem.radius_min");
+  EXPECT_TRUE(contains(r.message(), "specimen.diameter (default) = 0.05")) << r.what();
+  // Balls too small for the ball count, from the material file: placed there too.
+  write_text(dir / "materials/fine.yaml", "reference_ucs: 40 MPa\ndem:\n  radius_min: 0.01 mm\n");
+  const CaseError f = placed("material: ../materials/fine.yaml\n" + protocol);
+  EXPECT_EQ(f.file(), (dir / "materials/fine.yaml").string());
+  EXPECT_EQ(f.line(), 3);
+  EXPECT_EQ(f.key(), "material.dem.radius_min");
+  EXPECT_TRUE(
+      contains(f.message(), "specimen.diameter (default) = 0.05: must be a specimen of at most ~5 million"))
+      << f.what();
+  // A specimen too large for the ball count names its size, unless the resolution alone makes it so.
+  const auto sized = [&](const std::string &specimen) {
+    return "name: x\nspecimen: {" + specimen + "}\nmaterial: {reference_ucs: 40 MPa}\n" + protocol;
+  };
+  EXPECT_EQ(placed(sized("diameter: 2 m, height: 4 m, resolution: 0.5")).key(), "specimen.diameter");
+  const CaseError res = placed(sized("diameter: 0.2 m, height: 0.4 m, resolution: 0.2"));
+  EXPECT_EQ(res.key(), "specimen.resolution") << res.what();
+  EXPECT_EQ(res.line(), 2);
+}
+
+// The FEM names its own struct's fields and a stage's check names the stage by index: both are mapped to
+// the keys a case file writes.
+TEST(coupling_CaseErrors, EngineMessagesAreMappedToCaseKeys) {
+  Case c = parse_case(minimal_case("  - ramp: {axial_stress: 10 MPa}\n"), "x.yaml");
+  const auto key = [&](const std::string &what) { return engine_rejection(c, what).key; };
+  EXPECT_EQ(key("fem: fem config: mesh.refinements = 7 is out of range (allowed: [1, 6])"),
+            "fem.mesh.refinements");
+  EXPECT_EQ(key("fem: fem config: mesh.diameter = 0 is out of range (allowed: > 0 m)"), "specimen.diameter");
+  EXPECT_EQ(key("fem: fem config: solver.max_timestep = 1 is out of range"), "fem.solver.max_timestep");
+  EXPECT_EQ(key("fem: fem config: material.youngs_modulus = 1 is out of range"),
+            "material.fem.youngs_modulus");
+  EXPECT_EQ(key("fem: fem config: material.reference_ucs = 0 is out of range"), "material.reference_ucs");
+  EXPECT_EQ(key("dem: protocol[1].rate = 0: must be > 0 Pa/s"), "protocol[1].ramp.rate");
+  EXPECT_EQ(key("dem: material.dem.radius_ratio = 12: must be in [1, 10]"), "material.dem.radius_ratio");
+  EXPECT_EQ(engine_rejection(c, "dem: material.dem.radius_ratio = 12: must be in [1, 10]").rest,
+            "12: must be in [1, 10]");
+  EXPECT_EQ(engine_rejection(c,
+                             "fem: fem config: solver.min_timestep = 10 is out of range (allowed: (0, "
+                             "solver.initial_timestep])")
+                .rest,
+            "10 is out of range (allowed: (0, fem.solver.initial_timestep])");
+  // A rejection of a key the case gives is placed at its line.
+  c = parse_case(minimal_case("fem: {mesh: {refinements: 2}}\n"), "x.yaml");
+  try {
+    throw_placed(c, "fem: fem config: mesh.refinements = 2 is out of range (allowed: [1, 1])");
+  } catch (const CaseError &e) {
+    EXPECT_EQ(e.line(), 6);
+    EXPECT_EQ(e.key(), "fem.mesh.refinements");
+    EXPECT_EQ(e.message(), "fem: 2 is out of range (allowed: [1, 1])");
+  }
+}
+
+// A fixed DEM time step above what the material allows used to pass `check` and fail at run time after
+// the folder was written; it is refused when the case is checked, with the bound.
+TEST(coupling_CaseErrors, FixedTimestepAboveTheCriticalBoundIsRefusedAtCheck) {
+  const Case c = parse_case(minimal_case("dem: {solver: {fixed_timestep: 1 s}}\n"), "x.yaml");
+  try {
+    validate_case(c, Engines::builtin());
+    ADD_FAILURE() << "fixed_timestep: 1 s passes";
+  } catch (const CaseError &e) {
+    EXPECT_EQ(e.key(), "dem.solver.fixed_timestep");
+    EXPECT_EQ(e.line(), 6);
+    EXPECT_TRUE(contains(e.message(), "below the critical time step")) << e.what();
+  }
+  // A step under the bound is left to the engine, which checks it against the specimen's own estimate.
+  EXPECT_NO_THROW(validate_case(
+      parse_case(minimal_case("dem: {solver: {fixed_timestep: 1e-8 s}}\n"), "x.yaml"), Engines::builtin()));
+}
+
+// Values finite in SI but physically meaningless used to pass `check` and break the engines at run time
+// (PETSc traces, a deal.II assertion): they are refused when the case is read, with the key and the range.
+TEST(coupling_CaseErrors, PhysicallyMeaninglessValuesAreRefusedWithTheirRange) {
+  for (const auto &[specimen, material, key, range] :
+       std::vector<std::tuple<std::string, std::string, std::string, std::string>>{
+           {"diameter: 1e-300 mm, height: 40 mm", "", "specimen.diameter", "in [0.001, 100] m"},
+           {"diameter: 20 mm, height: 1e300 mm", "", "specimen.height", "in [0.001, 100] m"},
+           {"diameter: 20 mm, height: 40 mm", ", fem: {youngs_modulus: 1e-300 GPa}",
+            "material.fem.youngs_modulus", "in [1e6, 1e13] Pa"}}) {
+    const CaseError e =
+        case_error("name: x\nspecimen: {" + specimen + "}\nmaterial: {reference_ucs: 40 MPa" + material +
+                   "}\nprotocol: [{hold: {duration: 1 h, axial_stress: 1 MPa}}]\n");
+    EXPECT_EQ(e.key(), key) << e.what();
+    EXPECT_EQ(e.line(), key == "material.fem.youngs_modulus" ? 3 : 2) << e.what();
+    EXPECT_TRUE(contains(e.message(), "must be " + range)) << e.what();
+  }
+}
+
 TEST(coupling_CaseErrors, BadPackingNamesTheFileAndRow) {
   ScratchDir dir;
   write_text(dir / "cases/pack.csv", "x_m,y_m,z_m,radius_m\n0,0,0.01,0.002\n0,0,0.02,-0.002\n");
@@ -735,6 +877,97 @@ TEST(coupling_CaseKeys, DocumentEveryKeyOnce) {
 
 // Guards against drift: every field the engines' configuration structs declare (now or after an engine
 // adds one) is reachable from a case key, or is listed here as filled by the coupling itself.
+// Each number key's range is declared once, in its table line: the parser checks it and `case-keys`
+// prints it. It must be the range the engines accept: a value just outside is refused when the case is
+// read (naming the key and the range), a value just inside is read and passes the engines' validation
+// (dem::validate, and fem::validate where the FEM is built). Keys whose engine bound depends on other keys
+// are read just inside their range but not validated alone; `coupled` says what they depend on.
+TEST(coupling_CaseKeys, DocumentedRangesAreTheRangesTheEnginesAccept) {
+  const std::map<std::string, std::string> coupled = {
+      {"specimen.diameter", "at least 6 largest ball radii, at most ~5 million balls"},
+      {"specimen.height", "at least 6 largest ball radii"},
+      {"specimen.resolution", "at most ~5 million balls"},
+      {"material.dem.radius_min", "at most ~5 million balls"},
+      {"material.dem.radius_ratio", "6 largest ball radii within the specimen's diameter"},
+      {"fem.solver.initial_timestep", "within [min_timestep, max_timestep]"},
+      {"fem.solver.max_timestep", "at least initial_timestep"},
+  };
+  const std::string base =
+      "name: drift\n"
+      "specimen: {diameter: 50 mm, height: 100 mm}\n"
+      "material: {reference_ucs: 40 MPa}\n"
+      "protocol:\n"
+      "  - confine: {pressure: 1 MPa}\n"
+      "  - ramp: {axial_strain_rate: 0.05 1/s}\n"
+      "  - ramp: {axial_stress: 20 MPa}\n"
+      "  - hold: {duration: 1 h}\n"
+      "  - unload: {axial_stress: 0 MPa}\n"
+      "  - hold: {until: failure, max_duration: 1 d}\n";
+  const std::map<StageType, std::pair<std::size_t, const char *>> stage_at = {
+      {StageType::Confine, {0, "confine"}}, {StageType::RampStrain, {1, "ramp"}},
+      {StageType::RampStress, {2, "ramp"}}, {StageType::HoldDuration, {3, "hold"}},
+      {StageType::Unload, {4, "unload"}},   {StageType::HoldUntilFailure, {5, "hold"}}};
+  const Engines engines = Engines::builtin();
+  ASSERT_TRUE(engines.dem_validate);
+  const auto text_of = [](const NumberKey &k, double x) {
+    const char *unit =
+        si_unit(k.spec->dimension == Dimension::StressOrUcs ? Dimension::Stress : k.spec->dimension);
+    return format_number(x) + (*unit ? std::string(" ") + unit : std::string());
+  };
+  const auto with = [&](const NumberKey &k, const std::string &value) {
+    YAML::Node root = YAML::Load(base);
+    if (k.stage) {
+      const auto &at = stage_at.at(*k.stage);
+      root["protocol"][at.first][at.second][k.spec->path] = value;
+    } else {
+      YAML::Node node = root;
+      std::string rest = k.path;
+      for (std::size_t dot; (dot = rest.find('.')) != std::string::npos; rest = rest.substr(dot + 1))
+        node.reset(node[rest.substr(0, dot)]);
+      node[rest] = value;
+    }
+    return root;
+  };
+  int bounds = 0;
+  for (const NumberKey &k : number_keys()) {
+    const Range &r = k.spec->range;
+    const bool integer = k.spec->kind == ValueKind::Integer;
+    for (const bool lower : {true, false}) {
+      const double b = lower ? r.lo : r.hi;
+      if (!std::isfinite(b)) continue;
+      const bool open = lower ? r.lo_open : r.hi_open;
+      const double step = integer ? 1 : (b == 0 ? 1e-9 : std::abs(b) * 1e-9);
+      const double sign = lower ? -1 : 1;
+      const double outside = open ? b : b + sign * step, inside = open ? b - sign * step : b;
+      const std::string where = k.path + (lower ? " (lower bound)" : " (upper bound)");
+      ++bounds;
+      try {
+        parse_case_node(with(k, text_of(k, outside)), "drift.yaml");
+        ADD_FAILURE() << where << ": " << text_of(k, outside) << " is read";
+      } catch (const CaseError &e) {
+        EXPECT_TRUE(e.key() == k.path || contains(e.key(), "." + k.path)) << where << ": " << e.what();
+        EXPECT_TRUE(contains(e.message(), r.describe(k.spec->dimension))) << where << ": " << e.what();
+      }
+      Case c;
+      try {
+        c = parse_case_node(with(k, text_of(k, inside)), "drift.yaml");
+      } catch (const CaseError &e) {
+        ADD_FAILURE() << where << ": " << text_of(k, inside) << " is refused: " << e.what();
+        continue;
+      }
+      if (coupled.count(k.path)) continue;
+      try {
+        engines.dem_validate(c.dem);
+        if (engines.fem_validate) engines.fem_validate(c.fem);
+      } catch (const EngineConfigError &e) {
+        ADD_FAILURE() << where << ": " << text_of(k, inside)
+                      << " is read, but the engine refuses it: " << e.what();
+      }
+    }
+  }
+  EXPECT_GT(bounds, 60);
+}
+
 TEST(coupling_CaseKeys, EveryEngineFieldHasAKey) {
   std::ostringstream os;
   print_case_keys(os);
