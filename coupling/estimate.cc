@@ -166,41 +166,6 @@ void read_stages(const YAML::Node &node, const ReadContext &ctx, int key_line, E
   }
 }
 
-std::string mm(double m) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.4g", 1e3 * m);
-  return b;
-}
-
-// Linear interpolation of the samples at time t (t within the run).
-fem::StructureSample at_time(const std::vector<fem::StructureSample> &samples, double t) {
-  auto it = std::lower_bound(samples.begin(), samples.end(), t,
-                             [](const fem::StructureSample &s, double x) { return s.time < x; });
-  if (it == samples.begin()) return *it;
-  if (it == samples.end()) return samples.back();
-  const fem::StructureSample &b = *it, &a = *(it - 1);
-  const double w = b.time > a.time ? (t - a.time) / (b.time - a.time) : 1.0;
-  fem::StructureSample s = b;
-  s.time = t;
-  for (std::size_t k = 0; k < s.convergence.size(); ++k)
-    s.convergence[k] = a.convergence[k] + w * (b.convergence[k] - a.convergence[k]);
-  s.damaged_depth = a.damaged_depth + w * (b.damaged_depth - a.damaged_depth);
-  s.yielded_depth = a.yielded_depth + w * (b.yielded_depth - a.yielded_depth);
-  s.max_damage = a.max_damage + w * (b.max_damage - a.max_damage);
-  return s;
-}
-
-std::string time_label(double t) {
-  char b[48];
-  if (t >= 31557600 * 0.999)
-    std::snprintf(b, sizeof b, "%.4g yr", t / 31557600);
-  else if (t >= 86400)
-    std::snprintf(b, sizeof b, "%.4g d", t / 86400);
-  else
-    std::snprintf(b, sizeof b, "%.4g s", t);
-  return b;
-}
-
 }  // namespace
 
 bool is_estimate_file(const fs::path &file) {
@@ -226,6 +191,10 @@ fem::StressTensor section_stress(const Estimate &e) {
     t.xy = (e.sigma_H - e.sigma_h) * s * c;
     t.zz = e.sigma_v;
   }
+  // cos(90 deg) is not 0 in floating point: what rounding leaves of a stress is no stress.
+  const double scale = std::max({e.sigma_v, e.sigma_H, e.sigma_h});
+  for (double *x : {&t.xx, &t.yy, &t.zz, &t.xy, &t.xz, &t.yz})
+    if (std::abs(*x) < 1e-12 * scale) *x = 0;
   return {-t.xx, -t.yy, -t.zz, -t.xy, -t.xz, -t.yz};
 }
 
@@ -285,6 +254,41 @@ void print_estimate_keys(std::ostream &os) {
 
 #ifdef ROCKCREEP_HAVE_FEM
 namespace {
+
+std::string mm(double m) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4g", 1e3 * m);
+  return b;
+}
+
+// Linear interpolation of the samples at time t (t within the run).
+fem::StructureSample at_time(const std::vector<fem::StructureSample> &samples, double t) {
+  auto it = std::lower_bound(samples.begin(), samples.end(), t,
+                             [](const fem::StructureSample &s, double x) { return s.time < x; });
+  if (it == samples.begin()) return *it;
+  if (it == samples.end()) return samples.back();
+  const fem::StructureSample &b = *it, &a = *(it - 1);
+  const double w = b.time > a.time ? (t - a.time) / (b.time - a.time) : 1.0;
+  fem::StructureSample s = b;
+  s.time = t;
+  for (std::size_t k = 0; k < s.convergence.size(); ++k)
+    s.convergence[k] = a.convergence[k] + w * (b.convergence[k] - a.convergence[k]);
+  s.damaged_depth = a.damaged_depth + w * (b.damaged_depth - a.damaged_depth);
+  s.yielded_depth = a.yielded_depth + w * (b.yielded_depth - a.yielded_depth);
+  s.max_damage = a.max_damage + w * (b.max_damage - a.max_damage);
+  return s;
+}
+
+std::string time_label(double t) {
+  char b[48];
+  if (t >= 31557600 * 0.999)
+    std::snprintf(b, sizeof b, "%.4g yr", t / 31557600);
+  else if (t >= 86400)
+    std::snprintf(b, sizeof b, "%.4g d", t / 86400);
+  else
+    std::snprintf(b, sizeof b, "%.4g s", t);
+  return b;
+}
 
 class EstimateWriter : public fem::StructureObserver {
  public:
