@@ -1,5 +1,7 @@
 #include "coupling/estimate.h"
 
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -49,6 +51,8 @@ const Table<Estimate> &estimate_table() {
     integer<Estimate>("structure.mesh.refinements", Range::closed(0, 6), "0", "global refinements", mesh_field(&fem::OpeningMesh::refinements)),
     integer<Estimate>("structure.mesh.degree", Range::closed(1, 2), "2", "finite-element degree", mesh_field(&fem::OpeningMesh::degree)),
     boolean<Estimate>("structure.stop_at_spalling", "false", "end the run at the spalling onset (a point of the wall's ring of cells at critical damage)", field(&Estimate::config, &fem::StructureConfig::stop_at_spalling)),
+    quantity<Estimate>("structure.slice.thickness", D::Length, Range::at_least(0), "0 m", "> 0: a 3D slice of the opening this thick along its axis (plane strain: u_z = 0 on both faces; no antiplane shear); 0: the 2D section", mesh_field(&fem::OpeningMesh::slice_thickness)),
+    integer<Estimate>("structure.slice.cells", Range::closed(1, 1000), "1", "cells across the slice before refinement", mesh_field(&fem::OpeningMesh::slice_cells)),
     number<Estimate>("structure.damage_threshold", Range::left_open(0, 1), "0.3", "damage above which a point counts in the damaged zone", field(&Estimate::config, &fem::StructureConfig::damage_threshold)),
     quantity<Estimate>("in_situ.sigma_v", D::Stress, Range::closed(0, 1e10), kRequired, "vertical in-situ stress (compression positive)", field(&Estimate::sigma_v)),
     quantity<Estimate>("in_situ.sigma_H", D::Stress, Range::closed(0, 1e10), kRequired, "major horizontal in-situ stress", field(&Estimate::sigma_H)),
@@ -398,6 +402,9 @@ std::string summary(const Estimate &e, const fem::StructureResult &r,
   if (!e.material_file.empty()) j.field("material_file", e.material_file.string());
   j.field("dofs", r.dofs).field("steps", r.steps).field("newton_iterations", r.newton_iterations);
   j.field("linear_iterations", r.linear_iterations).field("wall_time_s", r.wall_time);
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  j.field("peak_memory_rank0_MiB", static_cast<double>(usage.ru_maxrss) / 1024);
   if (r.spalling_time >= 0) {
     j.field("spalling_time_s", r.spalling_time).field("spalling_time_d", r.spalling_time / 86400);
     j.field("spalling_damaged_depth_m", r.spalling_damaged_depth);
