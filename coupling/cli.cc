@@ -508,6 +508,12 @@ int cmd_run(const Parsed &p, std::ostream &err, const CliEnvironment &env) {
 
 int cmd_pack(const Parsed &p, std::ostream &err, const CliEnvironment &env) {
   Case c = load_with_overrides(p);
+  // Under mpirun every rank would build the same packing into the same file; refused on every rank
+  // before anything is written (rank 0 says why).
+  if (started_by_mpirun()) {
+    if (mpirun_rank() != 0) return 2;
+    throw UsageError("pack: genesis runs in one process, on threads (--threads N): run it without mpirun");
+  }
   if (!p.values.count("--out")) throw UsageError("pack: --out FILE is required (see rockcreep pack --help)");
   export_packing(c, env.engines, p.values.at("--out"), [&err](const std::string &m) {
     err << "rockcreep: " << m << "\n" << std::flush;

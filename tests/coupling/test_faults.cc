@@ -173,6 +173,24 @@ TEST(coupling_Faults, DemRunUnderMpirunIsRefusedOnEveryRank) {
   EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
+TEST(coupling_Faults, PackUnderMpirunIsRefusedOnEveryRank) {
+  // Both ranks of `mpirun -np 2 rockcreep pack` wrote the same packing file. Now every rank refuses it
+  // before genesis; rank 0 says why, and no file is made.
+  ScratchDir dir;
+  const std::string pack = exe() + " pack " + quoted(creep_case()) + " --out " + quoted(dir / "p.csv");
+  const auto rank0 = run_command("OMPI_COMM_WORLD_SIZE=2 OMPI_COMM_WORLD_RANK=0 " + pack);
+  EXPECT_EQ(rank0.status, 2) << rank0.output;
+  EXPECT_NE(rank0.output.find("run it without mpirun"), std::string::npos) << rank0.output;
+  const auto rank1 = run_command("OMPI_COMM_WORLD_SIZE=2 OMPI_COMM_WORLD_RANK=1 " + pack);
+  EXPECT_EQ(rank1.status, 2) << rank1.output;
+  EXPECT_EQ(rank1.output, "") << "rank 0 alone reports";
+  EXPECT_FALSE(fs::exists(dir / "p.csv"));
+  // Without the launcher's environment the same command packs.
+  const auto plain = run_command(pack);
+  EXPECT_EQ(plain.status, 0) << plain.output;
+  EXPECT_TRUE(fs::exists(dir / "p.csv"));
+}
+
 TEST(coupling_Faults, WallTimeLimitIsNotStoredInTheFolder) {
   // --max-wall-time limits one session. It used to be written into DIR/case.yaml, so a run resumed from
   // that file stopped again at the same limit. Stopped at its first checkpoint (genesis takes longer than
