@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "coupling/case.h"
+#include "coupling/estimate.h"
 #include "coupling/cli.h"
 #include "coupling/hdf5_table.h"
 #include "dem/checkpoint.h"
@@ -241,6 +242,7 @@ TEST(coupling_Checkpoint, CaseHashIsThatOfTheResolvedCase) {
   int checked = 0;
   for (const auto &e : fs::directory_iterator(testing::source_dir() / "validation/cases")) {
     if (e.path().extension() != ".yaml") continue;
+    if (is_estimate_file(e.path())) continue;  // structure estimates have no run checkpoint
     const Case c = load_case(e.path());
     EXPECT_EQ(case_hash(parse_case(resolved_yaml(c), e.path())), case_hash(c)) << e.path();
     Case k = c;
