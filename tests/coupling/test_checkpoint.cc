@@ -9,8 +9,8 @@
 #include <sstream>
 
 #include "coupling/case.h"
-#include "coupling/estimate.h"
 #include "coupling/cli.h"
+#include "coupling/estimate.h"
 #include "coupling/hdf5_table.h"
 #include "dem/checkpoint.h"
 #include "test_util.h"
