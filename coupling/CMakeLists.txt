@@ -18,6 +18,7 @@ add_library(rockcreep_coupling
   specimen_store.cc
   study.cc
   estimate.cc
+  pillar.cc
   study_mpi.cc
   study_run.cc
   units.cc

@@ -15,6 +15,7 @@
 #include "coupling/calibrate.h"
 #include "coupling/case.h"
 #include "coupling/estimate.h"
+#include "coupling/pillar.h"
 #ifdef ROCKCREEP_HAVE_FEM
 #include "coupling/fit_fem.h"
 #include "fem/run.h"
@@ -419,7 +420,30 @@ int check_estimate(const Parsed &p, std::ostream &out, std::ostream &err) {
   return 0;
 }
 
+// A pillar case (coupling/pillar.h): checked by the schema and the FEM's checks.
+int check_pillar(const Parsed &p, std::ostream &out, std::ostream &err) {
+  const PillarEstimate e = load_pillar(p.positionals.at(0));
+#ifdef ROCKCREEP_HAVE_FEM
+  try {
+    fem::validate(e.config);
+  } catch (const fem::ConfigError &x) {
+    throw EngineConfigError(std::string("fem: ") + x.what());
+  }
+#else
+  err << "rockcreep: note: built without the FEM; the structure was checked against the schema only\n";
+#endif
+  out << "structure: pillar, " << e.shape << ", " << e.width << " x " << e.height << " m (width / height "
+      << e.width / e.height << "), "
+      << (e.bonded ? "bonded ends" : "platen friction " + std::to_string(e.friction)) << "\npillar stress "
+      << e.pillar_stress / 1e6 << " MPa (" << e.pillar_stress / e.config.material.reference_ucs
+      << " of the reference UCS)\n";
+  err << "rockcreep: " << p.positionals.at(0) << ": ok (" << e.stage_names.size()
+      << " stages, structure pillar)\n";
+  return 0;
+}
+
 int cmd_check(const Parsed &p, std::ostream &out, std::ostream &err, const CliEnvironment &env) {
+  if (is_pillar_file(p.positionals.at(0))) return check_pillar(p, out, err);
   if (is_estimate_file(p.positionals.at(0))) return check_estimate(p, out, err);
   Case c = load_with_overrides(p);
   Engines engines = env.engines;
@@ -459,7 +483,9 @@ class StopSignals {
 
 int cmd_run(const Parsed &p, std::ostream &err, const CliEnvironment &env) {
   if (is_estimate_file(p.positionals.at(0))) {
-    const Estimate e = load_estimate(p.positionals.at(0));
+    const bool pillar = is_pillar_file(p.positionals.at(0));
+    const Estimate e = pillar ? Estimate{} : load_estimate(p.positionals.at(0));
+    const PillarEstimate pe = pillar ? load_pillar(p.positionals.at(0)) : PillarEstimate{};
     if (!p.values.count("--out")) throw UsageError("run: --out DIR is required (see rockcreep run --help)");
     if (p.flags.count("--resume"))
       throw UsageError("run: a structure run has no checkpoint to resume from yet; rerun it with --force");
@@ -471,7 +497,7 @@ int cmd_run(const Parsed &p, std::ostream &err, const CliEnvironment &env) {
     opts.progress = [&err](const std::string &m) { err << "rockcreep: " << m << "\n" << std::flush; };
     opts.stop = &stop_flag();
     const StopSignals signals(env.install_signal_handlers);
-    return run_estimate(e, opts);
+    return pillar ? run_pillar(pe, opts) : run_estimate(e, opts);
   }
   Case c = load_with_overrides(p);
   if (!p.values.count("--out")) throw UsageError("run: --out DIR is required (see rockcreep run --help)");
@@ -779,6 +805,7 @@ int run_cli(const std::vector<std::string> &args, std::ostream &out, std::ostrea
     print_case_keys(out);
     print_study_keys(out);
     print_estimate_keys(out);
+    print_pillar_keys(out);
     return 0;
   } catch (const CaseError &e) {
     err << "rockcreep: error: " << e.what() << "\n";

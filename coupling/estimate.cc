@@ -100,7 +100,9 @@ const Table<fem::StructureStage> &support_table() {
 }
 // clang-format on
 
-std::vector<double> read_times(const YAML::Node &node, const ReadContext &ctx, const std::string &key) {
+}  // namespace
+
+std::vector<double> read_time_list(const YAML::Node &node, const ReadContext &ctx, const std::string &key) {
   KeySpec spec;
   spec.path = key;
   spec.kind = ValueKind::Quantity;
@@ -123,6 +125,8 @@ std::vector<double> read_times(const YAML::Node &node, const ReadContext &ctx, c
     out.push_back(read_scalar(node[i], spec, ctx, key + "[" + std::to_string(i) + "]").number);
   return out;
 }
+
+namespace {
 
 void read_stages(const YAML::Node &node, const ReadContext &ctx, int key_line, Estimate &e) {
   if (!node.IsSequence() || node.size() == 0)
@@ -221,10 +225,10 @@ Estimate parse_estimate(const std::string &yaml, const fs::path &file) {
   e.material_file = c.material_file;
   read_stages(root["protocol"], ctx, line_of(root), e);
   const YAML::Node output = root["output"];
-  if (output.IsMap() && output["fields_at"].IsDefined())
-    e.config.field_times = read_times(output["fields_at"], ctx, "output.fields_at");
-  e.report_times = output.IsMap() && output["report_times"].IsDefined()
-                       ? read_times(output["report_times"], ctx, "output.report_times")
+  if (output.IsDefined() && output.IsMap() && output["fields_at"].IsDefined())
+    e.config.field_times = read_time_list(output["fields_at"], ctx, "output.fields_at");
+  e.report_times = output.IsDefined() && output.IsMap() && output["report_times"].IsDefined()
+                       ? read_time_list(output["report_times"], ctx, "output.report_times")
                        : std::vector<double>{30 * 86400.0, 31557600.0, 10 * 31557600.0};
   fem::OpeningMesh &mesh = e.config.mesh;
   mesh.outer_radius = e.domain * mesh.radius;

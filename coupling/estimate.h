@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "coupling/schema.h"
 #include "fem/config.h"
 #include "fem/structure.h"
 
@@ -65,6 +66,9 @@ struct EstimateOptions {
 // Runs the estimate into opts.out; returns the exit status (0 done, 1 failed to run or stopped; a bad
 // case or folder throws before anything is written).
 int run_estimate(const Estimate &e, const EstimateOptions &opts);
+
+// A list of times (`[30 d, 1 yr]`, or "30 d, 1 yr" in one scalar) at `key`, each >= 0 s.
+std::vector<double> read_time_list(const YAML::Node &node, const ReadContext &ctx, const std::string &key);
 
 // Markdown documentation of the estimate keys.
 void print_estimate_keys(std::ostream &os);

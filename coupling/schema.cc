@@ -304,6 +304,7 @@ std::vector<ParsedKey> read_mapping(const YAML::Node &node, const std::vector<co
         throw CaseError(ctx.file, line, join_key(ctx.prefix, spec.path),
                         "is required but missing; expected " + describe_type(spec));
       case Default::Mode::Text:
+        if (spec.kind == ValueKind::Section) break;  // the caller reads a section and applies its default
         try {
           out.push_back({i, parse_text(spec, spec.fallback.text, ctx), line});
         } catch (const ValueError &e) {

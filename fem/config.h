@@ -46,14 +46,30 @@ struct Material {
   double nonlocal_length = 0;  // m
 };
 
+// Round: a cylinder (GridGenerator::subdivided_cylinder); Square: a prism of square section, side
+// `diameter` (a square pillar).
+enum class SectionShape { Round, Square };
+
 struct Mesh {
-  double diameter = 0.05;    // m
-  double height = 0.10;      // m
-  int refinements = 1;       // global refinements of GridGenerator::cylinder
-  int degree = 1;            // Q1 or Q2
-  bool bonded_ends = false;  // false: frictionless ends (axial only fixed); true: ends fixed radially too
-  int axial_subdivisions =
-      2;  // coarse cells along the axis before refinement (GridGenerator::subdivided_cylinder)
+  double diameter = 0.05;      // m (the side of a square section)
+  double height = 0.10;        // m
+  int refinements = 1;         // global refinements of the coarse mesh
+  int degree = 1;              // Q1 or Q2
+  bool bonded_ends = false;    // false: frictionless ends (axial only fixed); true: ends fixed radially too
+  int axial_subdivisions = 2;  // coarse cells along the axis before refinement
+  SectionShape shape = SectionShape::Round;
+  // Square: coarse cells across each side before refinement (even, so that the axis is a vertex); 0 picks
+  // the even number nearest axial_subdivisions x diameter / height (at least 2).
+  int lateral_subdivisions = 0;
+  // Coulomb friction coefficient between the ends and the platens (a pillar's roof and floor), which do
+  // not move sideways: a face point sticks while its shear traction is below friction x its normal
+  // pressure and slips at that limit (a stiff penalty spring carries the stick). 0: frictionless ends.
+  // Ignored with bonded_ends.
+  double platen_friction = 0;
+  // Rigid platens: under stress control end 2 moves as one (its axial displacement uniform, the axial
+  // force sigma1 x its area); false: a uniform pressure sigma1 (a flexible platen). Strain control moves
+  // end 2 as one either way.
+  bool rigid_platens = false;
 };
 
 // One stage of the loading programme (protocol/stage.h, the same for both engines).
@@ -85,6 +101,7 @@ struct Config {
   Mesh mesh;
   Solver solver;
   std::vector<Stage> protocol;
+  double damage_threshold = 0.3;  // D at or above which a point counts in the damaged zone (samples)
 };
 
 }  // namespace rockcreep::fem

@@ -17,6 +17,89 @@ namespace rockcreep::fem {
 
 using namespace dealii;
 
+namespace {
+// Penalty stiffness of a sticking end face point, in Young's moduli per axial cell extent: its spring
+// adds a compliance of 1/kPlatenPenalty of the cell's own (stiffer springs make Newton cycle between
+// stick and slip).
+constexpr double kPlatenPenalty = 10;
+}  // namespace
+
+void CylinderProblem::add_platen_friction(const typename DoFHandler<3>::active_cell_iterator &cell,
+                                          const FEValues<3> &fe_values, FEFaceValues<3> &face_values,
+                                          bool update, double pressure, Vector<double> *cell_rhs,
+                                          FullMatrix<double> *matrix, int &slipping) {
+  const long offset = platen_offset_[cell->active_cell_index()];
+  if (offset < 0) return;
+  // d(pressure)/d(dof j) = -(1/V) sum_q JxW (C : sym_grad N_j)_xx = -(1/V) sum_q JxW C[0][0][c_j][n] g_j[n].
+  std::vector<double> pressure_gradient;
+  if (matrix) {
+    const auto history = quadrature_point_history_.get_data(cell);
+    pressure_gradient.assign(fe_.n_dofs_per_cell(), 0);
+    double volume = 0;
+    for (unsigned q = 0; q < quadrature_.size(); ++q) {
+      const Tangent &C = history[q]->tangent;
+      const double JxW = fe_values.JxW(q);
+      volume += JxW;
+      for (unsigned j = 0; j < fe_.n_dofs_per_cell(); ++j) {
+        const unsigned c = fe_.system_to_component_index(j).first;
+        const Tensor<1, 3> g = fe_values.shape_grad(j, q);
+        pressure_gradient[j] -= JxW * (C[0][0][c][0] * g[0] + C[0][0][c][1] * g[1] + C[0][0][c][2] * g[2]);
+      }
+    }
+    for (double &x : pressure_gradient) x /= volume;
+  }
+  const double k = kPlatenPenalty * config_.material.youngs_modulus / cell->extent_in_direction(0);
+  const double limit = config_.mesh.platen_friction * std::max(pressure, 0.0);  // Pa
+  const FEValuesExtractors::Vector displacement(0);
+  const unsigned n = fe_.n_dofs_per_cell(), n_q = face_quadrature_.size();
+  std::vector<Tensor<1, 3>> u(n_q);
+  PlatenPoint *point = &platen_points_[offset];
+  for (const auto f : cell->face_indices()) {
+    if (!cell->face(f)->at_boundary() || cell->face(f)->boundary_id() == 0) continue;
+    face_values.reinit(cell, f);
+    if (update) face_values[displacement].get_function_values(trial_ghosted_, u);
+    for (unsigned q = 0; q < n_q; ++q, ++point) {
+      std::array<double, 2> t{0, 0};  // shear traction on the rock, Pa
+      if (update) {
+        const std::array<double, 2> trial{-k * (u[q][1] - point->slip_old[0]),
+                                          -k * (u[q][2] - point->slip_old[1])};
+        const double size = std::hypot(trial[0], trial[1]);
+        if (size <= limit) {
+          t = trial;
+          point->slip_new = point->slip_old;
+          point->stiffness = {k, 0, k};
+          point->per_pressure = {0, 0};
+        } else {
+          const double r = limit / size, d0 = trial[0] / size, d1 = trial[1] / size;
+          t = {r * trial[0], r * trial[1]};
+          point->slip_new = {u[q][1] + t[0] / k, u[q][2] + t[1] / k};
+          point->stiffness = {k * r * (1 - d0 * d0), -k * r * d0 * d1, k * r * (1 - d1 * d1)};
+          const double mu = pressure > 0 ? config_.mesh.platen_friction : 0;
+          point->per_pressure = {mu * d0, mu * d1};
+          ++slipping;
+        }
+      }
+      const double JxW = face_values.JxW(q);
+      const std::array<double, 3> &K = point->stiffness;
+      for (unsigned i = 0; i < n; ++i) {
+        const unsigned ci = fe_.system_to_component_index(i).first;
+        if (ci == 0) continue;
+        const double Ni = face_values.shape_value(i, q);
+        if (cell_rhs) (*cell_rhs)(i) += Ni * t[ci - 1] * JxW;
+        if (!matrix) continue;
+        const double dp = point->per_pressure[ci - 1];
+        for (unsigned j = 0; j < n; ++j) {
+          const unsigned cj = fe_.system_to_component_index(j).first;
+          // K = -d(rhs)/du: the spring through the face values, the limit through the pressure.
+          double kij = -dp * pressure_gradient[j];
+          if (cj != 0) kij += (ci == cj ? K[ci == 1 ? 0 : 2] : K[1]) * face_values.shape_value(j, q);
+          (*matrix)(i, j) += Ni * kij * JxW;
+        }
+      }
+    }
+  }
+}
+
 // Residual (and, with `with_matrix`, the tangent) at the current iterate trial_ghosted_. At every
 // quadrature point the law advances from the accepted state; its stress, tangent and trial state are
 // kept in the point's history, so assemble_tangent() can build the matrix later without calling the
@@ -37,6 +120,8 @@ AssemblyStats CylinderProblem::assemble_system(const Loads &loads, double dt,
   Vector<double> cell_rhs(dofs_per_cell), cell_internal(dofs_per_cell);
   std::vector<types::global_dof_index> dof_indices(dofs_per_cell);
   std::vector<SymmetricTensor<2, 3>> strain(n_q);
+  FEFaceValues<3> platen_face_values(mapping_, fe_, face_quadrature_, update_values | update_JxW_values);
+  const double threshold = config_.damage_threshold;
   std::vector<unsigned> component(dofs_per_cell);
   for (unsigned i = 0; i < dofs_per_cell; ++i) component[i] = fe_.system_to_component_index(i).first;
   detail::CellTangent<3> cell_tangent(fe_);
@@ -49,6 +134,7 @@ AssemblyStats CylinderProblem::assemble_system(const Loads &loads, double dt,
     cell_internal = 0;
     fe_values[displacement].get_function_symmetric_gradients(trial_ghosted_, strain);
     const auto history = quadrature_point_history_.get_data(cell);
+    double cell_sigma_xx = 0, cell_volume = 0;
 
     for (unsigned q = 0; q < n_q; ++q) {
       QuadraturePointData &point = *history[q];
@@ -72,6 +158,17 @@ AssemblyStats CylinderProblem::assemble_system(const Loads &loads, double dt,
       stats.max_damage = std::max(stats.max_damage, up.state.damage);
 
       const double JxW = fe_values.JxW(q);
+      if (up.state.damage >= threshold) {
+        stats.damaged_volume += JxW;
+        stats.damaged_depth = std::max(stats.damaged_depth, point.wall_distance);
+      }
+      if (up.viscoplastic_increment > 0) {
+        stats.yielded_volume += JxW;
+        stats.yielded_depth = std::max(stats.yielded_depth, point.wall_distance);
+      }
+      if (point.surface_cell) stats.max_surface_damage = std::max(stats.max_surface_damage, up.state.damage);
+      cell_sigma_xx += up.stress[0][0] * JxW;
+      cell_volume += JxW;
       stats.integral_sigma_xx += up.stress[0][0] * JxW;
       stats.integral_damage += up.state.damage * JxW;
       stats.volume += JxW;
@@ -86,6 +183,9 @@ AssemblyStats CylinderProblem::assemble_system(const Loads &loads, double dt,
     if (with_matrix) cell_tangent.compute(fe_values, history, cell_matrix);
     force_scale_sq += cell_internal.norm_sqr();
     cell_rhs -= cell_internal;
+    if (frictional_ends())
+      add_platen_friction(cell, fe_values, platen_face_values, true, -cell_sigma_xx / cell_volume, &cell_rhs,
+                          with_matrix ? &cell_matrix : nullptr, stats.slipping_points);
 
     // Dead loads: confining pressure on the hull, axial stress on end 2 (compression positive).
     for (const auto f : cell->face_indices()) {
@@ -94,7 +194,7 @@ AssemblyStats CylinderProblem::assemble_system(const Loads &loads, double dt,
       double pressure = 0;
       if (id == 0)
         pressure = loads.sigma3;
-      else if (id == 2 && !loads.strain_control)
+      else if (id == 2 && !loads.strain_control && !tied_platen(loads))
         pressure = loads.sigma1;
       if (pressure == 0) continue;
       fe_face_values.reinit(cell, f);
@@ -111,6 +211,9 @@ AssemblyStats CylinderProblem::assemble_system(const Loads &loads, double dt,
     else
       constraints.distribute_local_to_global(cell_rhs, dof_indices, system_rhs_);
   }
+  // Rigid platen under stress control: the axial force on end 2 acts on its master dof.
+  if (tied_platen(loads) && locally_owned_.is_element(platen_master_))
+    system_rhs_(platen_master_) += -loads.sigma1 * end2_area_;
   if (with_matrix) system_matrix_.compress(VectorOperation::add);
   system_rhs_.compress(VectorOperation::add);
 
@@ -122,6 +225,15 @@ AssemblyStats CylinderProblem::assemble_system(const Loads &loads, double dt,
   stats.integral_sigma_xx = Utilities::MPI::sum(stats.integral_sigma_xx, comm_);
   stats.integral_damage = Utilities::MPI::sum(stats.integral_damage, comm_);
   stats.volume = Utilities::MPI::sum(stats.volume, comm_);
+  stats.damaged_volume = Utilities::MPI::sum(stats.damaged_volume, comm_);
+  stats.yielded_volume = Utilities::MPI::sum(stats.yielded_volume, comm_);
+  stats.damaged_depth = Utilities::MPI::max(stats.damaged_depth, comm_);
+  stats.yielded_depth = Utilities::MPI::max(stats.yielded_depth, comm_);
+  stats.max_surface_damage = Utilities::MPI::max(stats.max_surface_damage, comm_);
+  stats.slipping_points = Utilities::MPI::sum(stats.slipping_points, comm_);
+  // Slipping points make the AMG preconditioner of the (symmetric) tangent indefinite at times, which CG
+  // cannot take: GMRES solves those systems.
+  if (stats.slipping_points > 0) stats.symmetric = false;
   stats.law_converged = Utilities::MPI::min(stats.law_converged ? 1 : 0, comm_) == 1;
   stats.symmetric = Utilities::MPI::min(stats.symmetric ? 1 : 0, comm_) == 1;
   return stats;
@@ -193,7 +305,29 @@ void CylinderProblem::setup_tangent_layout() {
 // MatSetValues (compress() sends them). As AffineConstraints::distribute_local_to_global does, the row
 // and column of a constrained dof are left out and its diagonal gets |K_ii| of every cell that holds it
 // (positive: the tangent's diagonal keeps at least 1 - critical_damage of the elastic one).
-void CylinderProblem::assemble_tangent(const AffineConstraints<double> &constraints) {
+void CylinderProblem::assemble_tangent(const AffineConstraints<double> &constraints, bool tied) {
+  if (tied) {
+    // Tied end-2 dofs pass their rows and columns on to the master: AffineConstraints condenses them.
+    system_matrix_ = 0;
+    FEValues<3> fe_values(mapping_, fe_, quadrature_, update_gradients | update_JxW_values);
+    FEFaceValues<3> face_values(mapping_, fe_, face_quadrature_, update_values | update_JxW_values);
+    const unsigned n = fe_.n_dofs_per_cell();
+    FullMatrix<double> cell_matrix(n, n);
+    std::vector<types::global_dof_index> dof_indices(n);
+    detail::CellTangent<3> cell_tangent(fe_);
+    int slipping = 0;
+    for (const auto &cell : dof_handler_.active_cell_iterators()) {
+      if (!cell->is_locally_owned()) continue;
+      fe_values.reinit(cell);
+      cell_tangent.compute(fe_values, quadrature_point_history_.get_data(cell), cell_matrix);
+      if (frictional_ends())
+        add_platen_friction(cell, fe_values, face_values, false, 0, nullptr, &cell_matrix, slipping);
+      cell->get_dof_indices(dof_indices);
+      constraints.distribute_local_to_global(cell_matrix, dof_indices, system_matrix_);
+    }
+    system_matrix_.compress(VectorOperation::add);
+    return;
+  }
   if (tangent_layout_.position.empty()) setup_tangent_layout();
   const TangentLayout &layout = tangent_layout_;
   system_matrix_ = 0;
@@ -203,6 +337,8 @@ void CylinderProblem::assemble_tangent(const AffineConstraints<double> &constrai
   if (layout.off_diagonal) MatSeqAIJGetArray(layout.off_diagonal, &off_values);
 
   FEValues<3> fe_values(mapping_, fe_, quadrature_, update_gradients | update_JxW_values);
+  FEFaceValues<3> face_values(mapping_, fe_, face_quadrature_, update_values | update_JxW_values);
+  int slipping = 0;
   const unsigned n = fe_.n_dofs_per_cell();
   FullMatrix<double> cell_matrix(n, n);
   std::vector<types::global_dof_index> dof_indices(n);
@@ -215,6 +351,8 @@ void CylinderProblem::assemble_tangent(const AffineConstraints<double> &constrai
     if (!cell->is_locally_owned()) continue;
     fe_values.reinit(cell);
     cell_tangent.compute(fe_values, quadrature_point_history_.get_data(cell), cell_matrix);
+    if (frictional_ends())
+      add_platen_friction(cell, fe_values, face_values, false, 0, nullptr, &cell_matrix, slipping);
     cell->get_dof_indices(dof_indices);
     for (unsigned i = 0; i < n; ++i) constrained[i] = constraints.is_constrained(dof_indices[i]);
     for (unsigned i = 0; i < n; ++i, position += n) {
@@ -264,6 +402,7 @@ void CylinderProblem::accept_step(double dt) {
     if (!cell->is_locally_owned()) continue;
     for (auto &point : quadrature_point_history_.get_data(cell)) point->old_state = point->new_state;
   }
+  for (auto &point : platen_points_) point.slip_old = point.slip_new;
   if (nonlocal_) update_drive_offsets();
 }
 

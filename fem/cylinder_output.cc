@@ -22,12 +22,15 @@ namespace rockcreep::fem {
 using namespace dealii;
 
 // Axial strain from the mean end displacements over the height; lateral strain from the mean radial
-// displacement over radius of the hull's middle half (|x| <= H/4), like a circumferential gauge; axial
-// stress as the volume average of -sigma_xx, which equals the end force over the (discrete) section.
+// displacement over radius of the hull's middle half (|x| <= H/4), like a circumferential gauge (a square
+// section: the mean outward displacement of its sides over half the side); axial stress as the volume
+// average of -sigma_xx, which equals the end force over the (discrete) section.
 Measurements CylinderProblem::measure(const AssemblyStats &stats) const {
   const double H = config_.mesh.height;
   FEFaceValues<3> fv(mapping_, fe_, face_quadrature_,
-                     update_values | update_quadrature_points | update_JxW_values);
+                     update_values | update_quadrature_points | update_normal_vectors | update_JxW_values);
+  const bool round = config_.mesh.shape == SectionShape::Round;
+  const double half_width = config_.mesh.diameter / 2;
   const FEValuesExtractors::Vector displacement(0);
   std::vector<Tensor<1, 3>> u(face_quadrature_.size());
   double sums[6] = {0, 0, 0, 0, 0, 0};  // end1 ux*da, end1 da, end2 ux*da, end2 da, hull ur/r*da, hull da
@@ -44,10 +47,13 @@ Measurements CylinderProblem::measure(const AssemblyStats &stats) const {
         if (id == 1 || id == 2) {
           sums[2 * (id - 1)] += u[q][0] * da;
           sums[2 * (id - 1) + 1] += da;
-        } else {
+        } else if (round) {
           const Point<3> &p = fv.quadrature_point(q);
           const double r2 = p[1] * p[1] + p[2] * p[2];
           sums[4] += (u[q][1] * p[1] + u[q][2] * p[2]) / r2 * da;
+          sums[5] += da;
+        } else {
+          sums[4] += u[q] * fv.normal_vector(q) / half_width * da;
           sums[5] += da;
         }
       }
@@ -62,6 +68,11 @@ Measurements CylinderProblem::measure(const AssemblyStats &stats) const {
   m.axial_stress = stats.volume > 0 ? -stats.integral_sigma_xx / stats.volume : 0;
   m.max_damage = stats.max_damage;
   m.mean_damage = stats.volume > 0 ? stats.integral_damage / stats.volume : 0;
+  m.damaged_fraction = stats.volume > 0 ? stats.damaged_volume / stats.volume : 0;
+  m.yielded_fraction = stats.volume > 0 ? stats.yielded_volume / stats.volume : 0;
+  m.damaged_depth = stats.damaged_depth;
+  m.yielded_depth = stats.yielded_depth;
+  m.max_surface_damage = stats.max_surface_damage;
   return m;
 }
 

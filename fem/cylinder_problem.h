@@ -1,11 +1,17 @@
 // The 3D cylinder: a step-44-like problem class (internal to fem/; the public entry is fem/run.h).
 //
-// Geometry: GridGenerator::subdivided_cylinder, axis x from -H/2 (end 1, boundary id 1) to +H/2 (end 2,
-// boundary id 2), hull boundary id 0 on a CylindricalManifold. Small strain, displacement field Q1 or Q2.
+// Geometry: GridGenerator::subdivided_cylinder (or, for a square section, subdivided_hyper_rectangle),
+// axis x from -H/2 (end 1, boundary id 1) to +H/2 (end 2, boundary id 2), hull (lateral surface) boundary
+// id 0, on a CylindricalManifold when round. Small strain, displacement field Q1 or Q2.
 // Boundary conditions (continuum signs inside; sigma1, sigma3 compression positive):
-//   end 1: u_x = 0;   end 2: traction -sigma1 n (stress control) or u_x = platen displacement;
-//   hull: traction -sigma3 n;   bonded ends: u_y = u_z = 0 on both ends;
-//   frictionless ends: rigid-body pins at end 1, u_y = u_z = 0 on the axis and u_z = 0 at (y, z) = (R, 0).
+//   end 1: u_x = 0;   end 2: traction -sigma1 n (stress control), or with rigid platens u_x uniform (every
+//   end-2 axial dof tied to one master dof that carries the force -sigma1 A), or u_x = platen displacement
+//   (strain control);   hull: traction -sigma3 n;   bonded ends: u_y = u_z = 0 on both ends;
+//   frictional ends: a Coulomb shear traction at every end face point, stick by a penalty spring of
+//   stiffness 10 E / h (h the cell's axial extent) up to friction x the normal pressure (taken
+//   from the mean axial stress of the face's cell at the current iterate; its variation is left out of the
+//   tangent);   frictionless and frictional ends: rigid-body pins at end 1, u_y = u_z = 0 on the axis and
+//   u_z = 0 at (y, z) = (R, 0).
 // Each time step is a global Newton solve with the consistent tangent of the law at every quadrature point,
 // started from the last accepted solutions extrapolated (quadratically) to the new step.
 #pragma once
@@ -18,13 +24,17 @@
 #include <deal.II/distributed/tria.h>
 #include <deal.II/dofs/dof_handler.h>
 #include <deal.II/fe/fe_system.h>
+#include <deal.II/fe/fe_values.h>
 #include <deal.II/fe/mapping_q.h>
 #include <deal.II/lac/affine_constraints.h>
+#include <deal.II/lac/full_matrix.h>
 #include <deal.II/lac/petsc_sparse_matrix.h>
 #include <deal.II/lac/petsc_vector.h>
+#include <deal.II/lac/vector.h>
 
 #include <petscksp.h>
 
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -48,6 +58,18 @@ struct QuadraturePointData {
   double equivalent_stress = 0;  // Pa
   double flow_rate = 0;          // 1/s, viscoplastic increment over dt of the last update (its next guess)
   double drive_offset = 0;       // Pa, s_bar - s at the last accepted state (nonlocal damage drive)
+  double wall_distance = 0;      // m, distance of the point from the lateral surface
+  bool surface_cell = false;     // its cell touches the lateral surface
+};
+
+// One face quadrature point of a frictional end: the slip (u_y, u_z of the face point where its spring is
+// unstretched) of the last accepted state and of the trial state, and the derivatives of the shear
+// traction at the trial state: with respect to (u_y, u_z) (Pa/m; k I sticking, k r (I - d d^T) slipping)
+// and, slipping, with respect to the normal pressure (friction x d, d the slip direction).
+struct PlatenPoint {
+  std::array<double, 2> slip_old{0, 0}, slip_new{0, 0};
+  std::array<double, 3> stiffness{0, 0, 0};  // yy, yz, zz
+  std::array<double, 2> per_pressure{0, 0};
 };
 
 // Boundary loads at the end of a step.
@@ -68,7 +90,11 @@ struct AssemblyStats {
   double integral_damage = 0;    // m^3
   double volume = 0;             // m^3
   bool law_converged = true;
-  bool symmetric = true;  // the tangent is symmetric everywhere
+  bool symmetric = true;                          // the tangent is symmetric everywhere
+  double damaged_volume = 0, yielded_volume = 0;  // m^3 (Config::damage_threshold; flow active)
+  double damaged_depth = 0, yielded_depth = 0;    // m from the lateral surface
+  double max_surface_damage = 0;
+  int slipping_points = 0;  // end face points at the friction limit
 };
 
 struct Measurements {
@@ -77,6 +103,8 @@ struct Measurements {
   double lateral_strain = 0;       // -, dilation negative, mean u_r / r on the hull's mid-height half
   double platen_displacement = 0;  // m, mean u_x of end 2
   double max_damage = 0, mean_damage = 0;
+  double damaged_fraction = 0, yielded_fraction = 0, damaged_depth = 0, yielded_depth = 0;
+  double max_surface_damage = 0;
 };
 
 // Where each entry of each locally owned cell's matrix lies in the local value arrays of the PETSc AIJ
@@ -106,8 +134,21 @@ class CylinderProblem {
   dealii::AffineConstraints<double> make_constraints(const Loads &loads, bool homogeneous) const;
   AssemblyStats assemble_system(const Loads &loads, double dt, const dealii::AffineConstraints<double> &c,
                                 bool with_matrix);
-  void assemble_tangent(const dealii::AffineConstraints<double> &c);
+  // tied: the constraints tie end 2 to its master dof (condensed through AffineConstraints, not the layout).
+  void assemble_tangent(const dealii::AffineConstraints<double> &c, bool tied);
   void setup_tangent_layout();
+  void setup_platens();
+  // Adds the shear tractions of the frictional end faces of `cell` to cell_rhs and, with `matrix`, their
+  // tangent: from the trial displacement (update: the points' trial states are recomputed with the normal
+  // pressure `pressure`) or from the stored derivatives (the tangent only). The pressure is the cell's mean
+  // -sigma_xx; fe_values (reinit on the cell) and the points' tangents give its derivative.
+  void add_platen_friction(const typename dealii::DoFHandler<3>::active_cell_iterator &cell,
+                           const dealii::FEValues<3> &fe_values, dealii::FEFaceValues<3> &face_values,
+                           bool update, double pressure, dealii::Vector<double> *cell_rhs,
+                           dealii::FullMatrix<double> *matrix, int &slipping);
+  bool frictional_ends() const { return !config_.mesh.bonded_ends && config_.mesh.platen_friction > 0; }
+  // End 2 moves as one under stress control (rigid platens): the tied constraints of make_constraints.
+  bool tied_platen(const Loads &loads) const { return config_.mesh.rigid_platens && !loads.strain_control; }
   bool solve_linear(bool symmetric, double tolerance, unsigned &iterations);
   bool solve_step(const Loads &loads, double dt, AssemblyStats &stats);
   void accept_step(double dt);
@@ -132,6 +173,14 @@ class CylinderProblem {
 
   dealii::IndexSet end1_axial_, end2_axial_, end_radial_;  // locally relevant constrained dofs
   std::vector<dealii::types::global_dof_index> pins_;      // rigid-body pins (frictionless ends)
+  // Rigid platens: the end-2 axial dof every other one is tied to (the lowest index, the same on every
+  // rank) and the area of end 2 (m^2).
+  dealii::types::global_dof_index platen_master_ = dealii::numbers::invalid_dof_index;
+  double end2_area_ = 0;
+  // Frictional ends: per locally owned cell (active index) the offset of its first platen point in
+  // platen_points_ (face by face, face quadrature order), or -1.
+  std::vector<long> platen_offset_;
+  std::vector<PlatenPoint> platen_points_;
 
   dealii::PETScWrappers::MPI::SparseMatrix system_matrix_;
   TangentLayout tangent_layout_;

@@ -32,6 +32,11 @@ void CylinderProblem::emit_sample(std::int64_t step, double time, int stage, con
   s.volumetric_strain = m.axial_strain + 2 * m.lateral_strain;
   s.max_damage = m.max_damage;
   s.mean_damage = m.mean_damage;
+  s.damaged_fraction = m.damaged_fraction;
+  s.yielded_fraction = m.yielded_fraction;
+  s.damaged_depth = m.damaged_depth;
+  s.yielded_depth = m.yielded_depth;
+  s.max_surface_damage = m.max_surface_damage;
   observer_.on_sample(s);
 }
 

@@ -115,7 +115,7 @@ bool CylinderProblem::solve_step(const Loads &loads, double dt, AssemblyStats &s
       if (residual <= target) return true;
       if (it > 3 && residual > 10 * previous) return failure_reason_ = "diverging", false;
       const ScopedTime time(work_.assembly_time);
-      assemble_tangent(constraints);
+      assemble_tangent(constraints, tied_platen(loads));
     }
     previous = homogeneous ? residual : previous;
     if (it == config_.solver.max_newton_iterations) break;

@@ -19,6 +19,12 @@ struct HistorySample {
   double volumetric_strain = 0;  // axial + 2 lateral
   double max_damage = 0;         // -
   double mean_damage = 0;        // -
+  // Zones (Config::damage_threshold): volume fractions of the points at or above the threshold damage and
+  // of those whose viscoplastic flow is active, the farthest such points from the lateral surface (m; 0:
+  // none), and the largest damage in the cells that touch the lateral surface.
+  double damaged_fraction = 0, yielded_fraction = 0;
+  double damaged_depth = 0, yielded_depth = 0;
+  double max_surface_damage = 0;
 };
 
 using protocol::RunStatus;  // protocol/stage.h

@@ -55,11 +55,19 @@ void check_material(const Material &m) {
 void check_mesh(const Mesh &m) {
   require(m.diameter > 0 && std::isfinite(m.diameter), "mesh.diameter", m.diameter, "> 0 m");
   require(m.height > 0 && std::isfinite(m.height), "mesh.height", m.height, "> 0 m");
-  require(m.refinements >= 1 && m.refinements <= 6, "mesh.refinements", m.refinements,
-          "[1, 6] (the frictionless-end pins need the axis vertex of a refined mesh)");
+  if (m.shape == SectionShape::Round)
+    require(m.refinements >= 1 && m.refinements <= 6, "mesh.refinements", m.refinements,
+            "[1, 6] (the frictionless-end pins need the axis vertex of a refined mesh)");
+  else
+    require(m.refinements >= 0 && m.refinements <= 6, "mesh.refinements", m.refinements, "[0, 6]");
   require(m.degree == 1 || m.degree == 2, "mesh.degree", m.degree, "1 or 2");
   require(m.axial_subdivisions >= 1 && m.axial_subdivisions <= 64, "mesh.axial_subdivisions",
           m.axial_subdivisions, "[1, 64]");
+  require(m.lateral_subdivisions == 0 || (m.lateral_subdivisions >= 2 && m.lateral_subdivisions <= 64 &&
+                                          m.lateral_subdivisions % 2 == 0),
+          "mesh.lateral_subdivisions", m.lateral_subdivisions, "0 (automatic) or even in [2, 64]");
+  require(m.platen_friction >= 0 && m.platen_friction <= 10, "mesh.platen_friction", m.platen_friction,
+          "[0, 10]");
 }
 
 void check_solver(const Solver &s) {
@@ -100,6 +108,8 @@ void validate(const Config &config) {
   check_material(config.material);
   check_mesh(config.mesh);
   check_solver(config.solver);
+  require(config.damage_threshold > 0 && config.damage_threshold <= 1, "damage_threshold",
+          config.damage_threshold, "(0, 1]");
   if (config.protocol.empty())
     throw ConfigError("fem config: protocol is empty (allowed: at least one stage)");
   for (std::size_t i = 0; i < config.protocol.size(); ++i) check_fem_stage(config.protocol[i], i);

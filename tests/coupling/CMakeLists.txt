@@ -15,6 +15,7 @@ rockcreep_add_test(NAME test_coupling
     test_study.cc
     test_faults.cc
     test_validate.cc
+    test_structure_cases.cc
   LIBS rockcreep_coupling
   TIMEOUT 120
 )

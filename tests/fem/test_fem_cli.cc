@@ -274,3 +274,73 @@ TEST(fem_Cli, StructureEstimateRunsOnOneAndTwoRanks) {
   EXPECT_NE(r.output.find("structure.radious"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir.path() / "bad"));
 }
+
+// A pillar estimate through the command line: check, run on 1 and 2 ranks (the rigid platen ties end 2's
+// axial dofs to one master dof, across ranks), the run folder and its numbers; bad cases refused with
+// the key named and nothing written.
+TEST(fem_Cli, PillarEstimateRunsOnOneAndTwoRanks) {
+  Scratch dir;
+  const std::string exe = quoted(binary_dir() / "rockcreep");
+  const fs::path materials = source_dir() / "validation" / "materials";
+  const std::string body =
+      "structure:\n  type: pillar\n  shape: square\n  width: 8 m\n  height: 4 m\n"
+      "  platen_friction: 0.5\n  extraction_ratio: 0.65\n"
+      "  mesh: {refinements: 0, axial_cells: 2}\n"
+      "in_situ: {sigma_v: 10 MPa}\nmaterial: " +
+      (materials / "xu2024_sandstone_fem_fit.yaml").string() +
+      "\nprotocol:\n  - excavate: {duration: 30 d}\n  - hold: {duration: 1 yr}\n"
+      "output: {fields_at: [100 d], report_times: [30 d, 1 yr]}\n";
+  const fs::path file = dir.path() / "pillar.yaml";
+  std::ofstream(file) << "name: pillar_test\n" << body;
+  const Command check = run_command(exe + " check " + quoted(file));
+  ASSERT_EQ(check.status, 0) << check.output;
+  EXPECT_NE(check.output.find("pillar stress 28.5714 MPa"), std::string::npos) << check.output;
+
+  std::array<fs::path, 2> out = {dir.path() / "np1", dir.path() / "np2"};
+  for (int ranks = 1; ranks <= 2; ++ranks) {
+    const Command r = rockcreep_run(file, out[ranks - 1], ranks);
+    ASSERT_EQ(r.status, 0) << r.output;
+  }
+  for (const auto &o : out) {
+    for (const char *f : {"case.yaml", "run.log", "history.csv", "summary.json", "estimate.png"})
+      EXPECT_TRUE(fs::exists(o / f)) << o / f;
+    EXPECT_FALSE(fs::exists(o / "history.csv.part"));
+    EXPECT_FALSE(fs::is_empty(o / "fields"));
+  }
+  const std::string one = read_text(out[0] / "summary.json"), two = read_text(out[1] / "summary.json");
+  auto numbers_after = [](const std::string &text, const std::string &key) {
+    std::vector<double> v;
+    for (auto at = text.find(key); at != std::string::npos; at = text.find(key, at + 1))
+      v.push_back(std::strtod(text.c_str() + text.find(':', at) + 1, nullptr));
+    return v;
+  };
+  EXPECT_NEAR(summary_number(out[0], "pillar_stress_MPa"), 10 / 0.35, 1e-9);
+  const auto s1 = numbers_after(one, "\"shortening_mm\""), s2 = numbers_after(two, "\"shortening_mm\"");
+  ASSERT_EQ(s1.size(), s2.size());
+  ASSERT_GE(s1.size(), 3u);  // two report times, the stages, the final state
+  // The elastic shortening alone is sigma H / E = 28.6 MPa x 4 m / 12.3 GPa = 9.3 mm; friction stiffens,
+  // creep adds.
+  EXPECT_GT(s1[0], 0.8 * 28.57e6 * 4 / 12.26e9 * 1e3);
+  EXPECT_GE(s1[1], s1[0]) << "a pillar under constant load does not lengthen";
+  for (std::size_t k = 0; k < s1.size(); ++k) EXPECT_LT(rel(s2[k], s1[k]), 1e-5) << k;
+  EXPECT_NE(read_text(out[1] / "run.log").find("fem: 2 MPI ranks"), std::string::npos);
+
+  // Bad cases: exit 2, the key named, nothing written.
+  auto refused = [&](const std::string &text, const std::string &key) {
+    const fs::path bad = dir.path() / "bad.yaml";
+    std::ofstream(bad) << text;
+    const Command r = run_command(exe + " run " + quoted(bad) + " --out " + quoted(dir.path() / "bad"));
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_NE(r.output.find(key), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir.path() / "bad"));
+  };
+  std::string text = body;
+  refused(text.replace(text.find("width: 8 m"), 10, "width: -8 m"), "structure.width");
+  text = body;
+  refused(text.replace(text.find("hold: {duration: 1 yr}"), 22, "support: {pressure: 1 MPa}"), "support");
+  text = body;
+  refused(text.replace(text.find("extraction_ratio"), 16, "pillar_stress: 20 MPa\n  extraction_ratio"),
+          "structure.pillar_stress");
+  text = body;
+  refused(text.replace(text.find("platen_friction"), 15, "platen_frction"), "structure.platen_frction");
+}
