@@ -432,9 +432,10 @@ int check_pillar(const Parsed &p, std::ostream &out, std::ostream &err) {
 #else
   err << "rockcreep: note: built without the FEM; the structure was checked against the schema only\n";
 #endif
+  std::ostringstream friction;
+  friction << "platen friction " << e.friction;
   out << "structure: pillar, " << e.shape << ", " << e.width << " x " << e.height << " m (width / height "
-      << e.width / e.height << "), "
-      << (e.bonded ? "bonded ends" : "platen friction " + std::to_string(e.friction)) << "\npillar stress "
+      << e.width / e.height << "), " << (e.bonded ? "bonded ends" : friction.str()) << "\npillar stress "
       << e.pillar_stress / 1e6 << " MPa (" << e.pillar_stress / e.config.material.reference_ucs
       << " of the reference UCS)\n";
   err << "rockcreep: " << p.positionals.at(0) << ": ok (" << e.stage_names.size()

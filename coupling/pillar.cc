@@ -453,12 +453,13 @@ int run_pillar(const PillarEstimate &p, const EstimateOptions &opts) {
   PillarWriter writer(p, opts, root);
   if (w.size > 1) writer.on_message("fem: " + std::to_string(w.size) + " MPI ranks");
   char line[320];
-  std::snprintf(
-      line, sizeof line,
-      "pillar: %s %.4g x %.4g m (w/h %.3g), %s ends, pillar stress %.4g MPa (%.3g of the reference UCS)",
-      p.shape.c_str(), p.width, p.height, p.width / p.height,
-      p.bonded ? "bonded" : ("friction " + std::to_string(p.friction)).c_str(), p.pillar_stress / 1e6,
-      p.pillar_stress / p.config.material.reference_ucs);
+  char ends[64] = "bonded";
+  if (!p.bonded) std::snprintf(ends, sizeof ends, "friction %g", p.friction);
+  std::snprintf(line, sizeof line,
+                "pillar: %s %.4g x %.4g m (w/h %.3g), %s ends, pillar stress %.4g MPa (%.3g of the reference "
+                "UCS)",
+                p.shape.c_str(), p.width, p.height, p.width / p.height, ends, p.pillar_stress / 1e6,
+                p.pillar_stress / p.config.material.reference_ucs);
   writer.on_message(line);
   fem::Result r;
   std::string error;

@@ -47,7 +47,7 @@ def main(argv):
     ax2.set_xlabel("time since the excavation started (days)")
     ax2.set_xscale("log")
     if t[-1] > 1:  # the first seconds of the excavation would take up half of a log axis
-        ax2.set_xlim(left=max(t[0], 1e-2))
+        ax2.set_xlim(max(t[0], 1e-2), t[-1] * 1.3)
     ax2.set_ylim(0, max(0.05, s["width_m"] / 2 * 1.05))
     ax3 = ax2.twinx()
     ax3.plot(t, [100 * x for x in col("damaged_fraction")], ":", color="tab:gray",

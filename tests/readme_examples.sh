@@ -52,6 +52,10 @@ for d in "$work"/*/; do
     for c in "$d"/runs/*/; do
       case "$(basename "$c")" in cases | specimens) ;; *) complete "$c" ;; esac
     done
+  elif grep -qs '"type": "pillar"' "$d/summary.json"; then
+    for f in case.yaml history.csv summary.json estimate.png fields/pillar.xdmf; do
+      [[ -f "$d/$f" ]] || { echo "readme_examples: no $f in the pillar folder $d"; exit 1; }
+    done
   elif [[ -f "$d/profiles.csv" ]]; then
     for f in case.yaml history.csv summary.json estimate.png fields/opening.pvd; do
       [[ -f "$d/$f" ]] || { echo "readme_examples: no $f in the structure folder $d"; exit 1; }
