@@ -37,6 +37,7 @@ add_library(rockcreep_fem
   opening_assemble.cc
   opening_run.cc
   structure.cc
+  structure_mesh.cc
   material_point.cc
   tao_least_squares.cc
 )

@@ -72,11 +72,16 @@ OpeningStats OpeningProblem<dim>::assemble(const WallLoads &loads, double dt, bo
       const double D = up.state.damage;
       stats.max_damage = std::max(stats.max_damage, D);
       if (point.wall_cell) stats.max_wall_damage = std::max(stats.max_wall_damage, D);
-      if (D >= threshold && D > 0) stats.damaged_depth = std::max(stats.damaged_depth, point.radius - a);
-      if (up.viscoplastic_increment > 0)
-        stats.yielded_depth = std::max(stats.yielded_depth, point.radius - a);
-
       const double JxW = fe_values.JxW(q);
+      if (D >= threshold && D > 0) {
+        if (!from_file_) stats.damaged_depth = std::max(stats.damaged_depth, point.radius - a);
+        stats.damaged_measure += JxW;
+      }
+      if (up.viscoplastic_increment > 0) {
+        if (!from_file_) stats.yielded_depth = std::max(stats.yielded_depth, point.radius - a);
+        stats.yielded_measure += JxW;
+      }
+
       for (unsigned i = 0; i < n; ++i) {
         const Tensor<1, dim> g = fe_values.shape_grad(i, q);
         const unsigned c = component[i];
@@ -89,11 +94,15 @@ OpeningStats OpeningProblem<dim>::assemble(const WallLoads &loads, double dt, bo
     force_scale_sq += cell_internal.norm_sqr();
     cell_rhs -= cell_internal;
 
-    // Tractions: the in-situ stress on the outer circle; on the wall the in-situ part not yet excavated
-    // plus the support pressure on the excavated part.
+    // Tractions: the in-situ stress on the outer circle (the far field); on the wall (the excavation) the
+    // in-situ part not yet excavated plus the support pressure on the excavated part. A roller keeps the
+    // in-situ traction along its plane (its normal part is the constraint's). Slice faces and fixed
+    // boundaries carry none.
     for (const auto f : cell->face_indices()) {
-      if (!cell->face(f)->at_boundary() || cell->face(f)->boundary_id() > 2) continue;  // not a slice face
-      const bool wall = cell->face(f)->boundary_id() == 1;
+      if (!cell->face(f)->at_boundary()) continue;
+      const auto role = roles_.find(cell->face(f)->boundary_id());
+      if (role == roles_.end() || role->second == BoundaryRole::Fixed) continue;
+      const bool wall = role->second == BoundaryRole::Excavation;
       const double in_situ_part = wall ? 1 - loads.excavated : 1.0;
       const double pressure = wall ? loads.excavated * loads.pressure : 0.0;
       fe_face_values.reinit(cell, f);
@@ -106,6 +115,7 @@ OpeningStats OpeningProblem<dim>::assemble(const WallLoads &loads, double dt, bo
         }
         t[0] -= pressure * n2[0];
         t[1] -= pressure * n2[1];
+        if (dim == 3 && from_file_) t[2] -= pressure * n2[dim - 1];
         const double JxW = fe_face_values.JxW(q);
         for (unsigned i = 0; i < n; ++i) {
           const unsigned c = component[i];
@@ -126,6 +136,7 @@ OpeningStats OpeningProblem<dim>::assemble(const WallLoads &loads, double dt, bo
   for (double *x : {&stats.max_inelastic_increment, &stats.max_damage_increment, &stats.max_damage,
                     &stats.max_wall_damage, &stats.damaged_depth, &stats.yielded_depth})
     *x = Utilities::MPI::max(*x, comm_);
+  for (double *x : {&stats.damaged_measure, &stats.yielded_measure}) *x = Utilities::MPI::sum(*x, comm_);
   stats.law_converged = Utilities::MPI::min(stats.law_converged ? 1 : 0, comm_) == 1;
   stats.symmetric = Utilities::MPI::min(stats.symmetric ? 1 : 0, comm_) == 1;
   return stats;

@@ -9,6 +9,9 @@
 // stress on the outer circle; on the wall (1 - x) sigma0 n - x p n with x the excavated fraction and p the
 // support pressure. Constraints of the point symmetry at the outer circle remove the rigid-body modes (they
 // carry no load: both tractions are self-equilibrated).
+// A mesh from a file (config.file_mesh) replaces the log-polar grid: its boundary ids take the roles the
+// configuration gives them (excavation as the wall, far field as the outer circle, fixed and roller
+// boundaries constrained), its monitored points replace the wall points; a 3D mesh is a full 3D model.
 #pragma once
 
 #include <deal.II/base/quadrature_lib.h>
@@ -22,6 +25,7 @@
 #include <deal.II/lac/petsc_vector.h>
 
 #include <array>
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -54,7 +58,8 @@ struct OpeningStats {
   double internal_force_scale = 0;
   double max_inelastic_increment = 0, max_damage_increment = 0;
   double max_damage = 0, max_wall_damage = 0;
-  double damaged_depth = 0, yielded_depth = 0;  // m
+  double damaged_depth = 0, yielded_depth = 0;      // m
+  double damaged_measure = 0, yielded_measure = 0;  // m^2 (section) or m^3
   bool law_converged = true, symmetric = true;
 };
 
@@ -73,10 +78,14 @@ class OpeningProblem {
   bool solve_step(const WallLoads &loads, double dt, OpeningStats &stats);
   void accept_step(double dt);
   std::vector<double> wall_convergence() const;
+  std::vector<std::array<double, 3>> point_displacements() const;  // a mesh from a file: its points'
   void emit_profile(int stage, double time);
   void output_fields(const std::string &stem, double time);
 
   const StructureConfig config_;
+  const bool from_file_;  // config_.file_mesh: the grid and the boundary roles come from a gmsh file
+  MeshFileInfo mesh_info_;
+  std::map<dealii::types::boundary_id, BoundaryRole> roles_;  // the log-polar grid: 1 wall, 2 outer circle
   StructureObserver &observer_;
   MPI_Comm comm_;
   const ViscoplasticDamageLaw law_;
@@ -91,9 +100,10 @@ class OpeningProblem {
   const dealii::QGauss<dim - 1> face_quadrature_;
   dealii::IndexSet locally_owned_, locally_relevant_;
   std::vector<dealii::types::global_dof_index>
-      axis_dofs_;  // x, y, z dofs of (R, 0), (-R, 0), (0, R), (0, -R)
-  // Per wall point: its (x, y) dofs where this rank owns them, else invalid.
-  std::vector<std::array<dealii::types::global_dof_index, 2>> wall_dofs_;
+      axis_dofs_;  // x, y, z dofs of (R, 0), (-R, 0), (0, R), (0, -R) (point-symmetry constraints)
+  dealii::types::global_dof_index pin_dof_ = dealii::numbers::invalid_dof_index;  // u_z held at one vertex
+  // Per wall (or monitored) point: its (x, y, z) dofs where this rank owns them, else invalid.
+  std::vector<std::array<dealii::types::global_dof_index, 3>> wall_dofs_;
   dealii::AffineConstraints<double> constraints_;
 
   dealii::PETScWrappers::MPI::SparseMatrix system_matrix_;

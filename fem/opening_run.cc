@@ -17,8 +17,19 @@ namespace rockcreep::fem {
 
 using namespace dealii;
 
+// The log-polar grid: the inward radial displacement of each wall point; a mesh from a file: each
+// monitored point's displacement along the excavation boundary's normal out of the rock.
 template <int dim>
 std::vector<double> OpeningProblem<dim>::wall_convergence() const {
+  if (from_file_) {
+    const auto u = point_displacements();
+    std::vector<double> c(u.size(), 0.0);
+    for (std::size_t k = 0; k < u.size(); ++k) {
+      const auto &n = mesh_info_.points[k].normal;
+      c[k] = u[k][0] * n[0] + u[k][1] * n[1] + u[k][2] * n[2];
+    }
+    return c;
+  }
   std::vector<double> u(config_.wall_points.size(), 0.0);
   for (std::size_t k = 0; k < u.size(); ++k) {
     if (wall_dofs_[k][0] == numbers::invalid_dof_index) continue;
@@ -27,6 +38,18 @@ std::vector<double> OpeningProblem<dim>::wall_convergence() const {
   }
   Utilities::MPI::sum(ArrayView<const double>(u), comm_, ArrayView<double>(u));
   return u;
+}
+
+template <int dim>
+std::vector<std::array<double, 3>> OpeningProblem<dim>::point_displacements() const {
+  std::vector<double> u(3 * wall_dofs_.size(), 0.0);
+  for (std::size_t k = 0; k < wall_dofs_.size(); ++k)
+    if (wall_dofs_[k][0] != numbers::invalid_dof_index)
+      for (unsigned c = 0; c < 3; ++c) u[3 * k + c] = solution_(wall_dofs_[k][c]);
+  Utilities::MPI::sum(ArrayView<const double>(u), comm_, ArrayView<double>(u));
+  std::vector<std::array<double, 3>> out(wall_dofs_.size());
+  for (std::size_t k = 0; k < out.size(); ++k) out[k] = {u[3 * k], u[3 * k + 1], u[3 * k + 2]};
+  return out;
 }
 
 // Quadrature points whose angle is within 0.3 of a cell's angular width from a wall point's radial line
@@ -83,7 +106,8 @@ void OpeningProblem<dim>::emit_profile(int stage, double time) {
 
 // Fields for ParaView: displacement (x, y in-plane as a vector, z along the axis), and cell averages of the
 // damage, the equivalent stress, the accumulated viscoplastic strain and the stress in polar axes
-// (compression positive). One .pvtu (with a .vtu per rank) per output time, and a .pvd series.
+// (compression positive; a mesh from a file: in x, y, z). One .pvtu (with a .vtu per rank) per output
+// time, and a .pvd series.
 template <int dim>
 void OpeningProblem<dim>::output_fields(const std::string &stem, double time) {
   const std::size_t n_cells = triangulation_.n_active_cells();
@@ -104,6 +128,13 @@ void OpeningProblem<dim>::output_fields(const std::string &stem, double time) {
       damage[i] += pt.old_state.damage / n_q;
       seq[i] += pt.equivalent_stress / n_q;
       gamma[i] += pt.old_state.accumulated_viscoplastic_strain / n_q;
+      if (from_file_) {  // Cartesian: xx, yy, zz, xy
+        srr[i] -= s[0][0] / n_q;
+        stt[i] -= s[1][1] / n_q;
+        szz[i] -= s[2][2] / n_q;
+        srt[i] -= s[0][1] / n_q;
+        continue;
+      }
       srr[i] -= (c * c * s[0][0] + 2 * c * sn * s[0][1] + sn * sn * s[1][1]) / n_q;
       stt[i] -= (sn * sn * s[0][0] - 2 * c * sn * s[0][1] + c * c * s[1][1]) / n_q;
       szz[i] -= s[2][2] / n_q;
@@ -122,10 +153,10 @@ void OpeningProblem<dim>::output_fields(const std::string &stem, double time) {
   data_out.add_data_vector(damage, "damage");
   data_out.add_data_vector(seq, "equivalent_stress");
   data_out.add_data_vector(gamma, "viscoplastic_strain");
-  data_out.add_data_vector(srr, "stress_rr");
-  data_out.add_data_vector(stt, "stress_tt");
+  data_out.add_data_vector(srr, from_file_ ? "stress_xx" : "stress_rr");
+  data_out.add_data_vector(stt, from_file_ ? "stress_yy" : "stress_tt");
   data_out.add_data_vector(szz, "stress_zz");
-  data_out.add_data_vector(srt, "stress_rt");
+  data_out.add_data_vector(srt, from_file_ ? "stress_xy" : "stress_rt");
   data_out.build_patches(mapping_, config_.mesh.degree, DataOut<dim>::curved_inner_cells);
   const auto slash = stem.find_last_of('/');
   const std::string dir = slash == std::string::npos ? "./" : stem.substr(0, slash + 1);
@@ -152,7 +183,21 @@ StructureResult OpeningProblem<dim>::run() {
   result.dofs = static_cast<std::int64_t>(dof_handler_.n_dofs());
   const std::string stem = observer_.field_output_stem();
   const double critical = law_.material().critical_damage;
-  {
+  if (from_file_) {
+    char line[300];
+    std::snprintf(line, sizeof line, "fem: mesh %s (%dD%s): %u cells, %lld dofs",
+                  config_.file_mesh.file.c_str(), dim, dim == 2 ? " section" : "",
+                  triangulation_.n_global_active_cells(), static_cast<long long>(result.dofs));
+    observer_.on_message(line);
+    for (std::size_t k = 0; k < mesh_info_.points.size(); ++k) {
+      const auto &p = mesh_info_.points[k];
+      std::snprintf(line, sizeof line,
+                    "fem: point %s at the vertex (%.6g, %.6g, %.6g), normal (%.4f, %.4f, %.4f)",
+                    config_.file_mesh.points[k].name.c_str(), p.at[0], p.at[1], p.at[2], p.normal[0],
+                    p.normal[1], p.normal[2]);
+      observer_.on_message(line);
+    }
+  } else {
     char line[200];
     std::snprintf(line, sizeof line, "fem: opening a = %.4g m in a disc of R = %.4g m: %u cells, %lld dofs",
                   config_.mesh.radius, config_.mesh.outer_radius, triangulation_.n_global_active_cells(),
@@ -177,7 +222,9 @@ StructureResult OpeningProblem<dim>::run() {
     s.step = step, s.time = t, s.stage = stage;
     s.excavated = loads.excavated, s.support_pressure = loads.pressure;
     s.convergence = wall_convergence();
+    if (from_file_) s.displacement = point_displacements();
     s.damaged_depth = stats.damaged_depth, s.yielded_depth = stats.yielded_depth;
+    s.damaged_measure = stats.damaged_measure, s.yielded_measure = stats.yielded_measure;
     s.max_damage = stats.max_damage, s.max_wall_damage = stats.max_wall_damage;
     observer_.on_sample(s);
     result.final_sample = s;
@@ -239,11 +286,18 @@ StructureResult OpeningProblem<dim>::run() {
       if (result.spalling_time < 0 && stats.max_wall_damage >= critical) {
         result.spalling_time = t;
         result.spalling_damaged_depth = stats.damaged_depth;
+        result.spalling_damaged_measure = stats.damaged_measure;
         char line[200];
-        std::snprintf(
-            line, sizeof line,
-            "fem: spalling onset at t = %.6g s: a wall point at critical damage, damaged depth %.4g m", t,
-            stats.damaged_depth);
+        if (from_file_)
+          std::snprintf(line, sizeof line,
+                        "fem: spalling onset at t = %.6g s: an excavation-boundary point at critical damage, "
+                        "damaged %s %.4g m%d",
+                        t, dim == 2 ? "area" : "volume", stats.damaged_measure, dim);
+        else
+          std::snprintf(
+              line, sizeof line,
+              "fem: spalling onset at t = %.6g s: a wall point at critical damage, damaged depth %.4g m", t,
+              stats.damaged_depth);
         observer_.on_message(line);
         if (config_.stop_at_spalling) {
           result.status = RunStatus::Failed;
@@ -258,14 +312,18 @@ StructureResult OpeningProblem<dim>::run() {
       if (std::chrono::duration<double>(now - last_progress).count() >= 5.0) {
         last_progress = now;
         char line[256];
+        const std::string first =
+            from_file_ ? (config_.file_mesh.points.empty() ? "-" : config_.file_mesh.points[0].name)
+                       : (config_.wall_points.empty() ? "-" : config_.wall_points[0].name);
         std::snprintf(
             line, sizeof line,
             "fem: t = %.6g s (stage %zu), step %lld, dt %.3g s, wall convergence %.5g mm (%s), "
-            "damaged depth %.4g m, max damage %.4f",
+            "damaged %s %.4g %s, max damage %.4f",
             t, si, static_cast<long long>(step), h,
             result.final_sample.convergence.empty() ? 0.0 : 1e3 * result.final_sample.convergence[0],
-            config_.wall_points.empty() ? "-" : config_.wall_points[0].name.c_str(), stats.damaged_depth,
-            stats.max_damage);
+            first.c_str(), from_file_ ? (dim == 2 ? "area" : "volume") : "depth",
+            from_file_ ? stats.damaged_measure : stats.damaged_depth,
+            from_file_ ? (dim == 2 ? "m2" : "m3") : "m", stats.max_damage);
         observer_.on_message(line);
       }
       if (Utilities::MPI::max(observer_.stop_requested() ? 1 : 0, comm_) == 1) {
@@ -277,7 +335,7 @@ StructureResult OpeningProblem<dim>::run() {
       }
       dt = h * std::min(2.0, 0.9 / std::max(ratio, 0.45));
     }
-    emit_profile(static_cast<int>(si), t);
+    if (!from_file_) emit_profile(static_cast<int>(si), t);
   }
   if (!stem.empty()) output_fields(stem, t);
   result.steps = step;

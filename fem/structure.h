@@ -1,6 +1,7 @@
 // Engineering structures on the FEM's viscoplastic-damage law: a circular opening (tunnel or borehole) in
 // generalised plane strain under an anisotropic in-situ stress, excavated by stepping its support pressure
-// down, then held for years (fem/STRUCTURES.md gives the model, its boundary conditions and checks).
+// down, then held for years; or any opening meshed in gmsh (a 2D section or a 3D model, its boundaries
+// given roles) under the same loads (fem/STRUCTURES.md gives the model, its boundary conditions and checks).
 //
 // Sample use:
 //   rockcreep::fem::StructureConfig config;           // a 1 m opening in a 20 m disc, Q2
@@ -12,8 +13,11 @@
 //   auto result = rockcreep::fem::run_opening(config, observer);
 #pragma once
 
+#include <array>
 #include <cstdint>
+#include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "fem/config.h"
@@ -62,9 +66,34 @@ struct WallPoint {
   double angle = 0;  // rad, counter-clockwise from x
 };
 
+// What a boundary of a mesh from a file does.
+enum class BoundaryRole {
+  Excavation,  // the opening's wall: traction (1 - x) sigma0 n - x p n, as the circular opening's
+  FarField,    // traction sigma0 n
+  Fixed,       // u = 0
+  Roller       // u . n = 0 on a plane normal to x, y or z (the in-situ traction along the plane stays)
+};
+const char *to_string(BoundaryRole r);  // "excavation", "far_field", "fixed", "roller"
+
+// A monitored point of a mesh from a file: it snaps to the nearest vertex of the excavation boundary.
+struct MonitoredPoint {
+  std::string name;
+  double x = 0, y = 0, z = 0;  // m (z only in a 3D mesh)
+};
+
+// A mesh from a gmsh file instead of the log-polar opening (file empty: the log-polar opening). A 2D mesh
+// (quadrilaterals in x, y) is the generalised-plane-strain section, a 3D one (hexahedra) a 3D model.
+// The refinements and the degree are those of OpeningMesh.
+struct FileMesh {
+  std::string file;  // gmsh .msh (ASCII, format 1, 2 or 4); its physical ids are the boundary ids
+  std::vector<std::pair<unsigned, BoundaryRole>> boundaries;  // every boundary id of the mesh, one role
+  std::vector<MonitoredPoint> points;                         // on the excavation boundary
+};
+
 struct StructureConfig {
   Material material;
   OpeningMesh mesh;
+  FileMesh file_mesh;  // file non-empty: the structure's mesh and boundaries come from it
   // Pre-excavation stress in the section's axes, continuum signs (tension positive), Pa. Uniform; the
   // rock holds it at rest before the excavation (its Kelvin strain in equilibrium with it).
   StressTensor in_situ;
@@ -81,13 +110,19 @@ struct StructureSample {
   std::int64_t step = 0;
   double time = 0;  // s from the start of the excavation
   int stage = 0;
-  double excavated = 0;             // 0 before the excavation, 1 once the wall carries only the support
-  double support_pressure = 0;      // Pa, compression positive
-  std::vector<double> convergence;  // m, inward radial displacement of each wall point (config order)
-  double damaged_depth = 0;         // m from the wall: farthest point with D >= damage_threshold (0: none)
-  double yielded_depth = 0;         // m from the wall: farthest point whose viscoplastic flow is active
-  double max_damage = 0;            // anywhere
-  double max_wall_damage = 0;       // in the ring of cells at the wall
+  double excavated = 0;         // 0 before the excavation, 1 once the wall carries only the support
+  double support_pressure = 0;  // Pa, compression positive
+  // m, inward radial displacement of each wall point (config order); a mesh from a file: of each
+  // monitored point along the excavation boundary's normal out of the rock (towards the opening).
+  std::vector<double> convergence;
+  // A mesh from a file: each monitored point's displacement (x, y, z), m.
+  std::vector<std::array<double, 3>> displacement;
+  double damaged_depth = 0;    // m from the wall: farthest point with D >= damage_threshold (0: none)
+  double yielded_depth = 0;    // m from the wall: farthest point whose viscoplastic flow is active
+  double damaged_measure = 0;  // m^2 of a section (per metre along the axis), m^3 in 3D: D >= threshold
+  double yielded_measure = 0;  // m^2 or m^3 where the viscoplastic flow is active
+  double max_damage = 0;       // anywhere
+  double max_wall_damage = 0;  // in the ring of cells at the wall
 };
 
 // One quadrature point of a stress profile (rock-mechanics signs: compression positive), in polar axes.
@@ -103,9 +138,10 @@ struct ProfilePoint {
 struct StructureResult {
   // Failed: no equilibrium even at solver.min_timestep, or the spalling onset with stop_at_spalling.
   RunStatus status = RunStatus::Completed;
-  double spalling_time = -1;          // s from the start of the excavation: a wall point at critical damage
-  double spalling_damaged_depth = 0;  // m, damaged depth then
-  double failure_time = -1;           // s: no equilibrium found (the opening collapses)
+  double spalling_time = -1;            // s from the start of the excavation: a wall point at critical damage
+  double spalling_damaged_depth = 0;    // m, damaged depth then
+  double spalling_damaged_measure = 0;  // m^2 or m^3, damaged area or volume then
+  double failure_time = -1;             // s: no equilibrium found (the opening collapses)
   StructureSample final_sample;
   std::int64_t dofs = 0, steps = 0, newton_iterations = 0, linear_iterations = 0;
   double wall_time = 0;  // s
@@ -124,8 +160,42 @@ class StructureObserver {
   virtual bool stop_requested() { return false; }
 };
 
-// Checks every field; throws ConfigError (fem/run.h) naming the first bad one and its range.
+// Checks every field; throws ConfigError (fem/run.h) naming the first bad one and its range. A mesh from a
+// file is read and checked as well (check_mesh_file).
 void validate(const StructureConfig &config);
+
+// A bad mesh file or boundary roles: `key` is the configuration's field ("file_mesh.file",
+// "file_mesh.boundaries.roller", "file_mesh.points.crown", ...), `message` what is wrong.
+struct MeshError : std::runtime_error {
+  MeshError(std::string key, std::string message);
+  std::string key, message;
+};
+
+// What reading and checking a mesh file found.
+struct MeshFileInfo {
+  int dimension = 2;
+  std::size_t cells = 0, vertices = 0;
+  std::vector<unsigned> boundary_ids;  // those the mesh's faces carry
+  double size = 0;                     // m, diagonal of the mesh's bounding box
+  // Rigid-body modes: 2D with only tractions: the opening's point symmetry at the four far-field vertices
+  // on the axes at this distance from the origin; else held by the fixed and roller boundaries.
+  bool point_symmetric = false;
+  double axis_radius = 0;
+  bool pin_z = false;            // a 2D section without a fixed boundary: u_z = 0 at one vertex
+  std::array<double, 3> pin{};   // that vertex
+  std::vector<int> roller_axis;  // per config.file_mesh.boundaries entry: 0, 1, 2 (x, y, z), -1 not a roller
+  struct Point {
+    std::array<double, 3> at{}, normal{};  // the vertex, the unit normal out of the rock there
+    double distance = 0;                   // m from the point as given
+  };
+  std::vector<Point> points;  // per config.file_mesh.points
+};
+
+// Reads config.file_mesh.file and checks it against the roles and points: every boundary id has one role,
+// every named id is on the mesh, rollers lie on planes normal to an axis, the constraints hold every
+// rigid-body mode, each point has an excavation-boundary vertex within 1% of the cells there. Throws
+// MeshError.
+MeshFileInfo check_mesh_file(const StructureConfig &config);
 
 // Runs the protocol on the opening over MPI_COMM_WORLD (every rank calls it with the same configuration).
 StructureResult run_opening(const StructureConfig &config, StructureObserver &observer);

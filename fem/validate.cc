@@ -117,10 +117,12 @@ const char *to_string(StructureStageKind k) {
   return "?";
 }
 
-void validate(const StructureConfig &config) {
-  check_material(config.material);
-  check_solver(config.solver);
+namespace {
+
+// The log-polar opening's mesh, in-situ stress, damage threshold and wall points.
+void check_opening(const StructureConfig &config) {
   const OpeningMesh &m = config.mesh;
+  const StressTensor &t = config.in_situ;
   require(m.radius > 0 && std::isfinite(m.radius), "mesh.radius", m.radius, "> 0 m");
   require(
       m.outer_radius >= 10 * m.radius && m.outer_radius <= 1000 * m.radius && std::isfinite(m.outer_radius),
@@ -132,7 +134,6 @@ void validate(const StructureConfig &config) {
   require(m.slice_thickness >= 0 && m.slice_thickness <= 100 * m.outer_radius, "mesh.slice_thickness",
           m.slice_thickness, "0 (a 2D section) or a thickness up to 100 x mesh.outer_radius");
   require(m.slice_cells >= 1 && m.slice_cells <= 1000, "mesh.slice_cells", m.slice_cells, "[1, 1000]");
-  const StressTensor &t = config.in_situ;
   if (m.slice_thickness > 0 && (t.xz != 0 || t.yz != 0))
     throw ConfigError(
         "fem config: in_situ: a slice holds u_z = 0 on its faces and cannot carry the antiplane shears "
@@ -146,6 +147,33 @@ void validate(const StructureConfig &config) {
     const double k = p.angle / step;
     require(std::isfinite(p.angle) && std::abs(k - std::round(k)) < 1e-6, "wall_points." + p.name, p.angle,
             "an angle on a mesh vertex: a multiple of 360/circumferential_cells degrees, in rad");
+  }
+}
+
+}  // namespace
+
+void validate(const StructureConfig &config) {
+  check_material(config.material);
+  check_solver(config.solver);
+  const OpeningMesh &m = config.mesh;
+  const StressTensor &t = config.in_situ;
+  if (!config.file_mesh.file.empty()) {
+    require(m.refinements >= 0 && m.refinements <= 6, "mesh.refinements", m.refinements, "[0, 6]");
+    require(m.degree == 1 || m.degree == 2, "mesh.degree", m.degree, "1 or 2");
+    for (const double x : {t.xx, t.yy, t.zz, t.xy, t.xz, t.yz})
+      require(std::isfinite(x) && std::abs(x) < 1e12, "in_situ", x, "finite stresses below 1e12 Pa");
+    require(config.damage_threshold > 0 && config.damage_threshold <= config.material.critical_damage,
+            "damage_threshold", config.damage_threshold, "(0, material.critical_damage]");
+    for (const MonitoredPoint &p : config.file_mesh.points)
+      require(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z), "file_mesh.points." + p.name,
+              p.x, "finite coordinates, m");
+    try {
+      check_mesh_file(config);
+    } catch (const MeshError &e) {
+      throw ConfigError("fem config: " + e.key + ": " + e.message);
+    }
+  } else {
+    check_opening(config);
   }
   for (const double t : config.field_times) require(t >= 0 && std::isfinite(t), "field_times", t, ">= 0 s");
   if (config.protocol.empty())

@@ -1,7 +1,7 @@
 # Default (unit) FEM tests: coarse meshes, under a minute in Release.
 rockcreep_add_test(NAME test_fem
   SOURCES test_validate.cc test_law.cc test_material_point.cc test_cylinder_elastic.cc
-          test_cylinder_physics.cc test_nonlocal.cc test_opening.cc
+          test_cylinder_physics.cc test_nonlocal.cc test_opening.cc test_structure_mesh.cc
   LIBS rockcreep_fem)
 # The FEM through the rockcreep executable: 1 against 2 MPI ranks, field output read back.
 rockcreep_add_test(NAME test_fem_cli
