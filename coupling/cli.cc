@@ -409,9 +409,23 @@ int check_estimate(const Parsed &p, std::ostream &out, std::ostream &err) {
   err << "rockcreep: note: built without the FEM; the structure was checked against the schema only\n";
 #endif
   const fem::StressTensor &s = e.config.in_situ;
-  out << "structure: " << e.type << ", radius " << e.config.mesh.radius << " m, disc "
-      << e.config.mesh.outer_radius << " m, axis " << e.axis
-      << "\nsection stress (MPa, compression positive): xx " << -s.xx / 1e6 << ", yy " << -s.yy / 1e6
+  if (e.type == "mesh") {
+    out << "structure: mesh " << e.config.file_mesh.file << " (" << e.mesh_info.dimension << "D, "
+        << e.mesh_info.cells << " cells, " << e.config.file_mesh.boundaries.size()
+        << " boundary ids with roles, " << e.config.file_mesh.points.size() << " points), axis " << e.axis;
+    for (std::size_t k = 0; k < e.mesh_info.points.size(); ++k) {
+      const auto &pt = e.mesh_info.points[k];
+      out << "\npoint " << e.config.file_mesh.points[k].name << ": vertex (" << pt.at[0] << ", " << pt.at[1];
+      if (e.mesh_info.dimension == 3) out << ", " << pt.at[2];
+      out << "), normal out of the rock (" << pt.normal[0] << ", " << pt.normal[1];
+      if (e.mesh_info.dimension == 3) out << ", " << pt.normal[2];
+      out << ")";
+    }
+  } else {
+    out << "structure: " << e.type << ", radius " << e.config.mesh.radius << " m, disc "
+        << e.config.mesh.outer_radius << " m, axis " << e.axis;
+  }
+  out << "\nsection stress (MPa, compression positive): xx " << -s.xx / 1e6 << ", yy " << -s.yy / 1e6
       << ", zz " << -s.zz / 1e6 << ", xy " << -s.xy / 1e6 << ", xz " << -s.xz / 1e6 << ", yz " << -s.yz / 1e6
       << "\n";
   err << "rockcreep: " << p.positionals.at(0) << ": ok (" << e.config.protocol.size() << " stages, structure "

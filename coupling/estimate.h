@@ -12,9 +12,14 @@
 //     - hold: {duration: 10 yr}
 //   output: {fields_at: [30 d, 1 yr, 10 yr], report_times: [30 d, 1 yr, 10 yr]}
 //
-// `rockcreep run` writes case.yaml, run.log, history.csv (wall convergence and damaged depth per step),
-// profiles.csv (stresses next to each wall point at every stage end), summary.json, fields/ (ParaView)
-// and estimate.png.
+// Any other opening: `structure: {type: mesh, mesh: {file: tunnel.msh}, boundaries: {excavation: [1],
+// far_field: [2], roller: [3, 4]}, points: [{name: crown, at: [0, 2.5]}]}` (a gmsh mesh, its physical
+// ids given roles; the points on the excavation boundary are monitored).
+//
+// `rockcreep run` writes case.yaml, run.log, history.csv (wall convergence and damaged depth per step;
+// type mesh: each point's convergence and displacement, the damaged and yielded area or volume),
+// profiles.csv (type opening: stresses next to each wall point at every stage end), summary.json, fields/
+// (ParaView) and estimate.png.
 #pragma once
 
 #include <atomic>
@@ -31,8 +36,8 @@ namespace rockcreep::coupling {
 struct Estimate {
   std::string name;
   std::filesystem::path file;
-  std::string text;  // the case file as given
-  std::string type = "opening";
+  std::string text;                 // the case file as given
+  std::string type = "opening";     // opening (log-polar, circular) | mesh (config.file_mesh)
   std::string axis = "horizontal";  // horizontal (tunnel) | vertical (shaft, borehole)
   double azimuth = 0;               // rad: from sigma_H to the tunnel axis (horizontal) or to x (vertical)
   double domain = 20;               // outer radius / radius
@@ -41,6 +46,7 @@ struct Estimate {
   std::filesystem::path material_file;
   std::vector<double> report_times;  // s: convergence and damaged depth reported then
   fem::StructureConfig config;
+  fem::MeshFileInfo mesh_info;  // type mesh, where the FEM is built: what the checks of the file found
 };
 
 // True when the YAML file has a top-level `structure:` key (then it is read by load_estimate).

@@ -6,6 +6,7 @@
 //  - bad meshes, roles and points are refused naming their field.
 #include <gtest/gtest.h>
 
+#include <deal.II/grid/grid_generator.h>
 #include <deal.II/grid/grid_out.h>
 #include <deal.II/grid/tria.h>
 
@@ -40,8 +41,10 @@ fs::path scratch() {
 
 // The log-polar opening's grid as fem/opening_setup.cc builds it (rings r_i = a (R/a)^(i/n_r), spokes
 // theta_j = 2 pi j / n_theta), whole or its quarter 0 <= theta <= pi/2, written by deal.II's GridOut:
-// boundary ids 1 the wall, 2 the outer circle, 3 the plane y = 0, 4 the plane x = 0 (a quarter).
-std::string write_log_polar(const std::string &name, double a, double R, unsigned n_theta, bool quarter) {
+// boundary ids 1 the wall, 2 the outer circle, 3 the plane y = 0, 4 the plane x = 0 (a quarter); a
+// thickness > 0 extrudes it into a 3D mesh.
+std::string write_log_polar(const std::string &name, double a, double R, unsigned n_theta, bool quarter,
+                            double thickness = 0) {
   using namespace dealii;
   const double log_ratio = std::log(R / a);
   const unsigned n_r = std::max(1u, static_cast<unsigned>(std::lround(log_ratio * n_theta / (2 * M_PI))));
@@ -79,7 +82,26 @@ std::string write_log_polar(const std::string &name, double a, double R, unsigne
   out.precision(17);
   GridOut grid_out;
   grid_out.set_flags(GridOutFlags::Msh(true, true));
-  grid_out.write_msh(tria, out);
+  if (thickness <= 0) {
+    grid_out.write_msh(tria, out);
+    return file;
+  }
+  // Extruded along z over `thickness` (two layers of cells): the lateral faces keep their ids, 5 is the
+  // face z = 0 and 6 the face z = thickness.
+  Triangulation<3> slab;
+  GridGenerator::extrude_triangulation(tria, 3, thickness, slab);
+  for (const auto &cell : slab.active_cell_iterators())
+    for (const auto f : cell->face_indices()) {
+      if (!cell->face(f)->at_boundary()) continue;
+      const Point<3> c = cell->face(f)->center();
+      types::boundary_id id = std::hypot(c[0], c[1]) < middle ? 1 : 2;
+      if (quarter && std::abs(c[1]) < tol) id = 3;
+      if (quarter && std::abs(c[0]) < tol) id = 4;
+      if (std::abs(c[2]) < tol) id = 5;
+      if (std::abs(c[2] - thickness) < tol) id = 6;
+      cell->face(f)->set_boundary_id(id);
+    }
+  grid_out.write_msh(slab, out);
   return file;
 }
 
@@ -313,6 +335,41 @@ TEST(StructureMesh, BadMeshesRolesAndPointsNameTheirField) {
   expect(bad, {"id 3 has two roles"});
   // The whole opening with tractions only is held by the point symmetry.
   EXPECT_EQ(message(from_file(c, whole, false)), "accepted");
+}
+
+// A 3D mesh: the quarter extruded along z, rollers on both z faces (plane strain), is the 2D quarter's
+// problem (its solution does not depend on z): the same convergence at the springline and the crown, in
+// the middle of the slab and on a face.
+TEST(StructureMesh, ThreeDimensionalSlabWithRollersMatchesTheSection) {
+  StructureConfig c = opening(16, 1);
+  c.in_situ = {-20e6, -10e6, -15e6, 0, 0, 0};
+  const std::string section = write_log_polar("section16.msh", 1, 40, 16, true);
+  const std::string slab = write_log_polar("slab16.msh", 1, 40, 16, true, 0.5);
+  Recorder a, b;
+  ASSERT_EQ(run_opening(from_file(c, section, true), a).status, RunStatus::Completed);
+  StructureConfig s = from_file(c, slab, true);
+  s.file_mesh.boundaries.push_back({5, BoundaryRole::Roller});
+  s.file_mesh.boundaries.push_back({6, BoundaryRole::Roller});
+  s.file_mesh.points = {
+      {"springline", 1.0, 0.0, 0.25}, {"crown", 0.0, 1.0, 0.25}, {"crown_face", 0.0, 1.0, 0.5}};
+  const MeshFileInfo info = check_mesh_file(s);
+  EXPECT_EQ(info.dimension, 3);
+  EXPECT_FALSE(info.pin_z);
+  EXPECT_NEAR(info.points[2].normal[1], -1, 1e-12) << "projected into both roller planes through it";
+  ASSERT_EQ(run_opening(s, b).status, RunStatus::Completed);
+  const double springline = a.samples.back().convergence[0], crown = a.samples.back().convergence[1];
+  EXPECT_GT(springline, 1e-4);
+  EXPECT_LT(rel(b.samples.back().convergence[0], springline), 1e-6);
+  EXPECT_LT(rel(b.samples.back().convergence[1], crown), 1e-6);
+  EXPECT_LT(rel(b.samples.back().convergence[2], crown), 1e-6);
+  std::printf("[ measured ] section: springline %.9g m, crown %.9g m; slab: %.9g, %.9g, %.9g m\n", springline,
+              crown, b.samples.back().convergence[0], b.samples.back().convergence[1],
+              b.samples.back().convergence[2]);
+  // Without the z rollers the slab could slide along z: refused.
+  s.file_mesh.boundaries.resize(4);
+  s.file_mesh.boundaries.push_back({5, BoundaryRole::FarField});
+  s.file_mesh.boundaries.push_back({6, BoundaryRole::FarField});
+  EXPECT_NE(message(s).find("translation along z"), std::string::npos) << message(s);
 }
 
 }  // namespace
