@@ -278,7 +278,8 @@ TEST(fem_Cli, StructureEstimateRunsOnOneAndTwoRanks) {
 
 // A structure meshed in gmsh (structure: {type: mesh}): the shipped half horseshoe tunnel is checked
 // (each point's vertex and normal out of the rock), a short run of it writes the mesh type's files, and
-// its roof, floor and wall close in, the roof more than the wall under the larger vertical stress.
+// its roof, floor and wall close in, the roof more than the wall under the larger vertical stress; on 2
+// ranks the same.
 TEST(fem_Cli, MeshEstimateChecksAndRuns) {
   Scratch dir;
   const fs::path example = source_dir() / "validation" / "cases" / "estimate_horseshoe_mesh.yaml";
@@ -302,6 +303,8 @@ TEST(fem_Cli, MeshEstimateChecksAndRuns) {
   std::ofstream(short_case) << text;
   const Command r = rockcreep_run(short_case, dir.path() / "run", 1);
   ASSERT_EQ(r.status, 0) << r.output;
+  const Command r2 = rockcreep_run(short_case, dir.path() / "np2", 2);
+  ASSERT_EQ(r2.status, 0) << r2.output;
   for (const char *f :
        {"case.yaml", "run.log", "history.csv", "summary.json", "estimate.png", "fields/structure.pvd"})
     EXPECT_TRUE(fs::exists(dir.path() / "run" / f)) << f;
@@ -325,6 +328,17 @@ TEST(fem_Cli, MeshEstimateChecksAndRuns) {
   EXPECT_GT(after("crown"), after("wall")) << "sigma_v (19 MPa) above sigma_H (16 MPa)";
   EXPECT_NE(summary.find("\"rigid_body_modes\": \"fixed and roller boundaries, u_z held at one vertex\""),
             std::string::npos);
+  // Two ranks: the same convergence (the points, the pin and the constraints found across the partition).
+  const std::string two = read_text(dir.path() / "np2" / "summary.json");
+  for (const char *p : {"crown", "wall", "invert"}) {
+    const auto at1 = summary.find("\"" + std::string(p) + "\"", summary.find("\"final\""));
+    const auto at2 = two.find("\"" + std::string(p) + "\"", two.find("\"final\""));
+    ASSERT_NE(at2, std::string::npos) << two;
+    const double u1 = std::strtod(summary.c_str() + summary.find(':', at1) + 1, nullptr);
+    const double u2 = std::strtod(two.c_str() + two.find(':', at2) + 1, nullptr);
+    EXPECT_LT(rel(u2, u1), 1e-6) << p << ": " << u1 << " " << u2;
+  }
+  EXPECT_TRUE(fs::exists(dir.path() / "np2" / "fields" / "structure.pvd"));
 }
 
 // Bad mesh input: file:line: key: what, exit 2, nothing written.
