@@ -11,6 +11,11 @@
 //   rockcreep::fem::validate(config);                 // throws ConfigError naming the bad field
 //   MyStructureObserver observer;                     // samples: wall convergence, damaged depth, ...
 //   auto result = rockcreep::fem::run_opening(config, observer);
+//   // Any other opening, from gmsh: its physical ids given roles, points on the excavation boundary.
+//   config.file_mesh = {"tunnel.msh",
+//                       {{1, BoundaryRole::Excavation}, {2, BoundaryRole::FarField}, {3,
+//                       BoundaryRole::Roller}},
+//                       {{"crown", 0.0, 2.5, 0.0}}};
 #pragma once
 
 #include <array>
