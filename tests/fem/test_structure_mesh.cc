@@ -33,10 +33,18 @@ struct Recorder : StructureObserver {
   void on_sample(const StructureSample &s) override { samples.push_back(s); }
 };
 
+// The tests' scratch folder (the mesh files they write), removed when the program ends.
+struct ScratchFolder {
+  fs::path dir = fs::temp_directory_path() / ("rockcreep_structure_mesh_" + std::to_string(::getpid()));
+  ScratchFolder() { fs::create_directories(dir); }
+  ~ScratchFolder() {
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+  }
+};
 fs::path scratch() {
-  const fs::path dir = fs::temp_directory_path() / ("rockcreep_structure_mesh_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir;
+  static const ScratchFolder folder;
+  return folder.dir;
 }
 
 // The log-polar opening's grid as fem/opening_setup.cc builds it (rings r_i = a (R/a)^(i/n_r), spokes
