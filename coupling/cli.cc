@@ -397,18 +397,26 @@ Case load_with_overrides(const Parsed &p) {
   return c;
 }
 
-// A case with `structure:` (coupling/estimate.h): checked by the schema and the FEM's structure checks.
-int check_estimate(const Parsed &p, std::ostream &out, std::ostream &err) {
-  const Estimate e = load_estimate(p.positionals.at(0));
+// The FEM's checks of a structure's configuration (fem::StructureConfig or, for a pillar, fem::Config).
+template <class Config>
+void check_structure_config(const Config &config, std::ostream &err) {
 #ifdef ROCKCREEP_HAVE_FEM
+  (void)err;
   try {
-    fem::validate(e.config);
+    fem::validate(config);
   } catch (const fem::ConfigError &x) {
     throw EngineConfigError(std::string("fem: ") + x.what());
   }
 #else
+  (void)config;
   err << "rockcreep: note: built without the FEM; the structure was checked against the schema only\n";
 #endif
+}
+
+// A case with `structure:` (coupling/estimate.h): checked by the schema and the FEM's structure checks.
+int check_estimate(const Parsed &p, std::ostream &out, std::ostream &err) {
+  const Estimate e = load_estimate(p.positionals.at(0));
+  check_structure_config(e.config, err);
   const fem::StressTensor &s = e.config.in_situ;
   if (e.type == "mesh") {
     out << "structure: mesh " << e.config.file_mesh.file << " (" << e.mesh_info.dimension << "D, "
@@ -437,15 +445,7 @@ int check_estimate(const Parsed &p, std::ostream &out, std::ostream &err) {
 // A pillar case (coupling/pillar.h): checked by the schema and the FEM's checks.
 int check_pillar(const Parsed &p, std::ostream &out, std::ostream &err) {
   const PillarEstimate e = load_pillar(p.positionals.at(0));
-#ifdef ROCKCREEP_HAVE_FEM
-  try {
-    fem::validate(e.config);
-  } catch (const fem::ConfigError &x) {
-    throw EngineConfigError(std::string("fem: ") + x.what());
-  }
-#else
-  err << "rockcreep: note: built without the FEM; the structure was checked against the schema only\n";
-#endif
+  check_structure_config(e.config, err);
   std::ostringstream friction;
   friction << "platen friction " << e.friction;
   out << "structure: pillar, " << e.shape << ", " << e.width << " x " << e.height << " m (width / height "

@@ -42,7 +42,7 @@ Binding<Estimate> solver_field(F fem::Solver::*m) {
 
 // clang-format off
 const Table<Estimate> &estimate_table() {
-  static const Table<Estimate> t("Structure case (a case file with `structure:`)", {
+  static const Table<Estimate> t("Structure case (a case file with `structure:`)", joined<Estimate>({
     text<Estimate>("name", kEngine, "case name (default: the file's name without extension)", field(&Estimate::name)),
     choice<Estimate>("engine", {"fem"}, "fem", "structures run on the FEM", Binding<Estimate>{[](Estimate &, const Value &) {}, [](const Estimate &) -> std::optional<Value> { Value v; v.text = "fem"; return v; }}),
     choice<Estimate>("structure.type", {"opening", "mesh"}, kRequired, "opening: a circular tunnel, shaft or borehole in generalised plane strain; mesh: any opening, meshed in gmsh (structure.mesh.file)", field(&Estimate::type)),
@@ -70,15 +70,7 @@ const Table<Estimate> &estimate_table() {
     section<Estimate>("protocol", "a list of stages", kRequired, "excavate, hold and support stages, in order"),
     section<Estimate>("output.fields_at", "a list of times", kNone, "times from the start of the excavation at which fields are written (and at the end)"),
     section<Estimate>("output.report_times", "a list of times", "30 d, 1 yr, 10 yr", "times at which summary.json reports the convergence and the damaged depth (those the run reaches)"),
-    quantity<Estimate>("fem.solver.initial_timestep", D::Time, Range::positive(), "1 s", "first time step of each stage", solver_field(&fem::Solver::initial_timestep)),
-    quantity<Estimate>("fem.solver.max_timestep", D::Time, Range::positive(), "30 d", "largest time step", solver_field(&fem::Solver::max_timestep)),
-    quantity<Estimate>("fem.solver.min_timestep", D::Time, Range::positive(), "1 ms", "a step that will not converge at this size: the opening collapses", solver_field(&fem::Solver::min_timestep)),
-    number<Estimate>("fem.solver.max_inelastic_increment", Range::positive(), kEngine, "cap on the equivalent inelastic strain per step", solver_field(&fem::Solver::max_inelastic_increment)),
-    number<Estimate>("fem.solver.max_damage_increment", Range::open(0, 1), kEngine, "cap on the damage increment per step", solver_field(&fem::Solver::max_damage_increment)),
-    number<Estimate>("fem.solver.newton_tolerance", Range::open(0, 1), kEngine, "relative Newton residual", solver_field(&fem::Solver::newton_tolerance)),
-    integer<Estimate>("fem.solver.min_steps_per_ramp", Range::closed(1, 100000), kEngine, "excavate and support stages take at least this many steps", solver_field(&fem::Solver::min_steps_per_ramp)),
-    quantity<Estimate>("fem.solver.max_time", D::Time, Range::positive(), kEngine, "time limit of the run", solver_field(&fem::Solver::max_time)),
-  });
+  }, structure_solver_keys<Estimate>([](auto m) { return solver_field(m); }, "excavate and support stages")));
   return t;
 }
 
@@ -189,7 +181,7 @@ void read_mesh_structure(const YAML::Node &st, const ReadContext &ctx, Estimate 
                          std::map<std::string, int> &lines) {
   fem::FileMesh &fm = e.config.file_mesh;
   const YAML::Node mesh = st["mesh"];
-  if (!mesh.IsMap() || !mesh["file"].IsDefined())
+  if (!mesh.IsDefined() || !mesh.IsMap() || !mesh["file"].IsDefined())
     throw CaseError(ctx.file, line_of(mesh.IsDefined() ? mesh : st), "structure.mesh.file",
                     "required for type mesh: a gmsh .msh file (relative to the case file)");
   lines["file_mesh.file"] = line_of(mesh["file"]);
@@ -207,7 +199,7 @@ void read_mesh_structure(const YAML::Node &st, const ReadContext &ctx, Estimate 
                       "a key of type opening; type mesh takes its geometry from structure.mesh.file");
 
   const YAML::Node b = st["boundaries"];
-  if (!b.IsMap())
+  if (!b.IsDefined() || !b.IsMap())
     throw CaseError(ctx.file, line_of(b.IsDefined() ? b : st), "structure.boundaries",
                     "required for type mesh: a mapping of roles to gmsh physical ids, e.g. {excavation: [1], "
                     "far_field: [2], roller: [3, 4]}");
@@ -254,7 +246,8 @@ void read_mesh_structure(const YAML::Node &st, const ReadContext &ctx, Estimate 
   for (std::size_t i = 0; i < pts.size(); ++i) {
     const YAML::Node p = pts[i];
     const std::string key = "structure.points[" + std::to_string(i) + "]";
-    if (!p.IsMap() || !p["name"].IsScalar() || !p["at"].IsSequence())
+    if (!p.IsMap() || !p["name"].IsDefined() || !p["name"].IsScalar() || !p["at"].IsDefined() ||
+        !p["at"].IsSequence())
       throw CaseError(ctx.file, line_of(p), key, "expected {name: <name>, at: [x, y]} ([x, y, z] in 3D)");
     for (const auto &kv : p)
       if (kv.first.Scalar() != "name" && kv.first.Scalar() != "at")
@@ -383,7 +376,7 @@ Estimate parse_estimate(const std::string &yaml, const fs::path &file) {
     if (st[k].IsDefined())
       throw CaseError(ctx.file, line_of(st[k]), std::string("structure.") + k,
                       "a key of type mesh (structure.mesh.file); type opening has its wall and outer circle");
-  if (st["mesh"].IsMap() && st["mesh"]["file"].IsDefined())
+  if (st["mesh"].IsDefined() && st["mesh"].IsMap() && st["mesh"]["file"].IsDefined())
     throw CaseError(ctx.file, line_of(st["mesh"]["file"]), "structure.mesh.file",
                     "a key of type mesh; type opening builds its log-polar mesh (or say type: mesh)");
   if (!st["radius"].IsDefined())
@@ -414,7 +407,45 @@ void print_estimate_keys(std::ostream &os) {
   print_key_docs(os, support_table().title(), support_table().docs(stage, "support"));
 }
 
+std::string time_label(double t) {
+  char b[48];
+  if (t >= 31557600 * 0.999)
+    std::snprintf(b, sizeof b, "%.4g yr", t / 31557600);
+  else if (t >= 86400)
+    std::snprintf(b, sizeof b, "%.4g d", t / 86400);
+  else
+    std::snprintf(b, sizeof b, "%.4g s", t);
+  return b;
+}
+
+StructureRunLog::StructureRunLog(const EstimateOptions &opts, bool root)
+    : opts_(opts), root_(root), start_(std::chrono::steady_clock::now()) {
+  if (root_) log_.open(opts.out / "run.log", std::ios::app);
+}
+
+void StructureRunLog::message(const std::string &m) {
+  if (!root_) return;
+  log_ << m << "\n" << std::flush;
+  if (opts_.progress) opts_.progress(m);
+}
+
+bool StructureRunLog::stop_requested() const {
+  if (opts_.stop && opts_.stop->load()) return true;
+  return opts_.max_wall_time > 0 &&
+         std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count() >
+             opts_.max_wall_time;
+}
+
 #ifdef ROCKCREEP_HAVE_FEM
+void open_structure_folder(const EstimateOptions &opts, const std::string &case_text) {
+  if (fem::world().rank == 0) {
+    check_out_dir(opts.out, opts.overwrite);
+    fs::create_directories(opts.out / "fields");
+    write_file_atomically(opts.out / "case.yaml", case_text);
+  }
+  fem::broadcast_from_root(true);
+}
+
 namespace {
 
 std::string mm(double m) {
@@ -446,23 +477,11 @@ fem::StructureSample at_time(const std::vector<fem::StructureSample> &samples, d
   return s;
 }
 
-std::string time_label(double t) {
-  char b[48];
-  if (t >= 31557600 * 0.999)
-    std::snprintf(b, sizeof b, "%.4g yr", t / 31557600);
-  else if (t >= 86400)
-    std::snprintf(b, sizeof b, "%.4g d", t / 86400);
-  else
-    std::snprintf(b, sizeof b, "%.4g s", t);
-  return b;
-}
-
 class EstimateWriter : public fem::StructureObserver {
  public:
   EstimateWriter(const Estimate &e, const EstimateOptions &opts, bool root)
-      : e_(e), opts_(opts), root_(root), mesh_(e.type == "mesh"), start_(std::chrono::steady_clock::now()) {
+      : e_(e), opts_(opts), root_(root), mesh_(e.type == "mesh"), log_(opts, root) {
     if (!root_) return;
-    log_.open(opts.out / "run.log", std::ios::app);
     history_.open(part_path(opts.out / "history.csv"));
     history_ << "time_s,time_d,stage,excavated,support_pressure_MPa";
     if (mesh_) {
@@ -480,11 +499,7 @@ class EstimateWriter : public fem::StructureObserver {
         << "stage,time_s,ray,radius_m,depth_m,angle_deg,sigma_rr_MPa,sigma_tt_MPa,sigma_zz_MPa,sigma_rt_MPa,"
            "sigma_rz_MPa,sigma_tz_MPa,damage,equivalent_stress_MPa\n";
   }
-  void on_message(const std::string &m) override {
-    if (!root_) return;
-    log_ << m << "\n" << std::flush;
-    if (opts_.progress) opts_.progress(m);
-  }
+  void on_message(const std::string &m) override { log_.message(m); }
   void on_sample(const fem::StructureSample &s) override {
     samples.push_back(s);
     if (!root_) return;
@@ -528,12 +543,7 @@ class EstimateWriter : public fem::StructureObserver {
   }
   // history.csv's name of the damaged and yielded measure: an area of a section, a volume in 3D.
   const char *measure_name() const { return e_.mesh_info.dimension == 3 ? "volume_m3" : "area_m2"; }
-  bool stop_requested() override {
-    if (opts_.stop && opts_.stop->load()) return true;
-    return opts_.max_wall_time > 0 &&
-           std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count() >
-               opts_.max_wall_time;
-  }
+  bool stop_requested() override { return log_.stop_requested(); }
   void close() {
     if (!root_) return;
     history_.close();
@@ -548,8 +558,8 @@ class EstimateWriter : public fem::StructureObserver {
   const Estimate &e_;
   const EstimateOptions &opts_;
   bool root_, mesh_;
-  std::chrono::steady_clock::time_point start_;
-  std::ofstream log_, history_, profiles_;
+  StructureRunLog log_;
+  std::ofstream history_, profiles_;
   long rows_ = 0;
 };
 
@@ -693,12 +703,7 @@ int run_estimate(const Estimate &e, const EstimateOptions &opts) {
   }
   const fem::World w = fem::world();
   const bool root = w.rank == 0;
-  if (root) {
-    check_out_dir(opts.out, opts.overwrite);
-    fs::create_directories(opts.out / "fields");
-    write_file_atomically(opts.out / "case.yaml", e.text);
-  }
-  fem::broadcast_from_root(true);  // the folder exists before any rank writes fields
+  open_structure_folder(opts, e.text);
   EstimateWriter writer(e, opts, root);
   if (w.size > 1) writer.on_message("fem: " + std::to_string(w.size) + " MPI ranks");
   fem::StructureResult r;

@@ -23,7 +23,9 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <string>
 #include <vector>
@@ -69,9 +71,65 @@ struct EstimateOptions {
   const std::atomic<bool> *stop = nullptr;
 };
 
+// What every structure run's writer shares: rank 0 appends each message to out/run.log and passes it to
+// opts.progress; a stop is asked by opts.stop or once opts.max_wall_time has passed since construction.
+class StructureRunLog {
+ public:
+  StructureRunLog(const EstimateOptions &opts, bool root);
+  void message(const std::string &m);
+  bool stop_requested() const;
+
+ private:
+  const EstimateOptions &opts_;
+  bool root_;
+  std::chrono::steady_clock::time_point start_;
+  std::ofstream log_;
+};
+
+// The start of a structure run (FEM builds; collective): rank 0 refuses a bad --out, makes the folder,
+// fields/ in it and case.yaml (the case as given); every rank waits for it before writing fields.
+void open_structure_folder(const EstimateOptions &opts, const std::string &case_text);
+
 // Runs the estimate into opts.out; returns the exit status (0 done, 1 failed to run or stopped; a bad
 // case or folder throws before anything is written).
 int run_estimate(const Estimate &e, const EstimateOptions &opts);
+
+// "30 s", "4.2 d", "1.5 yr": a time for people.
+std::string time_label(double seconds);
+
+// The fem.solver keys of the structure cases (openings, meshes, pillars); `solver` makes the Binding<T>
+// of a fem::Solver field, `ramp_stages` names the stages min_steps_per_ramp applies to.
+template <class T, class SolverBinding>
+std::vector<Key<T>> structure_solver_keys(SolverBinding solver, const std::string &ramp_stages) {
+  using D = Dimension;
+  return {
+      quantity<T>("fem.solver.initial_timestep", D::Time, Range::positive(), "1 s",
+                  "first time step of each stage", solver(&fem::Solver::initial_timestep)),
+      quantity<T>("fem.solver.max_timestep", D::Time, Range::positive(), "30 d", "largest time step",
+                  solver(&fem::Solver::max_timestep)),
+      quantity<T>("fem.solver.min_timestep", D::Time, Range::positive(), "1 ms",
+                  "a step that will not converge at this size: the structure has collapsed",
+                  solver(&fem::Solver::min_timestep)),
+      number<T>("fem.solver.max_inelastic_increment", Range::positive(), kEngine,
+                "cap on the equivalent inelastic strain per step",
+                solver(&fem::Solver::max_inelastic_increment)),
+      number<T>("fem.solver.max_damage_increment", Range::open(0, 1), kEngine,
+                "cap on the damage increment per step", solver(&fem::Solver::max_damage_increment)),
+      number<T>("fem.solver.newton_tolerance", Range::open(0, 1), kEngine, "relative Newton residual",
+                solver(&fem::Solver::newton_tolerance)),
+      integer<T>("fem.solver.min_steps_per_ramp", Range::closed(1, 100000), kEngine,
+                 ramp_stages + " take at least this many steps", solver(&fem::Solver::min_steps_per_ramp)),
+      quantity<T>("fem.solver.max_time", D::Time, Range::positive(), kEngine, "time limit of the run",
+                  solver(&fem::Solver::max_time)),
+  };
+}
+
+// `keys` followed by `more`.
+template <class T>
+std::vector<Key<T>> joined(std::vector<Key<T>> keys, std::vector<Key<T>> more) {
+  for (auto &k : more) keys.push_back(std::move(k));
+  return keys;
+}
 
 // A list of times (`[30 d, 1 yr]`, or "30 d, 1 yr" in one scalar) at `key`, each >= 0 s.
 std::vector<double> read_time_list(const YAML::Node &node, const ReadContext &ctx, const std::string &key);

@@ -39,7 +39,7 @@ Binding<PillarEstimate> solver_field(F fem::Solver::*m) {
 
 // clang-format off
 const Table<PillarEstimate> &pillar_table() {
-  static const Table<PillarEstimate> t("Pillar case (`structure: {type: pillar}`)", {
+  static const Table<PillarEstimate> t("Pillar case (`structure: {type: pillar}`)", joined<PillarEstimate>({
     text<PillarEstimate>("name", kEngine, "case name (default: the file's name without extension)", field(&PillarEstimate::name)),
     choice<PillarEstimate>("engine", {"fem"}, "fem", "structures run on the FEM", Binding<PillarEstimate>{[](PillarEstimate &, const Value &) {}, [](const PillarEstimate &) -> std::optional<Value> { Value v; v.text = "fem"; return v; }}),
     choice<PillarEstimate>("structure.type", {"pillar"}, kRequired, "pillar: a square or round pillar between a rigid roof and floor", Binding<PillarEstimate>{[](PillarEstimate &, const Value &) {}, [](const PillarEstimate &) -> std::optional<Value> { Value v; v.text = "pillar"; return v; }}),
@@ -60,16 +60,8 @@ const Table<PillarEstimate> &pillar_table() {
     section<PillarEstimate>("protocol", "a list of stages", kRequired, "an excavate stage, then hold stages"),
     section<PillarEstimate>("output.fields_at", "a list of times", kNone, "times from the start of the excavation at which fields are written (also at the end of every stage)"),
     section<PillarEstimate>("output.report_times", "a list of times", "30 d, 1 yr, 10 yr", "times at which summary.json reports shortening, bulge and damaged zone (those the run reaches)"),
-    quantity<PillarEstimate>("fem.solver.initial_timestep", D::Time, Range::positive(), "1 s", "first time step of each stage", solver_field(&fem::Solver::initial_timestep)),
-    quantity<PillarEstimate>("fem.solver.max_timestep", D::Time, Range::positive(), "30 d", "largest time step", solver_field(&fem::Solver::max_timestep)),
-    quantity<PillarEstimate>("fem.solver.min_timestep", D::Time, Range::positive(), "1 ms", "a step that will not converge at this size: the pillar has collapsed", solver_field(&fem::Solver::min_timestep)),
-    number<PillarEstimate>("fem.solver.max_inelastic_increment", Range::positive(), kEngine, "cap on the equivalent inelastic strain per step", solver_field(&fem::Solver::max_inelastic_increment)),
-    number<PillarEstimate>("fem.solver.max_damage_increment", Range::open(0, 1), kEngine, "cap on the damage increment per step", solver_field(&fem::Solver::max_damage_increment)),
-    number<PillarEstimate>("fem.solver.newton_tolerance", Range::open(0, 1), kEngine, "relative Newton residual", solver_field(&fem::Solver::newton_tolerance)),
-    integer<PillarEstimate>("fem.solver.min_steps_per_ramp", Range::closed(1, 100000), kEngine, "the excavate stage takes at least this many steps", solver_field(&fem::Solver::min_steps_per_ramp)),
     quantity<PillarEstimate>("fem.solver.failure_strain_rate", D::StrainRate, Range::positive(), kEngine, "vertical creep rate of a hold at which the pillar has run away (collapse)", solver_field(&fem::Solver::failure_strain_rate)),
-    quantity<PillarEstimate>("fem.solver.max_time", D::Time, Range::positive(), kEngine, "time limit of the run", solver_field(&fem::Solver::max_time)),
-  });
+  }, structure_solver_keys<PillarEstimate>([](auto m) { return solver_field(m); }, "the excavate stage and its steps")));
   return t;
 }
 
@@ -254,17 +246,6 @@ void print_pillar_keys(std::ostream &os) {
 #ifdef ROCKCREEP_HAVE_FEM
 namespace {
 
-std::string time_label(double t) {
-  char b[48];
-  if (t >= 31557600 * 0.999)
-    std::snprintf(b, sizeof b, "%.4g yr", t / 31557600);
-  else if (t >= 86400)
-    std::snprintf(b, sizeof b, "%.4g d", t / 86400);
-  else
-    std::snprintf(b, sizeof b, "%.4g s", t);
-  return b;
-}
-
 // What a pillar reports at one time: vertical shortening and the outward bulge of its sides at
 // mid-height (mm), the damaged and yielded zones.
 struct PillarPoint {
@@ -310,18 +291,13 @@ PillarPoint at_time(const std::vector<PillarPoint> &points, double t) {
 class PillarWriter : public fem::Observer {
  public:
   PillarWriter(const PillarEstimate &p, const EstimateOptions &opts, bool root)
-      : p_(p), opts_(opts), root_(root), start_(std::chrono::steady_clock::now()) {
+      : p_(p), opts_(opts), root_(root), log_(opts, root) {
     if (!root_) return;
-    log_.open(opts.out / "run.log", std::ios::app);
     history_.open(part_path(opts.out / "history.csv"));
     history_ << "time_s,time_d,stage,pillar_stress_MPa,shortening_mm,bulge_mm,mean_damage,max_damage,"
                 "max_surface_damage,damaged_fraction,damaged_depth_m,yielded_fraction,yielded_depth_m\n";
   }
-  void on_message(const std::string &m) override {
-    if (!root_) return;
-    log_ << m << "\n" << std::flush;
-    if (opts_.progress) opts_.progress(m);
-  }
+  void on_message(const std::string &m) override { log_.message(m); }
   void on_sample(const fem::HistorySample &s) override {
     PillarPoint x = point_of(p_, s);
     x.stage = p_.case_stage.at(static_cast<std::size_t>(std::max(0, s.stage)));
@@ -336,12 +312,7 @@ class PillarWriter : public fem::Observer {
     if (++rows_ % 50 == 0) history_.flush();
   }
   std::string field_output_stem() override { return (opts_.out / "fields" / "pillar").string(); }
-  bool stop_requested() override {
-    if (opts_.stop && opts_.stop->load()) return true;
-    return opts_.max_wall_time > 0 &&
-           std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count() >
-               opts_.max_wall_time;
-  }
+  bool stop_requested() override { return log_.stop_requested(); }
   void close() {
     if (!root_) return;
     history_.close();
@@ -353,8 +324,8 @@ class PillarWriter : public fem::Observer {
   const PillarEstimate &p_;
   const EstimateOptions &opts_;
   bool root_;
-  std::chrono::steady_clock::time_point start_;
-  std::ofstream log_, history_;
+  StructureRunLog log_;
+  std::ofstream history_;
   long rows_ = 0;
 };
 
@@ -444,12 +415,7 @@ int run_pillar(const PillarEstimate &p, const EstimateOptions &opts) {
   }
   const fem::World w = fem::world();
   const bool root = w.rank == 0;
-  if (root) {
-    check_out_dir(opts.out, opts.overwrite);
-    fs::create_directories(opts.out / "fields");
-    write_file_atomically(opts.out / "case.yaml", p.text);
-  }
-  fem::broadcast_from_root(true);  // the folder exists before any rank writes fields
+  open_structure_folder(opts, p.text);
   PillarWriter writer(p, opts, root);
   if (w.size > 1) writer.on_message("fem: " + std::to_string(w.size) + " MPI ranks");
   char line[320];

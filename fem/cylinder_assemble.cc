@@ -306,35 +306,17 @@ void CylinderProblem::setup_tangent_layout() {
 // and column of a constrained dof are left out and its diagonal gets |K_ii| of every cell that holds it
 // (positive: the tangent's diagonal keeps at least 1 - critical_damage of the elastic one).
 void CylinderProblem::assemble_tangent(const AffineConstraints<double> &constraints, bool tied) {
-  if (tied) {
-    // Tied end-2 dofs pass their rows and columns on to the master: AffineConstraints condenses them.
-    system_matrix_ = 0;
-    FEValues<3> fe_values(mapping_, fe_, quadrature_, update_gradients | update_JxW_values);
-    FEFaceValues<3> face_values(mapping_, fe_, face_quadrature_, update_values | update_JxW_values);
-    const unsigned n = fe_.n_dofs_per_cell();
-    FullMatrix<double> cell_matrix(n, n);
-    std::vector<types::global_dof_index> dof_indices(n);
-    detail::CellTangent<3> cell_tangent(fe_);
-    int slipping = 0;
-    for (const auto &cell : dof_handler_.active_cell_iterators()) {
-      if (!cell->is_locally_owned()) continue;
-      fe_values.reinit(cell);
-      cell_tangent.compute(fe_values, quadrature_point_history_.get_data(cell), cell_matrix);
-      if (frictional_ends())
-        add_platen_friction(cell, fe_values, face_values, false, 0, nullptr, &cell_matrix, slipping);
-      cell->get_dof_indices(dof_indices);
-      constraints.distribute_local_to_global(cell_matrix, dof_indices, system_matrix_);
-    }
-    system_matrix_.compress(VectorOperation::add);
-    return;
-  }
-  if (tangent_layout_.position.empty()) setup_tangent_layout();
+  // Tied end-2 dofs pass their rows and columns on to the master: AffineConstraints condenses them, not
+  // the layout.
+  if (!tied && tangent_layout_.position.empty()) setup_tangent_layout();
   const TangentLayout &layout = tangent_layout_;
   system_matrix_ = 0;
   Mat A = system_matrix_;
   PetscScalar *diagonal_values = nullptr, *off_values = nullptr;
-  MatSeqAIJGetArray(layout.diagonal, &diagonal_values);
-  if (layout.off_diagonal) MatSeqAIJGetArray(layout.off_diagonal, &off_values);
+  if (!tied) {
+    MatSeqAIJGetArray(layout.diagonal, &diagonal_values);
+    if (layout.off_diagonal) MatSeqAIJGetArray(layout.off_diagonal, &off_values);
+  }
 
   FEValues<3> fe_values(mapping_, fe_, quadrature_, update_gradients | update_JxW_values);
   FEFaceValues<3> face_values(mapping_, fe_, face_quadrature_, update_values | update_JxW_values);
@@ -354,6 +336,10 @@ void CylinderProblem::assemble_tangent(const AffineConstraints<double> &constrai
     if (frictional_ends())
       add_platen_friction(cell, fe_values, face_values, false, 0, nullptr, &cell_matrix, slipping);
     cell->get_dof_indices(dof_indices);
+    if (tied) {
+      constraints.distribute_local_to_global(cell_matrix, dof_indices, system_matrix_);
+      continue;
+    }
     for (unsigned i = 0; i < n; ++i) constrained[i] = constraints.is_constrained(dof_indices[i]);
     for (unsigned i = 0; i < n; ++i, position += n) {
       const bool owned = dof_indices[i] >= layout.first_row && dof_indices[i] < layout.end_row;
@@ -382,8 +368,10 @@ void CylinderProblem::assemble_tangent(const AffineConstraints<double> &constrai
       }
     }
   }
-  MatSeqAIJRestoreArray(layout.diagonal, &diagonal_values);
-  if (layout.off_diagonal) MatSeqAIJRestoreArray(layout.off_diagonal, &off_values);
+  if (!tied) {
+    MatSeqAIJRestoreArray(layout.diagonal, &diagonal_values);
+    if (layout.off_diagonal) MatSeqAIJRestoreArray(layout.off_diagonal, &off_values);
+  }
   system_matrix_.compress(VectorOperation::add);
 }
 

@@ -7,8 +7,6 @@ onset (a wall point at critical damage) is marked on both. A structure of type m
 convergence of each monitored point (towards the opening, along the wall's normal) and the damaged and
 yielded area of the section (m², per metre along the axis) or volume (m³) of a 3D model.
 Exit status: 0 written, 2 bad input (a missing file), 1 failure."""
-import csv
-import json
 import os
 import sys
 
@@ -16,26 +14,14 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from structure_run import read_run, save  # noqa: E402
 
 
 def main(argv):
-    if len(argv) != 2:
-        print("usage: estimate_figure.py DIR", file=sys.stderr)
-        return 2
-    d = argv[1]
-    history, summary_path = os.path.join(d, "history.csv"), os.path.join(d, "summary.json")
-    for f in (history, summary_path):
-        if not os.path.isfile(f):
-            print(f"estimate_figure.py: {f} does not exist", file=sys.stderr)
-            return 2
-    with open(summary_path) as f:
-        summary = json.load(f)
-    with open(history) as f:
-        rows = list(csv.DictReader(f))
-    rows = [r for r in rows if float(r["time_d"]) > 0]
-    if not rows:
-        print("estimate_figure.py: no step after the start", file=sys.stderr)
-        return 1
+    got = read_run(argv, "estimate_figure.py")
+    if isinstance(got, int):
+        return got
+    d, summary, rows = got
     t = [float(r["time_d"]) for r in rows]
     points = [k[len("convergence_"):-len("_mm")] for k in rows[0] if k.startswith("convergence_")]
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7.5, 7), sharex=True)
@@ -76,9 +62,7 @@ def main(argv):
                      f"elastic wall hoop stress {summary['elastic_wall_hoop_stress_MPa']:.1f} MPa = "
                      f"{summary['hoop_stress_over_ucs']:.2f} UCS; material {summary['material']}", fontsize=10)
     fig.tight_layout()
-    out = os.path.join(d, "estimate.png")
-    fig.savefig(out + ".part.png", dpi=120)
-    os.replace(out + ".part.png", out)
+    save(fig, d)
     return 0
 
 

@@ -6,34 +6,20 @@ logarithmic); bottom: the depth from the sides of the damaged zone (D above the 
 the zone where viscoplastic flow is active (m), with the damaged volume fraction on a second axis. The
 spalling onset (a point at the sides at critical damage) and the collapse are marked.
 Exit status: 0 written, 2 bad input (a missing file), 1 failure."""
-import csv
-import json
-import os
 import sys
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from structure_run import read_run, save  # noqa: E402
 
 
 def main(argv):
-    if len(argv) != 2:
-        print("usage: pillar_figure.py DIR", file=sys.stderr)
-        return 2
-    d = argv[1]
-    history, summary_path = os.path.join(d, "history.csv"), os.path.join(d, "summary.json")
-    for f in (history, summary_path):
-        if not os.path.isfile(f):
-            print(f"pillar_figure.py: {f} does not exist", file=sys.stderr)
-            return 2
-    with open(summary_path) as f:
-        summary = json.load(f)
-    with open(history) as f:
-        rows = [r for r in csv.DictReader(f) if float(r["time_d"]) > 0]
-    if not rows:
-        print("pillar_figure.py: no step after the start", file=sys.stderr)
-        return 1
+    got = read_run(argv, "pillar_figure.py")
+    if isinstance(got, int):
+        return got
+    d, summary, rows = got
     t = [float(r["time_d"]) for r in rows]
     col = lambda k: [float(r[k]) for r in rows]  # noqa: E731
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7.5, 7), sharex=True)
@@ -74,9 +60,7 @@ def main(argv):
                  f"{summary['pillar_stress_MPa']:.1f} MPa = {summary['pillar_stress_over_ucs']:.2f} UCS; "
                  f"material {summary['material']}; {summary['status']}", fontsize=10)
     fig.tight_layout()
-    out = os.path.join(d, "estimate.png")
-    fig.savefig(out + ".part.png", dpi=120)
-    os.replace(out + ".part.png", out)
+    save(fig, d)
     return 0
 
 

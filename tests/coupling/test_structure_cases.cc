@@ -109,3 +109,23 @@ TEST(coupling_StructureCases, OpeningCaseWithoutOutputTakesTheDefaults) {
   EXPECT_DOUBLE_EQ(e.report_times[0], 30 * 86400.0);
   EXPECT_TRUE(e.config.field_times.empty());
 }
+
+// Sections left out of a case are refused by name, not by the YAML library's "invalid node".
+TEST(coupling_StructureCases, MissingSectionsOfAMeshCaseNameTheKey) {
+  const std::string mesh = (source_dir() / "validation" / "meshes" / "horseshoe_half.msh").string();
+  const std::string head = "structure:\n  type: mesh\n";
+  const std::string rest = "in_situ: {sigma_v: 19 MPa, sigma_H: 16 MPa, sigma_h: 7 MPa}\n" + material_line() +
+                           "protocol:\n  - excavate: {duration: 1 d}\n";
+  auto error = [](const std::string &yaml) -> std::string {
+    try {
+      parse_estimate(yaml, "m.yaml");
+    } catch (const CaseError &e) {
+      return e.what();
+    }
+    ADD_FAILURE() << "no CaseError for:\n" << yaml;
+    return {};
+  };
+  EXPECT_NE(error(head + rest).find("structure.mesh.file"), std::string::npos);
+  EXPECT_NE(error(head + "  mesh: {file: " + mesh + "}\n" + rest).find("structure.boundaries"),
+            std::string::npos);
+}

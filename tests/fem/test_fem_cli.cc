@@ -344,147 +344,147 @@ TEST(fem_Cli, PillarEstimateRunsOnOneAndTwoRanks) {
           "structure.pillar_stress");
   text = body;
   refused(text.replace(text.find("platen_friction"), 15, "platen_frction"), "structure.platen_frction");
+}
 
-  // A structure meshed in gmsh (structure: {type: mesh}): the shipped half horseshoe tunnel is checked
-  // (each point's vertex and normal out of the rock), a short run of it writes the mesh type's files, and
-  // its roof, floor and wall close in, the roof more than the wall under the larger vertical stress; on 2
-  // ranks the same.
-  TEST(fem_Cli, MeshEstimateChecksAndRuns) {
-    Scratch dir;
-    const fs::path example = source_dir() / "validation" / "cases" / "estimate_horseshoe_mesh.yaml";
-    const std::string exe = quoted(binary_dir() / "rockcreep");
-    const Command check = run_command(exe + " check " + quoted(example));
-    ASSERT_EQ(check.status, 0) << check.output;
-    EXPECT_NE(check.output.find("point crown: vertex (0, 3), normal out of the rock (0, -1)"),
-              std::string::npos)
-        << check.output;
-    EXPECT_NE(check.output.find("point invert: vertex (0, -3), normal out of the rock (0, 1)"),
-              std::string::npos)
-        << check.output;
-    // A short version: degree 1, the excavation and a month of creep.
-    std::string text = read_text(example);
-    text.replace(text.find("degree: 2"), 9, "degree: 1");
-    text.replace(text.find("  - support"), std::string::npos,
-                 "output: {fields_at: [30 d], report_times: [1 d, 30 d]}\n");
-    text.replace(text.find("file: ../meshes") + 6, 9, (source_dir() / "validation" / "meshes").string());
-    text.replace(text.find("../materials"), 12, (source_dir() / "validation" / "materials").string());
-    const fs::path short_case = dir.path() / "short.yaml";
-    std::ofstream(short_case) << text;
-    const Command r = rockcreep_run(short_case, dir.path() / "run", 1);
-    ASSERT_EQ(r.status, 0) << r.output;
-    const Command r2 = rockcreep_run(short_case, dir.path() / "np2", 2);
-    ASSERT_EQ(r2.status, 0) << r2.output;
-    for (const char *f :
-         {"case.yaml", "run.log", "history.csv", "summary.json", "estimate.png", "fields/structure.pvd"})
-      EXPECT_TRUE(fs::exists(dir.path() / "run" / f)) << f;
-    EXPECT_FALSE(fs::exists(dir.path() / "run" / "profiles.csv"));
-    const std::string history = read_text(dir.path() / "run" / "history.csv");
-    for (const char *c :
-         {"convergence_crown_mm", "ux_wall_mm", "uy_invert_mm", "damaged_area_m2", "yielded_area_m2"})
-      EXPECT_NE(history.find(c), std::string::npos) << c;
-    const std::string summary = read_text(dir.path() / "run" / "summary.json");
-    // The final sample's convergence of a point, mm.
-    auto after = [&](const std::string &key) {
-      const auto final_at = summary.find("\"convergence_mm\"", summary.find("\"final\""));
-      const auto at = summary.find("\"" + key + "\"", final_at);
-      return at == std::string::npos ? std::nan("")
-                                     : std::strtod(summary.c_str() + summary.find(':', at) + 1, nullptr);
-    };
+// A structure meshed in gmsh (structure: {type: mesh}): the shipped half horseshoe tunnel is checked
+// (each point's vertex and normal out of the rock), a short run of it writes the mesh type's files, and
+// its roof, floor and wall close in, the roof more than the wall under the larger vertical stress; on 2
+// ranks the same.
+TEST(fem_Cli, MeshEstimateChecksAndRuns) {
+  Scratch dir;
+  const fs::path example = source_dir() / "validation" / "cases" / "estimate_horseshoe_mesh.yaml";
+  const std::string exe = quoted(binary_dir() / "rockcreep");
+  const Command check = run_command(exe + " check " + quoted(example));
+  ASSERT_EQ(check.status, 0) << check.output;
+  EXPECT_NE(check.output.find("point crown: vertex (0, 3), normal out of the rock (0, -1)"),
+            std::string::npos)
+      << check.output;
+  EXPECT_NE(check.output.find("point invert: vertex (0, -3), normal out of the rock (0, 1)"),
+            std::string::npos)
+      << check.output;
+  // A short version: degree 1, the excavation and a month of creep.
+  std::string text = read_text(example);
+  text.replace(text.find("degree: 2"), 9, "degree: 1");
+  text.replace(text.find("  - support"), std::string::npos,
+               "output: {fields_at: [30 d], report_times: [1 d, 30 d]}\n");
+  text.replace(text.find("file: ../meshes") + 6, 9, (source_dir() / "validation" / "meshes").string());
+  text.replace(text.find("../materials"), 12, (source_dir() / "validation" / "materials").string());
+  const fs::path short_case = dir.path() / "short.yaml";
+  std::ofstream(short_case) << text;
+  const Command r = rockcreep_run(short_case, dir.path() / "run", 1);
+  ASSERT_EQ(r.status, 0) << r.output;
+  const Command r2 = rockcreep_run(short_case, dir.path() / "np2", 2);
+  ASSERT_EQ(r2.status, 0) << r2.output;
+  for (const char *f :
+       {"case.yaml", "run.log", "history.csv", "summary.json", "estimate.png", "fields/structure.pvd"})
+    EXPECT_TRUE(fs::exists(dir.path() / "run" / f)) << f;
+  EXPECT_FALSE(fs::exists(dir.path() / "run" / "profiles.csv"));
+  const std::string history = read_text(dir.path() / "run" / "history.csv");
+  for (const char *c :
+       {"convergence_crown_mm", "ux_wall_mm", "uy_invert_mm", "damaged_area_m2", "yielded_area_m2"})
+    EXPECT_NE(history.find(c), std::string::npos) << c;
+  const std::string summary = read_text(dir.path() / "run" / "summary.json");
+  // The final sample's convergence of a point, mm.
+  auto after = [&](const std::string &key) {
+    const auto final_at = summary.find("\"convergence_mm\"", summary.find("\"final\""));
+    const auto at = summary.find("\"" + key + "\"", final_at);
+    return at == std::string::npos ? std::nan("")
+                                   : std::strtod(summary.c_str() + summary.find(':', at) + 1, nullptr);
+  };
 
-    EXPECT_GT(after("crown"), 1.0) << "mm: the roof comes down";
-    EXPECT_GT(after("invert"), 1.0) << "mm: the floor heaves";
-    EXPECT_GT(after("wall"), 1.0) << "mm: the side wall converges too";
-    EXPECT_GT(after("crown"), after("wall")) << "sigma_v (19 MPa) above sigma_H (16 MPa)";
-    EXPECT_NE(summary.find("\"rigid_body_modes\": \"fixed and roller boundaries, u_z held at one vertex\""),
-              std::string::npos);
-    // Two ranks: the same convergence (the points, the pin and the constraints found across the partition).
-    const std::string two = read_text(dir.path() / "np2" / "summary.json");
-    for (const char *p : {"crown", "wall", "invert"}) {
-      const auto at1 = summary.find("\"" + std::string(p) + "\"", summary.find("\"final\""));
-      const auto at2 = two.find("\"" + std::string(p) + "\"", two.find("\"final\""));
-      ASSERT_NE(at2, std::string::npos) << two;
-      const double u1 = std::strtod(summary.c_str() + summary.find(':', at1) + 1, nullptr);
-      const double u2 = std::strtod(two.c_str() + two.find(':', at2) + 1, nullptr);
-      EXPECT_LT(rel(u2, u1), 1e-6) << p << ": " << u1 << " " << u2;
-    }
-    EXPECT_TRUE(fs::exists(dir.path() / "np2" / "fields" / "structure.pvd"));
+  EXPECT_GT(after("crown"), 1.0) << "mm: the roof comes down";
+  EXPECT_GT(after("invert"), 1.0) << "mm: the floor heaves";
+  EXPECT_GT(after("wall"), 1.0) << "mm: the side wall converges too";
+  EXPECT_GT(after("crown"), after("wall")) << "sigma_v (19 MPa) above sigma_H (16 MPa)";
+  EXPECT_NE(summary.find("\"rigid_body_modes\": \"fixed and roller boundaries, u_z held at one vertex\""),
+            std::string::npos);
+  // Two ranks: the same convergence (the points, the pin and the constraints found across the partition).
+  const std::string two = read_text(dir.path() / "np2" / "summary.json");
+  for (const char *p : {"crown", "wall", "invert"}) {
+    const auto at1 = summary.find("\"" + std::string(p) + "\"", summary.find("\"final\""));
+    const auto at2 = two.find("\"" + std::string(p) + "\"", two.find("\"final\""));
+    ASSERT_NE(at2, std::string::npos) << two;
+    const double u1 = std::strtod(summary.c_str() + summary.find(':', at1) + 1, nullptr);
+    const double u2 = std::strtod(two.c_str() + two.find(':', at2) + 1, nullptr);
+    EXPECT_LT(rel(u2, u1), 1e-6) << p << ": " << u1 << " " << u2;
   }
+  EXPECT_TRUE(fs::exists(dir.path() / "np2" / "fields" / "structure.pvd"));
+}
 
-  // Bad mesh input: file:line: key: what, exit 2, nothing written.
-  TEST(fem_Cli, MeshEstimateBadInputNamesKeyAndLine) {
-    Scratch dir;
-    const fs::path cases = source_dir() / "validation" / "cases";
-    const std::string good = read_text(cases / "estimate_horseshoe_mesh.yaml");
-    auto error = [&](const std::string &from, const std::string &to) {
-      std::string text = good;
-      const auto at = text.find(from);
-      EXPECT_NE(at, std::string::npos) << from;
-      if (at != std::string::npos) text.replace(at, from.size(), to);
-      try {
-        rockcreep::coupling::parse_estimate(text, cases / "bad_mesh.yaml");
-      } catch (const std::exception &e) {
-        return std::string(e.what());
-      }
-      return std::string("accepted");
-    };
-    auto line_of = [&](const std::string &what) {
-      const auto at = good.find(what);
-      return std::to_string(1 + std::count(good.begin(), good.begin() + static_cast<long>(at), '\n'));
-    };
-    EXPECT_EQ(error("crown", "crown"), "accepted");
-    const std::string l_mesh = ":" + line_of("mesh: {file") + ": ",
-                      l_bound = ":" + line_of("boundaries:") + ": ";
-    std::string m = error("file: ../meshes/horseshoe_half.msh, ", "");
-    EXPECT_NE(m.find("structure.mesh.file: required for type mesh"), std::string::npos) << m;
-    m = error("horseshoe_half.msh", "no_such.msh");
-    EXPECT_NE(m.find(l_mesh + "structure.mesh.file: '"), std::string::npos) << m;
-    EXPECT_NE(m.find("no such file"), std::string::npos) << m;
-    m = error("horseshoe_half.msh", "horseshoe_half.geo");
-    EXPECT_NE(m.find(l_mesh + "structure.mesh.file: "), std::string::npos) << m;
-    EXPECT_NE(m.find("not a gmsh mesh"), std::string::npos) << m;
-    m = error("roller: [3, 4]", "roler: [3, 4]");
-    EXPECT_NE(m.find(l_bound + "structure.boundaries.roler: unknown key 'roler' (did you mean 'roller'?)"),
-              std::string::npos)
-        << m;
-    m = error("roller: [3, 4]", "roller: [3, -4]");
-    EXPECT_NE(m.find("structure.boundaries.roller[1]"), std::string::npos) << m;
-    m = error("roller: [3, 4]", "roller: [3]");
-    EXPECT_NE(m.find(l_bound + "structure.boundaries: the mesh has boundary faces with id 4"),
-              std::string::npos)
-        << m;
-    m = error("roller: [3, 4]", "roller: [3, 4, 7]");
-    EXPECT_NE(
-        m.find("structure.boundaries.roller: boundary id 7 is not on the mesh (its faces carry: 1, 2, 3, 4)"),
-        std::string::npos)
-        << m;
-    m = error("far_field: [2], roller: [3, 4]", "far_field: [2, 4], roller: [3]");
-    EXPECT_NE(m.find("structure.boundaries: the fixed and roller boundaries leave a rigid-body mode free"),
-              std::string::npos)
-        << m;
-    m = error("{name: wall, at: [3, -1.5]}", "{name: wall, at: [3, -1.2]}");
-    EXPECT_NE(
-        m.find(":" + line_of("{name: wall") +
-               ": structure.points[1].at: (3, -1.2) is 0.075 m from the nearest vertex of the excavation "
-               "boundary (3, -1.125)"),
-        std::string::npos)
-        << m;
-    m = error("{name: wall, at: [3, -1.5]}", "{name: crown, at: [3, -1.5]}");
-    EXPECT_NE(m.find("a second point named 'crown'"), std::string::npos) << m;
-    m = error("type: mesh", "type: mesh\n  radius: 3 m");
-    EXPECT_NE(m.find("structure.radius: a key of type opening"), std::string::npos) << m;
-    m = error("type: mesh", "type: opening");
-    EXPECT_NE(m.find("structure.boundaries: a key of type mesh"), std::string::npos) << m;
-    // Through the command line: exit 2, no folder.
+// Bad mesh input: file:line: key: what, exit 2, nothing written.
+TEST(fem_Cli, MeshEstimateBadInputNamesKeyAndLine) {
+  Scratch dir;
+  const fs::path cases = source_dir() / "validation" / "cases";
+  const std::string good = read_text(cases / "estimate_horseshoe_mesh.yaml");
+  auto error = [&](const std::string &from, const std::string &to) {
     std::string text = good;
-    text.replace(text.find("roller: [3, 4]"), 14, "roller: [3]");
-    text.replace(text.find("file: ../meshes") + 6, 9, (source_dir() / "validation" / "meshes").string());
-    text.replace(text.find("../materials"), 12, (source_dir() / "validation" / "materials").string());
-    const fs::path bad = dir.path() / "bad.yaml";
-    std::ofstream(bad) << text;
-    const Command r = run_command(quoted(binary_dir() / "rockcreep") + " run " + quoted(bad) + " --out " +
-                                  quoted(dir.path() / "bad"));
-    EXPECT_EQ(r.status, 2) << r.output;
-    EXPECT_NE(r.output.find("structure.boundaries: the mesh has boundary faces with id 4"), std::string::npos)
-        << r.output;
-    EXPECT_FALSE(fs::exists(dir.path() / "bad"));
-  }
+    const auto at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) text.replace(at, from.size(), to);
+    try {
+      rockcreep::coupling::parse_estimate(text, cases / "bad_mesh.yaml");
+    } catch (const std::exception &e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  auto line_of = [&](const std::string &what) {
+    const auto at = good.find(what);
+    return std::to_string(1 + std::count(good.begin(), good.begin() + static_cast<long>(at), '\n'));
+  };
+  EXPECT_EQ(error("crown", "crown"), "accepted");
+  const std::string l_mesh = ":" + line_of("mesh: {file") + ": ",
+                    l_bound = ":" + line_of("boundaries:") + ": ";
+  std::string m = error("file: ../meshes/horseshoe_half.msh, ", "");
+  EXPECT_NE(m.find("structure.mesh.file: required for type mesh"), std::string::npos) << m;
+  m = error("horseshoe_half.msh", "no_such.msh");
+  EXPECT_NE(m.find(l_mesh + "structure.mesh.file: '"), std::string::npos) << m;
+  EXPECT_NE(m.find("no such file"), std::string::npos) << m;
+  m = error("horseshoe_half.msh", "horseshoe_half.geo");
+  EXPECT_NE(m.find(l_mesh + "structure.mesh.file: "), std::string::npos) << m;
+  EXPECT_NE(m.find("not a gmsh mesh"), std::string::npos) << m;
+  m = error("roller: [3, 4]", "roler: [3, 4]");
+  EXPECT_NE(m.find(l_bound + "structure.boundaries.roler: unknown key 'roler' (did you mean 'roller'?)"),
+            std::string::npos)
+      << m;
+  m = error("roller: [3, 4]", "roller: [3, -4]");
+  EXPECT_NE(m.find("structure.boundaries.roller[1]"), std::string::npos) << m;
+  m = error("roller: [3, 4]", "roller: [3]");
+  EXPECT_NE(m.find(l_bound + "structure.boundaries: the mesh has boundary faces with id 4"),
+            std::string::npos)
+      << m;
+  m = error("roller: [3, 4]", "roller: [3, 4, 7]");
+  EXPECT_NE(
+      m.find("structure.boundaries.roller: boundary id 7 is not on the mesh (its faces carry: 1, 2, 3, 4)"),
+      std::string::npos)
+      << m;
+  m = error("far_field: [2], roller: [3, 4]", "far_field: [2, 4], roller: [3]");
+  EXPECT_NE(m.find("structure.boundaries: the fixed and roller boundaries leave a rigid-body mode free"),
+            std::string::npos)
+      << m;
+  m = error("{name: wall, at: [3, -1.5]}", "{name: wall, at: [3, -1.2]}");
+  EXPECT_NE(m.find(":" + line_of("{name: wall") +
+                   ": structure.points[1].at: (3, -1.2) is 0.075 m from the nearest vertex of the excavation "
+                   "boundary (3, -1.125)"),
+            std::string::npos)
+      << m;
+  m = error("{name: wall, at: [3, -1.5]}", "{name: crown, at: [3, -1.5]}");
+  EXPECT_NE(m.find("a second point named 'crown'"), std::string::npos) << m;
+  m = error("type: mesh", "type: mesh\n  radius: 3 m");
+  EXPECT_NE(m.find("structure.radius: a key of type opening"), std::string::npos) << m;
+  m = error("type: mesh", "type: opening");
+  EXPECT_NE(m.find("structure.boundaries: a key of type mesh"), std::string::npos) << m;
+  // Through the command line: exit 2, no folder.
+  std::string text = good;
+  text.replace(text.find("roller: [3, 4]"), 14, "roller: [3]");
+  text.replace(text.find("file: ../meshes") + 6, 9, (source_dir() / "validation" / "meshes").string());
+  text.replace(text.find("../materials"), 12, (source_dir() / "validation" / "materials").string());
+  const fs::path bad = dir.path() / "bad.yaml";
+  std::ofstream(bad) << text;
+  const Command r = run_command(quoted(binary_dir() / "rockcreep") + " run " + quoted(bad) + " --out " +
+                                quoted(dir.path() / "bad"));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("structure.boundaries: the mesh has boundary faces with id 4"), std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(dir.path() / "bad"));
+}
