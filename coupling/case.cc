@@ -176,6 +176,8 @@ const Table<Case> &case_table() {
     integer<Case>("fem.mesh.refinements", Range::closed(1, 6), kEngine, "global refinements of the cylinder mesh", fem_mesh(&fem::Mesh::refinements)),
     integer<Case>("fem.mesh.degree", Range::closed(1, 2), kEngine, "finite-element degree (Q1 or Q2)", fem_mesh(&fem::Mesh::degree)),
     boolean<Case>("fem.mesh.bonded_ends", kEngine, "false: frictionless ends; true: ends fixed radially too", fem_mesh(&fem::Mesh::bonded_ends)),
+    number<Case>("fem.mesh.platen_friction", Range::closed(0, 10), kEngine, "Coulomb friction between the ends and the platens (0: frictionless; ignored with bonded_ends)", fem_mesh(&fem::Mesh::platen_friction)),
+    boolean<Case>("fem.mesh.rigid_platens", kEngine, "under stress control the loaded end moves as one (a rigid platen); false: a uniform pressure", fem_mesh(&fem::Mesh::rigid_platens)),
     integer<Case>("fem.mesh.axial_subdivisions", Range::closed(1, 64), kEngine, "coarse cells along the axis before refinement", fem_mesh(&fem::Mesh::axial_subdivisions)),
     quantity<Case>("fem.solver.initial_timestep", D::Time, Range::positive(), kEngine, "first time step", fem_solver(&fem::Solver::initial_timestep)),
     quantity<Case>("fem.solver.max_timestep", D::Time, Range::positive(), kEngine, "largest time step", fem_solver(&fem::Solver::max_timestep)),

@@ -181,6 +181,11 @@ const std::vector<HistoryColumn<fem::HistorySample>> &fem_history_columns() {
     {"volumetric_strain", "1", [](const S &s) { return s.volumetric_strain; }},
     {"max_damage", "1", [](const S &s) { return s.max_damage; }},
     {"mean_damage", "1", [](const S &s) { return s.mean_damage; }},
+    {"damaged_fraction", "1", [](const S &s) { return s.damaged_fraction; }},
+    {"yielded_fraction", "1", [](const S &s) { return s.yielded_fraction; }},
+    {"damaged_depth", "m", [](const S &s) { return s.damaged_depth; }},
+    {"yielded_depth", "m", [](const S &s) { return s.yielded_depth; }},
+    {"max_surface_damage", "1", [](const S &s) { return s.max_surface_damage; }},
   };
   return c;
 }

@@ -994,7 +994,9 @@ TEST(coupling_CaseKeys, EveryEngineFieldHasAKey) {
       {"protocol::Stage::max_axial_strain", "ramp.max_axial_strain"},
       {"protocol::Stage::name", "ramp.name"},
   };
-  const std::set<std::string> set_by_coupling = {"protocol::Stage::kind"};
+  // The lab specimen is a cylinder (a pillar case sets the section's shape).
+  const std::set<std::string> set_by_coupling = {"protocol::Stage::kind", "fem::Mesh::shape",
+                                                 "fem::Mesh::lateral_subdivisions"};
   struct Source {
     std::string ns, header, name, section;
   };
