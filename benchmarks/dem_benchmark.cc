@@ -59,12 +59,14 @@ Engine crush(benchmark::State &state, const Engine &specimen, int threads, doubl
   return e;
 }
 
+// Argument: threads (0: automatic, the thread governor choosing the team from the step times).
 void BM_DemStep(benchmark::State &state) {
   const Engine e = crush(state, bonded_specimen(), static_cast<int>(state.range(0)), 0.5);  // 0.025 m/s each
   state.counters["interactions"] = static_cast<double>(e.interactions().size());
   state.counters["bonds"] = static_cast<double>(e.bond_count());
+  state.counters["threads_used"] = e.threads_for(e.balls().size());
 }
-BENCHMARK(BM_DemStep)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(3.0);
+BENCHMARK(BM_DemStep)->Arg(1)->Arg(2)->Arg(0)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
 // Throughput against specimen size, for the automatic thread count (Solver::threads = 0): arguments are the
 // diameter in mm and the thread count (0: automatic). Small specimens spend a step's parallel work in less

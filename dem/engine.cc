@@ -1,6 +1,7 @@
 #include "dem/engine.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -56,10 +57,15 @@ void Engine::set_creep_parameters(const Material &m) {
   mat_.reference_ucs = m.reference_ucs;
 }
 
-int Engine::threads_for(std::size_t balls) const {
-  if (!auto_threads_) return threads_;
+int Engine::size_cap(std::size_t balls) const {
   const auto by_size = static_cast<int>(std::min<std::size_t>(balls / kBallsPerThread, 1 << 20));
   return std::max(1, std::min(threads_, by_size));
+}
+
+int Engine::threads_for(std::size_t balls) const {
+  if (!auto_threads_) return threads_;
+  const int cap = size_cap(balls);
+  return governed_team_ > 0 ? std::min(governed_team_, cap) : cap;
 }
 
 // ---------------------------------------------------------------------------------------------------
@@ -478,8 +484,24 @@ void Engine::interaction_forces(double dt) {
   std::sort(breaks_.begin(), breaks_.end(), [](const auto &a, const auto &b) { return a.k < b.k; });
 }
 
-void Engine::ball_forces(double dt) {
+namespace {
+// Half kick of ball b: v += h (F - alpha|F|sign v)/m, w += h (T - alpha|T|sign w)/I (Cundall damping).
+void kick_ball(Balls &balls, std::size_t b, double h, double alpha) {
+  Vec3 &v = balls.v[b], &w = balls.w[b];
+  const Vec3 &f = balls.force[b], &t = balls.torque[b];
+  const double im = h / balls.mass[b], ii = h / balls.inertia[b];
+  v.x += im * damped(f.x, v.x, alpha);
+  v.y += im * damped(f.y, v.y, alpha);
+  v.z += im * damped(f.z, v.z, alpha);
+  w.x += ii * damped(t.x, w.x, alpha);
+  w.y += ii * damped(t.y, w.y, alpha);
+  w.z += ii * damped(t.z, w.z, alpha);
+}
+}  // namespace
+
+void Engine::ball_forces(double dt, bool kick) {
   const std::size_t n = balls_.size();
+  const double h = 0.5 * dt_, alpha = solver_.local_damping;
   const double estar = mat_.contact_modulus, kratio = mat_.contact_kratio;
   const Walls &W = walls_;
   // Balls in a fixed number of blocks: the wall reactions are summed per block, then over the blocks,
@@ -553,6 +575,7 @@ void Engine::ball_forces(double dt) {
       }
       balls_.force[b] = f;
       balls_.torque[b] = t;
+      if (kick) kick_ball(balls_, b, h, alpha);
     }
   }
   for (const auto &[b, f] : external_forces) balls_.force[b] += f;
@@ -568,13 +591,16 @@ void Engine::ball_forces(double dt) {
   store(2, walls_.lateral.force, walls_.lateral.stiffness, walls_.lateral.contacts);
 }
 
-void Engine::compute_forces() { evaluate_forces(0.0); }
+void Engine::compute_forces() { evaluate_forces(0.0, false); }
 
-void Engine::evaluate_forces(double dt) {
+void Engine::evaluate_forces(double dt, bool kick) {
   if (need_rebuild_) rebuild_neighbours();
   forces_valid_ = true;
   interaction_forces(dt);
-  ball_forces(dt);
+  // External forces are added after the gather, so with them the half kick is a pass of its own.
+  const bool fused = kick && external_forces.empty();
+  ball_forces(dt, fused);
+  if (kick && !fused) half_kick();
   for (const auto &b : breaks_) record_crack(b.k, b.mode, b.state);
 }
 
@@ -611,20 +637,6 @@ void Engine::break_bond(std::size_t k, BondBreak mode) {
 // ---------------------------------------------------------------------------------------------------
 // Time integration
 // ---------------------------------------------------------------------------------------------------
-namespace {
-// Half kick of ball b: v += h (F - alpha|F|sign v)/m, w += h (T - alpha|T|sign w)/I (Cundall damping).
-void kick_ball(Balls &balls, std::size_t b, double h, double alpha) {
-  Vec3 &v = balls.v[b], &w = balls.w[b];
-  const Vec3 &f = balls.force[b], &t = balls.torque[b];
-  const double im = h / balls.mass[b], ii = h / balls.inertia[b];
-  v.x += im * damped(f.x, v.x, alpha);
-  v.y += im * damped(f.y, v.y, alpha);
-  v.z += im * damped(f.z, v.z, alpha);
-  w.x += ii * damped(t.x, w.x, alpha);
-  w.y += ii * damped(t.y, w.y, alpha);
-  w.z += ii * damped(t.z, w.z, alpha);
-}
-}  // namespace
 
 void Engine::half_kick() {
   const std::size_t n = balls_.size();
@@ -682,13 +694,22 @@ void Engine::apply_servos() {
 
 void Engine::step() {
   if (dt_ <= 0.0) throw std::logic_error("Engine::step: time step not set");
+  const bool govern = auto_threads_ && threads_ > 1;
+  std::chrono::steady_clock::time_point start;
+  if (govern) {
+    governed_team_ = governor_.team(size_cap(balls_.size()));
+    start = std::chrono::steady_clock::now();
+  }
   if (!forces_valid_) compute_forces();
   apply_servos();
   kick_and_drift();  // steps 1 and 2 in one pass
   time_ += dt_;
   ++steps_;
-  evaluate_forces(dt_);  // incremental laws advance by the motion of this step
-  half_kick();
+  // Incremental laws advance by the motion of this step; the closing half kick is done ball by ball as
+  // the forces are gathered.
+  evaluate_forces(dt_, true);
+  if (govern)
+    governor_.record(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
 }
 
 void Engine::cycle(std::int64_t n) {

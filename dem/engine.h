@@ -19,6 +19,7 @@
 #include "dem/config.h"
 #include "dem/contact_law.h"
 #include "dem/records.h"
+#include "dem/thread_governor.h"
 #include "dem/vec3.h"
 
 namespace rockcreep::dem {
@@ -109,10 +110,12 @@ class Engine {
   void set_creep_parameters(const Material &m);
   // n > 0: every parallel loop runs on n threads. 0: automatic, up to all cores (OpenMP default) with at
   // most one thread per kBallsPerThread balls, since a small specimen's step is over before the threads
-  // meet. Results are identical on any thread count.
+  // meet, and within that the team the step times show to be fastest on this machine now (a
+  // ThreadGovernor: fewer threads where other work holds cores). Results are identical on any thread count.
   void set_threads(int n);
   int threads() const { return threads_; }
   int threads_for(std::size_t balls) const;  // the team of a parallel loop over a specimen of that size
+  const ThreadGovernor &governor() const { return governor_; }
   static constexpr std::size_t kBallsPerThread = 250;
 
   // --- stepping ---
@@ -172,11 +175,13 @@ class Engine {
   void rebuild_neighbours();
   void build_ball_index();
   void record_crack(std::size_t k, BondBreak mode, const BondState &state);
-  void evaluate_forces(double increment_dt);  // increments use relative velocity x increment_dt
+  // Increments use relative velocity x increment_dt; kick: then the closing half kick of a step.
+  void evaluate_forces(double increment_dt, bool kick);
   void interaction_forces(double increment_dt);
-  void ball_forces(double increment_dt);
+  void ball_forces(double increment_dt, bool kick);  // kick: each ball's half kick once its force is summed
   void half_kick();
   void kick_and_drift();
+  int size_cap(std::size_t balls) const;  // automatic threads: the most a specimen of that size gets
 
   Material mat_;
   Solver solver_;
@@ -207,6 +212,9 @@ class Engine {
   std::vector<std::vector<PendingBreak>> local_breaks_;  // per thread, reused
   int threads_ = 1;
   bool auto_threads_ = false;
+  // Automatic threads: the governor's team for the step being run (0 before the first step).
+  ThreadGovernor governor_;
+  int governed_team_ = 0;
   std::int64_t cracks_ = 0;
 };
 

@@ -8,8 +8,18 @@ endif()
 add_subdirectory(coupling)
 add_subdirectory(validation)
 
-# The README's example commands (quick-start run included) must keep working.
-add_test(NAME readme_examples
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/readme_examples.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}
-                 $<IF:$<BOOL:${ROCKCREEP_WITH_FEM}>,ON,OFF>)
-set_tests_properties(readme_examples PROPERTIES LABELS integration TIMEOUT 900)
+# The README's example commands (quick-start run included) must keep working: one test per group of
+# commands that share an output folder (readme_examples.sh), so that ctest -j runs them side by side.
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/README.md
+                                                               ${CMAKE_CURRENT_SOURCE_DIR}/readme_examples.sh)
+execute_process(COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/readme_examples.sh --groups ${PROJECT_SOURCE_DIR}
+                OUTPUT_VARIABLE readme_groups OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE readme_rc)
+if(NOT readme_rc EQUAL 0 OR NOT readme_groups GREATER 0)
+  message(FATAL_ERROR "tests/readme_examples.sh --groups failed: ${readme_groups}")
+endif()
+foreach(g RANGE 1 ${readme_groups})
+  add_test(NAME readme_examples.${g}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/readme_examples.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}
+                   $<IF:$<BOOL:${ROCKCREEP_WITH_FEM}>,ON,OFF> ${g})
+  set_tests_properties(readme_examples.${g} PROPERTIES LABELS integration TIMEOUT 600)
+endforeach()

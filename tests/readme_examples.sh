@@ -1,17 +1,53 @@
 #!/usr/bin/env bash
-# Runs every command of the README's "Examples" block (lines starting with ./build/rockcreep), with the
+# Runs the commands of the README's "Examples" block (lines starting with ./build/rockcreep), with the
 # build folder and the output folders replaced by this test's own, and fails if any of them fails.
 # Commands that need the FEM (pair, fit-fem, runs of structure estimates) are skipped when the build has none (third argument OFF).
-#   tests/readme_examples.sh <source dir> <build dir> [ON|OFF]
+# The commands fall into groups: two commands that name the same runs/ path (one writes what the other
+# reads) are in one group, run in README order. The fourth argument picks one group, so that ctest can run
+# the groups side by side; --groups prints how many there are.
+#   tests/readme_examples.sh <source dir> <build dir> [ON|OFF] [group number, 1-based; default all]
+#   tests/readme_examples.sh --groups <source dir>
 set -euo pipefail
+count_only=0
+if [[ ${1:-} == --groups ]]; then count_only=1; shift; fi
 src=$1
-build=$2
+build=${2:-}
 with_fem=${3:-ON}
+only=${4:-0}
+cd "$src"
+mapfile -t all < <(awk '/^## Examples/{on=1; next} /^## /{on=0} on && /^\.\/build\/rockcreep/' README.md)
+if ((${#all[@]} == 0)); then echo "readme_examples: no example commands found in README.md"; exit 1; fi
+# Group of each command: union of the commands that share a runs/ path (its first component: runs/quick and
+# runs/quick/x are one path).
+mapfile -t group_of < <(printf '%s\n' "${all[@]}" | /usr/bin/python3 -c '
+import re, sys
+cmds = sys.stdin.read().splitlines()
+group = list(range(len(cmds)))
+def root(i):
+    while group[i] != i:
+        i = group[i]
+    return i
+first = {}
+for i, c in enumerate(cmds):
+    for p in set(re.findall(r"runs/([A-Za-z0-9_.-]+)", c)):
+        if p in first:
+            group[root(i)] = root(first[p])
+        else:
+            first[p] = i
+number = {}
+for i in range(len(cmds)):
+    number.setdefault(root(i), len(number) + 1)
+    print(number[root(i)])')
+groups=0
+for g in "${group_of[@]}"; do ((g > groups)) && groups=$g; done
+if ((count_only)); then echo "$groups"; exit 0; fi
+if ((only > groups)); then echo "readme_examples: group $only of $groups does not exist"; exit 1; fi
+cmds=()
+for i in "${!all[@]}"; do
+  if ((only == 0 || group_of[i] == only)); then cmds+=("${all[i]}"); fi
+done
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-cd "$src"
-mapfile -t cmds < <(awk '/^## Examples/{on=1; next} /^## /{on=0} on && /^\.\/build\/rockcreep/' README.md)
-if ((${#cmds[@]} == 0)); then echo "readme_examples: no example commands found in README.md"; exit 1; fi
 n=0
 for cmd in "${cmds[@]}"; do
   if [[ $with_fem == OFF && ($cmd =~ rockcreep\ (pair|fit-fem)\  || $cmd =~ rockcreep\ run\ .*estimate_) ]]; then
