@@ -65,6 +65,7 @@ void BM_DemStep(benchmark::State &state) {
   state.counters["interactions"] = static_cast<double>(e.interactions().size());
   state.counters["bonds"] = static_cast<double>(e.bond_count());
   state.counters["threads_used"] = e.threads_for(e.balls().size());
+  if (state.range(0) == 0) state.counters["governor_probes"] = static_cast<double>(e.governor().probes());
 }
 BENCHMARK(BM_DemStep)->Arg(1)->Arg(2)->Arg(0)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
@@ -74,6 +75,7 @@ BENCHMARK(BM_DemStep)->Arg(1)->Arg(2)->Arg(0)->UseRealTime()->Unit(benchmark::kM
 void BM_DemStepBySize(benchmark::State &state) {
   const Engine e = crush(state, bonded_specimen(state.range(0)), static_cast<int>(state.range(1)), 1.0);
   state.counters["threads_used"] = e.threads_for(e.balls().size());
+  if (state.range(0) == 0) state.counters["governor_probes"] = static_cast<double>(e.governor().probes());
 }
 BENCHMARK(BM_DemStepBySize)
     ->ArgsProduct({{20, 25, 30, 40}, {1, 2, 0}})

@@ -4,15 +4,17 @@
 // On a machine where other work holds some cores (a shared laptop, a cluster node, tests run side by
 // side), a thread that the kernel parks stalls every barrier of the step, and two threads can run many
 // times slower than one. The governor keeps a team size, times the steps it runs, and now and then runs a
-// short probe window on half or twice the team; it moves to the probed team when its median step is
-// clearly shorter. Results do not depend on the team (every reduction runs in a fixed order), so a switch
-// changes only the speed.
+// short probe on half or twice the team; it moves to the probed team when the probe's typical step (the
+// window's mean without its longest step, so that a step that rebuilt the neighbour lists does not count
+// while stalls at barriers do) is clearly shorter. Results do not depend on the team (every reduction runs
+// in a fixed order), so a switch changes only the speed.
 //
-// Schedule: a probe every `period` steps, of kWindow steps on the other team (its first step is left out,
-// it pays for waking the threads) against the kWindow steps just before it on the current one. The period
-// starts at kMinPeriod, doubles after each probe that confirms the current team (up to kMaxPeriod) and
-// falls back to kMinPeriod after a switch. With a probe per kMaxPeriod steps, a probe on the slower team
-// costs a fraction of a percent of the run.
+// Schedule: the run starts on one thread. A probe comes every `period` steps: up to kWindow steps on the
+// other team (its first step is left out, it pays for waking the threads) against the kWindow steps just
+// before it, ended as soon as it cannot win, so a probe on a much slower team costs about one window of
+// the current team's time. The period starts at kMinPeriod, doubles after each probe that confirms the
+// current team (up to kMaxPeriod; the next probe then goes the other way) and falls back to kMinPeriod
+// after a switch (the next probe goes the same way: from one thread up to all of them in a few probes).
 #include <algorithm>
 #include <array>
 #include <cstdint>
@@ -21,15 +23,16 @@ namespace rockcreep::dem {
 
 class ThreadGovernor {
  public:
-  static constexpr int kWindow = 16;
-  static constexpr std::int64_t kMinPeriod = 256;
+  static constexpr int kWindow = 32;
+  static constexpr std::int64_t kMinPeriod = 64;
   static constexpr std::int64_t kMaxPeriod = 16384;
-  static constexpr double kGain = 0.9;  // switch when the probe's median step is below 0.9 x the current's
+  static constexpr double kGain = 0.9;  // switch when the probe's typical step is below 0.9 x the current's
 
   // The team of the next step, given the most threads allowed now (>= 1).
   int team(int max_team) {
     max_ = std::max(1, max_team);
-    if (team_ < 1 || team_ > max_) team_ = max_;
+    if (team_ < 1) team_ = 1;
+    if (team_ > max_) team_ = max_;
     if (probing_) return std::min(probe_team_, max_);
     return team_;
   }
@@ -38,47 +41,63 @@ class ThreadGovernor {
   void record(double seconds) {
     if (max_ <= 1) return;
     if (probing_) {
-      if (probe_n_ >= 0) probe_[probe_n_] = seconds;  // probe_n_ = -1: the wake-up step, left out
-      if (++probe_n_ < kWindow) return;
+      if (probe_n_ >= 0) {  // probe_n_ = -1: the wake-up step, left out
+        probe_sum_ += seconds;
+        probe_longest_ = std::max(probe_longest_, seconds);
+      }
+      ++probe_n_;
+      // The probe's typical step can only grow from here: once it cannot win, it ends.
+      const double bar = kGain * base_typical_ * (kWindow - 1);
+      const bool lost = probe_sum_ - probe_longest_ >= bar;
+      if (probe_n_ < kWindow && !lost) return;
       probing_ = false;
-      const double current = median(base_), other = median(probe_);
-      if (other < kGain * current) {
+      ++probes_;
+      since_ = 0;
+      if (!lost) {
         team_ = probe_team_;
-        period_ = kMinPeriod;
+        period_ = kMinPeriod;  // the machine changed: look again soon, the same way
       } else {
         period_ = std::min(2 * period_, kMaxPeriod);
+        next_down_ = !next_down_;
       }
-      since_ = 0;
-      ++probes_;
       return;
     }
     ++since_;
     const std::int64_t into_window = since_ - (period_ - kWindow);
     if (into_window >= 0) base_[into_window] = seconds;
     if (since_ < period_) return;
-    // Alternate the direction of the probe where both exist.
-    const int down = std::max(1, team_ / 2), up = std::min(max_, 2 * team_);
-    const bool go_down = team_ > 1 && (up == team_ || !last_down_);
-    probe_team_ = go_down ? down : up;
-    last_down_ = go_down;
+    const bool can_down = team_ > 1, can_up = team_ < max_;
+    if (!can_down && !can_up) {
+      since_ = 0;
+      return;
+    }
+    const bool down = next_down_ ? can_down : !can_up;
+    probe_team_ = down ? std::max(1, team_ / 2) : std::min(max_, 2 * team_);
+    next_down_ = down;
+    base_typical_ = typical(base_);
     probing_ = true;
     probe_n_ = -1;
+    probe_sum_ = probe_longest_ = 0.0;
   }
 
   int current() const { return team_; }  // the team outside probes
   std::int64_t probes() const { return probes_; }
 
  private:
-  static double median(std::array<double, kWindow> v) {
-    std::nth_element(v.begin(), v.begin() + kWindow / 2, v.end());
-    return v[kWindow / 2];
+  // Mean step time of a window without its longest step: a step that rebuilt the neighbour lists is left
+  // out, while stalls at barriers, which come in every few steps on a busy machine, are counted.
+  static double typical(const std::array<double, kWindow> &v) {
+    double sum = 0.0, longest = 0.0;
+    for (double t : v) sum += t, longest = std::max(longest, t);
+    return (sum - longest) / (kWindow - 1);
   }
 
   int max_ = 1, team_ = 0, probe_team_ = 1;
-  bool probing_ = false, last_down_ = false;
+  bool probing_ = false, next_down_ = false;
   int probe_n_ = 0;
+  double probe_sum_ = 0.0, probe_longest_ = 0.0, base_typical_ = 0.0;
   std::int64_t since_ = 0, period_ = kMinPeriod, probes_ = 0;
-  std::array<double, kWindow> base_{}, probe_{};
+  std::array<double, kWindow> base_{};
 };
 
 }  // namespace rockcreep::dem

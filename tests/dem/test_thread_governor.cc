@@ -37,13 +37,24 @@ TEST(ThreadGovernor, IdleMachineKeepsAllThreadsAndProbesRarely) {
   EXPECT_LT(static_cast<double>(on[1]) / 200000, 0.01);
 }
 
-TEST(ThreadGovernor, BusyCoreMovesToOneThreadAtTheFirstProbe) {
+TEST(ThreadGovernor, BusyCoreKeepsOneThreadAndCutsTheProbesShort) {
   ThreadGovernor g;
   // A partner thread parked by the kernel: two threads 5x slower than one.
   const auto on = run(g, 2, 100000, [](int team) { return team == 2 ? 5.0e-3 : 1.0e-3; });
   EXPECT_EQ(g.current(), 1);
-  // Before the first probe (kMinPeriod steps) the run is on two threads; after it, only the probes are.
-  EXPECT_LT(on[2], ThreadGovernor::kMinPeriod + 30 * (ThreadGovernor::kWindow + 1));
+  // Only the probes ran on two threads, each ended once it could not win: about 0.9 x 31 ms of one
+  // thread's window is spent in 7 steps of 5 ms (the wake-up step besides).
+  ASSERT_GT(g.probes(), 5);
+  EXPECT_LE(on[2], g.probes() * 8);
+}
+
+TEST(ThreadGovernor, StallsAtBarriersCountEvenWhenMostStepsAreFast) {
+  ThreadGovernor g;
+  // What a busy machine does to two threads: most steps at 0.4 ms, every fourth one stalled for a time
+  // slice of the parked partner (40 ms); one thread runs every step at 0.75 ms.
+  std::int64_t s = 0;
+  run(g, 2, 50000, [&](int team) { return team == 2 ? (++s % 4 == 0 ? 40e-3 : 0.4e-3) : 0.75e-3; });
+  EXPECT_EQ(g.current(), 1);
 }
 
 TEST(ThreadGovernor, ComesBackWhenTheCoreIsFreedAgain) {
@@ -60,11 +71,12 @@ TEST(ThreadGovernor, ComesBackWhenTheCoreIsFreedAgain) {
 
 TEST(ThreadGovernor, NoiseBelowTheMarginDoesNotSwitch) {
   ThreadGovernor g;
-  // One thread 5% faster than two, and a long step (a neighbour rebuild) every 50 steps on either team:
-  // the medians ignore the long steps and the 5% gap is below the 10% margin.
+  // Two threads 5% faster than one, and a long step (a neighbour rebuild) every 50 steps on either team:
+  // a window holds at most one of them, which is left out, and the 5% gap is below the 10% margin, so the
+  // run stays where it started.
   std::int64_t s = 0;
-  run(g, 2, 100000, [&](int team) { return (++s % 50 == 0 ? 20e-3 : 1.0e-3) * (team == 2 ? 1.0 : 0.95); });
-  EXPECT_EQ(g.current(), 2);
+  run(g, 2, 100000, [&](int team) { return (++s % 50 == 0 ? 20e-3 : 1.0e-3) * (team == 2 ? 0.95 : 1.0); });
+  EXPECT_EQ(g.current(), 1);
 }
 
 TEST(ThreadGovernor, ManyCoresHalveAndDoubleTheTeam) {
