@@ -8,6 +8,12 @@ add_executable(bench_creep_schemes creep_schemes.cc)
 target_link_libraries(bench_creep_schemes PRIVATE rockcreep_dem)
 rockcreep_target_defaults(bench_creep_schemes)
 
+# rockcreep's side of scripts/bench_peers.sh (Yade and ESyS-Particle on the same bonded specimen): builds
+# the case's specimen from an exported packing, writes it for the peers and times rockcreep on it.
+add_executable(peers_rockcreep peers_rockcreep.cc)
+target_link_libraries(peers_rockcreep PRIVATE rockcreep_coupling rockcreep_dem)
+rockcreep_target_defaults(peers_rockcreep)
+
 # FEM benchmarks live beside it when the FEM is built.
 file(GLOB fem_benchmarks CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fem_*.cc)
 if(ROCKCREEP_WITH_FEM AND fem_benchmarks)

@@ -3,15 +3,29 @@
 # apt-get update itself when it has to. Run as root (or with sudo) on a fresh Debian 12 machine.
 #   scripts/setup.sh          everything (DEM, FEM, tests, benchmarks, Python report tools)
 #   scripts/setup.sh --no-fem  everything but deal.II / PETSc / SUNDIALS
+#   scripts/setup.sh --peers   also the peer DEM codes for scripts/bench_peers.sh (yade, esys-particle);
+#                              combines with --no-fem. Never part of the default set.
 set -euo pipefail
 
 core=(build-essential cmake pkg-config git libyaml-cpp-dev libhdf5-openmpi-dev openmpi-bin libopenmpi-dev
       libeigen3-dev googletest libgtest-dev libgmock-dev libbenchmark-dev clang-format clang libclang-rt-dev
       python3 python3-h5py python3-numpy python3-matplotlib python3-yaml)
 fem=(libdeal.ii-dev petsc-dev libsundials-dev)
+peers=(yade esys-particle)
+
+with_fem=1
+with_peers=0
+for arg in "$@"; do
+  case "$arg" in
+    --no-fem) with_fem=0 ;;
+    --peers) with_peers=1 ;;
+    *) echo "setup: unknown option '$arg' (allowed: --no-fem, --peers)" >&2; exit 2 ;;
+  esac
+done
 
 want=("${core[@]}")
-if [[ "${1:-}" != "--no-fem" ]]; then want+=("${fem[@]}"); fi
+if ((with_fem)); then want+=("${fem[@]}"); fi
+if ((with_peers)); then want+=("${peers[@]}"); fi
 
 missing=()
 for p in "${want[@]}"; do

@@ -1,0 +1,96 @@
+#!/usr/bin/env bash
+# rockcreep beside its peers: Yade (Debian `yade`) and ESyS-Particle (Debian `esys-particle`) crush the same
+# bonded specimen (the default case's: `rockcreep pack`, then genesis steps 3-5 and the bonds as rockcreep
+# installs them) with the same time step, damping and platen speed; particle-steps per second for each on 1
+# and 2 threads (ESyS: worker processes, plus its master), and rockcreep's ratio to each, in one run.
+#   scripts/bench_peers.sh [--build DIR] [--out DIR] [--case FILE] [--steps N] [--warmup W] [--repeat R]
+# Defaults: build/, runs/bench_peers, validation/cases/ucs.yaml, N = 2000 timed steps after W = 200, R = 1
+# round (each round runs every code once per thread count, back to back). Needs a Release build with
+# benchmarks (targets rockcreep and peers_rockcreep) and the peers: scripts/setup.sh --peers.
+# Writes OUT/packing.csv, OUT/specimen.csv, OUT/bonds.csv, OUT/setup.json, OUT/results.txt (one line per
+# measurement) and OUT/table.md (the table printed at the end).
+set -euo pipefail
+
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build="$root/build"
+out="$root/runs/bench_peers"
+case_file="$root/validation/cases/ucs.yaml"
+steps=2000
+warmup=200
+repeat=1
+while (($#)); do
+  case "$1" in
+    --build) build="$(realpath -m "$2")"; shift 2 ;;
+    --out) out="$(realpath -m "$2")"; shift 2 ;;
+    --case) case_file="$(realpath -m "$2")"; shift 2 ;;
+    --steps) steps="$2"; shift 2 ;;
+    --warmup) warmup="$2"; shift 2 ;;
+    --repeat) repeat="$2"; shift 2 ;;
+    -h|--help) sed -n '2,12p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) echo "bench_peers: unknown option '$1' (see --help)" >&2; exit 2 ;;
+  esac
+done
+
+missing=()
+command -v yade >/dev/null || missing+=("yade (Debian package yade)")
+command -v esysparticle >/dev/null || missing+=("esysparticle (Debian package esys-particle)")
+command -v mpirun >/dev/null || missing+=("mpirun (Debian package openmpi-bin)")
+if ((${#missing[@]})); then
+  echo "bench_peers: not installed: ${missing[*]}" >&2
+  echo "bench_peers: install the peers with: scripts/setup.sh --peers   (or scripts/setup.sh --no-fem --peers)" >&2
+  exit 1
+fi
+for exe in "$build/rockcreep" "$build/benchmarks/peers_rockcreep"; do
+  if [[ ! -x "$exe" ]]; then
+    echo "bench_peers: $exe not built; build it with:" >&2
+    echo "  cmake -S $root -B $build -DCMAKE_BUILD_TYPE=Release && cmake --build $build -j2 --target rockcreep peers_rockcreep" >&2
+    exit 1
+  fi
+done
+
+mkdir -p "$out"
+results="$out/results.txt"
+: >"$results"
+log="$out/bench_peers.log"
+: >"$log"
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+# An idle MPI rank (ESyS's master) yields its core instead of spinning on it.
+export OMPI_MCA_mpi_yield_when_idle=1
+
+echo "bench_peers: packing of $case_file"
+rm -f "$out/packing.csv"
+"$build/rockcreep" pack "$case_file" --out "$out/packing.csv" >>"$log" 2>&1
+
+# Each line a measurement: "<code> threads=T balls=B bonds=K steps=N wall_s=S psps=P platen_force_N=F
+# bonds_after=K2", tagged with the round.
+measure() {  # round label command...
+  local round="$1" label="$2"
+  shift 2
+  echo "bench_peers: round $round: $label"
+  local lines
+  if ! lines="$("$@" 2>>"$log")"; then
+    echo "bench_peers: $label failed (see $log)" >&2
+    exit 1
+  fi
+  grep -E '^(rockcreep|yade|esys) threads=' <<<"$lines" | sed "s/^/round=$round /" | tee -a "$results"
+}
+
+for ((r = 1; r <= repeat; ++r)); do
+  # rockcreep builds the bonded specimen from the packing (genesis steps 3-5, as `rockcreep run` on it)
+  # and writes it for the peers, then times itself on 1 and 2 threads.
+  measure "$r" "rockcreep (genesis from packing.csv, then 1 and 2 threads)" \
+    "$build/benchmarks/peers_rockcreep" "$case_file" "$out/packing.csv" --out "$out" --steps "$steps" \
+    --warmup "$warmup" --threads 1,2
+  if ((r == 1)); then
+    /usr/bin/python3 "$root/scripts/peers/check_bonds.py" "$out" | tee -a "$log"
+  fi
+  for t in 1 2; do
+    measure "$r" "yade -j$t" yade -j"$t" -n -x "$root/scripts/peers/yade_ucs.py" "$out" "$steps"
+  done
+  for t in 1 2; do
+    measure "$r" "esys-particle, $t worker(s) + master" \
+      mpirun --oversubscribe -np $((t + 1)) esysparticle "$root/scripts/peers/esys_ucs.py" "$out" "$t" "$steps"
+  done
+done
+
+/usr/bin/python3 "$root/scripts/peers/table.py" "$results" | tee "$out/table.md"
