@@ -2,12 +2,15 @@
 // (`rockcreep pack`), writes it out for the peer codes (Yade, ESyS-Particle) and times rockcreep crushing it.
 //
 //   peers_rockcreep CASE.yaml PACKING.csv --out DIR [--steps N] [--warmup W] [--threads 1,2] [--rate R]
+//                   [--reuse]
 //
 // The packing is the one `rockcreep pack CASE` writes (genesis steps 1-2); genesis steps 3-5 (isotropic
 // stress, floaters, bonds) run here exactly as in `rockcreep run` on that packing. Written to DIR:
 //   specimen.csv  id,x_m,y_m,z_m,radius_m        the bonded specimen's balls (id = row)
 //   bonds.csv     i,j,gap_m                      its parallel bonds (rows of specimen.csv; gap < 0: overlap)
 //   setup.json    time step, material, platens, strain rate, steps: what the peers must match
+//   engine.state  the engine after genesis (dem/checkpoint.h's save_engine): --reuse restores it instead of
+//                 running genesis again (minutes), so later rounds time the very same specimen
 // Then, per thread count: a copy of the specimen with the lateral wall removed, the platens moving together
 // at the axial strain rate R (1/s, both platens: each at R H / 2), W warm-up steps and N timed steps (as
 // bench_dem's BM_DemStep). One line per thread count on stdout:
@@ -19,6 +22,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <iostream>
 #include <sstream>
 #include <string>
@@ -26,6 +30,7 @@
 
 #include "coupling/case.h"
 #include "coupling/packing.h"
+#include "dem/checkpoint.h"
 #include "dem/engine.h"
 #include "dem/genesis.h"
 
@@ -48,6 +53,28 @@ std::vector<int> parse_list(const std::string &s) {
   return v;
 }
 
+// Crushes a copy of the specimen on `threads` threads: platens together at `rate` (1/s), `warmup` steps, then
+// `steps` timed ones; prints the result line.
+void time_crush(const dem::Engine &specimen, int threads, double rate, long steps, long warmup) {
+  dem::Engine e = specimen;
+  const int bonds = e.bond_count();
+  const double height = e.walls().top.z - e.walls().bottom.z;
+  e.set_threads(threads);
+  e.walls().bottom.velocity = 0.5 * rate * height;
+  e.walls().top.velocity = -0.5 * rate * height;
+  for (long s = 0; s < warmup; ++s) e.step();
+  const auto start = std::chrono::steady_clock::now();
+  e.cycle(steps);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double force = 0.5 * (e.walls().bottom.force + e.walls().top.force);
+  std::printf(
+      "rockcreep threads=%d balls=%zu bonds=%d steps=%ld wall_s=%.4f psps=%.6g platen_force_N=%.6g "
+      "bonds_after=%d\n",
+      threads, e.balls().size(), bonds, steps, wall, static_cast<double>(e.balls().size()) * steps / wall, force,
+      e.bond_count());
+  std::fflush(stdout);
+}
+
 }  // namespace
 
 int main(int argc, char **argv) {
@@ -56,6 +83,7 @@ int main(int argc, char **argv) {
   long steps = 2000, warmup = 200;
   double rate = 0.5;
   std::vector<int> threads{1, 2};
+  bool reuse = false;
   for (int a = 1; a < argc; ++a) {
     const std::string s = argv[a];
     auto value = [&]() -> std::string {
@@ -67,6 +95,7 @@ int main(int argc, char **argv) {
     else if (s == "--warmup") warmup = std::stol(value());
     else if (s == "--threads") threads = parse_list(value());
     else if (s == "--rate") rate = std::stod(value());
+    else if (s == "--reuse") reuse = true;
     else if (!s.empty() && s[0] == '-') usage("unknown option " + s);
     else pos.push_back(s);
   }
@@ -80,6 +109,15 @@ int main(int argc, char **argv) {
   const dem::Material &m = cfg.material;
 
   dem::Engine specimen(m, cfg.solver);
+  const std::filesystem::path state_file = out / "engine.state";
+  if (reuse && std::filesystem::exists(state_file)) {
+    std::ifstream f(state_file, std::ios::binary);
+    const std::string state((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    dem::restore_engine(specimen, state);
+    std::cerr << "peers_rockcreep: specimen restored from " << state_file.string() << "\n";
+    for (int t : threads) time_crush(specimen, t, rate, steps, warmup);
+    return 0;
+  }
   const auto t0 = std::chrono::steady_clock::now();
   const dem::GenesisReport rep = dem::build_specimen(specimen, cfg, [](const std::string &line) {
     std::cerr << "peers_rockcreep: " << line << "\n";
@@ -88,9 +126,14 @@ int main(int argc, char **argv) {
   specimen.choose_timestep();
   specimen.walls().lateral.active = false;
   const double dt = specimen.timestep();
+  std::filesystem::create_directories(out);
+  {
+    const std::string state = dem::save_engine(specimen);
+    std::ofstream f(state_file, std::ios::binary);
+    f.write(state.data(), static_cast<std::streamsize>(state.size()));
+  }
 
   // The bonded specimen, for the peers.
-  std::filesystem::create_directories(out);
   const dem::Balls &b = specimen.balls();
   {
     std::ofstream f(out / "specimen.csv");
@@ -149,22 +192,6 @@ int main(int argc, char **argv) {
   std::cerr << "peers_rockcreep: genesis (steps 3-5) took " << genesis_s << " s; " << b.size() << " balls, "
             << bonds << " bonds, dt " << dt << " s; wrote " << out.string() << "\n";
 
-  for (int t : threads) {
-    dem::Engine e = specimen;
-    e.set_threads(t);
-    e.walls().bottom.velocity = 0.5 * rate * height;
-    e.walls().top.velocity = -0.5 * rate * height;
-    for (long s = 0; s < warmup; ++s) e.step();
-    const auto start = std::chrono::steady_clock::now();
-    e.cycle(steps);
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const double force = 0.5 * (e.walls().bottom.force + e.walls().top.force);
-    std::printf(
-        "rockcreep threads=%d balls=%zu bonds=%d steps=%ld wall_s=%.4f psps=%.6g platen_force_N=%.6g "
-        "bonds_after=%d\n",
-        t, e.balls().size(), bonds, steps, wall, static_cast<double>(e.balls().size()) * steps / wall, force,
-        e.bond_count());
-    std::fflush(stdout);
-  }
+  for (int t : threads) time_crush(specimen, t, rate, steps, warmup);
   return 0;
 }

@@ -4,9 +4,13 @@
 # installs them) with the same time step, damping and platen speed; particle-steps per second for each on 1
 # and 2 threads (ESyS: worker processes, plus its master), and rockcreep's ratio to each, in one run.
 #   scripts/bench_peers.sh [--build DIR] [--out DIR] [--case FILE] [--steps N] [--warmup W] [--repeat R]
+#                          [--reuse-specimen]
 # Defaults: build/, runs/bench_peers, validation/cases/ucs.yaml, N = 2000 timed steps after W = 200, R = 1
-# round (each round runs every code once per thread count, back to back). Needs a Release build with
-# benchmarks (targets rockcreep and peers_rockcreep) and the peers: scripts/setup.sh --peers.
+# round (each round runs every code once per thread count, back to back). The packing and the bonded
+# specimen (genesis steps 3-5 on it: about 20 min on a busy 2-core machine) are made afresh unless
+# --reuse-specimen finds them in OUT from an earlier run (OUT/packing.csv, OUT/engine.state; same case and
+# build assumed). Needs a Release build with benchmarks (targets rockcreep and peers_rockcreep) and the
+# peers: scripts/setup.sh --peers.
 # Writes OUT/packing.csv, OUT/specimen.csv, OUT/bonds.csv, OUT/setup.json, OUT/results.txt (one line per
 # measurement) and OUT/table.md (the table printed at the end).
 set -euo pipefail
@@ -18,6 +22,7 @@ case_file="$root/validation/cases/ucs.yaml"
 steps=2000
 warmup=200
 repeat=1
+reuse=0
 while (($#)); do
   case "$1" in
     --build) build="$(realpath -m "$2")"; shift 2 ;;
@@ -26,7 +31,8 @@ while (($#)); do
     --steps) steps="$2"; shift 2 ;;
     --warmup) warmup="$2"; shift 2 ;;
     --repeat) repeat="$2"; shift 2 ;;
-    -h|--help) sed -n '2,12p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --reuse-specimen) reuse=1; shift ;;
+    -h|--help) sed -n '2,15p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "bench_peers: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -54,12 +60,14 @@ results="$out/results.txt"
 log="$out/bench_peers.log"
 : >"$log"
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
-# An idle MPI rank (ESyS's master) yields its core instead of spinning on it.
-export OMPI_MCA_mpi_yield_when_idle=1
 
-echo "bench_peers: packing of $case_file"
-rm -f "$out/packing.csv"
-"$build/rockcreep" pack "$case_file" --out "$out/packing.csv" >>"$log" 2>&1
+if ((reuse)) && [[ -s "$out/packing.csv" && -s "$out/engine.state" ]]; then
+  echo "bench_peers: reusing $out/packing.csv and the bonded specimen $out/engine.state"
+else
+  echo "bench_peers: packing of $case_file (rockcreep pack)"
+  rm -f "$out/packing.csv" "$out/engine.state"
+  "$build/rockcreep" pack "$case_file" --out "$out/packing.csv" >>"$log" 2>&1
+fi
 
 # Each line a measurement: "<code> threads=T balls=B bonds=K steps=N wall_s=S psps=P platen_force_N=F
 # bonds_after=K2", tagged with the round.
@@ -77,19 +85,19 @@ measure() {  # round label command...
 
 for ((r = 1; r <= repeat; ++r)); do
   # rockcreep builds the bonded specimen from the packing (genesis steps 3-5, as `rockcreep run` on it)
-  # and writes it for the peers, then times itself on 1 and 2 threads.
-  measure "$r" "rockcreep (genesis from packing.csv, then 1 and 2 threads)" \
+  # and writes it for the peers, then times itself on 1 and 2 threads; later rounds restore that specimen.
+  measure "$r" "rockcreep, 1 and 2 threads$([[ -s "$out/engine.state" ]] || echo ' (genesis steps 3-5 on packing.csv first)')" \
     "$build/benchmarks/peers_rockcreep" "$case_file" "$out/packing.csv" --out "$out" --steps "$steps" \
-    --warmup "$warmup" --threads 1,2
+    --warmup "$warmup" --threads 1,2 --reuse
   if ((r == 1)); then
     /usr/bin/python3 "$root/scripts/peers/check_bonds.py" "$out" | tee -a "$log"
   fi
   for t in 1 2; do
-    measure "$r" "yade -j$t" yade -j"$t" -n -x "$root/scripts/peers/yade_ucs.py" "$out" "$steps"
+    measure "$r" "yade -j$t" yade -j"$t" -n -x "$root/scripts/peers/yade_ucs.py" "$out" "$steps" "$warmup"
   done
   for t in 1 2; do
     measure "$r" "esys-particle, $t worker(s) + master" \
-      mpirun --oversubscribe -np $((t + 1)) esysparticle "$root/scripts/peers/esys_ucs.py" "$out" "$t" "$steps"
+      timeout 3600 mpirun --oversubscribe -np $((t + 1)) esysparticle "$root/scripts/peers/esys_ucs.py" "$out" "$t" "$steps" "$warmup"
   done
 done
 

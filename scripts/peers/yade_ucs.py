@@ -1,6 +1,6 @@
 # Yade on rockcreep's bonded specimen (scripts/bench_peers.sh): the same balls, the same bonded pairs, the same
 # time step, damping and platen speed, N timed steps after a warm-up. Run by Yade's own interpreter:
-#   yade -jT -n -x scripts/peers/yade_ucs.py DIR
+#   yade -jT -n -x scripts/peers/yade_ucs.py DIR [STEPS [WARMUP]]
 # DIR holds what benchmarks/peers_rockcreep wrote: specimen.csv, bonds.csv, setup.json. Prints one line:
 #   yade threads=T balls=B bonds=K steps=N wall_s=S psps=P platen_force_N=F bonds_after=K2
 #
@@ -35,9 +35,8 @@ setup = json.load(open(os.path.join(folder, "setup.json")))
 balls = [(float(r["x_m"]), float(r["y_m"]), float(r["z_m"]), float(r["radius_m"]))
          for r in csv.DictReader(open(os.path.join(folder, "specimen.csv")))]
 bonds = [(int(r["i"]), int(r["j"])) for r in csv.DictReader(open(os.path.join(folder, "bonds.csv")))]
-steps, warmup = int(setup["steps"]), int(setup["warmup"])
-if len(sys.argv) > 2:
-    steps = int(sys.argv[2])
+steps = int(sys.argv[2]) if len(sys.argv) > 2 else int(setup["steps"])
+warmup = int(sys.argv[3]) if len(sys.argv) > 3 else int(setup["warmup"])
 
 E, kappa = setup["contact_modulus_Pa"], setup["contact_kratio"]
 Eb, kappab = setup["bond_modulus_Pa"], setup["bond_kratio"]
@@ -114,7 +113,6 @@ O.run(warmup, True)
 start = time.time()
 O.run(steps, True)
 wall = time.time() - start
-O.forces.sync()
 force = 0.5 * (abs(O.forces.f(bottom)[2]) + abs(O.forces.f(top)[2]))
 print("yade threads=%d balls=%d bonds=%d steps=%d wall_s=%.4f psps=%.6g platen_force_N=%.6g bonds_after=%d"
       % (threads, len(ids), bonds_before, steps, wall, len(ids) * steps / wall, force, intact()), flush=True)
