@@ -22,8 +22,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <iostream>
+#include <iterator>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -70,8 +70,8 @@ void time_crush(const dem::Engine &specimen, int threads, double rate, long step
   std::printf(
       "rockcreep threads=%d balls=%zu bonds=%d steps=%ld wall_s=%.4f psps=%.6g platen_force_N=%.6g "
       "bonds_after=%d\n",
-      threads, e.balls().size(), bonds, steps, wall, static_cast<double>(e.balls().size()) * steps / wall, force,
-      e.bond_count());
+      threads, e.balls().size(), bonds, steps, wall, static_cast<double>(e.balls().size()) * steps / wall,
+      force, e.bond_count());
   std::fflush(stdout);
 }
 
@@ -90,14 +90,22 @@ int main(int argc, char **argv) {
       if (a + 1 >= argc) usage(s + " needs a value");
       return argv[++a];
     };
-    if (s == "--out") out = value();
-    else if (s == "--steps") steps = std::stol(value());
-    else if (s == "--warmup") warmup = std::stol(value());
-    else if (s == "--threads") threads = parse_list(value());
-    else if (s == "--rate") rate = std::stod(value());
-    else if (s == "--reuse") reuse = true;
-    else if (!s.empty() && s[0] == '-') usage("unknown option " + s);
-    else pos.push_back(s);
+    if (s == "--out")
+      out = value();
+    else if (s == "--steps")
+      steps = std::stol(value());
+    else if (s == "--warmup")
+      warmup = std::stol(value());
+    else if (s == "--threads")
+      threads = parse_list(value());
+    else if (s == "--rate")
+      rate = std::stod(value());
+    else if (s == "--reuse")
+      reuse = true;
+    else if (!s.empty() && s[0] == '-')
+      usage("unknown option " + s);
+    else
+      pos.push_back(s);
   }
   if (pos.size() != 2 || out.empty()) usage("expected CASE.yaml PACKING.csv --out DIR");
 
@@ -119,9 +127,8 @@ int main(int argc, char **argv) {
     return 0;
   }
   const auto t0 = std::chrono::steady_clock::now();
-  const dem::GenesisReport rep = dem::build_specimen(specimen, cfg, [](const std::string &line) {
-    std::cerr << "peers_rockcreep: " << line << "\n";
-  });
+  const dem::GenesisReport rep = dem::build_specimen(
+      specimen, cfg, [](const std::string &line) { std::cerr << "peers_rockcreep: " << line << "\n"; });
   const double genesis_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   specimen.choose_timestep();
   specimen.walls().lateral.active = false;
