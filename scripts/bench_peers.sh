@@ -11,6 +11,8 @@
 # --reuse-specimen finds them in OUT from an earlier run (OUT/packing.csv, OUT/engine.state; same case and
 # build assumed). Needs a Release build with benchmarks (targets rockcreep and peers_rockcreep) and the
 # peers: scripts/setup.sh --peers.
+# OMP_WAIT_POLICY=PASSIVE in the environment (rockcreep and Yade are OpenMP) keeps a 2-thread run from
+# collapsing when other work shares the cores; the table notes it and the load average.
 # Writes OUT/packing.csv, OUT/specimen.csv, OUT/bonds.csv, OUT/setup.json, OUT/results.txt (one line per
 # measurement) and OUT/table.md (the table printed at the end).
 set -euo pipefail
@@ -101,4 +103,11 @@ for ((r = 1; r <= repeat; ++r)); do
   done
 done
 
-/usr/bin/python3 "$root/scripts/peers/table.py" "$results" | tee "$out/table.md"
+{
+  /usr/bin/python3 "$root/scripts/peers/table.py" "$results"
+  echo
+  echo "Host: $(nproc) cores, load average $(cut -d' ' -f1-3 /proc/loadavg) at the end; OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-(unset)};" \
+    "time step $(/usr/bin/python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["timestep_s"])' "$out/setup.json") s," \
+    "$warmup warm-up steps. ESyS threads = worker processes (plus a master). Platen force: mean of the two" \
+    "platens after the timed steps; bonds after: intact bonds then."
+} | tee "$out/table.md"
