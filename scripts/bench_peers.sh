@@ -34,7 +34,7 @@ while (($#)); do
     --warmup) warmup="$2"; shift 2 ;;
     --repeat) repeat="$2"; shift 2 ;;
     --reuse-specimen) reuse=1; shift ;;
-    -h|--help) sed -n '2,15p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,17p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "bench_peers: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
