@@ -10,11 +10,12 @@
 // in a fixed order), so a switch changes only the speed.
 //
 // Schedule: the run starts on one thread. A probe comes every `period` steps: up to kWindow steps on the
-// other team (its first step is left out, it pays for waking the threads) against the kWindow steps just
-// before it, ended as soon as it cannot win, so a probe on a much slower team costs about one window of
-// the current team's time. The period starts at kMinPeriod, doubles after each probe that confirms the
-// current team (up to kMaxPeriod; the next probe then goes the other way) and falls back to kMinPeriod
-// after a switch (the next probe goes the same way: from one thread up to all of them in a few probes).
+// other team (its first step is left out, it pays for waking the threads) against the current team's
+// typical step over the period before it, ended as soon as it cannot win, so a probe on a much slower team
+// costs about one window of the current team's time. The period starts at kMinPeriod, doubles after each
+// probe that confirms the current team (up to kMaxPeriod; the next probe then goes the other way) and falls
+// back to kMinPeriod after a switch (the next probe goes the same way: from one thread up to all of them in a
+// few probes).
 #include <algorithm>
 #include <array>
 #include <cstdint>
@@ -63,8 +64,16 @@ class ThreadGovernor {
       return;
     }
     ++since_;
-    const std::int64_t into_window = since_ - (period_ - kWindow);
-    if (into_window >= 0) base_[into_window] = seconds;
+    // The current team's typical step over the whole period, measured as the probe's: each block of
+    // kWindow steps without its longest step (bursts of stalls anywhere in the period count).
+    block_sum_ += seconds;
+    block_longest_ = std::max(block_longest_, seconds);
+    if (++block_n_ == kWindow) {
+      period_sum_ += block_sum_ - block_longest_;
+      period_n_ += kWindow - 1;
+      block_sum_ = block_longest_ = 0.0;
+      block_n_ = 0;
+    }
     if (since_ < period_) return;
     const bool can_down = team_ > 1, can_up = team_ < max_;
     if (!can_down && !can_up) {
@@ -74,7 +83,9 @@ class ThreadGovernor {
     const bool down = next_down_ ? can_down : !can_up;
     probe_team_ = down ? std::max(1, team_ / 2) : std::min(max_, 2 * team_);
     next_down_ = down;
-    base_typical_ = typical(base_);
+    base_typical_ = period_n_ > 0 ? period_sum_ / period_n_ : 0.0;
+    period_sum_ = block_sum_ = block_longest_ = 0.0;
+    period_n_ = block_n_ = 0;
     probing_ = true;
     probe_n_ = -1;
     probe_sum_ = probe_longest_ = 0.0;
@@ -84,20 +95,14 @@ class ThreadGovernor {
   std::int64_t probes() const { return probes_; }
 
  private:
-  // Mean step time of a window without its longest step: a step that rebuilt the neighbour lists is left
-  // out, while stalls at barriers, which come in every few steps on a busy machine, are counted.
-  static double typical(const std::array<double, kWindow> &v) {
-    double sum = 0.0, longest = 0.0;
-    for (double t : v) sum += t, longest = std::max(longest, t);
-    return (sum - longest) / (kWindow - 1);
-  }
-
   int max_ = 1, team_ = 0, probe_team_ = 1;
   bool probing_ = false, next_down_ = false;
   int probe_n_ = 0;
   double probe_sum_ = 0.0, probe_longest_ = 0.0, base_typical_ = 0.0;
   std::int64_t since_ = 0, period_ = kMinPeriod, probes_ = 0;
-  std::array<double, kWindow> base_{};
+  double period_sum_ = 0.0, block_sum_ = 0.0, block_longest_ = 0.0;
+  std::int64_t period_n_ = 0;
+  int block_n_ = 0;
 };
 
 }  // namespace rockcreep::dem
