@@ -192,6 +192,8 @@ const Table<Case> &case_table() {
     quantity<Case>("fem.solver.stable_strain_rate", D::StrainRate, Range::at_least(0), kEngine, "a hold creeping slower than this with no active flow is stable", fem_solver(&fem::Solver::stable_strain_rate)),
     integer<Case>("fem.solver.field_output_every", Range::at_least(0), kEngine, "write fields every N steps (0: at the end of each stage only)", fem_solver(&fem::Solver::field_output_every)),
     quantity<Case>("fem.solver.failure_strain_rate", D::StrainRate, Range::positive(), kEngine, "axial creep rate at which a hold has run away (tertiary failure)", fem_solver(&fem::Solver::failure_strain_rate)),
+    choice<Case>("fem.solver.time_integration", {"backward_euler", "trapezoidal"}, kEngine, "how the law integrates its flow, Kelvin and damage rates over a step: backward_euler (first order) or trapezoidal (second order, theta = 1/2; fem/LAW.md 3a)", fem_solver(&fem::Solver::time_integration)),
+    quantity<Case>("fem.solver.checkpoint_interval", D::Time, Range::at_least(0), kEngine, "wall time between the FEM's checkpoints (a case that runs the FEM alone; 0: every Krylov restart point, 8 steps at most); also when the run stops", fem_solver(&fem::Solver::checkpoint_interval)),
     integer<Case>("output.snapshots", Range::at_least(0), kEngine, "DEM snapshots (balls, bonds, cracks) spread over the run; 0: none", field(&Case::dem, &dem::Config::output, &dem::Output::snapshot_count)),
   });
   return t;

@@ -13,6 +13,11 @@ namespace rockcreep::fem {
 
 enum class CreepStressLaw { Exponential, Power };
 enum class DamageStressLaw { Power, Exponential };
+// How the law integrates its rates over a time step at a quadrature point (fem/LAW.md §3, §3a).
+enum class TimeIntegration {
+  BackwardEuler,  // first order: the rates at the end of the step
+  Trapezoidal,    // second order (theta = 1/2): the mean of the rates at the start and at the end
+};
 
 // Elastic + viscoplastic + damage parameters (fem/LAW.md gives the equations).
 struct Material {
@@ -94,6 +99,14 @@ struct Solver {
   // the seed reports (1.1e-7 1/s at 90% UCS). On the 25,275-DoF benchmark t_f is 0.25% below that with
   // 1e-3 1/s, at 55% of the steps: the runaway past 1e-5 1/s lasts seconds.
   double failure_strain_rate = 1e-5;
+  // How the law integrates its rates over a step at every quadrature point (fem/LAW.md §3, §3a). The
+  // trapezoidal rule costs what backward Euler costs per step and is second order: its t_f error is far
+  // smaller at the same step caps, and smaller at a quarter of the steps
+  // (tests/fem/test_time_integration.cc).
+  TimeIntegration time_integration = TimeIntegration::Trapezoidal;
+  // s of wall time between checkpoints when the observer wants them (fem/checkpoint.h; 0: at every Krylov
+  // restart point). Does not change results.
+  double checkpoint_interval = 120;
 };
 
 struct Config {

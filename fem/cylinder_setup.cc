@@ -24,7 +24,7 @@ CylinderProblem::CylinderProblem(const Config &config, Observer &observer, MPI_C
       observer_(observer),
       comm_(communicator),
       pcout_(std::cout, false),
-      law_(config.material),
+      law_(config.material, config.solver.time_integration),
       triangulation_(communicator),
       fe_(FE_Q<3>(config.mesh.degree), 3),
       mapping_(config.mesh.degree),

@@ -1,4 +1,5 @@
-// Viscoplastic-damage law: backward-Euler return map and its consistent tangent (fem/LAW.md §3–4).
+// Viscoplastic-damage law: backward-Euler and trapezoidal return maps and their consistent tangent
+// (fem/LAW.md §3–4).
 #include "fem/law.h"
 
 #include <algorithm>
@@ -41,7 +42,8 @@ bool major_symmetric(const Tangent &t) {
 }
 }  // namespace
 
-ViscoplasticDamageLaw::ViscoplasticDamageLaw(const Material &material) : m_(material) {
+ViscoplasticDamageLaw::ViscoplasticDamageLaw(const Material &material, TimeIntegration integration)
+    : m_(material), integration_(integration) {
   G_ = m_.youngs_modulus / (2 * (1 + m_.poisson_ratio));
   K_ = m_.youngs_modulus / (3 * (1 - 2 * m_.poisson_ratio));
   stiffness_ = 2 * G_ * dealii::deviator_tensor<3>() + K_ * outer_product(identity, identity);
@@ -125,24 +127,42 @@ LawRates ViscoplasticDamageLaw::rates(const Stress &effective_stress, const LawS
 // monotone in dg, solved by Newton from dg = 0 inside the bracket [0, dg(s = threshold)].
 // Damage then follows from the converged s with the stress frozen over the step, integrated exactly:
 //     (1 - D)^(k+1) = (1 - D^n)^(k+1) - (k+1) dt B(s).
+//
+// Trapezoidal step (LAW.md §3a): every rate is the mean of its value at the start (stored in `old`) and
+// at the end of the step. The start-of-step halves are constants of the step, so they shift the state the
+// step starts from, eps_vp^n + dt/2 (d eps_vp/dt)^n and eps_k^n + dt/2 (d eps_k/dt)^n, and the end-of-step
+// halves are a backward-Euler step of dt/2 from there: the same scalar equation with dt/2, the same
+// tangent. Damage takes the trapezoidal integral of the drive, exactly in D:
+//     (1 - D)^(k+1) = (1 - D^n)^(k+1) - (k+1) dt/2 (B^n + B(s)).
 // ---------------------------------------------------------------------------------------------------
 LawUpdate ViscoplasticDamageLaw::update(const LawState &old, const Strain &strain, double dt, double guess,
                                         double drive_offset) const {
   LawUpdate out;
   const double G = G_, K = K_, mu = m_.pressure_sensitivity, beta = m_.dilatancy;
+  const bool trapezoidal = integration_ == TimeIntegration::Trapezoidal && dt > 0;
+  // The implicit part of the step: all of it (backward Euler) or its end-of-step half (trapezoidal),
+  // from the state shifted by the start-of-step half of the rates.
+  const double dt_end = trapezoidal ? dt / 2 : dt;
+  const Strain vp_start = trapezoidal ? Strain(old.viscoplastic_strain + dt_end * old.viscoplastic_rate)
+                                      : old.viscoplastic_strain;
+  const Strain k_start =
+      trapezoidal ? Strain(old.primary_strain + dt_end * old.primary_rate) : old.primary_strain;
+  const double gamma_start =
+      old.accumulated_viscoplastic_strain + (trapezoidal ? dt_end * old.multiplier_rate : 0);
+  if (trapezoidal) guess *= 0.5;  // the caller's guess is of the whole step's multiplier
 
-  // Kelvin (primary) element, backward Euler: eps_k = a eps_k^n + c s~.
+  // Kelvin (primary) element, backward Euler over dt_end: eps_k = a eps_k^start + c s~.
   double a = 1, c = 0;
   if (dt > 0 && std::isfinite(m_.primary_viscosity)) {
-    a = 1 / (1 + dt * m_.primary_modulus / m_.primary_viscosity);
-    c = 1.5 * dt / m_.primary_viscosity * a;
+    a = 1 / (1 + dt_end * m_.primary_modulus / m_.primary_viscosity);
+    c = 1.5 * dt_end / m_.primary_viscosity * a;
   }
   const double h = 1 + 2 * G * c;
 
-  const Strain e_trial = dealii::deviator(strain - old.viscoplastic_strain) - a * old.primary_strain;
+  const Strain e_trial = dealii::deviator(strain - vp_start) - a * k_start;
   const Stress s_trial = 2 * G * e_trial;
   const double q_trial = std::sqrt(1.5 * (s_trial * s_trial));
-  const double p_trial = -K * dealii::trace(strain - old.viscoplastic_strain);
+  const double p_trial = -K * dealii::trace(strain - vp_start);
   const bool has_direction = q_trial > tiny_stress;
   const Stress n_hat = has_direction ? Stress(s_trial / q_trial) : Stress();
 
@@ -161,8 +181,8 @@ LawUpdate ViscoplasticDamageLaw::update(const LawState &old, const Strain &strai
       const double s = s_of(dg);
       double phi, dphi;
       creep_rate_and_derivative(s, phi, dphi);
-      const double f = dg - dt * phi;
-      const double fp = 1 - dt * dphi * s_gamma;
+      const double f = dg - dt_end * phi;
+      const double fp = 1 - dt_end * dphi * s_gamma;
       if (f < 0)
         lo = dg;
       else
@@ -183,10 +203,12 @@ LawUpdate ViscoplasticDamageLaw::update(const LawState &old, const Strain &strai
   const double s = q_eff - mu * p_eff;
   const Stress sigma_eff = q_eff * n_hat - p_eff * identity;
 
-  out.state.viscoplastic_strain = old.viscoplastic_strain + dg * (1.5 * n_hat + beta / 3 * identity);
-  out.state.primary_strain = a * old.primary_strain + c * q_eff * n_hat;
-  out.state.accumulated_viscoplastic_strain = old.accumulated_viscoplastic_strain + dg;
-  out.viscoplastic_increment = dg;
+  const Strain direction = 1.5 * n_hat + beta / 3 * identity;
+  out.state.viscoplastic_strain = vp_start + dg * direction;
+  out.state.primary_strain = a * k_start + c * q_eff * n_hat;
+  out.state.accumulated_viscoplastic_strain = gamma_start + dg;
+  out.viscoplastic_increment =
+      out.state.accumulated_viscoplastic_strain - old.accumulated_viscoplastic_strain;
   {
     const Strain d = out.state.primary_strain - old.primary_strain;
     out.primary_increment = std::sqrt(2.0 / 3.0 * (d * d));
@@ -195,25 +217,36 @@ LawUpdate ViscoplasticDamageLaw::update(const LawState &old, const Strain &strai
 
   // Damage with the stress frozen over the step; its drive is s plus the nonlocal offset (a constant
   // over the step, so dD/ds is unchanged).
+  // Trapezoidal: the drive integral dt/2 (B^n + B).
   double D = old.damage, dD_ds = 0;
   const double s_drive = s + drive_offset;
-  const double B = dt > 0 ? damage_drive(s_drive) : 0;
-  if (B > 0) {
+  const double B = damage_drive(s_drive);
+  const double drive_integral = dt > 0 ? dt_end * (B + (trapezoidal ? old.damage_drive : 0)) : 0;
+  if (drive_integral > 0) {
     const double k1 = m_.damage_power + 1;
-    const double R = std::pow(1 - old.damage, k1) - k1 * dt * B;
+    const double R = std::pow(1 - old.damage, k1) - k1 * drive_integral;
     if (R <= critical_residual_) {
       D = std::max(old.damage, m_.critical_damage);
       out.failed = true;
     } else {
       const double root = std::pow(R, 1 / k1);  // 1 - D
       D = 1 - root;
-      dD_ds = root / R * dt * damage_drive_derivative(s_drive);
+      dD_ds = root / R * dt_end * damage_drive_derivative(s_drive);
     }
   }
   if (old.damage >= m_.critical_damage) out.failed = true;
   out.state.damage = D;
   out.damage_increment = D - old.damage;
   out.stress = (1 - D) * sigma_eff;
+
+  // The rates at the end of the step (the next trapezoidal step's start-of-step rates).
+  const double phi_end = has_direction ? creep_rate(s) : 0;
+  out.state.multiplier_rate = phi_end;
+  out.state.viscoplastic_rate = phi_end > 0 ? Strain(phi_end * direction) : Strain();
+  if (std::isfinite(m_.primary_viscosity))
+    out.state.primary_rate =
+        (1.5 * q_eff * n_hat - m_.primary_modulus * out.state.primary_strain) / m_.primary_viscosity;
+  out.state.damage_drive = D >= m_.critical_damage ? 0 : B;
 
   // Consistent tangent (LAW.md §4): implicit differentiation of the scalar equation, then the chain rule,
   //   T = (1 - D) [n (x) dq + k (P_dev - 3/2 n (x) n) - I (x) dp] - sigma_eff (x) dD/ds ds,
@@ -228,7 +261,7 @@ LawUpdate ViscoplasticDamageLaw::update(const LawState &old, const Strain &strai
     if (dg > 0) {
       double phi, dphi;
       creep_rate_and_derivative(s, phi, dphi);
-      const double g = dt * dphi;
+      const double g = dt_end * dphi;
       d_dg = g / (1 - g * s_gamma) * ds_partial;
     }
     dq = (3 * G * n_hat - 3 * G * d_dg) / h;

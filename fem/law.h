@@ -14,15 +14,21 @@ using Strain = dealii::SymmetricTensor<2, 3>;
 using Stress = dealii::SymmetricTensor<2, 3>;
 using Tangent = dealii::SymmetricTensor<4, 3>;  // minor symmetries only; not major-symmetric in general
 
-// Internal variables of one material point (step-18 `PointHistory`).
+// Internal variables of one material point (step-18 `PointHistory`), and the rates of the law at that
+// state (its effective stress at the end of the step that made it): what the trapezoidal step of the next
+// step starts from (fem/LAW.md §3a). The backward-Euler step fills them in but does not read them.
 struct LawState {
   Strain viscoplastic_strain;                  // secondary + tertiary inelastic strain, -
   Strain primary_strain;                       // Kelvin (primary, recoverable) strain, deviatoric, -
   double damage = 0;                           // D in [0, critical_damage]
   double accumulated_viscoplastic_strain = 0;  // sum of the viscoplastic multiplier, -
+  Strain viscoplastic_rate;                    // d viscoplastic_strain / dt, 1/s
+  Strain primary_rate;                         // d primary_strain / dt, 1/s
+  double multiplier_rate = 0;                  // phi(s), d accumulated_viscoplastic_strain / dt, 1/s
+  double damage_drive = 0;                     // B(s + drive offset), 1/s (dD/dt = B / (1 - D)^k)
 };
 
-// What one backward-Euler step of the law returns.
+// What one step of the law returns.
 struct LawUpdate {
   Stress stress;                      // nominal Cauchy stress, Pa (tension positive)
   Tangent tangent;                    // d stress / d strain, Pa (consistent with the discrete update)
@@ -46,9 +52,12 @@ struct LawRates {
 
 class ViscoplasticDamageLaw {
  public:
-  explicit ViscoplasticDamageLaw(const Material &material);
+  explicit ViscoplasticDamageLaw(const Material &material,
+                                 TimeIntegration integration = TimeIntegration::BackwardEuler);
 
-  // One implicit step from `old` (end of the last accepted step) to total strain `strain` over `dt`.
+  // One implicit step from `old` (end of the last accepted step) to total strain `strain` over `dt`
+  // (backward Euler or trapezoidal, as constructed; the trapezoidal step takes the start-of-step rates
+  // from `old`).
   // dt = 0 gives the instantaneous (elastic, damaged) response. `guess` is where the scalar return map
   // starts (a viscoplastic increment; the last one the point took, scaled to dt, saves most iterations);
   // the answer does not depend on it. `drive_offset` is added to the equivalent stress in the damage
@@ -75,11 +84,13 @@ class ViscoplasticDamageLaw {
   Strain elastic_strain(const Stress &stress) const;
 
   const Material &material() const { return m_; }
+  TimeIntegration integration() const { return integration_; }
   double shear_modulus() const { return G_; }
   double bulk_modulus() const { return K_; }
 
  private:
   Material m_;
+  TimeIntegration integration_;
   double G_, K_;
   Tangent stiffness_;
   double critical_residual_;  // (1 - critical_damage)^(damage_power + 1)

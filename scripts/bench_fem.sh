@@ -5,13 +5,19 @@
 #      25,275 DoFs; target <= 60 s on 2 cores);
 #   3. the CalculiX comparison problem on 1 and 2 ranks (validation/cases/fem_calculix_norton.yaml:
 #      33 MPa, elastic + Norton n = 3, 1e5 s), with its error against the closed form (target 0.5%) and
-#      the speed-up over CalculiX's 137 s.
-# Usage: scripts/bench_fem.sh [build-dir]     (default: build; needs a build with the FEM)
+#      the speed-up over CalculiX's 137 s;
+#   4. time integration (fem.solver.time_integration): the benchmark's t_f error against the 0-D ARKODE
+#      driver (its frictionless ends make it homogeneous) with backward Euler at the default step caps and
+#      the trapezoidal rule at 1x, 4x and 8x the caps, with the hold's steps and wall time.
+# Usage: scripts/bench_fem.sh [build-dir] [section...]   (default: build, all sections 1 2 3 4; needs the FEM)
 # Wall times are of the whole command, MPI start included; on a machine busy with other work they are
 # upper bounds.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}
+shift || true
+sections=" ${*:-1 2 3 4} "
+want() { [[ $sections == *" $1 "* ]]; }
 exe=$build/rockcreep
 bench=$build/benchmarks/bench_fem_benchmark
 [[ -x $exe ]] || { echo "bench_fem: no $exe (build with -DROCKCREEP_WITH_FEM=ON)" >&2; exit 2; }
@@ -20,11 +26,11 @@ mpirun=(mpirun --oversubscribe --bind-to none --mca mpi_yield_when_idle 1)
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 
-if [[ -x $bench ]]; then
+if want 1 && [[ -x $bench ]]; then
   "$bench" --benchmark_filter=MaterialPoint --benchmark_repetitions=5 --benchmark_report_aggregates_only=true \
     --benchmark_format=console 2>/dev/null | grep -E "median|mean" |
     sed 's/^/material point (0-D ARKODE, creep to failure): /'
-else
+elif want 1; then
   echo "bench_fem: no $bench, material-point benchmark skipped" >&2
 fi
 
@@ -47,9 +53,10 @@ print(f"{d['case']}: {sys.argv[2]} rank(s), {d['fem_dofs']} DoFs, {d['fem_steps'
 EOF
 }
 
-for ranks in 1 2; do run validation/cases/fem_bench_creep.yaml $ranks; done
+if want 2; then for ranks in 1 2; do run validation/cases/fem_bench_creep.yaml $ranks; done; fi
 
 for ranks in 1 2; do
+  want 3 || break
   run validation/cases/fem_calculix_norton.yaml $ranks
   /usr/bin/python3 - "$out/fem_calculix_norton_np$ranks" <<'EOF'
 import h5py, json, sys
@@ -68,3 +75,25 @@ print(f"  closed form: axial strain {ax[-1]:.6e} vs {sigma / E + rate * (t[-1] -
       f"{int(hold.sum())} hold steps; CalculiX 137 s -> speed-up {137 / json.load(open(sys.argv[1] + '/summary.json'))['fem_wall_time_s']:.1f}x (FEM wall)")
 EOF
 done
+
+if want 4; then
+  # The reference t_f: the 0-D driver at rtol 1e-9 (BM_MaterialPointCreepToFailure: the same law and load).
+  ref=$("$bench" --benchmark_filter=MaterialPoint --benchmark_format=json 2>/dev/null |
+    /usr/bin/python3 -c 'import json, sys; print(json.load(sys.stdin)["benchmarks"][0]["t_f_s"])')
+  for variant in "backward_euler 1" "trapezoidal 1" "trapezoidal 4" "trapezoidal 8"; do
+    set -- $variant
+    c=$out/ti_$1_$2.yaml
+    caps="max_inelastic_increment: $(/usr/bin/python3 -c "print(1e-4 * $2)"), max_damage_increment: $(/usr/bin/python3 -c "print(0.02 * $2)")"
+    sed "s/solver: {initial_timestep: 1 s, max_timestep: 1 d}/solver: {initial_timestep: 1 s, max_timestep: 1 d, time_integration: $1, $caps}/" \
+      validation/cases/fem_bench_creep.yaml > "$c"
+    "$exe" run "$c" --out "$out/ti_$1_$2" >/dev/null 2>&1
+    /usr/bin/python3 - "$out/ti_$1_$2" "$ref" "$1" "$2" <<'EOF'
+import h5py, json, sys
+d = json.load(open(sys.argv[1] + '/summary.json'))
+st = h5py.File(sys.argv[1] + '/histories.h5', 'r')['fem']['stage'][:]
+tf, ref = d['fem_time_to_failure_s'], float(sys.argv[2])
+print(f"time integration {sys.argv[3]}, step caps x{sys.argv[4]}: {int((st == 1).sum())} hold steps, t_f {tf:.6g} s "
+      f"(0-D {ref:.6g} s): error {100 * (tf / ref - 1):+.3f}%, FEM wall {d['fem_wall_time_s']:.1f} s")
+EOF
+  done
+fi
