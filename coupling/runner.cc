@@ -18,6 +18,7 @@
 #include "dem/genesis.h"
 #include "dem/run.h"
 #ifdef ROCKCREEP_HAVE_FEM
+#include "fem/checkpoint.h"
 #include "fem/run.h"
 #endif
 
@@ -64,6 +65,8 @@ Engines Engines::builtin() {
 #ifdef ROCKCREEP_HAVE_FEM
   e.fem_validate = fem_guard([](const fem::Config &c) { fem::validate(c); });
   e.fem_run = fem_guard([](const fem::Config &c, fem::Observer &o) { return fem::run(c, o); });
+  e.fem_resume = fem_guard(
+      [](const fem::Config &c, fem::Observer &o, const std::string &k) { return fem::resume(c, o, k); });
   e.fem_world = [] {
     const fem::World w = fem::world();
     FemWorld f;
@@ -356,10 +359,13 @@ class DemRecorder : public dem::Observer {
 
 class FemRecorder : public fem::Observer {
  public:
-  // wall_limit: s of wall time after which the run stops (0: none), counted from now.
+  // wall_limit: s of wall time after which the run stops (0: none), counted from now. checkpoint: where
+  // the FEM's checkpoints go, stamped with case_hash (empty: the run takes none).
   FemRecorder(Hdf5StreamFile &histories, std::string field_stem, RunLog &log, const std::atomic<bool> *stop,
-              double wall_limit)
-      : histories_(histories),
+              double wall_limit, std::filesystem::path checkpoint = {}, std::uint64_t case_hash = 0)
+      : checkpoint_(std::move(checkpoint)),
+        case_hash_(case_hash),
+        histories_(histories),
         history_(histories.add_table("fem", table_columns(fem_history_columns()))),
         field_stem_(std::move(field_stem)),
         log_(log),
@@ -372,6 +378,7 @@ class FemRecorder : public fem::Observer {
     append(table_, s.time, s.stage, s.axial_stress, s.confining_stress, s.axial_strain, s.lateral_strain,
            s.volumetric_strain, s.mean_damage);
     last_stage_ = s.stage;
+    last_step_ = s.step, last_time_ = s.time;
     ++samples_;
   }
   // Per-stage summaries of the run's history; the damage measure is the mean damage.
@@ -391,10 +398,9 @@ class FemRecorder : public fem::Observer {
     if (wall_limit_ > 0 && wall_now() - start_ >= wall_limit_) {
       if (!wall_logged_) {
         char m[160];
-        std::snprintf(m, sizeof m,
-                      "fem: wall-time limit of %.6g s reached: stopping (the FEM keeps no checkpoint yet: a "
-                      "rerun starts afresh)",
-                      wall_limit_);
+        std::snprintf(m, sizeof m, "fem: wall-time limit of %.6g s reached: stopping%s", wall_limit_,
+                      checkpoint_.empty() ? " (this FEM run keeps no checkpoint: a rerun starts afresh)"
+                                          : " at the next checkpoint");
         log_.write(m);
         wall_logged_ = true;
       }
@@ -403,8 +409,26 @@ class FemRecorder : public fem::Observer {
     return false;
   }
   std::int64_t samples() const { return samples_; }
+  bool wants_checkpoints() override { return !checkpoint_.empty(); }
+  void on_checkpoint(const std::string &bytes) override {
+#ifdef ROCKCREEP_HAVE_FEM
+    fem::write_checkpoint_file(checkpoint_, fem::with_case_hash(bytes, case_hash_));
+    ++checkpoints_;
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "fem: checkpoint %lld: step %lld, t = %.6g s (%.3g MB)",
+                  static_cast<long long>(checkpoints_), static_cast<long long>(last_step_), last_time_,
+                  static_cast<double>(bytes.size()) / 1e6);
+    log_.write(buf);
+#else
+    (void)bytes;
+#endif
+  }
 
  private:
+  std::filesystem::path checkpoint_;
+  std::uint64_t case_hash_;
+  std::int64_t checkpoints_ = 0, last_step_ = 0;
+  double last_time_ = 0;
   Hdf5StreamFile &histories_;
   Hdf5TableWriter &history_;
   std::string field_stem_;
@@ -421,14 +445,16 @@ class FemRecorder : public fem::Observer {
 // its own stop flag (the FEM reduces stop requests over the ranks).
 class FemFollower : public fem::Observer {
  public:
-  FemFollower(std::string field_stem, const std::atomic<bool> *stop)
-      : field_stem_(std::move(field_stem)), stop_(stop) {}
+  FemFollower(std::string field_stem, const std::atomic<bool> *stop, bool checkpoints)
+      : field_stem_(std::move(field_stem)), stop_(stop), checkpoints_(checkpoints) {}
   std::string field_output_stem() override { return field_stem_; }
   bool stop_requested() override { return stop_ && stop_->load(); }
+  bool wants_checkpoints() override { return checkpoints_; }
 
  private:
   std::string field_stem_;
   const std::atomic<bool> *stop_;
+  bool checkpoints_;
 };
 
 // Rank 0 tells the other ranks once whether the FEM run goes ahead: when it starts the FEM, or (no) when
@@ -454,8 +480,10 @@ RunOutcome follow_fem_run(const Case &c, const Engines &engines, const RunOption
                           const FemWorld &world) {
   RunOutcome outcome;
   if (!world.broadcast_from_root(false)) return outcome;
-  FemFollower follower((opts.out / "fem_fields").string(), opts.stop);
-  const fem::Result r = engines.fem_run(c.fem, follower);
+  FemFollower follower((opts.out / "fem_fields").string(), opts.stop, c.engine == Engine::Fem);
+  const fem::Result r = opts.resume && c.engine == Engine::Fem && engines.fem_resume
+                            ? engines.fem_resume(c.fem, follower, std::string())
+                            : engines.fem_run(c.fem, follower);
   outcome.summary.fem = r;
   outcome.exit_status = r.status == fem::RunStatus::Stopped ? 1 : 0;
   return outcome;
@@ -473,6 +501,7 @@ std::uint64_t case_hash(const Case &c) {
   k.dem.solver.threads = 0;
   k.dem.solver.checkpoint_interval = 0;
   k.dem.solver.max_wall_time = 0;
+  k.fem.solver.checkpoint_interval = 0;
   const std::string text = resolved_yaml(k);
   return dem::fnv1a64(text.data(), text.size());
 }
@@ -486,41 +515,78 @@ std::string read_file_or_empty(const std::filesystem::path &p) {
   return s.str();
 }
 
-// The checkpoint of the run in `dir`, checked against the case; UsageError (exit 2) if there is none, it
-// cannot be read, or it belongs to another case.
-dem::Checkpoint checkpoint_to_resume(const Case &c, const Engines &engines,
-                                     const std::filesystem::path &dir) {
-  if (!runs_dem(c.engine))
-    throw UsageError("--resume: only DEM runs checkpoint; this case runs the FEM alone");
-  if (!engines.dem_resume) throw UsageError("--resume: this rockcreep's DEM cannot resume runs");
+// The checkpoint file of the run in `dir`; UsageError (exit 2) if there is none, saying why.
+std::filesystem::path checkpoint_file_to_resume(const Case &c, const std::filesystem::path &dir) {
   const std::filesystem::path file = dir / kCheckpointFile;
   std::error_code ec;
   if (!std::filesystem::is_regular_file(file, ec)) {
     const bool finished = std::filesystem::exists(dir / "summary.json", ec);
     const bool started = std::filesystem::is_directory(dir, ec) && !std::filesystem::is_empty(dir, ec);
     const std::string again = "`rockcreep run " + c.file.string() + " --out " + dir.string() + " --force`";
-    throw UsageError("--resume: no checkpoint " + file.string() +
-                     (finished ? " (the run finished, or stopped before its first checkpoint: run it again "
-                                 "without --resume, with --force: " +
-                                     again + ")"
-                      : started
+    throw UsageError(
+        "--resume: no checkpoint " + file.string() +
+        (finished ? " (the run finished, or stopped before its first checkpoint: run it again "
+                    "without --resume, with --force: " +
+                        again + ")"
+         : started ? (runs_dem(c.engine)
                           ? " (the run stopped before its first checkpoint, which is written once "
-                            "genesis has built the specimen: run it again without --resume, with --force: " +
-                                again + ")"
-                          : " (no run there: run the case without --resume)"));
+                            "genesis has built the specimen: run it again without --resume, with --force: "
+                          : " (the run stopped before its first checkpoint: run it again without "
+                            "--resume, with --force: ") +
+                         again + ")"
+                   : " (no run there: run the case without --resume)"));
   }
+  return file;
+}
+
+std::string another_case(const std::filesystem::path &file, const std::filesystem::path &dir) {
+  return "--resume: " + file.string() + " was written by a run of another case (or of this case " +
+         "with other values); resume with the case that run used, e.g. " + (dir / "case.yaml").string();
+}
+
+// The checkpoint of the run in `dir`, checked against the case; UsageError (exit 2) if there is none, it
+// cannot be read, or it belongs to another case.
+dem::Checkpoint checkpoint_to_resume(const Case &c, const Engines &engines,
+                                     const std::filesystem::path &dir) {
+  if (!runs_dem(c.engine)) throw UsageError("--resume: this case runs the FEM alone");
+  if (!engines.dem_resume) throw UsageError("--resume: this rockcreep's DEM cannot resume runs");
+  const std::filesystem::path file = checkpoint_file_to_resume(c, dir);
   dem::Checkpoint ck;
   try {
     ck = dem::read_checkpoint(file);
   } catch (const dem::CheckpointError &e) {
     throw UsageError(std::string("--resume: ") + e.what());
   }
-  if (ck.case_hash != case_hash(c) || ck.config_fingerprint != dem::config_fingerprint(c.dem)) {
-    throw UsageError(
-        "--resume: " + file.string() + " was written by a run of another case (or of this case " +
-        "with other values); resume with the case that run used, e.g. " + (dir / "case.yaml").string());
-  }
+  if (ck.case_hash != case_hash(c) || ck.config_fingerprint != dem::config_fingerprint(c.dem))
+    throw UsageError(another_case(file, dir));
   return ck;
+}
+
+// The FEM checkpoint of the run in `dir` (a case that runs the FEM alone), checked against the case and
+// the number of ranks; UsageError (exit 2) if there is none, it cannot be read, or it is another run's.
+std::string fem_checkpoint_to_resume(const Case &c, const Engines &engines, const std::filesystem::path &dir,
+                                     int ranks) {
+#ifdef ROCKCREEP_HAVE_FEM
+  if (!engines.fem_resume) throw UsageError("--resume: this rockcreep's FEM cannot resume runs");
+  const std::filesystem::path file = checkpoint_file_to_resume(c, dir);
+  std::string bytes;
+  fem::CheckpointHeader h;
+  try {
+    bytes = fem::read_checkpoint_file(file);
+    h = fem::checkpoint_header(bytes);
+  } catch (const fem::CheckpointError &e) {
+    throw UsageError(std::string("--resume: ") + e.what());
+  }
+  if (h.case_hash != case_hash(c) || h.config_fingerprint != fem::config_fingerprint(c.fem))
+    throw UsageError(another_case(file, dir));
+  if (h.ranks != static_cast<std::uint64_t>(ranks))
+    throw UsageError("--resume: " + file.string() + " was written by a run on " + std::to_string(h.ranks) +
+                     " MPI rank(s); resume it on as many (this run has " + std::to_string(ranks) + ")");
+  return bytes;
+#else
+  (void)c, (void)engines, (void)dir, (void)ranks;
+  throw UsageError("--resume: this rockcreep has no FEM");
+#endif
 }
 
 }  // namespace
@@ -537,9 +603,13 @@ RunOutcome run_case(const Case &the_case, const Engines &engines, const RunOptio
   if (world.rank != 0) return follow_fem_run(c, engines, opts, world);
   FemGate gate(world);
   std::optional<dem::Checkpoint> resume_from;
+  std::optional<std::string> fem_resume_from;  // a case that runs the FEM alone: its checkpoint's bytes
   std::string earlier_log;
   if (opts.resume) {
-    resume_from = checkpoint_to_resume(c, engines, opts.out);
+    if (c.engine == Engine::Fem)
+      fem_resume_from = fem_checkpoint_to_resume(c, engines, opts.out, world.size);
+    else
+      resume_from = checkpoint_to_resume(c, engines, opts.out);
     earlier_log = read_file_or_empty(opts.out / "run.log");
     if (earlier_log.empty()) earlier_log = read_file_or_empty(part_path(opts.out / "run.log"));
   } else {
@@ -570,7 +640,7 @@ RunOutcome run_case(const Case &the_case, const Engines &engines, const RunOptio
   auto log = std::make_unique<RunLog>(folder.file("run.log"), opts.progress, earlier_log);
   log->write(std::string("rockcreep ") + version() + " (" + build_id() + "): case " + c.file.string() +
              ", engine " + to_string(c.engine) + ", output " + opts.out.string() +
-             (resume_from ? ", resuming from " + checkpoint.string() : ""));
+             (resume_from || fem_resume_from ? ", resuming from " + checkpoint.string() : ""));
   auto histories = std::make_unique<Hdf5StreamFile>(folder.file("histories.h5"), opts.flush_interval_s);
   std::unique_ptr<Hdf5StreamFile> cracks;
   std::unique_ptr<SnapshotWriter> snapshots;
@@ -606,13 +676,17 @@ RunOutcome run_case(const Case &the_case, const Engines &engines, const RunOptio
     }
     const bool stopped_in_dem = summary.dem && summary.dem->status == dem::RunStatus::Stopped;
     if (runs_fem(c.engine) && !stopped_in_dem) {
+      // A case that runs the FEM alone checkpoints it (with the DEM as well, the folder's checkpoint is
+      // the DEM's).
       FemRecorder recorder(*histories, folder.file("fem_fields").string(), *log, opts.stop,
                            c.dem.solver.max_wall_time > 0
                                ? std::max(1e-9, c.dem.solver.max_wall_time - (wall_now() - start))
-                               : 0.0);
+                               : 0.0,
+                           c.engine == Engine::Fem ? checkpoint : std::filesystem::path(), case_hash(c));
       if (world.size > 1) log->write("fem: " + std::to_string(world.size) + " MPI ranks");
       gate.open();
-      const fem::Result r = engines.fem_run(c.fem, recorder);
+      const fem::Result r = fem_resume_from ? engines.fem_resume(c.fem, recorder, *fem_resume_from)
+                                            : engines.fem_run(c.fem, recorder);
       summary.fem = r;
       summary.fem_samples = recorder.samples();
       summary.fem_stages = recorder.stages(c, r);

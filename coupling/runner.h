@@ -42,15 +42,20 @@ struct Engines {
   std::function<dem::Result(const dem::Config &, dem::Observer &, const dem::Checkpoint &)> dem_resume;
   std::function<void(const fem::Config &)> fem_validate;
   std::function<fem::Result(const fem::Config &, fem::Observer &)> fem_run;
+  // Continues an FEM run from its checkpoint (fem::resume: rank 0 the bytes, other ranks empty); empty:
+  // this FEM cannot resume.
+  std::function<fem::Result(const fem::Config &, fem::Observer &, const std::string &)> fem_resume;
   std::function<FemWorld()> fem_world;  // called once per FEM run; empty: a single rank
 
   static Engines builtin();  // dem/run.h and (with ROCKCREEP_HAVE_FEM) fem/run.h
   static bool fem_built();
 };
 
-// The DEM's checkpoint in a run folder (dem/checkpoint.h): written at every stage start, at least every
-// dem.solver.checkpoint_interval s of wall time inside a hold, and when the run stops; removed when the
-// run ends any other way than stopped or with a runtime error.
+// The checkpoint in a run folder: the DEM's (dem/checkpoint.h), written at every stage start, at least
+// every dem.solver.checkpoint_interval s of wall time inside a hold, and when the run stops; or, for a
+// case that runs the FEM alone, the FEM's (fem/checkpoint.h), at least every
+// fem.solver.checkpoint_interval s of wall time and when the run stops. Removed when the run ends any
+// other way than stopped or with a runtime error.
 constexpr const char *kCheckpointFile = "checkpoint.bin";
 
 struct RunOptions {

@@ -31,6 +31,8 @@ add_library(rockcreep_fem
   cylinder_solve.cc
   cylinder_output.cc
   cylinder_run.cc
+  cylinder_checkpoint.cc
+  checkpoint.cc
   nonlocal_drive.cc
   krylov.cc
   opening_setup.cc

@@ -44,6 +44,8 @@
 #include "fem/law.h"
 #include "fem/nonlocal_drive.h"
 #include "fem/records.h"
+#include "protocol/monitor.h"
+#include "protocol/plan.h"
 
 namespace rockcreep::fem {
 
@@ -118,12 +120,34 @@ struct TangentLayout {
   std::vector<PetscInt> position;
 };
 
+// The time loop's state after an accepted step: what run() needs to go on from there (a checkpoint holds
+// it, fem/checkpoint.h).
+struct LoopState {
+  std::int64_t step = 0;
+  double t = 0;   // s
+  double dt = 0;  // s, the next step's size
+  Measurements m;
+  Loads loads;
+  Result result;  // at the start of the stage in progress (its outcomes are replayed into it)
+  WorkCounters work;
+  // The stage in progress: its index, start time, platen displacement and state at its start (its plan is
+  // made again from that), every step outcome so far, and the last step's mean axial rate and middle.
+  std::uint64_t stage = 0;
+  double t0 = 0, platen0 = 0;
+  protocol::SpecimenState stage_start;
+  double lateral0 = 0;  // lateral strain at the stage's start
+  std::vector<protocol::StepOutcome> outcomes;
+  double last_rate = 0, last_middle = 0;
+};
+
 class CylinderProblem {
  public:
   CylinderProblem(const Config &config, Observer &observer, MPI_Comm communicator);
   CylinderProblem(const CylinderProblem &) = delete;
   CylinderProblem &operator=(const CylinderProblem &) = delete;
-  Result run();
+  // Runs the protocol from its start, or (checkpoint given) from where the checkpoint left it: rank 0
+  // passes the checkpoint's bytes, the other ranks an empty string (collective).
+  Result run(const std::string *checkpoint = nullptr);
 
  private:
   void make_grid();
@@ -156,6 +180,13 @@ class CylinderProblem {
   Measurements measure(const AssemblyStats &stats) const;
   void output_results(const std::string &stem, unsigned index, double time);
   void emit_sample(std::int64_t step, double time, int stage, const Loads &loads, const Measurements &m);
+  // Checkpoints (fem/cylinder_checkpoint.cc): this rank's part, and the whole checkpoint (on rank 0; empty
+  // elsewhere; collective). restore_checkpoint takes rank 0's bytes and gives every rank its part and the
+  // loop state (collective); throws CheckpointError on a checkpoint of another run.
+  std::string save_rank_state() const;
+  void restore_rank_state(const std::string &bytes);
+  std::string save_checkpoint(const LoopState &loop) const;
+  void restore_checkpoint(const std::string &bytes, LoopState &loop);
 
   const Config config_;
   Observer &observer_;
@@ -205,7 +236,9 @@ class CylinderProblem {
 
   std::vector<dealii::XDMFEntry> xdmf_entries_;  // one per field output so far
   unsigned output_index_ = 0;
-  std::string failure_reason_;  // why the last solve_step returned false
+  std::vector<HistorySample> samples_;  // every sample reported so far (a checkpoint holds them)
+  bool stop_latched_ = false;           // a stop was requested; it takes effect at a Krylov restart point
+  std::string failure_reason_;          // why the last solve_step returned false
 };
 
 }  // namespace rockcreep::fem

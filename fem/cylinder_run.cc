@@ -9,8 +9,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <memory>
 
+#include "fem/checkpoint.h"
 #include "fem/cylinder.h"
 #include "fem/cylinder_problem.h"
 #include "fem/stage_monitor.h"
@@ -37,41 +39,80 @@ void CylinderProblem::emit_sample(std::int64_t step, double time, int stage, con
   s.damaged_depth = m.damaged_depth;
   s.yielded_depth = m.yielded_depth;
   s.max_surface_damage = m.max_surface_damage;
+  samples_.push_back(s);
   observer_.on_sample(s);
 }
 
-Result CylinderProblem::run() {
+namespace {
+// The time at which a rate that was `rate0` at time t0 and is `rate1` (> threshold) at time t1 passed
+// `threshold`: log-linear interpolation between them (linear when rate0 <= 0), at most `latest`; `latest`
+// when there is no earlier rate (NaN).
+double failure_crossing(double t0, double rate0, double t1, double rate1, double latest, double threshold) {
+  if (!(rate0 < threshold) || !(t1 > t0)) return latest;
+  const double w = rate0 > 0 ? std::log(threshold / rate0) / std::log(rate1 / rate0)
+                             : (threshold - rate0) / (rate1 - rate0);
+  return std::min(latest, t0 + w * (t1 - t0));
+}
+}  // namespace
+
+Result CylinderProblem::run(const std::string *checkpoint) {
   const auto wall_start = std::chrono::steady_clock::now();
   const Solver &sv = config_.solver;
   make_grid();
   setup_system();
   setup_quadrature_point_history();
 
-  Result result;
-  result.dofs = dof_handler_.n_dofs();
   const std::string stem = observer_.field_output_stem();
-
-  // Initial state: unloaded, everything zero.
-  Loads loads;
+  const bool checkpoints = observer_.wants_checkpoints();
+  LoopState L;
   AssemblyStats stats;
-  solve_step(loads, 0, stats);
-  accept_step(0);
-  Measurements m = measure(stats);
-  std::int64_t step = 0;
-  double t = 0;
-  emit_sample(step, t, 0, loads, m);
-
-  double dt = sv.initial_timestep;
+  if (checkpoint) {
+    // Resume: every rank's state and the loop's; the samples so far are reported again.
+    restore_checkpoint(*checkpoint, L);
+    work_ = L.work;
+    for (const auto &s : samples_) observer_.on_sample(s);
+  } else {
+    // Initial state: unloaded, everything zero.
+    solve_step(L.loads, 0, stats);
+    accept_step(0);
+    L.m = measure(stats);
+    emit_sample(0, 0, 0, L.loads, L.m);
+    L.dt = sv.initial_timestep;
+  }
+  Result result = L.result;
+  result.dofs = dof_handler_.n_dofs();
+  Measurements &m = L.m;
+  Loads &loads = L.loads;
+  std::int64_t &step = L.step;
+  double &t = L.t, &dt = L.dt;
   auto last_progress = std::chrono::steady_clock::now();
-  // One stage of the protocol: adaptive steps within the stage's duration (protocol/monitor.h ends it).
-  auto run_stage = [&](std::size_t si, const Stage &stage, const StagePlan &plan) {
-    const double t0 = t, platen0 = m.platen_displacement;
-    if (stage.kind == StageKind::Hold || plan.ramp) dt = sv.initial_timestep;
-    predictor_increments_ = 0;
-    StageMonitor monitor(plan, sv, t0, m.axial_strain, m.lateral_strain);
-    observer_.on_message("fem: stage " + std::to_string(si) + " (" + stage.name + ")");
+  auto last_checkpoint = last_progress;
 
+  // One stage of the protocol: adaptive steps within the stage's duration (protocol/monitor.h ends it).
+  // `resumed`: the stage is the checkpoint's, in progress: its start and outcomes so far come from L.
+  auto run_stage = [&](std::size_t si, const Stage &stage, const StagePlan &plan, bool resumed) {
+    if (!resumed) {
+      L.stage = si, L.t0 = t, L.platen0 = m.platen_displacement;
+      L.stage_start = SpecimenState{loads.sigma1, loads.sigma3, m.axial_strain};
+      L.lateral0 = m.lateral_strain;
+      L.outcomes.clear();
+      L.result = result;
+      // The mean axial rate of the stage's last accepted step and the middle of that step (for the time
+      // at which a hold's creep rate passes solver.failure_strain_rate); NaN before the first step.
+      L.last_rate = std::numeric_limits<double>::quiet_NaN(), L.last_middle = t;
+      if (stage.kind == StageKind::Hold || plan.ramp) dt = sv.initial_timestep;
+      predictor_increments_ = 0;
+      observer_.on_message("fem: stage " + std::to_string(si) + " (" + stage.name + ")");
+    }
+    const double t0 = L.t0, platen0 = L.platen0;
+    StageMonitor monitor(plan, sv, t0, L.stage_start.axial_strain, L.lateral0);
     StageEnd end = StageEnd::Continue;
+    if (resumed) {
+      // The monitor and the results as the uninterrupted run had them: the stage's outcomes replayed.
+      result = L.result;
+      for (const StepOutcome &o : L.outcomes) end = monitor.after_step(o, result);
+    }
+
     while (end == StageEnd::Continue) {
       double h = monitor.step_within(t, std::min(dt, sv.max_timestep));
       if (h <= 0) break;  // the stage has run its course
@@ -125,6 +166,12 @@ Result CylinderProblem::run() {
       if (!stem.empty() && sv.field_output_every > 0 && step % sv.field_output_every == 0)
         output_results(stem, output_index_++, t);
 
+      // A Krylov restart point: the AMG solver is created anew after it in every run (a resumed run starts
+      // with a new one), so a checkpoint is taken only here, and a stop waits for one.
+      const bool restart_point = step % kKrylovRestartSteps == 0 || krylov_.rebuild_pending();
+      // Every rank must take the same decision: a stop request on any rank stops all.
+      stop_latched_ = stop_latched_ || Utilities::MPI::max(observer_.stop_requested() ? 1 : 0, comm_) == 1;
+
       StepOutcome o;
       o.time = t, o.dt = h;
       o.axial_stress = m.axial_stress, o.axial_strain = m.axial_strain, o.lateral_strain = m.lateral_strain;
@@ -132,17 +179,43 @@ Result CylinderProblem::run() {
       // where the stress is singular, would make t_f depend on the mesh): the mean damage reaching the
       // critical one, or in a hold the axial creep rate running away past solver.failure_strain_rate.
       const double axial_rate = (m.axial_strain - previous_axial_strain) / h;
-      o.failed = m.mean_damage >= config_.material.critical_damage ||
-                 (stage.kind == StageKind::Hold && axial_rate > sv.failure_strain_rate);
+      const bool runaway = stage.kind == StageKind::Hold && axial_rate > sv.failure_strain_rate;
+      o.failed = m.mean_damage >= config_.material.critical_damage || runaway;
+      // t_f of a runaway: when the rate passed the failure rate, between the middles of the last two steps
+      // (a step's mean rate is its rate at the middle to second order), log-linearly (the rate grows about
+      // exponentially there). Taking the step's end would add up to one step to t_f, a first-order error.
+      const double crossing = runaway ? failure_crossing(L.last_middle, L.last_rate, t - h / 2, axial_rate, t,
+                                                         sv.failure_strain_rate)
+                                      : t;
+      L.last_rate = axial_rate, L.last_middle = t - h / 2;
       o.inelastic_rate = stats.max_inelastic_increment / h;
       o.damage_growing = stats.max_damage_increment > 0;
-      // Every rank must take the same decision: a stop request on any rank stops all.
-      o.stop_requested = Utilities::MPI::max(observer_.stop_requested() ? 1 : 0, comm_) == 1;
       o.at_time_limit = at_time_limit;
+      o.stop_requested = stop_latched_ && (restart_point || !checkpoints);
       end = monitor.after_step(o, result);
-      if (end == StageEnd::Failed)
+      if (end == StageEnd::Failed) {
+        if (runaway) result.time_to_failure = crossing - t0;
         observer_.on_message("fem: critical damage or runaway creep at t = " + std::to_string(t) + " s");
+      }
       dt = h * std::min(2.0, 0.9 / std::max(ratio, 0.45));
+      if (restart_point) krylov_.reset();
+      o.stop_requested = false;  // replayed on resume, the step goes on
+      L.outcomes.push_back(o);
+      if (checkpoints && restart_point && (end == StageEnd::Continue || end == StageEnd::Stopped)) {
+        const bool due =
+            Utilities::MPI::max(
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - last_checkpoint).count() >=
+                        sv.checkpoint_interval
+                    ? 1
+                    : 0,
+                comm_) == 1;
+        if (due || end == StageEnd::Stopped) {
+          L.work = work_;
+          const std::string bytes = save_checkpoint(L);
+          if (Utilities::MPI::this_mpi_process(comm_) == 0) observer_.on_checkpoint(bytes);
+          last_checkpoint = std::chrono::steady_clock::now();
+        }
+      }
     }
     monitor.finish(result);
     if (!stem.empty()) output_results(stem, output_index_++, t);
@@ -154,8 +227,17 @@ Result CylinderProblem::run() {
       [&] {
         return SpecimenState{loads.sigma1, loads.sigma3, m.axial_strain};
       },
-      run_stage);
-  protocol::run_protocol(config_.protocol, specimen);
+      [&](std::size_t si, const Stage &stage, const StagePlan &plan) {
+        return run_stage(si, stage, plan, false);
+      });
+  if (checkpoint) {
+    const std::size_t si = L.stage;
+    const Stage &stage = config_.protocol.at(si);
+    const StageEnd e = run_stage(si, stage, protocol::plan_stage(stage, L.stage_start), true);
+    if (!protocol::ends_run(e)) protocol::run_protocol(config_.protocol, specimen, si + 1);
+  } else {
+    protocol::run_protocol(config_.protocol, specimen);
+  }
   result.steps = step;
   result.newton_iterations = work_.newton_iterations;
   result.linear_iterations = work_.linear_iterations;
@@ -169,6 +251,12 @@ Result CylinderProblem::run() {
 Result run_cylinder(const Config &config, Observer &observer, MPI_Comm communicator) {
   CylinderProblem problem(config, observer, communicator);
   return problem.run();
+}
+
+Result resume_cylinder(const Config &config, Observer &observer, MPI_Comm communicator,
+                       const std::string &checkpoint) {
+  CylinderProblem problem(config, observer, communicator);
+  return problem.run(&checkpoint);
 }
 
 void ensure_mpi_and_petsc() {

@@ -4,8 +4,24 @@
 
 namespace rockcreep::fem {
 
+namespace {
+// A kept AMG hierarchy is rebuilt once a solve takes this many times the iterations of its first solve.
+constexpr double kRebuildGrowth = 1.5;
+}  // namespace
+
 KrylovSolver::~KrylovSolver() {
   if (ksp_) KSPDestroy(&ksp_);
+}
+
+void KrylovSolver::reset() {
+  if (ksp_) KSPDestroy(&ksp_);
+  ksp_ = nullptr;
+  fresh_preconditioner_iterations_ = last_iterations_ = 0;
+}
+
+bool KrylovSolver::rebuild_pending() const {
+  return fresh_preconditioner_iterations_ > 0 &&
+         last_iterations_ > kRebuildGrowth * fresh_preconditioner_iterations_;
 }
 
 void KrylovSolver::create(Mat A, MatNullSpace near_null_space, PetscInt block_size) {
@@ -23,7 +39,6 @@ void KrylovSolver::create(Mat A, MatNullSpace near_null_space, PetscInt block_si
 
 bool KrylovSolver::solve(Mat A, Vec b, Vec x, bool symmetric, double tolerance, WorkCounters &work,
                          unsigned &iterations) {
-  constexpr double kRebuildGrowth = 1.5;
   KSPSetOperators(ksp_, A, A);
   KSPSetType(ksp_, symmetric ? KSPCG : KSPGMRES);
   if (!symmetric) {

@@ -35,6 +35,10 @@ class KrylovSolver {
   KrylovSolver &operator=(const KrylovSolver &) = delete;
 
   bool ready() const { return ksp_ != nullptr; }
+  // Drops the solver and its AMG hierarchy: the next solve needs create() again, as a new solver does.
+  void reset();
+  // The next solve would build a new AMG hierarchy anyway (its iterations have grown past the limit).
+  bool rebuild_pending() const;
   // Creates the solver for matrices shaped as A; `near_null_space` (may be null) is given to the AMG
   // (the rigid-body modes of the mesh), with the block size of A's nodes.
   void create(Mat A, MatNullSpace near_null_space, PetscInt block_size);

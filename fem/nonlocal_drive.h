@@ -31,6 +31,9 @@ class NonlocalDrive {
   std::vector<double> smooth(const std::vector<double> &values);
 
   unsigned last_iterations() const { return iterations_; }
+  // The last smoothed field (owned entries), where the next CG solve starts: a checkpoint keeps it.
+  dealii::PETScWrappers::MPI::Vector &field() { return field_; }
+  const dealii::PETScWrappers::MPI::Vector &field() const { return field_; }
 
  private:
   const dealii::Mapping<3> &mapping_;

@@ -56,6 +56,11 @@ class Observer {
   // Called with the path stem the engine should write fields to, or empty for no fields.
   virtual std::string field_output_stem() { return {}; }
   virtual bool stop_requested() { return false; }
+  // Checkpoints (fem/checkpoint.h; the 3D cylinder): true (on every rank alike) makes the engine take one
+  // at least every solver.checkpoint_interval s of wall time and when the run stops; rank 0's observer
+  // gets each one whole (every rank's part), to keep for fem::resume.
+  virtual bool wants_checkpoints() { return false; }
+  virtual void on_checkpoint(const std::string &) {}
 };
 
 }  // namespace rockcreep::fem

@@ -12,6 +12,12 @@ Result run(const Config &config, Observer &observer) {
   return run_cylinder(config, observer, MPI_COMM_WORLD);
 }
 
+Result resume(const Config &config, Observer &observer, const std::string &checkpoint) {
+  validate(config);
+  ensure_mpi_and_petsc();
+  return resume_cylinder(config, observer, MPI_COMM_WORLD, checkpoint);
+}
+
 World world() {
   ensure_mpi_and_petsc();
   World w;

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <stdexcept>
+#include <string>
 
 #include "fem/config.h"
 #include "fem/records.h"
@@ -26,6 +27,12 @@ void validate(const Config &config);
 // Runs every stage of config.protocol on the 3D cylinder (parallel::distributed over MPI_COMM_WORLD).
 // Reports samples through observer; returns the headline numbers.
 Result run(const Config &config, Observer &observer);
+
+// Continues a run from a checkpoint its observer got (Observer::on_checkpoint, fem/checkpoint.h), on as
+// many ranks as the run had: rank 0 passes the checkpoint's bytes, the other ranks an empty string. The
+// observer gets every sample of the run so far again, then the rest; the run ends as if it had never
+// stopped. Throws CheckpointError (on every rank) for a checkpoint of another configuration or rank count.
+Result resume(const Config &config, Observer &observer, const std::string &checkpoint);
 
 // MPI_COMM_WORLD as run() uses it, for a program that runs the FEM on several ranks (mpirun -np N):
 // every rank calls run() with the same configuration; rank 0 alone should write files (the field output

@@ -92,6 +92,7 @@ void check_solver(const Solver &s) {
   require(s.stable_strain_rate >= 0, "solver.stable_strain_rate", s.stable_strain_rate, ">= 0 1/s");
   require(s.failure_strain_rate > 0, "solver.failure_strain_rate", s.failure_strain_rate, "> 0 1/s");
   require(s.field_output_every >= 0, "solver.field_output_every", s.field_output_every, ">= 0");
+  require(s.checkpoint_interval >= 0, "solver.checkpoint_interval", s.checkpoint_interval, ">= 0 s");
 }
 
 void check_fem_stage(const Stage &st, std::size_t i) {

@@ -1,7 +1,7 @@
 # Default (unit) FEM tests: coarse meshes, under a minute in Release.
 rockcreep_add_test(NAME test_fem
   SOURCES test_validate.cc test_law.cc test_material_point.cc test_cylinder_elastic.cc
-          test_cylinder_physics.cc test_nonlocal.cc test_opening.cc test_pillar.cc test_structure_mesh.cc
+          test_cylinder_physics.cc test_time_integration.cc test_checkpoint.cc test_nonlocal.cc test_opening.cc test_pillar.cc test_structure_mesh.cc
   LIBS rockcreep_fem)
 # The FEM through the rockcreep executable: 1 against 2 MPI ranks, field output read back.
 rockcreep_add_test(NAME test_fem_cli
@@ -22,7 +22,7 @@ rockcreep_add_test(NAME test_fem_long
 # when a second test shares the cores (ctest -j2). gtest_discover_tests defines the tests at ctest time,
 # so the property is set by a file included after the discovered list.
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/test_fem_cli_properties.cmake
-  "set_tests_properties(test_fem_cli.fem_Cli.TwoRanksMatchOneRank PROPERTIES PROCESSORS 2)\nset_tests_properties(test_fem_cli.fem_Cli.StructureEstimateRunsOnOneAndTwoRanks PROPERTIES PROCESSORS 2)\nset_tests_properties(test_fem_cli.fem_Cli.PillarEstimateRunsOnOneAndTwoRanks PROPERTIES PROCESSORS 2)\nset_tests_properties(test_fem_cli.fem_Cli.MeshEstimateChecksAndRuns PROPERTIES PROCESSORS 2)\n")
+  "set_tests_properties(test_fem_cli.fem_Cli.TwoRanksMatchOneRank PROPERTIES PROCESSORS 2)\nset_tests_properties(test_fem_cli.fem_Cli.StructureEstimateRunsOnOneAndTwoRanks PROPERTIES PROCESSORS 2)\nset_tests_properties(test_fem_cli.fem_Cli.PillarEstimateRunsOnOneAndTwoRanks PROPERTIES PROCESSORS 2)\nset_tests_properties(test_fem_cli.fem_Cli.MeshEstimateChecksAndRuns PROPERTIES PROCESSORS 2)\nset_tests_properties(test_fem_cli.fem_Cli.StoppedRunResumesBitwiseOnTwoRanks PROPERTIES PROCESSORS 2)\nset_tests_properties(test_fem_cli.fem_Cli.StoppedRunResumesBitwiseOnOneRank PROPERTIES PROCESSORS 2)\n")
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES
   ${CMAKE_CURRENT_BINARY_DIR}/test_fem_cli_properties.cmake)
 # rockcreep fit-fem: the FEM law fitted to DEM histories (in memory and through the command line).

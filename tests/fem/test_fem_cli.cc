@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -222,6 +223,81 @@ TEST(fem_Cli, MaxWallTimeStopsALongRun) {
   EXPECT_NE(summary.find("\"status\": \"stopped\""), std::string::npos) << summary;
   EXPECT_NE(read_text(dir.path() / "run" / "run.log").find("wall-time limit"), std::string::npos);
 }
+
+// Checkpoint and --resume (fem/checkpoint.h) on `ranks` ranks: a run stopped by --max-wall-time after a
+// second and resumed ends with the same histories, bit for bit, as an uninterrupted run and the same
+// summary numbers; the checkpoint goes when the run ends. A checkpoint of another case, of another rank
+// count, or truncated, and a missing one, are bad input (exit 2) and leave the folder as it was.
+void stop_and_resume(int ranks) {
+  Scratch dir;
+  const fs::path case_file = data_dir() / "resume_creep_bonded.yaml";
+  const std::string exe = quoted(binary_dir() / "rockcreep");
+  const std::string prefix = ranks == 1 ? "" : std::string(kMpirun) + " -np " + std::to_string(ranks) + " ";
+  const fs::path whole = dir.path() / "whole", parts = dir.path() / "parts";
+  const Command w = rockcreep_run(case_file, whole, ranks);
+  ASSERT_EQ(w.status, 0) << w.output;
+  EXPECT_FALSE(fs::exists(whole / "checkpoint.bin"));
+  const Command stop = run_command(prefix + exe + " run " + quoted(case_file) + " --out " + quoted(parts) +
+                                   " --max-wall-time 1");
+  ASSERT_EQ(stop.status, 1) << stop.output;
+  ASSERT_TRUE(fs::exists(parts / "checkpoint.bin")) << stop.output;
+  const std::string checkpoint = read_text(parts / "checkpoint.bin");
+  const Hdf5Table early = rockcreep::coupling::read_hdf5_table(parts / "histories.h5", "fem");
+  const Hdf5Table all = rockcreep::coupling::read_hdf5_table(whole / "histories.h5", "fem");
+  ASSERT_LT(early.data.at("time").size(), all.data.at("time").size()) << "the run was not stopped midway";
+
+  // Bad input first: nothing changes in the folder.
+  {
+    std::string text = read_text(case_file);
+    text.replace(text.find("damage_rate: 0.1 1/s"), 20, "damage_rate: 0.2 1/s");
+    const fs::path other = dir.path() / "other.yaml";
+    std::ofstream(other) << text;
+    const Command r =
+        run_command(prefix + exe + " run " + quoted(other) + " --out " + quoted(parts) + " --resume");
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_NE(r.output.find("another case"), std::string::npos) << r.output;
+    const std::string other_ranks = ranks == 1 ? std::string(kMpirun) + " -np 2 " : "";
+    const Command n = run_command(other_ranks + exe + " run " + quoted(case_file) + " --out " +
+                                  quoted(parts) + " --resume");
+    EXPECT_EQ(n.status, 2) << n.output;
+    EXPECT_NE(n.output.find("MPI rank"), std::string::npos) << n.output;
+    std::ofstream(parts / "checkpoint.bin", std::ios::binary) << checkpoint.substr(0, checkpoint.size() / 2);
+    const Command t =
+        run_command(prefix + exe + " run " + quoted(case_file) + " --out " + quoted(parts) + " --resume");
+    EXPECT_EQ(t.status, 2) << t.output;
+    EXPECT_NE(t.output.find("truncated"), std::string::npos) << t.output;
+    std::ofstream(parts / "checkpoint.bin", std::ios::binary) << checkpoint;
+    const Command m = run_command(prefix + exe + " run " + quoted(case_file) + " --out " +
+                                  quoted(dir.path() / "none") + " --resume");
+    EXPECT_EQ(m.status, 2) << m.output;
+    EXPECT_NE(m.output.find("no checkpoint"), std::string::npos) << m.output;
+    EXPECT_EQ(read_text(parts / "checkpoint.bin"), checkpoint);
+  }
+
+  const Command resume =
+      run_command(prefix + exe + " run " + quoted(case_file) + " --out " + quoted(parts) + " --resume");
+  ASSERT_EQ(resume.status, 0) << resume.output;
+  EXPECT_FALSE(fs::exists(parts / "checkpoint.bin"));
+  EXPECT_NE(read_text(parts / "run.log").find("resuming from"), std::string::npos);
+  const Hdf5Table b = rockcreep::coupling::read_hdf5_table(parts / "histories.h5", "fem");
+  ASSERT_EQ(b.columns, all.columns);
+  for (const auto &column : all.columns) {
+    const auto &x = all.data.at(column), &y = b.data.at(column);
+    ASSERT_EQ(x.size(), y.size()) << column;
+    for (std::size_t i = 0; i < x.size(); ++i)
+      ASSERT_EQ(std::memcmp(&x[i], &y[i], sizeof(double)), 0)
+          << column << " row " << i << ": " << x[i] << " vs " << y[i];
+  }
+  for (const char *key : {"fem_time_to_failure_s", "fem_steps", "fem_secondary_axial_strain_rate_per_s"}) {
+    const double p = summary_number(whole, key), q = summary_number(parts, key);
+    EXPECT_EQ(std::memcmp(&p, &q, sizeof p), 0) << key << ": " << p << " vs " << q;
+  }
+  std::printf("%d rank(s): stopped after %zu of %zu samples, resumed: every column bitwise equal\n", ranks,
+              early.data.at("time").size(), all.data.at("time").size());
+}
+
+TEST(fem_Cli, StoppedRunResumesBitwiseOnOneRank) { stop_and_resume(1); }
+TEST(fem_Cli, StoppedRunResumesBitwiseOnTwoRanks) { stop_and_resume(2); }
 
 // A structure case (coupling/estimate.h) through the command line: check, then the shipped tunnel
 // example on 1 and 2 ranks. Both write the same folder (rank 0 alone), with the same convergence at the
