@@ -217,25 +217,40 @@ AssemblyStats CylinderProblem::assemble_system(const Loads &loads, double dt,
   if (with_matrix) system_matrix_.compress(VectorOperation::add);
   system_rhs_.compress(VectorOperation::add);
 
-  // Global reductions of the statistics.
-  stats.internal_force_scale = std::sqrt(Utilities::MPI::sum(force_scale_sq, comm_));
-  stats.max_inelastic_increment = Utilities::MPI::max(stats.max_inelastic_increment, comm_);
-  stats.max_damage_increment = Utilities::MPI::max(stats.max_damage_increment, comm_);
-  stats.max_damage = Utilities::MPI::max(stats.max_damage, comm_);
-  stats.integral_sigma_xx = Utilities::MPI::sum(stats.integral_sigma_xx, comm_);
-  stats.integral_damage = Utilities::MPI::sum(stats.integral_damage, comm_);
-  stats.volume = Utilities::MPI::sum(stats.volume, comm_);
-  stats.damaged_volume = Utilities::MPI::sum(stats.damaged_volume, comm_);
-  stats.yielded_volume = Utilities::MPI::sum(stats.yielded_volume, comm_);
-  stats.damaged_depth = Utilities::MPI::max(stats.damaged_depth, comm_);
-  stats.yielded_depth = Utilities::MPI::max(stats.yielded_depth, comm_);
-  stats.max_surface_damage = Utilities::MPI::max(stats.max_surface_damage, comm_);
-  stats.slipping_points = Utilities::MPI::sum(stats.slipping_points, comm_);
+  // Global reductions of the statistics: one for the sums, one for the maxima (the flags as maxima of
+  // their negation), as every reduction is a synchronisation of the ranks.
+  {
+    double sums[8] = {force_scale_sq,
+                      stats.integral_sigma_xx,
+                      stats.integral_damage,
+                      stats.volume,
+                      stats.damaged_volume,
+                      stats.yielded_volume,
+                      static_cast<double>(stats.slipping_points),
+                      0};
+    double maxima[8] = {stats.max_inelastic_increment,
+                        stats.max_damage_increment,
+                        stats.max_damage,
+                        stats.damaged_depth,
+                        stats.yielded_depth,
+                        stats.max_surface_damage,
+                        stats.law_converged ? 0.0 : 1.0,
+                        stats.symmetric ? 0.0 : 1.0};
+    Utilities::MPI::sum(ArrayView<const double>(sums, 8), comm_, ArrayView<double>(sums, 8));
+    Utilities::MPI::max(ArrayView<const double>(maxima, 8), comm_, ArrayView<double>(maxima, 8));
+    stats.internal_force_scale = std::sqrt(sums[0]);
+    stats.integral_sigma_xx = sums[1], stats.integral_damage = sums[2], stats.volume = sums[3];
+    stats.damaged_volume = sums[4], stats.yielded_volume = sums[5];
+    stats.slipping_points = static_cast<int>(sums[6]);
+    stats.max_inelastic_increment = maxima[0], stats.max_damage_increment = maxima[1];
+    stats.max_damage = maxima[2], stats.damaged_depth = maxima[3], stats.yielded_depth = maxima[4];
+    stats.max_surface_damage = maxima[5];
+    stats.law_converged = maxima[6] == 0;
+    stats.symmetric = maxima[7] == 0;
+  }
   // Slipping points make the AMG preconditioner of the (symmetric) tangent indefinite at times, which CG
   // cannot take: GMRES solves those systems.
   if (stats.slipping_points > 0) stats.symmetric = false;
-  stats.law_converged = Utilities::MPI::min(stats.law_converged ? 1 : 0, comm_) == 1;
-  stats.symmetric = Utilities::MPI::min(stats.symmetric ? 1 : 0, comm_) == 1;
   return stats;
 }
 

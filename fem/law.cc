@@ -139,7 +139,11 @@ LawUpdate ViscoplasticDamageLaw::update(const LawState &old, const Strain &strai
                                         double drive_offset) const {
   LawUpdate out;
   const double G = G_, K = K_, mu = m_.pressure_sensitivity, beta = m_.dilatancy;
-  const bool trapezoidal = integration_ == TimeIntegration::Trapezoidal && dt > 0;
+  // A point at critical damage (a crack) flows as fast as its stress allows and does not limit the step:
+  // its relaxation is stiff, which the trapezoidal rule (not L-stable) would let overshoot; it takes
+  // backward-Euler steps.
+  const bool trapezoidal =
+      integration_ == TimeIntegration::Trapezoidal && dt > 0 && old.damage < m_.critical_damage;
   // The implicit part of the step: all of it (backward Euler) or its end-of-step half (trapezoidal),
   // from the state shifted by the start-of-step half of the rates.
   const double dt_end = trapezoidal ? dt / 2 : dt;

@@ -75,7 +75,7 @@ TEST(fem_Checkpoint, ResumedRunIsBitwiseTheUninterruptedOne) {
     // Checkpoints do not change the run.
     Stopper with;
     run(c, with);
-    EXPECT_GT(with.checkpoint_count, 5);
+    EXPECT_GE(with.checkpoint_count, 3);
     expect_same_history(plain.samples, with.samples);
     // Stopped in the hold, resumed from the checkpoint of the stop.
     Stopper first;

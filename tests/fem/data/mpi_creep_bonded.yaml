@@ -2,7 +2,9 @@
 # tests/fem/test_fem_cli.cc on 1 and on 2 MPI ranks: the histories must agree within solver tolerance.
 # The creep law is fast (power law, strong damage) and the step caps loose, so that failure comes after
 # about 50 steps: every step on 2 ranks costs many collectives, slow on a loaded machine. The damage drive
-# is nonlocal (fem/LAW.md §2a), so the Helmholtz smoothing runs on 2 ranks too.
+# is nonlocal (fem/LAW.md §2a), so the Helmholtz smoothing runs on 2 ranks too. Backward Euler: with the
+# trapezoidal rule and these loose caps a step-size decision near failure (99% of t_f) falls differently on
+# the two partitions, and t_f differs by 2e-4 (the comparison wants the same step sequence).
 name: mpi_creep_bonded
 engine: fem
 specimen: {diameter: 50 mm, height: 100 mm}
@@ -30,4 +32,4 @@ protocol:
 fem:
   mesh: {refinements: 1, axial_subdivisions: 2, bonded_ends: true}
   solver: {initial_timestep: 100 s, max_timestep: 2000 s, max_inelastic_increment: 1e-3,
-           max_damage_increment: 0.05}
+           max_damage_increment: 0.05, time_integration: backward_euler}
