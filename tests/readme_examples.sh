@@ -67,6 +67,7 @@ done
 # The run examples produced complete run folders; a study's folder holds study.json, one per case and the
 # specimen store with at least one bonded specimen; a report folder its page and tables; a validation
 # folder its calibration, checks, page and complete DEM runs.
+shopt -s nullglob  # a group that writes no folder (--help, check) has nothing to check below
 complete() { [[ -f "$1/summary.json" && -f "$1/histories.h5" && -f "$1/case.yaml" ]] || { echo "readme_examples: incomplete run folder $1"; exit 1; }; }
 for d in "$work"/*/; do
   if [[ -f "$d/study.json" ]]; then
