@@ -54,7 +54,7 @@ const char *const kMainHelp =
     "\n"
     "commands:\n"
     "  run <case.yaml> --out DIR    run the case, write a run folder (--resume continues a stopped one)\n"
-    "  check <case.yaml>            validate the case, print it resolved (every default, SI units)\n"
+    "  check <case.yaml>...         validate cases, print them resolved (every default, SI units)\n"
     "  pack <case.yaml> --out FILE  export the DEM packing (.csv or .h5)\n"
     "  calibrate <targets.yaml> --out MATERIAL.yaml\n"
     "                               fit DEM micro-parameters (and PSC values) to lab targets\n"
@@ -105,10 +105,13 @@ const char *const kRunHelp =
     "                     specimen, genesis and solver keys by this build, else build it and store it\n";
 
 const char *const kCheckHelp =
-    "usage: rockcreep check <case.yaml> [--engine dem|fem|both]\n"
+    "usage: rockcreep check <case.yaml> [<case.yaml> ...] [--engine dem|fem|both]\n"
     "\n"
     "Reads and validates the case (and asks the engines to validate their part), then prints the\n"
-    "resolved case: material inlined, every default filled in, SI values with units. Writes nothing.\n";
+    "resolved case: material inlined, every default filled in, SI values with units. Writes nothing.\n"
+    "With several case files each is checked in turn (a bad one does not stop the rest) and each\n"
+    "resolved case is printed as its own YAML document ('--- # FILE'); exit status 2 if any is bad,\n"
+    "and a last line counts them.\n";
 
 const char *const kPackHelp =
     "usage: rockcreep pack <case.yaml> --out FILE.csv|FILE.h5\n"
@@ -263,7 +266,7 @@ const std::map<std::string, Command> &commands() {
         {"--out", "--engine", "--threads", "--max-wall-time", "--specimens"},
         {"--force", "--resume"},
         1}},
-      {"check", {kCheckHelp, {"--engine"}, {}, 1}},
+      {"check", {kCheckHelp, {"--engine"}, {}, 1, "the case file", true}},
       {"pack", {kPackHelp, {"--out"}, {}, 1}},
       {"calibrate", {kCalibrateHelp, {"--out", "--jobs"}, {"--force"}, 1}},
       {"report", {kReportHelp, {"--out"}, {"--force"}, 1, "the runs folder"}},
@@ -474,6 +477,23 @@ int cmd_check(const Parsed &p, std::ostream &out, std::ostream &err, const CliEn
   err << "rockcreep: " << c.file.string() << ": ok (" << c.stages.size() << " stages, engine "
       << to_string(c.engine) << ")\n";
   return 0;
+}
+
+// `check` with several case files: each is checked as `check FILE` alone would be (its errors printed and
+// counted, the next one checked), its resolved case printed as a YAML document of its own.
+int check_several(const Parsed &p, std::ostream &out, std::ostream &err, const CliEnvironment &env) {
+  int bad = 0;
+  for (const std::string &file : p.positionals) {
+    std::vector<std::string> args{"rockcreep", "check", file};
+    for (const auto &[opt, value] : p.values) args.insert(args.end(), {opt, value});
+    out << "--- # " << file << "\n";
+    if (run_cli(args, out, err, env) != 0) ++bad;
+  }
+  err << "rockcreep: check: " << p.positionals.size() - bad << " of " << p.positionals.size()
+      << " case files ok";
+  if (bad > 0) err << ", " << bad << " bad";
+  err << "\n";
+  return bad > 0 ? 2 : 0;
 }
 
 // SIGINT/SIGTERM set stop_flag() while it lives (when the environment asks for handlers); the defaults
@@ -810,6 +830,7 @@ int run_cli(const std::vector<std::string> &args, std::ostream &out, std::ostrea
       return 0;
     }
     if (!p.positionals.empty()) case_file = p.positionals.front();
+    if (name == "check" && p.positionals.size() > 1) return check_several(p, out, err, env);
     if (name == "check") return cmd_check(p, out, err, env);
     if (name == "run") return cmd_run(p, err, env);
     if (name == "pack") return cmd_pack(p, err, env);

@@ -217,14 +217,49 @@ TEST(coupling_Cli, FemEngineWithoutFemBuildIsExitTwo) {
 // ---- The real executable ------------------------------------------------------------------------------
 
 TEST(coupling_Executable, EveryValidationCasePassesCheck) {
-  int checked = 0;
+  // One `check` of every shipped case file: exit 0, an ok line for each, and the count at the end.
+  std::string files;
+  int count = 0;
   for (const auto &e : fs::directory_iterator(source_dir() / "validation/cases")) {
     if (e.path().extension() != ".yaml") continue;
-    const auto r = run_command(quoted(rockcreep_exe()) + " check " + quoted(e.path()) + " >/dev/null");
-    EXPECT_EQ(r.status, 0) << e.path() << "\n" << r.output;
-    ++checked;
+    files += " " + quoted(e.path());
+    ++count;
   }
-  EXPECT_GE(checked, 4);
+  ASSERT_GE(count, 4);
+  const auto r =
+      run_command("(" + quoted(rockcreep_exe()) + " check" + files + " >/dev/null)");  // stderr only
+  EXPECT_EQ(r.status, 0) << r.output;
+  std::size_t oks = 0;
+  for (std::size_t at = r.output.find(": ok ("); at != std::string::npos;
+       at = r.output.find(": ok (", at + 1))
+    ++oks;
+  EXPECT_EQ(oks, static_cast<std::size_t>(count)) << r.output;
+  EXPECT_NE(r.output.find(std::to_string(count) + " of " + std::to_string(count) + " case files ok"),
+            std::string::npos)
+      << r.output;
+}
+
+TEST(coupling_Executable, CheckOfSeveralFilesChecksEachAndCountsTheBadOnes) {
+  ScratchDir dir;
+  const fs::path good = source_dir() / "tests/coupling/data/small_ucs.yaml";
+  const fs::path bad = dir / "bad.yaml";
+  testing::write_text(bad, "name: bad\nengine: dem\nspecimen: {diameter: 20 mm, height: 40 mm}\nmaterial: " +
+                               (source_dir() / "validation/materials/xu2024_sandstone_table2.yaml").string() +
+                               "\nprotocol:\n  - ramp: {axial_strain_rate: 0.5 1/s}\nspecimen_typo: 1\n");
+  const std::string exe = quoted(rockcreep_exe());
+  // A bad file in the middle: named with its key, the files after it still checked, exit 2.
+  const auto r =
+      run_command(exe + " check " + quoted(good) + " " + quoted(bad) + " " + quoted(good) + " --engine dem");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("specimen_typo"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("2 of 3 case files ok, 1 bad"), std::string::npos) << r.output;
+  // Each resolved case is its own YAML document, headed by its file; one file prints no header.
+  EXPECT_NE(r.output.find("--- # " + good.string()), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--- # " + bad.string()), std::string::npos) << r.output;
+  const auto one = run_command(exe + " check " + quoted(good));
+  EXPECT_EQ(one.status, 0) << one.output;
+  EXPECT_EQ(one.output.find("--- #"), std::string::npos) << one.output;
+  EXPECT_EQ(one.output.find("case files ok"), std::string::npos) << one.output;
 }
 
 TEST(coupling_Executable, SampleCommandsInMainRun) {

@@ -149,6 +149,8 @@ TEST(coupling_Study, ExpandedCasesAreCaseFilesThatCheckAccepts) {
   // Every expanded case, written out, reads back to the same case and passes the engines' checks (what
   // `rockcreep check` does); the first case of each entry goes through `rockcreep check` itself.
   ScratchDir dir;
+  std::string firsts;  // the first case file of each entry, checked by one `rockcreep check` below
+  int count = 0;
   for (const char *file : {"xu2024.yaml", "quick.yaml"}) {
     const Study s = load_study(studies() / file);
     std::set<std::size_t> entries;
@@ -160,11 +162,16 @@ TEST(coupling_Study, ExpandedCasesAreCaseFilesThatCheckAccepts) {
       EXPECT_EQ(case_hash(back), case_hash(k)) << c.name;
       EXPECT_NO_THROW(validate_case(back, Engines::builtin())) << c.name;
       if (!entries.insert(c.entry).second) continue;
-      const auto r = run_command(quoted(rockcreep_exe()) + " check " + quoted(f) + " >/dev/null");
-      EXPECT_EQ(r.status, 0) << c.name << "\n" << r.output;
+      firsts += " " + quoted(f);
+      ++count;
     }
     EXPECT_EQ(entries.size(), s.entry_names.size());
   }
+  const auto r = run_command("(" + quoted(rockcreep_exe()) + " check" + firsts + " >/dev/null)");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find(std::to_string(count) + " of " + std::to_string(count) + " case files ok"),
+            std::string::npos)
+      << r.output;
 }
 
 TEST(coupling_Study, QuickStudyRepeatsOverSeedsEachAtItsOwnUcs) {

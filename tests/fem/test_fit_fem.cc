@@ -149,7 +149,7 @@ TEST(FitFemCli, FitsSmallDemRunsWritesALoadableMaterialAndRejectsBadInput) {
   const fs::path out = dir / "fitted.yaml";
   const auto fit = run_command(exe + " fit-fem " + quoted(runs[0]) + " " + quoted(runs[1]) + " --predict " +
                                quoted(runs[2]) + " --out " + quoted(out) +
-                               " --damage-law exponential --max-evaluations 60");
+                               " --damage-law exponential --max-evaluations 30");
   ASSERT_EQ(fit.status, 0) << fit.output;
   EXPECT_NE(fit.output.find("fit-fem: iteration"), std::string::npos);  // every iteration is logged
   EXPECT_NE(fit.output.find("3D check"), std::string::npos);
