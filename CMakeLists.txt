@@ -44,6 +44,7 @@ endif()
 
 enable_testing()
 
+add_subdirectory(io)
 add_subdirectory(protocol)
 add_subdirectory(analysis)
 add_subdirectory(dem)

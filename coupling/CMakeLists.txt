@@ -1,7 +1,6 @@
 # rockcreep_coupling: case files and units, run folders (HDF5, XDMF, JSON), packings, the CLI.
 # deal.II reaches this library only through rockcreep_fem, and only when the FEM is built.
 add_library(rockcreep_coupling
-  atomic_file.cc
   calibrate.cc
   case.cc
   cli.cc

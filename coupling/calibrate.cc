@@ -11,10 +11,10 @@
 #include <sstream>
 #include <thread>
 
-#include "coupling/atomic_file.h"
 #include "coupling/least_squares.h"
 #include "coupling/version.h"
 #include "dem/run.h"
+#include "io/atomic_file.h"
 #include "validation/mohr_coulomb.h"
 
 namespace rockcreep::coupling {
@@ -1019,7 +1019,7 @@ CalibrationResult calibrate(const CalibrationSpec &spec, const CalibrateOptions 
   }
   res.material = current;
   res.wall_time = wall_now() - t0;
-  if (!opts.out.empty()) write_file_atomically(opts.out, calibrated_material_yaml(spec, res));
+  if (!opts.out.empty()) io::write_file_atomically(opts.out, calibrated_material_yaml(spec, res));
   return res;
 }
 

@@ -12,13 +12,13 @@
 #include <map>
 #include <sstream>
 
-#include "coupling/atomic_file.h"
 #include "coupling/case.h"
 #include "coupling/json.h"
 #include "coupling/report.h"
 #include "coupling/run_folder.h"
 #include "coupling/runner.h"
 #include "coupling/schema.h"
+#include "io/atomic_file.h"
 
 #ifdef ROCKCREEP_HAVE_FEM
 #include "fem/run.h"
@@ -441,7 +441,7 @@ void open_structure_folder(const EstimateOptions &opts, const std::string &case_
   if (fem::world().rank == 0) {
     check_out_dir(opts.out, opts.overwrite);
     fs::create_directories(opts.out / "fields");
-    write_file_atomically(opts.out / "case.yaml", case_text);
+    io::write_file_atomically(opts.out / "case.yaml", case_text);
   }
   fem::broadcast_from_root(true);
 }
@@ -482,7 +482,7 @@ class EstimateWriter : public fem::StructureObserver {
   EstimateWriter(const Estimate &e, const EstimateOptions &opts, bool root)
       : e_(e), opts_(opts), root_(root), mesh_(e.type == "mesh"), log_(opts, root) {
     if (!root_) return;
-    history_.open(part_path(opts.out / "history.csv"));
+    history_.open(io::part_path(opts.out / "history.csv"));
     history_ << "time_s,time_d,stage,excavated,support_pressure_MPa";
     if (mesh_) {
       for (const auto &p : e.config.file_mesh.points) history_ << ",convergence_" << p.name << "_mm";
@@ -494,7 +494,7 @@ class EstimateWriter : public fem::StructureObserver {
     }
     for (const auto &p : e.config.wall_points) history_ << ",convergence_" << p.name << "_mm";
     history_ << ",damaged_depth_m,yielded_depth_m,max_damage,max_wall_damage\n";
-    profiles_.open(part_path(opts.out / "profiles.csv"));
+    profiles_.open(io::part_path(opts.out / "profiles.csv"));
     profiles_
         << "stage,time_s,ray,radius_m,depth_m,angle_deg,sigma_rr_MPa,sigma_tt_MPa,sigma_zz_MPa,sigma_rt_MPa,"
            "sigma_rz_MPa,sigma_tz_MPa,damage,equivalent_stress_MPa\n";
@@ -547,10 +547,10 @@ class EstimateWriter : public fem::StructureObserver {
   void close() {
     if (!root_) return;
     history_.close();
-    commit_part(opts_.out / "history.csv");
+    io::commit_part(opts_.out / "history.csv");
     if (mesh_) return;
     profiles_.close();
-    commit_part(opts_.out / "profiles.csv");
+    io::commit_part(opts_.out / "profiles.csv");
   }
   std::vector<fem::StructureSample> samples;
 
@@ -718,7 +718,7 @@ int run_estimate(const Estimate &e, const EstimateOptions &opts) {
   if (!root) return error.empty() ? 0 : 1;
   std::string text = summary(e, r, writer.samples);
   if (!error.empty()) text.insert(text.rfind('}'), ",\n  \"error\": " + JsonWriter::quote(error) + "\n");
-  write_file_atomically(opts.out / "summary.json", text);
+  io::write_file_atomically(opts.out / "summary.json", text);
   if (!writer.samples.empty()) {
     const fs::path script = report_script().parent_path() / "estimate_figure.py";
     if (run_python(script, {opts.out.string()}) != 0)

@@ -17,12 +17,12 @@
 
 #include "analysis/compare.h"
 #include "analysis/line_fit.h"
-#include "coupling/atomic_file.h"
 #include "coupling/run_folder.h"
 #include "coupling/version.h"
 #include "fem/material_point.h"
 #include "fem/run.h"
 #include "fem/tao_least_squares.h"
+#include "io/atomic_file.h"
 
 namespace rockcreep::coupling {
 
@@ -823,10 +823,10 @@ FitFemResult fit_fem(const std::vector<DemCurve> &runs, const std::vector<DemCur
     root["fem_fit"] = rec;
     YAML::Emitter e;
     e << root;
-    write_file_atomically(opts.out, "# Written by `rockcreep fit-fem`: the material of " +
-                                        runs.front().dir.string() +
-                                        " with the FEM law fitted to the DEM runs in `fem_fit`.\n" +
-                                        std::string(e.c_str()) + "\n");
+    io::write_file_atomically(opts.out, "# Written by `rockcreep fit-fem`: the material of " +
+                                            runs.front().dir.string() +
+                                            " with the FEM law fitted to the DEM runs in `fem_fit`.\n" +
+                                            std::string(e.c_str()) + "\n");
     log("fit-fem: wrote " + opts.out.string());
   }
   return res;

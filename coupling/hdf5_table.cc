@@ -3,7 +3,7 @@
 #include <chrono>
 #include <cmath>
 
-#include "coupling/atomic_file.h"
+#include "io/atomic_file.h"
 
 namespace rockcreep::coupling {
 
@@ -352,7 +352,7 @@ Hdf5StreamFile::Hdf5StreamFile(std::filesystem::path path, double flush_interval
     : path_(std::move(path)),
       flush_interval_s_(flush_interval_s),
       last_flush_(now_s()),
-      file_(create_h5_file(part_path(path_), false)) {
+      file_(create_h5_file(io::part_path(path_), false)) {
   // Until its first flush the file on disk is a bare superblock that no reader can open.
   flush();
 }
@@ -382,9 +382,9 @@ void Hdf5StreamFile::flush() {
   try {
     for (auto &[name, t] : tables_) t->flush();
   } catch (const Hdf5Error &e) {
-    throw Hdf5Error(std::string(e.what()) + " in " + part_path(path_).string());
+    throw Hdf5Error(std::string(e.what()) + " in " + io::part_path(path_).string());
   }
-  check_status(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush " + part_path(path_).string());
+  check_status(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush " + io::part_path(path_).string());
   last_flush_ = now_s();
 }
 
@@ -403,7 +403,7 @@ void Hdf5StreamFile::close() {
   tables_.clear();  // each table's destructor closes its datasets and group, without throwing
   if (file_.close() < 0 && error.empty()) {
     const std::string reason = system_reason();
-    error = "HDF5: cannot close " + part_path(path_).string() + (reason.empty() ? "" : ": " + reason);
+    error = "HDF5: cannot close " + io::part_path(path_).string() + (reason.empty() ? "" : ": " + reason);
   }
   if (!error.empty()) throw Hdf5Error(error);
 }
@@ -411,7 +411,7 @@ void Hdf5StreamFile::close() {
 void Hdf5StreamFile::commit() {
   flush();
   close();
-  commit_part(path_);
+  io::commit_part(path_);
 }
 
 }  // namespace rockcreep::coupling

@@ -7,9 +7,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "coupling/atomic_file.h"
 #include "coupling/hdf5_table.h"
 #include "coupling/units.h"
+#include "io/atomic_file.h"
 
 namespace rockcreep::coupling {
 
@@ -198,7 +198,7 @@ void write_packing_csv(const std::filesystem::path &path, const dem::Packing &pa
     out += format_number(c.x) + "," + format_number(c.y) + "," + format_number(c.z) + "," +
            format_number(packing.radii[i]) + "\n";
   }
-  write_file_atomically(path, out);
+  io::write_file_atomically(path, out);
 }
 
 void write_packing_hdf5(const std::filesystem::path &path, const dem::Packing &packing) {
@@ -209,7 +209,7 @@ void write_packing_hdf5(const std::filesystem::path &path, const dem::Packing &p
     const dem::Vec3 &c = packing.centers.at(i);
     centers.insert(centers.end(), {c.x, c.y, c.z});
   }
-  const std::filesystem::path part = part_path(path);
+  const std::filesystem::path part = io::part_path(path);
   try {
     H5Id f = create_h5_file(part);
     write_dataset(f, "centers", {n, 3}, centers.data());
@@ -221,7 +221,7 @@ void write_packing_hdf5(const std::filesystem::path &path, const dem::Packing &p
     std::filesystem::remove(part, ec);  // a file that could not be written whole is no packing
     throw;
   }
-  commit_part(path);
+  io::commit_part(path);
 }
 
 }  // namespace rockcreep::coupling

@@ -2,10 +2,10 @@
 
 #include <cmath>
 
-#include "coupling/atomic_file.h"
 #include "coupling/json.h"
 #include "coupling/report.h"
 #include "coupling/version.h"
+#include "io/atomic_file.h"
 
 namespace rockcreep::coupling {
 
@@ -99,7 +99,7 @@ PairOutcome run_pair(const Case &c, const Engines &engines, const PairOptions &o
     if (h.comparison.stage >= 0 && (h.comparison.duration_a > 0 || h.comparison.duration_b > 0))
       p.holds.push_back(h);
   }
-  write_file_atomically(opts.out / "comparison.json", comparison_json(c, p));
+  io::write_file_atomically(opts.out / "comparison.json", comparison_json(c, p));
   if (opts.progress) opts.progress("pair: wrote " + (opts.out / "comparison.json").string());
   if (opts.figure) {
     const fs::path script = report_script().parent_path() / "pair_figure.py";

@@ -9,13 +9,13 @@
 #include <fstream>
 #include <sstream>
 
-#include "coupling/atomic_file.h"
 #include "coupling/case.h"
 #include "coupling/json.h"
 #include "coupling/report.h"
 #include "coupling/run_folder.h"
 #include "coupling/runner.h"
 #include "coupling/schema.h"
+#include "io/atomic_file.h"
 
 #ifdef ROCKCREEP_HAVE_FEM
 #include "fem/run.h"
@@ -293,7 +293,7 @@ class PillarWriter : public fem::Observer {
   PillarWriter(const PillarEstimate &p, const EstimateOptions &opts, bool root)
       : p_(p), opts_(opts), root_(root), log_(opts, root) {
     if (!root_) return;
-    history_.open(part_path(opts.out / "history.csv"));
+    history_.open(io::part_path(opts.out / "history.csv"));
     history_ << "time_s,time_d,stage,pillar_stress_MPa,shortening_mm,bulge_mm,mean_damage,max_damage,"
                 "max_surface_damage,damaged_fraction,damaged_depth_m,yielded_fraction,yielded_depth_m\n";
   }
@@ -316,7 +316,7 @@ class PillarWriter : public fem::Observer {
   void close() {
     if (!root_) return;
     history_.close();
-    commit_part(opts_.out / "history.csv");
+    io::commit_part(opts_.out / "history.csv");
   }
   std::vector<PillarPoint> points;
 
@@ -439,7 +439,7 @@ int run_pillar(const PillarEstimate &p, const EstimateOptions &opts) {
   if (!root) return error.empty() ? 0 : 1;
   std::string text = summary(p, r, writer.points);
   if (!error.empty()) text.insert(text.rfind('}'), ",\n  \"error\": " + JsonWriter::quote(error) + "\n");
-  write_file_atomically(opts.out / "summary.json", text);
+  io::write_file_atomically(opts.out / "summary.json", text);
   if (!writer.points.empty()) {
     const fs::path script = report_script().parent_path() / "pillar_figure.py";
     if (run_python(script, {opts.out.string()}) != 0)

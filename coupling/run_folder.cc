@@ -9,9 +9,9 @@
 #include <ctime>
 #include <system_error>
 
-#include "coupling/atomic_file.h"
 #include "coupling/json.h"
 #include "coupling/version.h"
+#include "io/atomic_file.h"
 
 namespace rockcreep::coupling {
 
@@ -85,7 +85,7 @@ void RunFolder::remove(const std::vector<std::string> &names) {
   std::error_code ec;
   for (const std::string &n : names) {
     std::filesystem::remove(file(n), ec);
-    std::filesystem::remove(part_path(file(n)), ec);
+    std::filesystem::remove(io::part_path(file(n)), ec);
   }
 }
 
@@ -118,8 +118,8 @@ std::string utc_timestamp() {
 
 RunLog::RunLog(std::filesystem::path path, std::function<void(const std::string &)> echo,
                const std::string &earlier)
-    : path_(std::move(path)), out_(part_path(path_)), echo_(std::move(echo)), start_(wall_now()) {
-  if (!out_) throw std::runtime_error("cannot create " + part_path(path_).string());
+    : path_(std::move(path)), out_(io::part_path(path_)), echo_(std::move(echo)), start_(wall_now()) {
+  if (!out_) throw std::runtime_error("cannot create " + io::part_path(path_).string());
   out_ << earlier;
   if (!earlier.empty() && earlier.back() != '\n') out_ << '\n';
 }
@@ -139,8 +139,8 @@ void RunLog::write(const std::string &message) {
 void RunLog::commit() {
   if (committed_) return;
   out_.close();
-  if (!out_) throw std::runtime_error("cannot write " + part_path(path_).string());
-  commit_part(path_);
+  if (!out_) throw std::runtime_error("cannot write " + io::part_path(path_).string());
+  io::commit_part(path_);
   committed_ = true;
 }
 

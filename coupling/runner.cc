@@ -10,13 +10,13 @@
 #include <optional>
 #include <sstream>
 
-#include "coupling/atomic_file.h"
 #include "coupling/packing.h"
 #include "coupling/snapshots.h"
 #include "coupling/specimen_store.h"
 #include "coupling/version.h"
 #include "dem/genesis.h"
 #include "dem/run.h"
+#include "io/atomic_file.h"
 #ifdef ROCKCREEP_HAVE_FEM
 #include "fem/checkpoint.h"
 #include "fem/run.h"
@@ -611,7 +611,7 @@ RunOutcome run_case(const Case &the_case, const Engines &engines, const RunOptio
     else
       resume_from = checkpoint_to_resume(c, engines, opts.out);
     earlier_log = read_file_or_empty(opts.out / "run.log");
-    if (earlier_log.empty()) earlier_log = read_file_or_empty(part_path(opts.out / "run.log"));
+    if (earlier_log.empty()) earlier_log = read_file_or_empty(io::part_path(opts.out / "run.log"));
   } else {
     std::error_code ec;
     if (!opts.overwrite && std::filesystem::exists(opts.out / kCheckpointFile, ec))
@@ -636,7 +636,7 @@ RunOutcome run_case(const Case &the_case, const Engines &engines, const RunOptio
   summary.case_name = c.name;
   summary.engine = to_string(c.engine);
 
-  write_file_atomically(folder.file("case.yaml"), resolved_yaml(the_case));
+  io::write_file_atomically(folder.file("case.yaml"), resolved_yaml(the_case));
   auto log = std::make_unique<RunLog>(folder.file("run.log"), opts.progress, earlier_log);
   log->write(std::string("rockcreep ") + version() + " (" + build_id() + "): case " + c.file.string() +
              ", engine " + to_string(c.engine) + ", output " + opts.out.string() +
@@ -765,7 +765,7 @@ RunOutcome run_case(const Case &the_case, const Engines &engines, const RunOptio
   // The folder's last two files. A failure here (a full disk) is a runtime failure like any other: the
   // run says so and exits 1, and a checkpoint stays until summary.json is written.
   try {
-    write_file_atomically(folder.file("summary.json"), summary_json(summary));
+    io::write_file_atomically(folder.file("summary.json"), summary_json(summary));
   } catch (const std::exception &e) {
     const bool first_error = summary.status != "error";
     if (first_error) {

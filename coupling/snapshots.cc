@@ -4,8 +4,8 @@
 #include <numeric>
 #include <sstream>
 
-#include "coupling/atomic_file.h"
 #include "coupling/units.h"
+#include "io/atomic_file.h"
 
 namespace rockcreep::coupling {
 
@@ -97,7 +97,7 @@ void SnapshotWriter::write(const dem::Snapshot &s) {
 void SnapshotWriter::commit(const std::filesystem::path &xmf_path) {
   const std::string h5_name = file_.path().filename().string();
   file_.commit();
-  write_file_atomically(xmf_path, xdmf(h5_name, entries_));
+  io::write_file_atomically(xmf_path, xdmf(h5_name, entries_));
 }
 
 std::string SnapshotWriter::xdmf(const std::string &h5, const std::vector<Entry> &entries) {

@@ -9,9 +9,9 @@
 #include <cstring>
 #include <stdexcept>
 
-#include "coupling/atomic_file.h"
 #include "coupling/hdf5_table.h"
 #include "coupling/version.h"
+#include "io/atomic_file.h"
 
 namespace rockcreep::coupling {
 
@@ -106,7 +106,7 @@ bool SpecimenStore::find(std::uint64_t fingerprint, dem::BondedSpecimen &out) {
 }
 
 void SpecimenStore::put(const dem::BondedSpecimen &s, const std::string &summary) {
-  const std::filesystem::path path = file(s.key), part = part_path(path);
+  const std::filesystem::path path = file(s.key), part = io::part_path(path);
   try {
     {
       H5Id f = create_h5_file(part);
@@ -119,7 +119,7 @@ void SpecimenStore::put(const dem::BondedSpecimen &s, const std::string &summary
       write_bytes_dataset(f, "specimen", dem::encode_specimen(s));
       if (H5Fflush(f, H5F_SCOPE_GLOBAL) < 0) throw Hdf5Error("cannot flush " + part.string());
     }
-    commit_part(path);
+    io::commit_part(path);
   } catch (...) {
     std::error_code ec;
     std::filesystem::remove(part, ec);

@@ -18,10 +18,10 @@
 #include <sstream>
 #include <thread>
 
-#include "coupling/atomic_file.h"
 #include "coupling/json.h"
 #include "coupling/specimen_store.h"
 #include "dem/checkpoint.h"
+#include "io/atomic_file.h"
 
 namespace rockcreep::coupling {
 
@@ -402,7 +402,7 @@ bool StudyRunner::prepare(std::size_t i, bool write) {
       std::ifstream in(case_file(i));
       std::ostringstream old;
       old << in.rdbuf();
-      if (!in || old.str() != yaml) write_file_atomically(case_file(i), yaml);
+      if (!in || old.str() != yaml) io::write_file_atomically(case_file(i), yaml);
     } catch (const std::exception &e) {
       st.outcome = Outcome::Error, st.error = std::string("error: ") + e.what();
       return false;
@@ -651,7 +651,7 @@ void StudyRunner::write_study_json() const {
   j.end_array();
   j.end_object();
   try {
-    write_file_atomically(opts_.out / "study.json", j.str());
+    io::write_file_atomically(opts_.out / "study.json", j.str());
   } catch (const std::exception &e) {
     if (opts_.log) *opts_.log << "study: error: " << e.what() << "\n";
   }

@@ -16,7 +16,6 @@
 #include "analysis/creep.h"
 #include "analysis/creep_laws.h"
 #include "analysis/stages.h"
-#include "coupling/atomic_file.h"
 #include "coupling/calibrate.h"
 #include "coupling/json.h"
 #include "coupling/report.h"
@@ -26,6 +25,7 @@
 #include "coupling/study_run.h"
 #include "coupling/units.h"
 #include "coupling/version.h"
+#include "io/atomic_file.h"
 #include "validation/mohr_coulomb.h"
 #ifdef ROCKCREEP_HAVE_FEM
 #include "coupling/fit_fem.h"
@@ -1080,7 +1080,7 @@ ValidationOutcome validate(const ValidationSuite &s, const ValidateOptions &opts
     log("calibration: reusing " + material.string() + " (the calibration file is unchanged)");
   } else {
     fs::remove(material, ec);
-    write_file_atomically(cal_file, cal_text);
+    io::write_file_atomically(cal_file, cal_text);
     const CalibrationSpec spec = load_calibration(cal_file);
     CalibrateOptions co;
     co.out = material;
@@ -1128,7 +1128,7 @@ ValidationOutcome validate(const ValidationSuite &s, const ValidateOptions &opts
   }
   const fs::path runs_dir = dir / "runs";
   const std::string st_text = study_text(s, material, strength, runs);
-  write_file_atomically(dir / "study.yaml", st_text);
+  io::write_file_atomically(dir / "study.yaml", st_text);
   {
     const Study study = parse_study(st_text, dir / "study.yaml");
     StudyOptions so;
@@ -1242,7 +1242,7 @@ ValidationOutcome validate(const ValidationSuite &s, const ValidateOptions &opts
         log("FEM fit to " + std::to_string(fit_runs.size()) + " DEM creep runs");
         try {
           fit_fem(fo);
-          write_file_atomically(key_file, key);
+          io::write_file_atomically(key_file, key);
         } catch (const std::exception &e) {
           fem_note = std::string("the FEM fit failed: ") + e.what();
           log(fem_note);
@@ -1730,7 +1730,7 @@ ValidationOutcome validate(const ValidationSuite &s, const ValidateOptions &opts
   j.field("dem_checked", outcome.dem_checked).field("dem_passed", outcome.dem_passed);
   j.field("fem_checked", outcome.fem_checked).field("fem_passed", outcome.fem_passed).end_object();
   j.end_object();
-  write_file_atomically(dir / "validation.json", j.str() + "\n");
+  io::write_file_atomically(dir / "validation.json", j.str() + "\n");
 
   // checks.csv and checks.md
   {
@@ -1760,8 +1760,8 @@ ValidationOutcome validate(const ValidationSuite &s, const ValidateOptions &opts
             " | " + n4(c.dem) + " | " + n4(c.fem) + " | " + c.dem_error + " | " + c.fem_error + " | " +
             c.tolerance + " | " + c.status + " | " + c.note + " |\n";
     }
-    write_file_atomically(dir / "checks.csv", out);
-    write_file_atomically(dir / "checks.md", md);
+    io::write_file_atomically(dir / "checks.csv", out);
+    io::write_file_atomically(dir / "checks.md", md);
   }
   // The report page
   const fs::path script = report_script().parent_path() / "validation.py";

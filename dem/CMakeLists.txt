@@ -9,7 +9,7 @@ add_library(rockcreep_dem
   run.cc
 )
 target_include_directories(rockcreep_dem PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(rockcreep_dem PUBLIC rockcreep_protocol rockcreep_analysis)
+target_link_libraries(rockcreep_dem PUBLIC rockcreep_io rockcreep_protocol rockcreep_analysis)
 rockcreep_target_defaults(rockcreep_dem)
 if(ROCKCREEP_OPENMP)
   target_link_libraries(rockcreep_dem PUBLIC OpenMP::OpenMP_CXX)

@@ -1,16 +1,14 @@
 #include "dem/checkpoint.h"
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <array>
-#include <cerrno>
-#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <sstream>
 #include <type_traits>
 #include <utility>
+
+#include "io/atomic_file.h"
+#include "io/byte_codec.h"
 
 namespace rockcreep::dem {
 
@@ -32,15 +30,8 @@ static_assert(sizeof(std::array<int, 2>) == 2 * sizeof(int));
 
 // ---- Encoding: one `fields` function per struct serves both directions (Writer and Reader) ----------------
 
-class Writer {
+class Writer : public io::ByteWriter {
  public:
-  std::string out;
-
-  template <class T>
-  void block(const T *p, std::size_t n) {
-    if (n > 0)
-      out.append(reinterpret_cast<const char *>(p), n * sizeof(T));  // an empty vector's data() may be null
-  }
   template <class T>
   void operator()(const T &v) {
     if constexpr (std::is_enum_v<T>) {
@@ -52,13 +43,10 @@ class Writer {
       fields(*this, v);
     }
   }
-  void operator()(const std::string &s) {
-    (*this)(static_cast<std::uint64_t>(s.size()));
-    out.append(s);
-  }
+  void operator()(const std::string &s) { string(s); }
   template <class T>
   void operator()(const std::vector<T> &v) {
-    (*this)(static_cast<std::uint64_t>(v.size()));
+    length(v.size());
     if constexpr (kBlock<T>) {
       block(v.data(), v.size());
     } else {
@@ -71,19 +59,10 @@ class Writer {
   }
 };
 
-class Reader {
+class Reader : public io::ByteReader<CheckpointError> {
  public:
-  Reader(const char *data, std::size_t size) : p_(data), end_(data + size) {}
-  bool at_end() const { return p_ == end_; }
+  using ByteReader::ByteReader;
 
-  template <class T>
-  void block(T *p, std::size_t n) {
-    if (static_cast<std::size_t>(end_ - p_) / sizeof(T) < n)
-      throw CheckpointError("corrupt: the state ends early");
-    if (n == 0) return;  // an empty vector's data() may be null
-    std::memcpy(static_cast<void *>(p), p_, n * sizeof(T));
-    p_ += n * sizeof(T);
-  }
   template <class T>
   void operator()(T &v) {
     if constexpr (std::is_same_v<T, bool>) {
@@ -101,13 +80,10 @@ class Reader {
       fields(*this, v);
     }
   }
-  void operator()(std::string &s) {
-    s.resize(count(1));
-    block(s.data(), s.size());
-  }
+  void operator()(std::string &s) { string(s); }
   template <class T>
   void operator()(std::vector<T> &v) {
-    v.resize(count(kBlock<T> ? sizeof(T) : 1));
+    v.resize(length(kBlock<T> ? sizeof(T) : 1));
     if constexpr (kBlock<T>) {
       block(v.data(), v.size());
     } else {
@@ -118,17 +94,6 @@ class Reader {
   void operator()(std::pair<A, B> &p) {
     (*this)(p.first), (*this)(p.second);
   }
-
- private:
-  // An element count, checked against what is left (each element takes at least `min_bytes`).
-  std::size_t count(std::size_t min_bytes) {
-    std::uint64_t n = 0;
-    block(&n, 1);
-    if (n > static_cast<std::uint64_t>(end_ - p_) / min_bytes)
-      throw CheckpointError("corrupt: a length is too large");
-    return static_cast<std::size_t>(n);
-  }
-  const char *p_, *end_;
 };
 
 // Every codec line reads io(x.<field>): coupling_Checkpoint.CodecsNameEveryField checks that each field of
@@ -434,32 +399,7 @@ BondedSpecimen decode_specimen(const std::string &bytes) {
 }
 
 void write_checkpoint(const std::filesystem::path &path, const Checkpoint &checkpoint) {
-  const std::string bytes = encode_checkpoint(checkpoint);
-  std::filesystem::path tmp = path;
-  tmp += ".part";
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw std::runtime_error("cannot create " + tmp.string() + ": " + std::strerror(errno));
-  std::size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) {
-      const int err = errno;
-      ::close(fd);
-      std::remove(tmp.c_str());
-      throw std::runtime_error("cannot write " + tmp.string() + ": " + std::strerror(err));
-    }
-    done += static_cast<std::size_t>(n);
-  }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
-    const int err = errno;
-    std::remove(tmp.c_str());
-    throw std::runtime_error("cannot write " + tmp.string() + ": " + std::strerror(err));
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec)
-    throw std::runtime_error("cannot rename " + tmp.string() + " to " + path.string() + ": " + ec.message());
+  io::write_file_atomically(path, encode_checkpoint(checkpoint));
 }
 
 Checkpoint read_checkpoint(const std::filesystem::path &path) {

@@ -44,7 +44,7 @@ add_library(rockcreep_fem
   tao_least_squares.cc
 )
 target_include_directories(rockcreep_fem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(rockcreep_fem PUBLIC rockcreep_dealii rockcreep_protocol rockcreep_analysis)
+target_link_libraries(rockcreep_fem PUBLIC rockcreep_dealii rockcreep_io rockcreep_protocol rockcreep_analysis)
 rockcreep_target_defaults(rockcreep_fem)
 
 # The material-point driver calls ARKODE directly; use the SUNDIALS that deal.II links (Debian's one).

@@ -2,16 +2,12 @@
 // is the cylinder's (fem/cylinder_checkpoint.cc).
 #include "fem/checkpoint.h"
 
-#include <fcntl.h>
-#include <unistd.h>
-
-#include <cerrno>
-#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <sstream>
 
 #include "fem/checkpoint_codec.h"
+#include "io/atomic_file.h"
 
 namespace rockcreep::fem {
 
@@ -111,31 +107,7 @@ std::string with_case_hash(std::string bytes, std::uint64_t case_hash) {
 }
 
 void write_checkpoint_file(const std::filesystem::path &path, const std::string &bytes) {
-  std::filesystem::path tmp = path;
-  tmp += ".part";
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw std::runtime_error("cannot create " + tmp.string() + ": " + std::strerror(errno));
-  std::size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) {
-      const int err = errno;
-      ::close(fd);
-      std::remove(tmp.c_str());
-      throw std::runtime_error("cannot write " + tmp.string() + ": " + std::strerror(err));
-    }
-    done += static_cast<std::size_t>(n);
-  }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
-    const int err = errno;
-    std::remove(tmp.c_str());
-    throw std::runtime_error("cannot write " + tmp.string() + ": " + std::strerror(err));
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec)
-    throw std::runtime_error("cannot rename " + tmp.string() + " to " + path.string() + ": " + ec.message());
+  io::write_file_atomically(path, bytes);
 }
 
 std::string read_checkpoint_file(const std::filesystem::path &path) {

@@ -5,10 +5,10 @@
 #include <cmath>
 #include <limits>
 
-#include "coupling/atomic_file.h"
 #include "coupling/hdf5_table.h"
 #include "coupling/json.h"
 #include "coupling/snapshots.h"
+#include "io/atomic_file.h"
 #include "test_util.h"
 
 namespace rockcreep::coupling {
@@ -41,7 +41,7 @@ TEST(coupling_Json, PythonParsesIt) {
   JsonWriter j;
   j.begin_object().field("ucs_pa", 47.27e6).field("s", "tab\there").field("tiny", 8e-15);
   j.key("a").begin_array().value(-1).value(false).end_array().end_object();
-  write_file_atomically(dir / "x.json", j.str());
+  io::write_file_atomically(dir / "x.json", j.str());
   const auto r =
       run_command(std::string(system_python()) + " -c \"import json,sys; d=json.load(open(sys.argv[1])); " +
                   "assert d['ucs_pa']==47.27e6 and d['s']=='tab\\there' and d['tiny']==8e-15 and " +
@@ -65,12 +65,12 @@ TEST(coupling_Json, MisuseIsALogicError) {
 
 TEST(coupling_AtomicFile, WritesThenRenames) {
   ScratchDir dir;
-  write_file_atomically(dir / "a.txt", "hello");
+  io::write_file_atomically(dir / "a.txt", "hello");
   EXPECT_EQ(testing::read_text(dir / "a.txt"), "hello");
   EXPECT_FALSE(std::filesystem::exists(dir / "a.txt.part"));
-  write_file_atomically(dir / "a.txt", "again");
+  io::write_file_atomically(dir / "a.txt", "again");
   EXPECT_EQ(testing::read_text(dir / "a.txt"), "again");
-  EXPECT_THROW(write_file_atomically(dir / "no/such/dir/a.txt", "x"), std::runtime_error);
+  EXPECT_THROW(io::write_file_atomically(dir / "no/such/dir/a.txt", "x"), std::runtime_error);
 }
 
 // ---- HDF5 tables

@@ -1,4 +1,4 @@
-#include "coupling/atomic_file.h"
+#include "io/atomic_file.h"
 
 #include <cerrno>
 #include <cstdio>
@@ -9,7 +9,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
-namespace rockcreep::coupling {
+namespace rockcreep::io {
 
 std::filesystem::path part_path(const std::filesystem::path &final_path) {
   std::filesystem::path p = final_path;
@@ -49,4 +49,4 @@ void commit_part(const std::filesystem::path &path) {
                              ec.message());
 }
 
-}  // namespace rockcreep::coupling
+}  // namespace rockcreep::io
