@@ -131,8 +131,12 @@ LeastSquaresSolution minimise(const LeastSquaresProblem &p, std::vector<double> 
       const std::vector<double> rj = p.residuals(xj);
       ++best.evaluations;
       for (std::size_t i = 0; i < m; ++i) J[i][j] = (rj[i] - r[i]) / h;
+      // A point that meets the targets ends the search, whatever its norm against the best so far.
+      if (p.done(rj)) {
+        best.x = xj, best.r = rj;
+        return true;
+      }
       if (norm2(rj) < norm2(best.r)) best.x = xj, best.r = rj;
-      if (p.done(rj)) return true;
     }
     return false;
   };
@@ -169,6 +173,11 @@ LeastSquaresSolution minimise(const LeastSquaresProblem &p, std::vector<double> 
     }
     const std::vector<double> rn = p.residuals(xn);
     ++best.evaluations;
+    if (p.done(rn)) {  // the targets are met: the search ends here even if |r| is not the smallest seen
+      x = xn, r = rn;
+      best.x = xn, best.r = rn;
+      break;
+    }
     // Broyden: J += (rn - r - J dx) dx^T / (dx^T dx).
     for (std::size_t i = 0; i < m; ++i) {
       const double miss = rn[i] - pred[i];

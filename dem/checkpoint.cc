@@ -7,6 +7,7 @@
 #include <type_traits>
 #include <utility>
 
+#include "dem/genesis.h"
 #include "io/atomic_file.h"
 #include "io/byte_codec.h"
 
@@ -194,6 +195,7 @@ void specimen_genesis_solver_fields(Writer &io, const Config &c) {
   const Genesis &g = c.genesis;
   io(g.target_porosity), io(g.initial_radius_factor), io(g.isotropic_stress), io(g.isotropic_tolerance);
   io(g.bond_gap_tolerance), io(g.min_contacts), io(g.floaters), io(g.floater_max_growth), io(g.max_steps);
+  io(g.isotropic_ratio), io(g.floater_count), io(kGenesisRevision);
   io(g.contact_modulus), io(g.contact_kratio);
   const Solver &v = c.solver;
   io(v.timestep_safety), io(v.fixed_timestep), io(v.local_damping), io(v.density_scale), io(v.skin_factor);

@@ -65,14 +65,21 @@ struct Specimen {
 // it still floats at Genesis::floater_max_growth x its own radius. Delete: remove it.
 enum class FloaterTreatment { Grow, Delete };
 
+// What holds a ball for the floater test (walls included in both). Bonds: neighbours and walls within
+// Genesis::bond_gap_tolerance, i.e. the bonds it will get. Contacts: touching neighbours and walls (PFC's
+// floater).
+enum class FloaterCount { Bonds, Contacts };
+
 // Specimen genesis after Potyondy & Cundall (2004).
 struct Genesis {
   double target_porosity = 0.36;       // sets the ball count: N = (1-n) V / mean ball volume
   double initial_radius_factor = 0.6;  // balls are placed at this fraction of their size, then grown
   double isotropic_stress = 0.5e6;     // Pa, locked-in stress installed by radius scaling (~1% UCS)
   double isotropic_tolerance = 0.1;    // relative tolerance on the installed isotropic stress
+  double isotropic_ratio = 1e-2;       // unbalanced-force ratio the packing must reach at that stress
   double bond_gap_tolerance = 0.02;    // install a bond where the surface gap <= this x Rmin
-  int min_contacts = 3;                // balls with fewer contacts (walls included) are floaters
+  int min_contacts = 3;                // balls held by fewer neighbours (walls included) are floaters
+  FloaterCount floater_count = FloaterCount::Bonds;    // what holds a ball: its future bonds, or contacts
   FloaterTreatment floaters = FloaterTreatment::Grow;  // grown to contact, or removed
   double floater_max_growth = 1.5;  // Grow: a floater's radius stays <= this x its radius before growing
   int max_steps = 400000;           // cap on the genesis cycling

@@ -52,6 +52,27 @@ bool equilibrate(Engine &engine, const GenesisStop &stop, double ratio, std::int
   }
   return true;
 }
+
+// What holds each ball in place for the floater test, walls included. FloaterCount::Contacts: touching
+// neighbours and walls. FloaterCount::Bonds: neighbours within the bond gap `gap` (those get bonds) and
+// walls within it; a contact that flickers open by a fraction of the gap still counts.
+std::vector<int> holds_per_ball(const Engine &engine, FloaterCount count, double gap) {
+  if (count == FloaterCount::Contacts) return engine.contacts_per_ball(true);
+  const Balls &b = engine.balls();
+  const Walls &w = engine.walls();
+  std::vector<int> c(b.size(), 0);
+  const Interactions &in = engine.interactions();
+  for (std::size_t k = 0; k < in.size(); ++k) {
+    const auto i = in.i[k], j = in.j[k];
+    if (in.bonded[k] || norm(b.x[j] - b.x[i]) - b.radius[i] - b.radius[j] <= gap) ++c[i], ++c[j];
+  }
+  for (std::size_t i = 0; i < b.size(); ++i) {
+    const double r = b.radius[i], rho = std::hypot(b.x[i].x, b.x[i].y);
+    for (double g : {b.x[i].z - w.bottom.z - r, w.top.z - b.x[i].z - r, w.lateral.radius - rho - r})
+      c[i] += g <= gap;
+  }
+  return c;
+}
 }  // namespace
 
 GenesisStopped::GenesisStopped() : std::runtime_error("genesis: stopped (a stop was requested)") {}
@@ -139,36 +160,41 @@ double genesis_timestep(const Engine &e, const std::vector<double> &target, doub
   return safety * dt;
 }
 
-// Step 4, Delete: remove every floater; removing one can make another, so repeat (at most 10 passes).
-void delete_floaters(Engine &engine, const Genesis &g, GenesisReport &rep,
+// Step 4, Delete: remove every floater; removing one can make another, so repeat (at most 10 passes), then
+// equilibrate, which can loosen a ball from its neighbours: check again, up to 5 rounds.
+void delete_floaters(Engine &engine, const Genesis &g, double bond_gap, GenesisReport &rep,
                      const std::function<std::int64_t()> &budget_left, const GenesisStop &stop) {
-  int removed = 0;
-  for (int pass = 0; pass < 10; ++pass) {
-    engine.compute_forces();
-    const auto c = engine.contacts_per_ball(true);
-    std::vector<std::uint8_t> remove(c.size(), 0);
-    int count = 0;
-    for (std::size_t b = 0; b < c.size(); ++b)
-      if (c[b] < g.min_contacts) remove[b] = 1, ++count;
-    if (count == 0) break;
-    engine.remove_balls(remove);
-    removed += count;
-  }
-  rep.floaters_removed += removed;
-  if (removed > 0)
+  for (int round = 0; round < 5; ++round) {
+    int removed = 0;
+    for (int pass = 0; pass < 10; ++pass) {
+      engine.compute_forces();
+      const auto c = holds_per_ball(engine, g.floater_count, bond_gap);
+      std::vector<std::uint8_t> remove(c.size(), 0);
+      int count = 0;
+      for (std::size_t b = 0; b < c.size(); ++b)
+        if (c[b] < g.min_contacts) remove[b] = 1, ++count;
+      if (count == 0) break;
+      engine.remove_balls(remove);
+      removed += count;
+    }
+    rep.floaters_removed += removed;
+    if (removed == 0) break;
     equilibrate(engine, stop, 5e-3, std::min<std::int64_t>(5000, std::max<std::int64_t>(budget_left(), 100)),
                 200, 50);
+  }
 }
 
-// Step 4, Grow (Potyondy & Cundall 2004): a floater's radius is raised in passes until it has min_contacts
-// contacts (walls included). In a pass each floater grows by at most kGrowthPerPass of its radius, and by no
-// more than it needs to reach its (min_contacts - contacts)-th nearest non-touching neighbour in the
-// Verlet list, or wall, plus the packing's mean contact overlap (so a new contact carries a force like the
-// others rather than a spike); then the packing equilibrates briefly (the grown ball settles in its cage
-// and may lose a contact, to grow again in the next pass). A floater that still floats at
+// Step 4, Grow (Potyondy & Cundall 2004): a floater's radius is raised in passes until min_contacts
+// neighbours or walls hold it (holds_per_ball). In a pass each floater grows by at most kGrowthPerPass of its
+// radius, and by no more than it needs to reach its (min_contacts - holds)-th nearest neighbour in the
+// Verlet list, or wall, that does not hold it yet. Counting bonds, it stops half the bond gap short of that
+// neighbour: it gets a bond there and pushes nothing. Counting contacts, it grows into the packing's mean
+// contact overlap (so a new contact carries a force like the others rather than a spike). Then the packing
+// equilibrates briefly (the grown ball settles in its cage and may lose a neighbour, to grow again in the
+// next pass). A floater that still floats at
 // floater_max_growth x its original radius is removed; removing it can make its neighbours floaters, which
 // then grow in turn. All of it is serial, in ball order: the specimen stays a function of the seed alone.
-void grow_floaters(Engine &engine, const Genesis &g, GenesisReport &rep,
+void grow_floaters(Engine &engine, const Genesis &g, double bond_gap, GenesisReport &rep,
                    const std::function<std::int64_t()> &budget_left, const GenesisStop &stop) {
   constexpr double kGrowthPerPass = 0.02;
   constexpr int kMaxPasses = 200;
@@ -193,11 +219,14 @@ void grow_floaters(Engine &engine, const Genesis &g, GenesisReport &rep,
   }
   // A ball grown to touch exactly would not count the contact (contacts are overlaps): keep a floor.
   overlap = std::max(loaded > 0 ? overlap / loaded : 0.0, 1e-6 * engine.max_radius());
+  // Gaps up to `held` already hold a ball; a floater grows to `reach` past the gap it closes.
+  const bool by_bonds = g.floater_count == FloaterCount::Bonds && bond_gap > 0.0;
+  const double held = by_bonds ? bond_gap : 0.0, reach = by_bonds ? -0.5 * bond_gap : overlap;
 
   int pass = 0;
   for (; pass < kMaxPasses && budget_left() > 0; ++pass) {
     if (pass > 0) engine.compute_forces();
-    const std::vector<int> c = engine.contacts_per_ball(true);
+    const std::vector<int> c = holds_per_ball(engine, g.floater_count, bond_gap);
     const std::size_t n = c.size();
     std::vector<std::uint8_t> floater(n, 0), remove(n, 0);
     int floaters = 0, removals = 0;
@@ -207,14 +236,14 @@ void grow_floaters(Engine &engine, const Genesis &g, GenesisReport &rep,
       if (b.radius[i] >= g.floater_max_growth * r0[b.id[i]] * (1.0 - 1e-12)) remove[i] = 1, ++removals;
     }
     if (floaters == 0) break;
-    // Gaps from each growing floater to its non-touching neighbours and to the vessel walls.
+    // Gaps from each growing floater to the neighbours and vessel walls that do not hold it yet.
     std::vector<std::vector<double>> gaps(n);
     const Interactions &in = engine.interactions();
     for (std::size_t k = 0; k < in.size(); ++k) {
       const auto i = in.i[k], j = in.j[k];
       if (!(floater[i] && !remove[i]) && !(floater[j] && !remove[j])) continue;
       const double gap = norm(b.x[j] - b.x[i]) - b.radius[i] - b.radius[j];
-      if (gap <= 0.0) continue;
+      if (gap <= held) continue;
       if (floater[i] && !remove[i]) gaps[i].push_back(gap);
       if (floater[j] && !remove[j]) gaps[j].push_back(gap);
     }
@@ -223,11 +252,11 @@ void grow_floaters(Engine &engine, const Genesis &g, GenesisReport &rep,
       if (!floater[i] || remove[i]) continue;
       const double r = b.radius[i], rho = std::hypot(b.x[i].x, b.x[i].y);
       for (double gap : {b.x[i].z - w.bottom.z - r, w.top.z - b.x[i].z - r, w.lateral.radius - rho - r})
-        if (gap > 0.0) gaps[i].push_back(gap);
+        if (gap > held) gaps[i].push_back(gap);
       std::sort(gaps[i].begin(), gaps[i].end());
       const std::size_t needed = static_cast<std::size_t>(g.min_contacts - c[i]);
       double target = r * (1.0 + kGrowthPerPass);
-      if (gaps[i].size() >= needed) target = std::min(target, r + gaps[i][needed - 1] + overlap);
+      if (gaps[i].size() >= needed) target = std::min(target, r + gaps[i][needed - 1] + reach);
       target = std::min(target, g.floater_max_growth * r0[b.id[i]]);
       growth.emplace_back(i, target);
     }
@@ -243,7 +272,7 @@ void grow_floaters(Engine &engine, const Genesis &g, GenesisReport &rep,
                 100, 50);
   }
   // Out of passes or steps: whatever still floats goes, as with Delete.
-  if (pass == kMaxPasses || budget_left() <= 0) delete_floaters(engine, g, rep, budget_left, stop);
+  if (pass == kMaxPasses || budget_left() <= 0) delete_floaters(engine, g, bond_gap, rep, budget_left, stop);
   double growth_sum = 0.0;
   for (std::size_t i = 0; i < b.size(); ++i)
     if (grown[b.id[i]]) growth_sum += b.radius[i] / r0[b.id[i]], ++rep.floaters_grown;
@@ -316,6 +345,7 @@ GenesisReport build_specimen(Engine &engine, const Config &cfg,
   const Material &m = cfg.material;
   const Genesis &g = cfg.genesis;
   const double R = 0.5 * cfg.specimen.diameter, H = cfg.specimen.height;
+  const double bond_gap = g.bond_gap_tolerance * m.radius_min * cfg.specimen.resolution_scale;
   set_vessel(engine, cfg);
 
   // Steps 1-2 (or the user's packing), then the rest on the engine: a fresh specimen and one built from
@@ -349,8 +379,8 @@ GenesisReport build_specimen(Engine &engine, const Config &cfg,
   for (; iterations < 200 && budget_left() > 0; ++iterations) {
     // Far from the target only the trend matters; near it the packing must be in equilibrium.
     const bool near = std::fabs(p - sigma0) < 2.0 * sigma0;
-    const bool settled =
-        equilibrate(engine, stop, near ? 1e-3 : 1e-2, std::min<std::int64_t>(4000, budget_left()), 200, 100);
+    const bool settled = equilibrate(engine, stop, near ? g.isotropic_ratio : 1e-2,
+                                     std::min<std::int64_t>(4000, budget_left()), 200, 100);
     p = mean_wall_stress(engine);
     if (std::getenv("ROCKCREEP_DEBUG_GENESIS"))
       log(fmt("  iso %.0f: p %.5g MPa ratio %.3g steps %.0f", iterations, p / 1e6, engine.unbalanced_ratio(),
@@ -376,13 +406,13 @@ GenesisReport build_specimen(Engine &engine, const Config &cfg,
           p / 1e6, sigma0 / 1e6, iterations, rep.radius_scale));
 
   if (g.floaters == FloaterTreatment::Grow) {
-    grow_floaters(engine, g, rep, budget_left, stop);
-    log(fmt("genesis: %.0f floaters grown to %.0f contacts (mean radius x %.4f), %.0f removed",
+    grow_floaters(engine, g, bond_gap, rep, budget_left, stop);
+    log(fmt("genesis: %.0f floaters grown until %.0f neighbours hold them (mean radius x %.4f), %.0f removed",
             rep.floaters_grown, g.min_contacts, rep.floater_growth, rep.floaters_removed) +
         fmt(" (still floating at %.3g x their radius); mean wall stress %.4g MPa", g.floater_max_growth,
             mean_wall_stress(engine) / 1e6));
   } else {
-    delete_floaters(engine, g, rep, budget_left, stop);
+    delete_floaters(engine, g, bond_gap, rep, budget_left, stop);
     log("genesis: removed " + std::to_string(rep.floaters_removed) + " floaters (< " +
         std::to_string(g.min_contacts) + " contacts)");
   }
@@ -397,9 +427,7 @@ GenesisReport build_specimen(Engine &engine, const Config &cfg,
   engine.compute_forces();
   const int contacts = engine.contact_count();
   rep.coordination = engine.balls().size() ? 2.0 * contacts / engine.balls().size() : 0.0;
-  if (install_bonds)
-    rep.bonds = engine.install_bonds(g.bond_gap_tolerance * m.radius_min * cfg.specimen.resolution_scale,
-                                     cfg.specimen.seed);
+  if (install_bonds) rep.bonds = engine.install_bonds(bond_gap, cfg.specimen.seed);
   rep.bond_coordination = engine.balls().size() ? 2.0 * rep.bonds / engine.balls().size() : 0.0;
   engine.set_friction(m.friction, m.platen_friction, m.lateral_wall_friction);
   rep.steps = engine.steps() - start_steps;

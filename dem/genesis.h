@@ -1,11 +1,13 @@
 // Specimen genesis after Potyondy & Cundall (2004), in a cylindrical vessel (axis z, bottom at z = 0):
 //   1. place N balls at random (no overlaps) at a fraction of their size, N from the target porosity;
 //   2. grow them to full size and cycle frictionless to a dense packing;
-//   3. install a low isotropic stress by scaling all radii together (the vessel keeps its size);
-//   4. floaters (balls with fewer than min_contacts contacts, walls included): grow each one in small
-//      radius increments, with a short equilibration after each, until it has min_contacts contacts, and
-//      remove those that still float at the growth cap (Genesis::floaters = Grow, the default); or remove
-//      them all (Delete);
+//   3. install a low isotropic stress by scaling all radii together (the vessel keeps its size), to within
+//      isotropic_tolerance at an unbalanced-force ratio of isotropic_ratio;
+//   4. floaters (balls held by fewer than min_contacts neighbours, walls included: by default those within
+//      the bond gap of step 5, i.e. its future bonds; Genesis::floater_count): grow each one in small
+//      radius increments, with a short equilibration after each, until min_contacts neighbours hold it,
+//      and remove those that still float at the growth cap (Genesis::floaters = Grow, the default); or
+//      remove them all (Delete);
 //   5. install parallel bonds wherever the surface gap <= bond_gap_tolerance x Rmin.
 // A user's packing (Specimen::packing) replaces steps 1-2; a fresh specimen runs steps 3-5 on the packing
 // compact_packing() returns, so importing an exported packing gives the same specimen.
@@ -18,6 +20,12 @@
 
 #include "dem/config.h"
 #include "dem/engine.h"
+
+namespace rockcreep::dem {
+// Raised whenever genesis builds another specimen from the same keys. It is part of the specimen and run
+// fingerprints, so a specimen store or checkpoint written by an older genesis is rebuilt, not reused.
+inline constexpr std::uint32_t kGenesisRevision = 2;
+}  // namespace rockcreep::dem
 #include "dem/random.h"
 
 namespace rockcreep::dem {

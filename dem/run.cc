@@ -809,12 +809,16 @@ void validate(const Config &c) {
   require(g.isotropic_stress > 0, "dem.genesis.isotropic_stress", "> 0 Pa", g.isotropic_stress);
   require(g.isotropic_tolerance > 0 && g.isotropic_tolerance < 1, "dem.genesis.isotropic_tolerance",
           "in (0, 1)", g.isotropic_tolerance);
+  require(g.isotropic_ratio >= 1e-6 && g.isotropic_ratio <= 0.1, "dem.genesis.isotropic_ratio",
+          "in [1e-6, 0.1]", g.isotropic_ratio);
   require(g.bond_gap_tolerance >= 0 && g.bond_gap_tolerance <= 1, "dem.genesis.bond_gap_tolerance",
           "in [0, 1]", g.bond_gap_tolerance);
   require(g.min_contacts >= 0 && g.min_contacts <= 12, "dem.genesis.min_contacts", "in [0, 12]",
           g.min_contacts);
   require(g.floaters == FloaterTreatment::Grow || g.floaters == FloaterTreatment::Delete,
           "dem.genesis.floaters", "grow (0) or delete (1)", static_cast<double>(g.floaters));
+  require(g.floater_count == FloaterCount::Bonds || g.floater_count == FloaterCount::Contacts,
+          "dem.genesis.floater_count", "bonds (0) or contacts (1)", static_cast<double>(g.floater_count));
   require(g.floater_max_growth >= 1 && g.floater_max_growth <= 3, "dem.genesis.floater_max_growth",
           "in [1, 3]", g.floater_max_growth);
   require(g.max_steps > 0, "dem.genesis.max_steps", "> 0", g.max_steps);

@@ -160,15 +160,19 @@ TEST(coupling_Calibration, SmallSpecimenPipelineWritesTheEvaluatedMaterial) {
   std::vector<std::string> lines;
   opts.log = [&](const std::string &m) { lines.push_back(m); };
   const CalibrationResult r = calibrate(spec, opts);
-  EXPECT_EQ(r.evaluations, 2);  // the start and one forward difference
-  std::vector<double> e;        // E of each evaluation, from the log
+  EXPECT_EQ(r.evaluations, 2);    // the start and one forward difference
+  std::vector<double> e, misfit;  // E and |r| of each evaluation, from the log
   for (const auto &l : lines)
-    if (l.find("calibrate:   UCS") != std::string::npos)
+    if (l.find("calibrate:   UCS") != std::string::npos) {
       e.push_back(std::stod(l.substr(l.find(", E ") + 4)) * 1e9);
+      misfit.push_back(std::stod(l.substr(l.find("|r| ") + 4)));
+    }
   ASSERT_EQ(e.size(), 2u);
   EXPECT_LT(e[0], 8e9);   // Table 2's moduli give a softer specimen than the target ...
   EXPECT_GT(e[1], e[0]);  // ... and 10% stiffer ones a stiffer one: the step went the right way
-  const double best = std::fabs(e[1] - 8e9) < std::fabs(e[0] - 8e9) ? e[1] : e[0];
+  // The result is the evaluation with the smaller misfit over every target (the default UCS, nu and
+  // friction angle targets count beside E's).
+  const double best = misfit[1] < misfit[0] ? e[1] : e[0];
   EXPECT_NEAR(r.strength.youngs_modulus, best, 0.005 * best);  // log lines carry 3-4 digits
   EXPECT_DOUBLE_EQ(r.values.at("dem.contact_modulus"), r.values.at("dem.bond_modulus"));
   // The material file reads back as a material with the calibrated moduli and the record.
@@ -242,23 +246,23 @@ TEST(coupling_Calibration, SmallSpecimenPhaseZeroHandsItsBestPointAndJacobianOn)
   EXPECT_EQ(r.evaluations, 1);
   EXPECT_EQ(r.jacobian_evaluations, 0);  // the Jacobian came from phase 0
   std::vector<std::string> small, coarse;
-  std::vector<double> small_e, coarse_e;
+  std::vector<double> small_e, small_misfit, coarse_e;
   for (std::size_t i = 0; i + 1 < lines.size(); ++i) {
-    const std::string &l = lines[i];
-    const auto e_of_next = [&]() {
-      return std::stod(lines[i + 1].substr(lines[i + 1].find(", E ") + 4)) * 1e9;
-    };
+    const std::string &l = lines[i], &next = lines[i + 1];
+    const auto e_of_next = [&]() { return std::stod(next.substr(next.find(", E ") + 4)) * 1e9; };
     if (l.find("calibrate: small evaluation") != std::string::npos)
-      small.push_back(l), small_e.push_back(e_of_next());
+      small.push_back(l), small_e.push_back(e_of_next()),
+          small_misfit.push_back(std::stod(next.substr(next.find("|r| ") + 4)));
     if (l.find("calibrate: coarse evaluation") != std::string::npos)
       coarse.push_back(l), coarse_e.push_back(e_of_next());
   }
   ASSERT_EQ(small.size(), 2u);
   ASSERT_EQ(coarse.size(), 1u);
   EXPECT_GT(small_e[1], small_e[0]);  // 10% stiffer moduli: a stiffer small specimen
-  // Phase 1 starts at phase 0's best point (same moduli to the log's digits) ...
+  // Phase 1 starts at phase 0's best point, the smaller misfit over every target (same moduli to the
+  // log's digits) ...
   const auto params = [](const std::string &l) { return l.substr(l.find("contact_modulus"), 40); };
-  const std::size_t best = std::fabs(small_e[1] - 8e9) < std::fabs(small_e[0] - 8e9) ? 1 : 0;
+  const std::size_t best = small_misfit[1] < small_misfit[0] ? 1 : 0;
   EXPECT_EQ(params(coarse[0]), params(small[best])) << coarse[0] << " / " << small[best];
   // ... on the other specimens: its E is not phase 0's at the same point.
   EXPECT_NE(coarse_e[0], small_e[best]);

@@ -78,7 +78,7 @@ CommandResult h5py_tables(const fs::path &dir, const ScratchDir &scratch) {
 }
 
 TEST(coupling_Faults, FullDiskIsExitOneWithTheLastCheckpointIntact) {
-  // small_creep into file systems of 32 kB to 300 kB: each size runs out of room in another write
+  // small_creep into file systems of 32 kB to 400 kB: each size runs out of room in another write
   // (histories, cracks, snapshots, the checkpoint, summary.json, run.log). A file HDF5 could not close used
   // to crash the process in HDF5's exit handler (exit status 139).
   ScratchDir dir;
@@ -87,7 +87,7 @@ TEST(coupling_Faults, FullDiskIsExitOneWithTheLastCheckpointIntact) {
     if (!probe.mounted()) GTEST_SKIP() << "cannot mount a tmpfs (needs root)";
   }
   int with_checkpoint = 0;
-  for (int kib : {32, 48, 64, 128, 200, 250, 300}) {
+  for (int kib : {32, 48, 64, 128, 200, 250, 300, 400}) {
     const fs::path disk = dir / ("disk" + std::to_string(kib)), out = disk / "run";
     Tmpfs fs_(disk, kib);
     ASSERT_TRUE(fs_.mounted());

@@ -91,6 +91,23 @@ TEST(coupling_LeastSquares, StopsAtTheEvaluationBudgetWithTheBestPointSeen) {
   EXPECT_GT(s.x[0], -9);  // it moved towards the root
 }
 
+TEST(coupling_LeastSquares, APointThatMeetsTheTargetsEndsTheSearchEvenWithALargerNorm) {
+  // r = (1.2 - x, 3 x), tolerance 1 on each: the start x = 0 misses the first target (|r|^2 1.44); the
+  // forward difference at x = 0.3 meets both, (0.9, 0.9), with the larger |r|^2 1.62. That point is the
+  // answer, and the search stops there.
+  auto p = problem(
+      1, -1, 1,
+      [](const std::vector<double> &x) {
+        return std::vector<double>{1.2 - x[0], 3 * x[0]};
+      },
+      1.0);
+  p.fd_step = {0.3};
+  const auto s = minimise(p, {0.0}, 10);
+  EXPECT_DOUBLE_EQ(s.x[0], 0.3);
+  EXPECT_TRUE(p.done(s.r));
+  EXPECT_EQ(s.evaluations, 2);
+}
+
 TEST(coupling_LeastSquares, TrustRegionStepsAreMeasuredInEachParametersScale) {
   // A linear target 2 away: with a unit of 0.1 for the parameter, the first step after the Jacobian may
   // move it by at most 0.5 x 0.1 (the starting radius); the radius grows as the steps keep paying.

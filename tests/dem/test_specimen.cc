@@ -30,6 +30,24 @@ struct Recorder : Observer {
   void on_crack(const Crack &c) override { cracks.push_back(c); }
 };
 
+// What holds each ball after genesis with floater_count = Bonds: its bonds, and the walls within the bond
+// gap (walls get no bonds).
+std::vector<int> bonds_and_walls_per_ball(const Engine &e, const Config &cfg) {
+  const double gap = cfg.genesis.bond_gap_tolerance * cfg.material.radius_min * cfg.specimen.resolution_scale;
+  const Balls &b = e.balls();
+  const Walls &w = e.walls();
+  std::vector<int> c(b.size(), 0);
+  const Interactions &in = e.interactions();
+  for (std::size_t k = 0; k < in.size(); ++k)
+    if (in.bonded[k]) ++c[in.i[k]], ++c[in.j[k]];
+  for (std::size_t i = 0; i < b.size(); ++i) {
+    const double r = b.radius[i], rho = std::hypot(b.x[i].x, b.x[i].y);
+    for (double g : {b.x[i].z - w.bottom.z - r, w.top.z - b.x[i].z - r, w.lateral.radius - rho - r})
+      c[i] += g <= gap;
+  }
+  return c;
+}
+
 Stage ucs_stage(double rate = 0.5) {
   Stage s;
   s.kind = StageKind::LoadStrain;
@@ -63,12 +81,12 @@ TEST(Genesis, PackingIsDenseInsideTheVesselAndReportsItself) {
   EXPECT_GT(r.balls_placed, 100);
   EXPECT_GT(r.porosity, 0.33);
   EXPECT_LT(r.porosity, 0.5);
-  EXPECT_GT(r.coordination, 4.0);
-  EXPECT_GT(r.bonds, r.balls_placed);  // more than one bond per ball: a connected, bonded solid
+  EXPECT_GT(r.coordination, 3.5);       // ball-ball contacts only: the walls hold the outer balls too
+  EXPECT_GT(r.bond_coordination, 4.5);  // a connected, bonded solid
   EXPECT_NEAR(r.isotropic_stress, cfg.genesis.isotropic_stress,
               cfg.genesis.isotropic_tolerance * cfg.genesis.isotropic_stress);
-  const auto c = e.contacts_per_ball(true);
-  for (int k : c) EXPECT_GE(k, cfg.genesis.min_contacts);  // floaters removed
+  const auto c = bonds_and_walls_per_ball(e, cfg);
+  for (int k : c) EXPECT_GE(k, cfg.genesis.min_contacts);  // no floaters left
   for (std::size_t b = 0; b < e.balls().size(); ++b) {
     const auto &x = e.balls().x[b];
     EXPECT_LT(std::hypot(x.x, x.y), 0.5 * cfg.specimen.diameter);
@@ -79,19 +97,35 @@ TEST(Genesis, PackingIsDenseInsideTheVesselAndReportsItself) {
 }
 
 TEST(Genesis, FloatersGrowToContactOrAreRemovedAndTheCountsAddUp) {
-  for (FloaterTreatment t : {FloaterTreatment::Grow, FloaterTreatment::Delete}) {
+  struct Variant {
+    FloaterTreatment treatment;
+    FloaterCount count;
+    const char *name;
+  };
+  int grown_by_bonds = 0, grown_by_contacts = 0;
+  for (const Variant v : {Variant{FloaterTreatment::Grow, FloaterCount::Bonds, "grow, bonds"},
+                          Variant{FloaterTreatment::Delete, FloaterCount::Bonds, "delete, bonds"},
+                          Variant{FloaterTreatment::Grow, FloaterCount::Contacts, "grow, contacts"}}) {
+    const FloaterTreatment t = v.treatment;
     Config cfg = small_config();
     cfg.genesis.floaters = t;
+    cfg.genesis.floater_count = v.count;
     Engine e(cfg.material, cfg.solver);
     const GenesisReport r = build_specimen(e, cfg, [](const std::string &) {});
-    const char *name = t == FloaterTreatment::Grow ? "grow" : "delete";
+    const char *name = v.name;
+    (v.count == FloaterCount::Bonds ? grown_by_bonds : grown_by_contacts) +=
+        t == FloaterTreatment::Grow ? r.floaters_grown : 0;
     std::printf(
         "%s: %d placed, %d grown (mean radius x %.4f), %d removed; porosity %.4f, interior %.4f; "
         "coordination %.3f, bond coordination %.3f\n",
         name, r.balls_placed, r.floaters_grown, r.floater_growth, r.floaters_removed, r.porosity,
         r.porosity_interior, r.coordination, r.bond_coordination);
     EXPECT_EQ(static_cast<int>(e.balls().size()), r.balls_placed - r.floaters_removed) << name;
-    for (int k : e.contacts_per_ball(true)) EXPECT_GE(k, cfg.genesis.min_contacts) << name;
+    // Every ball is held by min_contacts neighbours or walls: bonds (and walls within the bond gap), or
+    // touching contacts with PFC's count.
+    const auto held =
+        v.count == FloaterCount::Bonds ? bonds_and_walls_per_ball(e, cfg) : e.contacts_per_ball(true);
+    for (int k : held) EXPECT_GE(k, cfg.genesis.min_contacts) << name;
     EXPECT_DOUBLE_EQ(r.bond_coordination, 2.0 * r.bonds / static_cast<double>(e.balls().size())) << name;
     EXPECT_EQ(r.bonds, e.bond_count()) << name;
     // Every touching pair is bonded, and so are the pairs within the gap tolerance that do not touch.
@@ -109,6 +143,9 @@ TEST(Genesis, FloatersGrowToContactOrAreRemovedAndTheCountsAddUp) {
       EXPECT_GT(r.floaters_removed, 0);
     }
   }
+  // A contact that is open by less than the bond gap still holds a ball by its bond: counting bonds finds
+  // fewer floaters.
+  EXPECT_LT(grown_by_bonds, grown_by_contacts);
 }
 
 TEST(Genesis, FloatersGrownTheSameOnOneAndTwoThreads) {

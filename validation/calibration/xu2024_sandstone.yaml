@@ -22,13 +22,13 @@ free:
   - dem.bond_shear_strength
   - dem.bond_friction_angle
 start:                      # near the optimum (see README, "The calibrated sandstone": how it was found)
-  dem.contact_modulus: 19.1 GPa
-  dem.bond_modulus: 19.1 GPa
-  dem.contact_kratio: 6.35
-  dem.bond_kratio: 6.35
-  dem.bond_tensile_strength: 38.5 MPa
-  dem.bond_shear_strength: 62.1 MPa
-  dem.bond_friction_angle: 62.8 deg
+  dem.contact_modulus: 18.46 GPa
+  dem.bond_modulus: 18.46 GPa
+  dem.contact_kratio: 5.089
+  dem.bond_kratio: 5.089
+  dem.bond_tensile_strength: 36.43 MPa
+  dem.bond_shear_strength: 45.97 MPa
+  dem.bond_friction_angle: 56.14 deg
   psc.beta2: 13
   psc.activation_stress: 22.5 MPa
 targets: {ucs: 47.27 MPa, youngs_modulus: 12.4 GPa, poisson_ratio: 0.29, friction_angle: 35 deg,
@@ -36,7 +36,7 @@ targets: {ucs: 47.27 MPa, youngs_modulus: 12.4 GPa, poisson_ratio: 0.29, frictio
 tolerances: {ucs: 0.02, youngs_modulus: 0.03, poisson_ratio: 0.02, friction_angle: 3 deg,
              tensile_crack_share: 0.1}
 confinements: [10 MPa]
-optimizer: {max_evaluations: 8, jobs: 2, jacobian_seeds: 1}
+optimizer: {max_evaluations: 8, jobs: 2, jacobian_seeds: 1, coarse_seeds: 0}   # the start is near: all seeds at once
 creep:
   levels: [0.7, 0.8, 0.9]
   axial_rates: [5.79e-9 1/s, 3.32e-8 1/s, 1.10e-7 1/s]   # seed section 4 (its DEM)

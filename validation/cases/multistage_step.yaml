@@ -4,7 +4,7 @@ name: multistage_step
 engine: dem
 specimen: {diameter: 50 mm, height: 100 mm, seed: 1}
 material: ../materials/xu2024_sandstone.yaml
-ucs: 47.4 MPa  # the default material's UCS (mean of its calibration seeds 1-3, validation/materials/xu2024_sandstone.yaml)
+ucs: 47.0 MPa  # the default material's UCS (mean of its calibration seeds 1-3, validation/materials/xu2024_sandstone.yaml)
 protocol:
   - ramp: {axial_stress: 0.6 UCS}
   - hold: {duration: 4 h}

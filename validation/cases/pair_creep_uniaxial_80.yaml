@@ -6,7 +6,7 @@ name: pair_creep_uniaxial_80
 engine: both
 specimen: {diameter: 50 mm, height: 100 mm, seed: 1}
 material: ../materials/xu2024_sandstone_fem_fit.yaml
-ucs: 47.4 MPa
+ucs: 47.0 MPa
 protocol:
   - ramp: {axial_stress: 0.8 UCS}
   - hold: {until: failure, max_duration: 1000 yr}

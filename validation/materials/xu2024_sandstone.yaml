@@ -6,19 +6,19 @@ density: 2650 kg/m^3
 dem:
   radius_min: 2.0 mm
   radius_ratio: 1.25
-  contact_modulus: 19.1 GPa
-  contact_kratio: 6.35
+  contact_modulus: 18.46 GPa
+  contact_kratio: 5.089
   friction: 0.3
   platen_friction: 0.15
   lateral_wall_friction: 0
-  bond_modulus: 19.1 GPa
-  bond_kratio: 6.35
+  bond_modulus: 18.46 GPa
+  bond_kratio: 5.089
   bond_radius_multiplier: 1
-  bond_tensile_strength: 38.5 MPa
-  bond_shear_strength: 62.1 MPa
-  bond_friction_angle: 62.8 deg
+  bond_tensile_strength: 36.43 MPa
+  bond_shear_strength: 45.97 MPa
+  bond_friction_angle: 56.14 deg
 psc:
-  beta1: 5.615e-12 m/s
+  beta1: 9.903e-12 m/s
   beta2: 13
   activation_stress: 22.5 MPa
 fem:
@@ -39,8 +39,8 @@ fem:
   critical_damage: 0.9
   damage_enabled: true
 calibration:
-  tool: rockcreep 0.1.0 calibrate
-  date: 2026-12-16
+  tool: rockcreep 0.1.0 (git a43e76fa8f83+dirty.3f30eb937f38, GNU 12.2.0 Release  -O3 -DNDEBUG) calibrate
+  date: 2026-12-21
   calibration_file: validation/calibration/xu2024_sandstone.yaml
   base_case: validation/calibration/ucs_table2.yaml
   specimen: 50 x 100 mm, resolution 1
@@ -60,68 +60,75 @@ calibration:
     poisson_ratio: 0.29
     friction_angle: 35 deg
     tensile_crack_share: 0.7
+  fitted_targets:
+    - ucs
+    - youngs_modulus
+    - poisson_ratio
+    - friction_angle
+    - tensile_crack_share
   reached:
-    ucs: 47.40 MPa (sd 1.82)
-    youngs_modulus: 12.31 GPa (sd 0.25)
-    poisson_ratio: 0.300 (sd 0.003)
-    friction_angle: 32.8 deg (sd 0.4)
-    cohesion: 12.93 MPa
-    tensile_crack_share: 0.70
+    ucs: 46.98 MPa (sd 1.64)
+    youngs_modulus: 12.58 GPa (sd 0.39)
+    poisson_ratio: 0.284 (sd 0.003)
+    friction_angle: 32.2 deg (sd 0.2)
+    cohesion: 12.97 MPa
+    tensile_crack_share: 0.67
     triaxial_peaks:
-      10 MPa: 81.02 MPa
+      10 MPa: 79.77 MPa
   strength_targets_met: true
   reached_per_seed:
     - seed: 1
-      ucs: 47.17 MPa
-      youngs_modulus: 12.20 GPa
-      poisson_ratio: 0.299
-      friction_angle: 33.3 deg
+      ucs: 46.02 MPa
+      youngs_modulus: 12.19 GPa
+      poisson_ratio: 0.285
+      friction_angle: 32.0 deg
     - seed: 2
-      ucs: 49.33 MPa
-      youngs_modulus: 12.60 GPa
-      poisson_ratio: 0.298
-      friction_angle: 32.5 deg
+      ucs: 48.87 MPa
+      youngs_modulus: 12.98 GPa
+      poisson_ratio: 0.281
+      friction_angle: 32.3 deg
     - seed: 3
-      ucs: 45.72 MPa
-      youngs_modulus: 12.14 GPa
-      poisson_ratio: 0.303
-      friction_angle: 32.5 deg
+      ucs: 46.05 MPa
+      youngs_modulus: 12.57 GPa
+      poisson_ratio: 0.287
+      friction_angle: 32.3 deg
   evaluations: 1
   jacobian_evaluations: 0
-  coarse_evaluations: 1
+  coarse_evaluations: 0
   creep:
     levels:
       - level: 0.70 UCS
         target_axial_rate: 5.79e-09 1/s
-        axial_rate: 4.261e-09 1/s
-        lateral_rate: 2.555e-08 1/s
-        lateral_to_axial: 6.00
-        time_to_failure: 1.149e+05 s
+        axial_rate: 3.566e-09 1/s
+        lateral_rate: 3.166e-08 1/s
+        lateral_to_axial: 8.88
+        time_to_failure: 1.331e+05 s
       - level: 0.80 UCS
         target_axial_rate: 3.32e-08 1/s
-        axial_rate: 2.424e-08 1/s
-        lateral_rate: 7.81e-08 1/s
-        lateral_to_axial: 3.22
-        time_to_failure: 2.33e+04 s
+        axial_rate: 3.26e-08 1/s
+        lateral_rate: 1.135e-07 1/s
+        lateral_to_axial: 3.48
+        time_to_failure: 1.865e+04 s
       - level: 0.90 UCS
         target_axial_rate: 1.1e-07 1/s
-        axial_rate: 2.047e-07 1/s
-        lateral_rate: 1.12e-06 1/s
-        lateral_to_axial: 5.47
-        time_to_failure: 2969 s
+        axial_rate: 1.819e-07 1/s
+        lateral_rate: 5.126e-07 1/s
+        lateral_to_axial: 2.82
+        time_to_failure: 2462 s
     seeds:
       - 1
-    beta1_relative_to_start: 701.9
+    rate: secondary
+    beta1_relative_to_start: 1238
     targets_met: true
     checks:
       - level: 0.50 UCS
         seed: 1
         status: stable
-        creep_time: 3.372e+05 s
-        axial_rate: 3.747e-11 1/s
+        creep_time: 7.982e+04 s
+        axial_rate: 1.341e-10 1/s
       - level: 0.60 UCS
         seed: 1
         status: stable
-        creep_time: 1.026e+06 s
-        axial_rate: 2.569e-11 1/s
-  wall_time: 918 s
+        creep_time: 1.83e+05 s
+        axial_rate: 1.8e-10 1/s
+  wall_time: 464 s

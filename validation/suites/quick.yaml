@@ -17,6 +17,6 @@ calibration:
   seeds: [7]
   free: [[dem.bond_tensile_strength, dem.bond_shear_strength]]
   optimizer: {max_evaluations: 3, jobs: 2}
-  creep: {free: [psc.beta1], max_evaluations: 2}
+  creep: {free: [psc.beta1, psc.beta2], max_evaluations: 5, rate_factor: 1.3}
 fem_fit: {max_evaluations: 40, damage_law: exponential}
 tolerances: {ucs: 0.05, youngs_modulus: 0.3, poisson_ratio: 0.08}
