@@ -23,7 +23,7 @@ calibration:
     - [dem.contact_modulus, dem.bond_modulus]
     - [dem.contact_kratio, dem.bond_kratio]
     - [dem.bond_tensile_strength, dem.bond_shear_strength]
-  optimizer: {max_evaluations: 6, jobs: 2, jacobian_seeds: 1}
+  optimizer: {max_evaluations: 6, jobs: 2, jacobian_seeds: 1, coarse_seeds: 0}   # the default material is near: all seeds at once
   creep: {free: [psc.beta1, psc.beta2], seeds: [1], max_evaluations: 4}
 seeds: [1]                  # the DEM's prediction runs
 fem_fit: {max_evaluations: 200, damage_law: exponential}
