@@ -24,7 +24,7 @@ calibration:
     - [dem.contact_kratio, dem.bond_kratio]
     - [dem.bond_tensile_strength, dem.bond_shear_strength]
   optimizer: {max_evaluations: 6, jobs: 2, jacobian_seeds: 1, coarse_seeds: 0}   # the default material is near: all seeds at once
-  creep: {free: [psc.beta1, psc.beta2], seeds: [1], max_evaluations: 4}
+  creep: {free: [psc.beta1, psc.beta2], seeds: [1], max_evaluations: 4, rate_factor: 1.3}   # within x1.3, so that beta2 is fitted
 seeds: [1]                  # the DEM's prediction runs
 fem_fit: {max_evaluations: 200, damage_law: exponential}
 tolerances: {ucs: 0.02, youngs_modulus: 0.03, poisson_ratio: 0.02, creep_rate_factor: 2, lateral_rate_factor: 3}
