@@ -109,21 +109,29 @@ TEST(coupling_CaseFiles, TriaxialCasesConfineThenRampWithPressureKept) {
 }
 
 // The UCS the creep cases refer to: the calibrated default material's, the mean over its calibration seeds
-// (validation/materials/xu2024_sandstone.yaml, calibration.reached.ucs).
-constexpr double kDefaultSpecimenUcs = 47.4e6;
+// (validation/materials/xu2024_sandstone.yaml, calibration.reached.ucs), which the cases give to three
+// digits.
+double default_specimen_ucs() {
+  const std::string text = testing::read_text(source_dir() / "validation/materials/xu2024_sandstone.yaml");
+  const auto reached = text.find("\n  reached:\n    ucs: ");
+  if (reached == std::string::npos) return 0.0;
+  return std::stod(text.substr(reached + std::string("\n  reached:\n    ucs: ").size())) * 1e6;
+}
 
 TEST(coupling_CaseFiles, CreepUniaxialCasesHoldAtFractionsOfTheDemSpecimensUcs) {
+  const double reached = default_specimen_ucs();
+  ASSERT_GT(reached, 30e6) << "no calibration.reached.ucs in the default material";
   for (int p : {50, 60, 70, 75, 80, 85, 90}) {
     const Case c =
         load_case(source_dir() / ("validation/cases/creep_uniaxial_" + std::to_string(p) + ".yaml"));
-    EXPECT_DOUBLE_EQ(c.ucs, kDefaultSpecimenUcs) << p;
+    EXPECT_NEAR(c.ucs, reached, 0.05e6) << p;
     EXPECT_DOUBLE_EQ(c.dem.material.reference_ucs, 47.27e6) << "the material keeps the lab UCS";
     ASSERT_EQ(c.dem.protocol.size(), 2u) << p;
     EXPECT_EQ(c.dem.protocol[0].kind, dem::StageKind::LoadStress);
-    EXPECT_NEAR(c.dem.protocol[0].target_axial_stress, p / 100.0 * kDefaultSpecimenUcs, 1.0) << p;
+    EXPECT_NEAR(c.dem.protocol[0].target_axial_stress, p / 100.0 * c.ucs, 1.0) << p;
     EXPECT_EQ(c.dem.protocol[1].kind, dem::StageKind::Hold);
     EXPECT_TRUE(c.dem.protocol[1].until_failure);
-    EXPECT_NEAR(c.dem.protocol[1].target_axial_stress, p / 100.0 * kDefaultSpecimenUcs, 1.0) << p;
+    EXPECT_NEAR(c.dem.protocol[1].target_axial_stress, p / 100.0 * c.ucs, 1.0) << p;
     EXPECT_DOUBLE_EQ(c.dem.protocol[1].duration, 1000 * 31557600.0) << "max_duration: 1000 yr";
     EXPECT_EQ(c.dem.solver.creep_scheme, "fast");
   }
