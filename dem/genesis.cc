@@ -1,6 +1,7 @@
 #include "dem/genesis.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
@@ -53,6 +54,12 @@ bool equilibrate(Engine &engine, const GenesisStop &stop, double ratio, std::int
   return true;
 }
 
+// Surface gaps from ball i to the bottom platen, the top platen and the lateral wall.
+std::array<double, 3> wall_gaps(const Balls &b, const Walls &w, std::size_t i) {
+  const double r = b.radius[i], rho = std::hypot(b.x[i].x, b.x[i].y);
+  return {b.x[i].z - w.bottom.z - r, w.top.z - b.x[i].z - r, w.lateral.radius - rho - r};
+}
+
 // What holds each ball in place for the floater test, walls included. FloaterCount::Contacts: touching
 // neighbours and walls. FloaterCount::Bonds: neighbours within the bond gap `gap` (those get bonds) and
 // walls within it; a contact that flickers open by a fraction of the gap still counts.
@@ -66,11 +73,8 @@ std::vector<int> holds_per_ball(const Engine &engine, FloaterCount count, double
     const auto i = in.i[k], j = in.j[k];
     if (in.bonded[k] || norm(b.x[j] - b.x[i]) - b.radius[i] - b.radius[j] <= gap) ++c[i], ++c[j];
   }
-  for (std::size_t i = 0; i < b.size(); ++i) {
-    const double r = b.radius[i], rho = std::hypot(b.x[i].x, b.x[i].y);
-    for (double g : {b.x[i].z - w.bottom.z - r, w.top.z - b.x[i].z - r, w.lateral.radius - rho - r})
-      c[i] += g <= gap;
-  }
+  for (std::size_t i = 0; i < b.size(); ++i)
+    for (double g : wall_gaps(b, w, i)) c[i] += g <= gap;
   return c;
 }
 }  // namespace
@@ -250,8 +254,8 @@ void grow_floaters(Engine &engine, const Genesis &g, double bond_gap, GenesisRep
     std::vector<std::pair<std::size_t, double>> growth;  // ball, new radius
     for (std::size_t i = 0; i < n; ++i) {
       if (!floater[i] || remove[i]) continue;
-      const double r = b.radius[i], rho = std::hypot(b.x[i].x, b.x[i].y);
-      for (double gap : {b.x[i].z - w.bottom.z - r, w.top.z - b.x[i].z - r, w.lateral.radius - rho - r})
+      const double r = b.radius[i];
+      for (double gap : wall_gaps(b, w, i))
         if (gap > held) gaps[i].push_back(gap);
       std::sort(gaps[i].begin(), gaps[i].end());
       const std::size_t needed = static_cast<std::size_t>(g.min_contacts - c[i]);
