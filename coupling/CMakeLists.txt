@@ -1,5 +1,5 @@
 # rockcreep_coupling: case files and units, run folders (HDF5, XDMF, JSON), packings, the CLI.
-# deal.II reaches this library only through rockcreep_fem, and only when the FEM is built.
+# deal.II never reaches this library: the FEM, when built, is a module it loads (fem/module.h).
 add_library(rockcreep_coupling
   calibrate.cc
   case.cc
@@ -52,8 +52,12 @@ endif()
 target_compile_definitions(rockcreep_coupling PRIVATE ROCKCREEP_VERSION="${PROJECT_VERSION}"
                            ROCKCREEP_REPORT_SCRIPT="${PROJECT_SOURCE_DIR}/report/report.py")
 if(ROCKCREEP_WITH_FEM AND TARGET rockcreep_fem AND EXISTS ${PROJECT_SOURCE_DIR}/fem/run.h)
-  target_link_libraries(rockcreep_coupling PUBLIC rockcreep_fem)
-  target_compile_definitions(rockcreep_coupling PRIVATE ROCKCREEP_HAVE_FEM)
+  # The FEM is not linked: coupling/fem_module.cc loads it as a module on first use (fem/module.h).
+  target_sources(rockcreep_coupling PRIVATE fem_module.cc)
+  target_link_libraries(rockcreep_coupling PUBLIC ${CMAKE_DL_LIBS})
+  target_compile_definitions(rockcreep_coupling PRIVATE ROCKCREEP_HAVE_FEM
+                             ROCKCREEP_FEM_MODULE_PATH="$<TARGET_FILE:rockcreep_fem_module>")
+  add_dependencies(rockcreep_coupling rockcreep_fem_module)
   # fit-fem: the FEM law fitted to DEM runs on the 0-D driver (needs the FEM and its PETSc)
   target_sources(rockcreep_coupling PRIVATE fit_fem.cc)
 elseif(ROCKCREEP_WITH_FEM)

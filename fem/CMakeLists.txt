@@ -51,3 +51,17 @@ rockcreep_target_defaults(rockcreep_fem)
 find_library(ROCKCREEP_SUNDIALS_ARKODE sundials_arkode REQUIRED)
 find_library(ROCKCREEP_SUNDIALS_NVECSERIAL sundials_nvecserial REQUIRED)
 target_link_libraries(rockcreep_fem PUBLIC ${ROCKCREEP_SUNDIALS_ARKODE} ${ROCKCREEP_SUNDIALS_NVECSERIAL})
+
+# The engine as a module that coupling/ loads on first use (fem/module.h), so that programs which link
+# coupling/ (rockcreep, its tests) start without binding deal.II. Its static parts are position independent
+# for it; it exports its entry alone (module.map).
+set_target_properties(rockcreep_fem rockcreep_io rockcreep_protocol rockcreep_analysis PROPERTIES
+  POSITION_INDEPENDENT_CODE ON)
+add_library(rockcreep_fem_module MODULE module.cc)
+target_link_libraries(rockcreep_fem_module PRIVATE rockcreep_fem)
+target_link_options(rockcreep_fem_module PRIVATE -Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/module.map
+                    -Wl,--no-undefined)
+set_property(TARGET rockcreep_fem_module APPEND PROPERTY LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/module.map)
+set_target_properties(rockcreep_fem_module PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}
+  PREFIX "lib" OUTPUT_NAME rockcreep_fem_module)
+rockcreep_target_defaults(rockcreep_fem_module)
