@@ -77,7 +77,7 @@ Loaded load() {
     out.path = p;
     return out;
   }
-  out.error = "the FEM engine's module could not be loaded (set ROCKCREEP_FEM_MODULE to " +
+  out.error = "the FEM engine's module could not be loaded (ROCKCREEP_FEM_MODULE may name " +
               std::string(kModuleFile) + " of this build):" + why.str();
   return out;
 }
@@ -97,7 +97,7 @@ const fem::ModuleApi &api() {
 
 std::vector<fs::path> fem_module_candidates() {
   std::vector<fs::path> c;
-  if (const char *env = std::getenv("ROCKCREEP_FEM_MODULE"); env && *env) c.emplace_back(env);
+  if (const char *env = std::getenv("ROCKCREEP_FEM_MODULE"); env && *env) return {fs::path(env)};
   if (const fs::path dir = executable_dir(); !dir.empty()) c.push_back(dir / kModuleFile);
   c.emplace_back(ROCKCREEP_FEM_MODULE_PATH);
   return c;

@@ -14,8 +14,8 @@ struct FemModuleError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// The paths tried, in order: $ROCKCREEP_FEM_MODULE if set, librockcreep_fem_module.so next to the running
-// executable, then the one this build made.
+// The paths tried, in order: librockcreep_fem_module.so next to the running executable, then the one this
+// build made; $ROCKCREEP_FEM_MODULE alone where it is set.
 std::vector<std::filesystem::path> fem_module_candidates();
 
 // Loads the module now (once per process) and returns its path; throws FemModuleError.

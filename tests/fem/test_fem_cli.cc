@@ -564,3 +564,30 @@ TEST(fem_Cli, MeshEstimateBadInputNamesKeyAndLine) {
       << r.output;
   EXPECT_FALSE(fs::exists(dir.path() / "bad"));
 }
+
+// The FEM is a module loaded on first use (fem/module.h): a DEM run never needs it, an FEM case without
+// it is exit 1 naming the path tried, with nothing written, and a file that is no module is refused.
+TEST(fem_Cli, TheFemModuleIsLoadedOnlyByWhatRunsTheFem) {
+  Scratch dir;
+  const std::string exe = quoted(binary_dir() / "rockcreep");
+  const fs::path data = source_dir() / "tests" / "coupling" / "data";
+  const std::string missing = "ROCKCREEP_FEM_MODULE=" + quoted(dir.path() / "nowhere" / "fem.so") + " ";
+  const Command dem = run_command(missing + exe + " run " + quoted(data / "small_ucs.yaml") + " --out " +
+                                  quoted(dir.path() / "dem"));
+  EXPECT_EQ(dem.status, 0) << dem.output;
+  EXPECT_TRUE(fs::exists(dir.path() / "dem" / "summary.json"));
+  const Command fem = run_command(missing + exe + " run " + quoted(data / "tiny_fem.yaml") + " --out " +
+                                  quoted(dir.path() / "fem"));
+  EXPECT_EQ(fem.status, 1) << fem.output;
+  EXPECT_NE(fem.output.find((dir.path() / "nowhere" / "fem.so").string() + ": not found"), std::string::npos)
+      << fem.output;
+  EXPECT_FALSE(fs::exists(dir.path() / "fem"));
+  const fs::path bogus = dir.path() / "bogus.so";
+  std::ofstream(bogus) << "not a shared object\n";
+  const Command check = run_command("ROCKCREEP_FEM_MODULE=" + quoted(bogus) + " " + exe + " check " +
+                                    quoted(data / "tiny_fem.yaml"));
+  EXPECT_EQ(check.status, 1) << check.output;
+  EXPECT_NE(check.output.find("bogus.so"), std::string::npos) << check.output;
+  const Command real = run_command(exe + " check " + quoted(data / "tiny_fem.yaml"));
+  EXPECT_EQ(real.status, 0) << real.output;
+}
