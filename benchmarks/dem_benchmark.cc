@@ -7,8 +7,11 @@
 // Figures: "items_per_second" is particle-steps per second (balls x steps / wall second).
 #include <benchmark/benchmark.h>
 
+#include <chrono>
+#include <fstream>
 #include <map>
 #include <memory>
+#include <string>
 
 #include "dem/engine.h"
 #include "dem/genesis.h"
@@ -82,6 +85,70 @@ BENCHMARK(BM_DemStepBySize)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond)
     ->MinTime(1.0);
+
+// Resident memory of this process (kB, /proc/self/status VmRSS).
+double resident_kb() {
+  std::ifstream status("/proc/self/status");
+  std::string key;
+  while (status >> key) {
+    if (key == "VmRSS:") {
+      double kb = 0;
+      status >> kb;
+      return kb;
+    }
+    status.ignore(4096, '\n');
+  }
+  return 0;
+}
+
+// The default 50 x 100 mm specimen at a resolution (Specimen::resolution_scale; 1: about 2,600 balls,
+// 0.5: 20,800 with Rmin = 1 mm, 0.3: about 96,000), built once per process: its genesis wall time and
+// steps, and the memory the bonded specimen holds (the growth of the resident set while it is built).
+struct SizedSpecimen {
+  std::unique_ptr<Engine> engine;
+  double genesis_s = 0, genesis_steps = 0, memory_kb = 0;
+};
+const SizedSpecimen &specimen_at(double resolution, int threads) {
+  static std::map<double, SizedSpecimen> built;
+  SizedSpecimen &s = built[resolution];
+  if (!s.engine) {
+    Config c = default_config();
+    c.specimen.resolution_scale = resolution;
+    c.solver.threads = threads;
+    const double before = resident_kb();
+    const auto t0 = std::chrono::steady_clock::now();
+    s.engine = std::make_unique<Engine>(c.material, c.solver);
+    build_specimen(*s.engine, c, [](const std::string &) {});
+    s.genesis_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    s.genesis_steps = static_cast<double>(s.engine->steps());
+    s.engine->choose_timestep();
+    s.engine->walls().lateral.active = false;
+    s.memory_kb = resident_kb() - before;
+  }
+  return s;
+}
+
+// The size sweep: particle-steps per second against the number of balls, on the default specimen at a
+// resolution. Arguments: resolution x 1000, threads. Counters: balls, interactions, time per particle-step,
+// genesis wall time and steps (on the first thread count asked for), bytes of memory per ball.
+void BM_DemStepByResolution(benchmark::State &state) {
+  const SizedSpecimen &s = specimen_at(state.range(0) / 1000.0, static_cast<int>(state.range(1)));
+  const Engine e = crush(state, *s.engine, static_cast<int>(state.range(1)), 0.5);
+  const double balls = static_cast<double>(e.balls().size());
+  state.counters["balls"] = balls;
+  state.counters["interactions"] = static_cast<double>(e.interactions().size());
+  // Seconds per particle-step (printed with an SI prefix: 130n is 130 ns).
+  state.counters["s_per_ball_step"] = benchmark::Counter(
+      balls * 100, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["genesis_s"] = s.genesis_s;
+  state.counters["genesis_steps"] = s.genesis_steps;
+  state.counters["bytes_per_ball"] = s.memory_kb * 1024.0 / balls;
+}
+BENCHMARK(BM_DemStepByResolution)
+    ->ArgsProduct({{1000, 500, 300}, {2, 1}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(3.0);
 
 void BM_DemUcsFull(benchmark::State &state) {
   Config c = default_config();
