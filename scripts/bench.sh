@@ -2,9 +2,11 @@
 # Runs the benchmarks and prints their figures. Usage: scripts/bench.sh [build dir] [extra benchmark args]
 #   scripts/bench.sh build                                  DEM throughput (1, 2 threads) and full UCS
 #   scripts/bench.sh build --benchmark_filter='Creep/20'    both PSC creep schemes on a 20 x 40 mm specimen
+#   scripts/bench.sh build --benchmark_filter=ByResolution  the size sweep: 2,600, 20,800 and ~96,000 balls
+#                                                           (genesis of the largest: tens of minutes)
 set -euo pipefail
 build=${1:-build}
 shift || true
 filter=("$@")
-if ((${#filter[@]} == 0)); then filter=(--benchmark_filter='Step|UcsFull'); fi
+if ((${#filter[@]} == 0)); then filter=(--benchmark_filter='^BM_DemStep(/|BySize)|UcsFull'); fi
 "$build/benchmarks/bench_dem" "${filter[@]}" --benchmark_counters_tabular=true

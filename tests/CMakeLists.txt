@@ -17,9 +17,14 @@ execute_process(COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/readme_examples.sh --groups 
 if(NOT readme_rc EQUAL 0 OR NOT readme_groups GREATER 0)
   message(FATAL_ERROR "tests/readme_examples.sh --groups failed: ${readme_groups}")
 endif()
+execute_process(COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/readme_examples.sh --costs ${PROJECT_SOURCE_DIR}
+                OUTPUT_VARIABLE readme_costs OUTPUT_STRIP_TRAILING_WHITESPACE)
+string(REPLACE "\n" ";" readme_costs "${readme_costs}")
 foreach(g RANGE 1 ${readme_groups})
   add_test(NAME readme_examples.${g}
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/readme_examples.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}
                    $<IF:$<BOOL:${ROCKCREEP_WITH_FEM}>,ON,OFF> ${g})
-  set_tests_properties(readme_examples.${g} PROPERTIES LABELS integration TIMEOUT 600)
+  math(EXPR gi "${g} - 1")
+  list(GET readme_costs ${gi} cost)
+  set_tests_properties(readme_examples.${g} PROPERTIES LABELS integration TIMEOUT 600 COST ${cost})
 endforeach()

@@ -7,9 +7,12 @@
 # the groups side by side; --groups prints how many there are.
 #   tests/readme_examples.sh <source dir> <build dir> [ON|OFF] [group number, 1-based; default all]
 #   tests/readme_examples.sh --groups <source dir>
+#   tests/readme_examples.sh --costs <source dir>    a rough cost per group (seconds), for ctest's COST
 set -euo pipefail
 count_only=0
+costs_only=0
 if [[ ${1:-} == --groups ]]; then count_only=1; shift; fi
+if [[ ${1:-} == --costs ]]; then costs_only=1; shift; fi
 src=$1
 build=${2:-}
 with_fem=${3:-ON}
@@ -41,6 +44,25 @@ for i in range(len(cmds)):
 groups=0
 for g in "${group_of[@]}"; do ((g > groups)) && groups=$g; done
 if ((count_only)); then echo "$groups"; exit 0; fi
+# ctest -j starts the costliest tests first; on a clean clone it has no timings of earlier runs, so the
+# groups carry a rough cost: the full-size compression test, FEM estimates and validations, studies,
+# other runs, then the rest.
+if ((costs_only)); then
+  for ((g = 1; g <= groups; ++g)); do
+    cost=1
+    for i in "${!all[@]}"; do
+      ((group_of[i] == g)) || continue
+      c=${all[i]}
+      if [[ $c =~ run\ validation/cases/ucs\.yaml ]]; then cost=$((cost + 80))
+      elif [[ $c =~ run\ .*estimate_ || $c =~ rockcreep\ validate\  ]]; then cost=$((cost + 30))
+      elif [[ $c =~ rockcreep\ (study|pair|fit-fem)\  && ! $c =~ --dry-run ]]; then cost=$((cost + 10))
+      elif [[ $c =~ rockcreep\ run\  ]]; then cost=$((cost + 3))
+      fi
+    done
+    echo "$cost"
+  done
+  exit 0
+fi
 if ((only > groups)); then echo "readme_examples: group $only of $groups does not exist"; exit 1; fi
 cmds=()
 for i in "${!all[@]}"; do

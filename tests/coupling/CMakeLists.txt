@@ -18,6 +18,17 @@ rockcreep_add_test(NAME test_coupling
     test_structure_cases.cc
   LIBS rockcreep_coupling
   TIMEOUT 120
+  COSTS coupling_Validate.QuickSuiteChecksBothEnginesAgainstTheLabAndResumes=30
+        coupling_Calibration.SmallSpecimenPhaseZeroDesignSpreadsPointsAboutTheStartAndGoesOnFromTheBest=20
+        coupling_Calibration.SmallSpecimenPhaseZeroHandsItsBestPointAndJacobianOn=20
+        coupling_Calibration.SmallSpecimenTwoPhasesStartOnTheFirstSeed=18
+        coupling_Report.FiguresAndTablesComeFromTheRuns=16
+        coupling_Validate.StaticFatigueAndCreepCurveDatasetsArePredicted=13
+        coupling_StudyExecutable.QuickStudyStopsOnSigintResumesThenSkipsEverything=12
+        coupling_Calibration.SmallSpecimenPipelineWritesTheEvaluatedMaterial=9
+        coupling_Faults.FullDiskIsExitOneWithTheLastCheckpointIntact=8
+        coupling_SpecimenStore.RunsFromTheStoreGiveTheFolderOfAFreshRunBitwise=8
+        coupling_StudyExecutable.MpiRanksShareAStudy=7
 )
 target_compile_definitions(test_coupling PRIVATE
   ROCKCREEP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

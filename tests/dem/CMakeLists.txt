@@ -1,6 +1,7 @@
 rockcreep_add_test(NAME test_dem
   SOURCES test_laws.cc test_engine.cc test_specimen.cc test_psc.cc test_checkpoint.cc test_thread_governor.cc
-  LIBS rockcreep_dem)
+  LIBS rockcreep_dem
+  COSTS Creep.HoldAtHighStressCreepsAndCracksInCreepTime=14 Checkpoint.StoppedCreepRunResumesToTheSameTimeToFailureBitwise=7)
 # The tests that compare one thread with two run two OpenMP threads on a specimen small enough that the
 # threads meet several times per step. They get both cores (ctest -j2 runs nothing beside them) and
 # threads that sleep rather than spin at a barrier: a spinning thread whose partner lost its core to another

@@ -2,7 +2,9 @@
 rockcreep_add_test(NAME test_fem
   SOURCES test_validate.cc test_law.cc test_material_point.cc test_cylinder_elastic.cc
           test_cylinder_physics.cc test_time_integration.cc test_checkpoint.cc test_nonlocal.cc test_opening.cc test_pillar.cc test_structure_mesh.cc
-  LIBS rockcreep_fem)
+  LIBS rockcreep_fem
+  COSTS Opening.SpallingTimeAndWallConvergenceConvergeWithTheMesh=26 Opening.SliceMatchesTheSectionAndKirsch=14
+        fem_Pillar.SquatFrictionalPillarOutlivesSlenderOne=9)
 # The FEM through the rockcreep executable: 1 against 2 MPI ranks, field output read back.
 rockcreep_add_test(NAME test_fem_cli
   SOURCES test_fem_cli.cc
@@ -28,7 +30,8 @@ set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES
 # rockcreep fit-fem: the FEM law fitted to DEM histories (in memory and through the command line).
 rockcreep_add_test(NAME test_fit_fem
   SOURCES test_fit_fem.cc
-  LIBS rockcreep_coupling)
+  LIBS rockcreep_coupling
+  COSTS FitFemCli.FitsSmallDemRunsWritesALoadableMaterialAndRejectsBadInput=27)
 target_compile_definitions(test_fit_fem PRIVATE
   ROCKCREEP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   ROCKCREEP_TEST_BINARY_DIR="${PROJECT_BINARY_DIR}")
