@@ -2,11 +2,12 @@
 #include "coupling/fem_module.h"
 
 #include <dlfcn.h>
-#include <unistd.h>
 
 #include <cstdlib>
-#include <mutex>
+#include <filesystem>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "fem/module.h"
 
@@ -44,6 +45,14 @@ std::string mismatch(const fem::ModuleApi &a) {
            a.result_size != here.result_size || a.structure_result_size != here.structure_result_size)
     s << "configuration layouts of another build";
   return s.str();
+}
+
+std::vector<fs::path> fem_module_candidates() {
+  std::vector<fs::path> c;
+  if (const char *env = std::getenv("ROCKCREEP_FEM_MODULE"); env && *env) return {fs::path(env)};
+  if (const fs::path dir = executable_dir(); !dir.empty()) c.push_back(dir / kModuleFile);
+  c.emplace_back(ROCKCREEP_FEM_MODULE_PATH);
+  return c;
 }
 
 Loaded load() {
@@ -94,19 +103,6 @@ const fem::ModuleApi &api() {
 }
 
 }  // namespace
-
-std::vector<fs::path> fem_module_candidates() {
-  std::vector<fs::path> c;
-  if (const char *env = std::getenv("ROCKCREEP_FEM_MODULE"); env && *env) return {fs::path(env)};
-  if (const fs::path dir = executable_dir(); !dir.empty()) c.push_back(dir / kModuleFile);
-  c.emplace_back(ROCKCREEP_FEM_MODULE_PATH);
-  return c;
-}
-
-fs::path load_fem_module() {
-  api();
-  return loaded().path;
-}
 
 }  // namespace rockcreep::coupling
 

@@ -12,14 +12,14 @@ add_subdirectory(validation)
 # commands that share an output folder (readme_examples.sh), so that ctest -j runs them side by side.
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/README.md
                                                                ${CMAKE_CURRENT_SOURCE_DIR}/readme_examples.sh)
-execute_process(COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/readme_examples.sh --groups ${PROJECT_SOURCE_DIR}
-                OUTPUT_VARIABLE readme_groups OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE readme_rc)
-if(NOT readme_rc EQUAL 0 OR NOT readme_groups GREATER 0)
-  message(FATAL_ERROR "tests/readme_examples.sh --groups failed: ${readme_groups}")
-endif()
+# One rough cost per group (readme_examples.sh --costs), so also the number of groups.
 execute_process(COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/readme_examples.sh --costs ${PROJECT_SOURCE_DIR}
-                OUTPUT_VARIABLE readme_costs OUTPUT_STRIP_TRAILING_WHITESPACE)
+                OUTPUT_VARIABLE readme_costs OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE readme_rc)
 string(REPLACE "\n" ";" readme_costs "${readme_costs}")
+list(LENGTH readme_costs readme_groups)
+if(NOT readme_rc EQUAL 0 OR NOT readme_groups GREATER 0)
+  message(FATAL_ERROR "tests/readme_examples.sh --costs failed: ${readme_costs}")
+endif()
 foreach(g RANGE 1 ${readme_groups})
   add_test(NAME readme_examples.${g}
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/readme_examples.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}
