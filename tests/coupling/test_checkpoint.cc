@@ -65,14 +65,15 @@ std::map<std::string, std::string> folder_contents(const fs::path &dir) {
 
 TEST(coupling_Checkpoint, RunStoppedBySigintAndWallTimeResumesToTheSameFolder) {
   ScratchDir dir;
-  // The run that never stops runs beside the one stopped by SIGINT once it has checkpointed inside the
-  // hold (checkpoint_interval is 0.5 s in this case).
+  // The run that never stops runs beside the one stopped by SIGINT once its hold has begun: the stop
+  // comes at the hold's next creep step, with a checkpoint there. (Waiting for a periodic checkpoint in
+  // the hold raced the hold's end on a fast machine: the hold can take less than checkpoint_interval.)
   const fs::path out = dir / "stopped";
   const std::string script =
       "#!/bin/sh\n" + run_exe(quoted(creep_case()) + " --out " + quoted(dir / "whole")) +
       " > /dev/null 2>&1 & whole=$!\n" + run_exe(quoted(creep_case()) + " --out " + quoted(out)) +
       " & pid=$!\n"
-      "while kill -0 $pid 2>/dev/null && ! grep -q 'in the hold' " +
+      "while kill -0 $pid 2>/dev/null && ! grep -q 'hold at axial stress' " +
       quoted(out / "run.log.part") +
       " 2>/dev/null; do sleep 0.05; done\n"
       "kill -INT $pid; wait $pid; echo \"exit status $?\"\n"

@@ -8,7 +8,9 @@ rockcreep_add_test(NAME test_fem
 # The FEM through the rockcreep executable: 1 against 2 MPI ranks, field output read back.
 rockcreep_add_test(NAME test_fem_cli
   SOURCES test_fem_cli.cc
-  LIBS rockcreep_coupling)
+  LIBS rockcreep_coupling
+  COSTS fem_Cli.StoppedRunResumesBitwiseOnTwoRanks=15 fem_Cli.StructureEstimateRunsOnOneAndTwoRanks=13
+        fem_Cli.StoppedRunResumesBitwiseOnOneRank=9)
 target_compile_definitions(test_fem_cli PRIVATE
   ROCKCREEP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   ROCKCREEP_TEST_BINARY_DIR="${PROJECT_BINARY_DIR}")

@@ -224,8 +224,8 @@ TEST(fem_Cli, MaxWallTimeStopsALongRun) {
   EXPECT_NE(read_text(dir.path() / "run" / "run.log").find("wall-time limit"), std::string::npos);
 }
 
-// Checkpoint and --resume (fem/checkpoint.h) on `ranks` ranks: a run stopped by --max-wall-time after a
-// second and resumed ends with the same histories, bit for bit, as an uninterrupted run and the same
+// Checkpoint and --resume (fem/checkpoint.h) on `ranks` ranks: a run stopped by --max-wall-time midway
+// and resumed ends with the same histories, bit for bit, as an uninterrupted run and the same
 // summary numbers; the checkpoint goes when the run ends. A checkpoint of another case, of another rank
 // count, or truncated, and a missing one, are bad input (exit 2) and leave the folder as it was.
 void stop_and_resume(int ranks) {
@@ -237,8 +237,18 @@ void stop_and_resume(int ranks) {
   const Command w = rockcreep_run(case_file, whole, ranks);
   ASSERT_EQ(w.status, 0) << w.output;
   EXPECT_FALSE(fs::exists(whole / "checkpoint.bin"));
-  const Command stop = run_command(prefix + exe + " run " + quoted(case_file) + " --out " + quoted(parts) +
-                                   " --max-wall-time 1");
+  // The limit is half the uninterrupted run's own wall time (a fixed second outlasted the whole run on a
+  // fast machine), halved again while a run still gets to its end.
+  double limit = 0.5 * summary_number(whole, "wall_time_s");
+  Command stop;
+  for (int attempt = 0; attempt < 5; ++attempt, limit *= 0.5) {
+    fs::remove_all(parts);
+    char arg[32];
+    std::snprintf(arg, sizeof arg, "%.3g", limit);
+    stop = run_command(prefix + exe + " run " + quoted(case_file) + " --out " + quoted(parts) +
+                       " --max-wall-time " + arg);
+    if (stop.status != 0) break;
+  }
   ASSERT_EQ(stop.status, 1) << stop.output;
   ASSERT_TRUE(fs::exists(parts / "checkpoint.bin")) << stop.output;
   const std::string checkpoint = read_text(parts / "checkpoint.bin");
