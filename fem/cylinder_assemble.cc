@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 
 #include "fem/cell_tangent.h"
 #include "fem/cylinder_problem.h"
@@ -287,8 +288,38 @@ void CylinderProblem::setup_tangent_layout() {
     return static_cast<PetscInt>(p - ja);
   };
 
+  // The encoded position (TangentLayout::position) of global column `column` in local row `row`.
+  auto owned_position = [&](PetscInt row, PetscInt column) {
+    if (column >= static_cast<PetscInt>(layout.first_row) && column < static_cast<PetscInt>(layout.end_row))
+      return find(d_ia, d_ja, row, column - static_cast<PetscInt>(layout.first_row));
+    const PetscInt *c = std::lower_bound(off_columns, off_columns + n_off, column);
+    return -1 - find(o_ia, o_ja, row, static_cast<PetscInt>(c - off_columns));
+  };
+
   const unsigned n = fe_.n_dofs_per_cell();
   std::vector<types::global_dof_index> dofs(n);
+  // The rows owned elsewhere and their columns: every (row, column) pair of the owned cells, sorted.
+  std::vector<std::pair<PetscInt, PetscInt>> ghost_entries;
+  for (const auto &cell : dof_handler_.active_cell_iterators()) {
+    if (!cell->is_locally_owned()) continue;
+    cell->get_dof_indices(dofs);
+    for (unsigned i = 0; i < n; ++i)
+      if (dofs[i] < layout.first_row || dofs[i] >= layout.end_row)
+        for (unsigned j = 0; j < n; ++j)
+          ghost_entries.emplace_back(static_cast<PetscInt>(dofs[i]), static_cast<PetscInt>(dofs[j]));
+  }
+  std::sort(ghost_entries.begin(), ghost_entries.end());
+  ghost_entries.erase(std::unique(ghost_entries.begin(), ghost_entries.end()), ghost_entries.end());
+  layout.ghost_values.assign(ghost_entries.size(), 0.0);
+  exchange_ghost_pattern(ghost_entries, [&](PetscInt row, PetscInt column) {
+    return owned_position(row - static_cast<PetscInt>(layout.first_row), column);
+  });
+  auto ghost_position = [&](PetscInt row, PetscInt column) {
+    const auto at = std::lower_bound(ghost_entries.begin(), ghost_entries.end(), std::make_pair(row, column));
+    return static_cast<PetscInt>(at - ghost_entries.begin());
+  };
+
+  layout.ready = true;
   layout.position.clear();
   for (const auto &cell : dof_handler_.active_cell_iterators()) {
     if (!cell->is_locally_owned()) continue;
@@ -298,13 +329,10 @@ void CylinderProblem::setup_tangent_layout() {
       const auto row = static_cast<PetscInt>(dofs[i] - layout.first_row);
       for (unsigned j = 0; j < n; ++j) {
         if (!owned) {
-          layout.position.push_back(0);
-        } else if (dofs[j] >= layout.first_row && dofs[j] < layout.end_row) {
-          layout.position.push_back(find(d_ia, d_ja, row, static_cast<PetscInt>(dofs[j] - layout.first_row)));
+          layout.position.push_back(
+              ghost_position(static_cast<PetscInt>(dofs[i]), static_cast<PetscInt>(dofs[j])));
         } else {
-          const PetscInt *c =
-              std::lower_bound(off_columns, off_columns + n_off, static_cast<PetscInt>(dofs[j]));
-          layout.position.push_back(-1 - find(o_ia, o_ja, row, static_cast<PetscInt>(c - off_columns)));
+          layout.position.push_back(owned_position(row, static_cast<PetscInt>(dofs[j])));
         }
       }
     }
@@ -314,20 +342,99 @@ void CylinderProblem::setup_tangent_layout() {
     MatRestoreRowIJ(layout.off_diagonal, 0, PETSC_FALSE, PETSC_FALSE, &n_rows, &o_ia, &o_ja, &done);
 }
 
+// The exchange of ghost-row entries (TangentLayout): who sends what to whom, and where the owner adds
+// each received value. `entries` are the (row, column) pairs of ghost_values, in its order.
+void CylinderProblem::exchange_ghost_pattern(
+    const std::vector<std::pair<PetscInt, PetscInt>> &entries,
+    const std::function<PetscInt(PetscInt, PetscInt)> &owned_position) {
+  TangentLayout &layout = tangent_layout_;
+  const int ranks = Utilities::MPI::n_mpi_processes(comm_);
+  // Every rank's owned rows [first, end) (contiguous, ascending with the rank; empty on some ranks).
+  const auto ends = Utilities::MPI::all_gather(
+      comm_, std::make_pair(static_cast<PetscInt>(layout.first_row), static_cast<PetscInt>(layout.end_row)));
+  auto owner = [&](PetscInt row) {
+    for (int r = 0; r < ranks; ++r)
+      if (row >= ends[r].first && row < ends[r].second) return r;
+    AssertThrow(false, ExcMessage("fem: a dof that no rank owns"));
+    return -1;
+  };
+  std::vector<int> send_count(ranks, 0), receive_count(ranks, 0);
+  int last = -1;
+  for (std::size_t k = 0; k < entries.size(); ++k) {
+    // Rows ascend: the owner changes only where the row passes the last owner's end.
+    if (last < 0 || entries[k].first >= ends[last].second) last = owner(entries[k].first);
+    ++send_count[last];
+  }
+  MPI_Alltoall(send_count.data(), 1, MPI_INT, receive_count.data(), 1, MPI_INT, comm_);
+  layout.send_rank.clear(), layout.send_start = {0};
+  layout.receive_rank.clear(), layout.receive_start = {0};
+  for (int r = 0; r < ranks; ++r) {
+    if (send_count[r] > 0)
+      layout.send_rank.push_back(r), layout.send_start.push_back(layout.send_start.back() + send_count[r]);
+    if (receive_count[r] > 0)
+      layout.receive_rank.push_back(r),
+          layout.receive_start.push_back(layout.receive_start.back() + receive_count[r]);
+  }
+  // The (row, column) pairs once, as 2 PetscInts each.
+  std::vector<PetscInt> sent(2 * entries.size()),
+      got(2 * static_cast<std::size_t>(layout.receive_start.back()));
+  for (std::size_t k = 0; k < entries.size(); ++k)
+    sent[2 * k] = entries[k].first, sent[2 * k + 1] = entries[k].second;
+  std::vector<MPI_Request> requests;
+  const MPI_Datatype type = Utilities::MPI::mpi_type_id_for_type<PetscInt>;
+  for (std::size_t k = 0; k < layout.receive_rank.size(); ++k)
+    MPI_Irecv(got.data() + 2 * layout.receive_start[k],
+              2 * (layout.receive_start[k + 1] - layout.receive_start[k]), type, layout.receive_rank[k], 0,
+              comm_, &requests.emplace_back());
+  for (std::size_t k = 0; k < layout.send_rank.size(); ++k)
+    MPI_Isend(sent.data() + 2 * layout.send_start[k], 2 * (layout.send_start[k + 1] - layout.send_start[k]),
+              type, layout.send_rank[k], 0, comm_, &requests.emplace_back());
+  MPI_Waitall(static_cast<int>(requests.size()), requests.data(), MPI_STATUSES_IGNORE);
+  layout.receive_position.resize(got.size() / 2);
+  for (std::size_t k = 0; k < layout.receive_position.size(); ++k)
+    layout.receive_position[k] = owned_position(got[2 * k], got[2 * k + 1]);
+  layout.received.assign(layout.receive_position.size(), 0.0);
+}
+
+// Adds what the other ranks' owned cells give the owned rows (TangentLayout) into the local blocks.
+void CylinderProblem::exchange_ghost_values(PetscScalar *diagonal_values, PetscScalar *off_values) {
+  TangentLayout &layout = tangent_layout_;
+  if (layout.send_rank.empty() && layout.receive_rank.empty()) return;
+  std::vector<MPI_Request> requests;
+  for (std::size_t k = 0; k < layout.receive_rank.size(); ++k)
+    MPI_Irecv(layout.received.data() + layout.receive_start[k],
+              static_cast<int>(layout.receive_start[k + 1] - layout.receive_start[k]), MPIU_SCALAR,
+              layout.receive_rank[k], 1, comm_, &requests.emplace_back());
+  for (std::size_t k = 0; k < layout.send_rank.size(); ++k)
+    MPI_Isend(layout.ghost_values.data() + layout.send_start[k],
+              static_cast<int>(layout.send_start[k + 1] - layout.send_start[k]), MPIU_SCALAR,
+              layout.send_rank[k], 1, comm_, &requests.emplace_back());
+  MPI_Waitall(static_cast<int>(requests.size()), requests.data(), MPI_STATUSES_IGNORE);
+  for (std::size_t k = 0; k < layout.received.size(); ++k) {
+    const PetscInt p = layout.receive_position[k];
+    if (p >= 0)
+      diagonal_values[p] += layout.received[k];
+    else
+      off_values[-1 - p] += layout.received[k];
+  }
+}
+
 // The tangent matrix from the tangents the last assemble_system() stored at the quadrature points
 // (homogeneous constraints: the right-hand side is not touched). Owned rows are added straight into the
-// matrix's value arrays at the positions of tangent_layout_; rows owned by another rank go through
-// MatSetValues (compress() sends them). As AffineConstraints::distribute_local_to_global does, the row
-// and column of a constrained dof are left out and its diagonal gets |K_ii| of every cell that holds it
-// (positive: the tangent's diagonal keeps at least 1 - critical_damage of the elastic one).
+// matrix's value arrays at the positions of tangent_layout_; rows owned by another rank are summed over
+// the owned cells in the layout's ghost rows and sent to their owner (exchange_ghost_values). As
+// AffineConstraints::distribute_local_to_global does, the row and column of a constrained dof are left out
+// and its diagonal gets |K_ii| of every cell that holds it (positive: the tangent's diagonal keeps at least 1
+// - critical_damage of the elastic one).
 void CylinderProblem::assemble_tangent(const AffineConstraints<double> &constraints, bool tied) {
   // Tied end-2 dofs pass their rows and columns on to the master: AffineConstraints condenses them, not
   // the layout.
-  if (!tied && tangent_layout_.position.empty()) setup_tangent_layout();
+  if (!tied && !tangent_layout_.ready) setup_tangent_layout();
   const TangentLayout &layout = tangent_layout_;
   system_matrix_ = 0;
-  Mat A = system_matrix_;
   PetscScalar *diagonal_values = nullptr, *off_values = nullptr;
+  std::fill(tangent_layout_.ghost_values.begin(), tangent_layout_.ghost_values.end(), 0.0);
+  PetscScalar *ghost_values = tangent_layout_.ghost_values.data();
   if (!tied) {
     MatSeqAIJGetArray(layout.diagonal, &diagonal_values);
     if (layout.off_diagonal) MatSeqAIJGetArray(layout.off_diagonal, &off_values);
@@ -340,8 +447,6 @@ void CylinderProblem::assemble_tangent(const AffineConstraints<double> &constrai
   FullMatrix<double> cell_matrix(n, n);
   std::vector<types::global_dof_index> dof_indices(n);
   std::vector<bool> constrained(n);
-  std::vector<PetscInt> columns(n);
-  std::vector<PetscScalar> values(n);
   detail::CellTangent<3> cell_tangent(fe_);
   const PetscInt *position = layout.position.data();
   for (const auto &cell : dof_handler_.active_cell_iterators()) {
@@ -371,19 +476,16 @@ void CylinderProblem::assemble_tangent(const AffineConstraints<double> &constrai
           else
             off_values[-1 - p] += cell_matrix(i, j);
         }
+      } else if (constrained[i]) {
+        ghost_values[position[i]] += std::abs(cell_matrix(i, i));
       } else {
-        unsigned m = 0;
-        for (unsigned j = 0; j < n; ++j) {
-          if (constrained[i] ? j != i : constrained[j]) continue;
-          columns[m] = static_cast<PetscInt>(dof_indices[j]);
-          values[m++] = constrained[i] ? std::abs(cell_matrix(i, i)) : cell_matrix(i, j);
-        }
-        const auto row = static_cast<PetscInt>(dof_indices[i]);
-        MatSetValues(A, 1, &row, static_cast<PetscInt>(m), columns.data(), values.data(), ADD_VALUES);
+        for (unsigned j = 0; j < n; ++j)
+          if (!constrained[j]) ghost_values[position[j]] += cell_matrix(i, j);
       }
     }
   }
   if (!tied) {
+    exchange_ghost_values(diagonal_values, off_values);
     MatSeqAIJRestoreArray(layout.diagonal, &diagonal_values);
     if (layout.off_diagonal) MatSeqAIJRestoreArray(layout.off_diagonal, &off_values);
   }

@@ -113,11 +113,23 @@ struct Measurements {
 // tangent (the diagonal block of the owned rows and, on several ranks, their off-diagonal block), so that
 // assemble_tangent adds cell matrices without MatSetValues. Built once: the sparsity pattern is fixed.
 struct TangentLayout {
+  bool ready = false;                              // set up (collectively: every rank at the same assembly)
   Mat diagonal = nullptr, off_diagonal = nullptr;  // blocks of the owned rows (off_diagonal: none on 1 rank)
   dealii::types::global_dof_index first_row = 0, end_row = 0;  // the owned rows
-  // Per owned cell in assembly order, row-major over the cell's (i, j): >= 0 the index into the diagonal
-  // block's values, < 0 -1 minus the index into the off-diagonal block's (rows owned elsewhere: unused).
+  // Per owned cell in assembly order, row-major over the cell's (i, j): for an owned row, >= 0 the index
+  // into the diagonal block's values, < 0 -1 minus the index into the off-diagonal block's; for a row
+  // owned by another rank, the index into ghost_values.
   std::vector<PetscInt> position;
+  // Rows of owned cells that other ranks own: ghost_values holds the sum over the owned cells of each
+  // of their (row, column) entries, sorted by row and column, so that the stretch for rank send_rank[k]
+  // is [send_start[k], send_start[k + 1]). Each rank sends its stretches as plain values, without
+  // indices: the owner learnt the entries once (setup_tangent_layout) and adds what rank receive_rank[k]
+  // sends at receive_position[receive_start[k] ..) (encoded as `position`). Not PETSc's stash, which
+  // would insert every cell's copy of an entry by a search in its row.
+  std::vector<PetscScalar> ghost_values;
+  std::vector<int> send_rank, receive_rank;
+  std::vector<PetscInt> send_start, receive_start, receive_position;
+  std::vector<PetscScalar> received;
 };
 
 // The time loop's state after an accepted step: what run() needs to go on from there (a checkpoint holds
@@ -161,6 +173,9 @@ class CylinderProblem {
   // tied: the constraints tie end 2 to its master dof (condensed through AffineConstraints, not the layout).
   void assemble_tangent(const dealii::AffineConstraints<double> &c, bool tied);
   void setup_tangent_layout();
+  void exchange_ghost_pattern(const std::vector<std::pair<PetscInt, PetscInt>> &entries,
+                              const std::function<PetscInt(PetscInt, PetscInt)> &owned_position);
+  void exchange_ghost_values(PetscScalar *diagonal_values, PetscScalar *off_values);
   void setup_platens();
   // Adds the shear tractions of the frictional end faces of `cell` to cell_rhs and, with `matrix`, their
   // tangent: from the trial displacement (update: the points' trial states are recomputed with the normal
