@@ -26,7 +26,7 @@ rockcreep_add_test(NAME test_fem_long
 # when a second test shares the cores (ctest -j2). gtest_discover_tests defines the tests at ctest time,
 # so the property is set by a file included after the discovered list.
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/test_fem_cli_properties.cmake
-  "set_tests_properties(test_fem_cli.fem_Cli.TwoRanksMatchOneRank PROPERTIES PROCESSORS 2)\nset_tests_properties(test_fem_cli.fem_Cli.StructureEstimateRunsOnOneAndTwoRanks PROPERTIES PROCESSORS 2)\nset_tests_properties(test_fem_cli.fem_Cli.PillarEstimateRunsOnOneAndTwoRanks PROPERTIES PROCESSORS 2)\nset_tests_properties(test_fem_cli.fem_Cli.MeshEstimateChecksAndRuns PROPERTIES PROCESSORS 2)\nset_tests_properties(test_fem_cli.fem_Cli.StoppedRunResumesBitwiseOnTwoRanks PROPERTIES PROCESSORS 2)\nset_tests_properties(test_fem_cli.fem_Cli.StoppedRunResumesBitwiseOnOneRank PROPERTIES PROCESSORS 2)\n")
+  "set_tests_properties(test_fem_cli.fem_Cli.TwoAndThreeRanksMatchOneRank PROPERTIES PROCESSORS 2)\nset_tests_properties(test_fem_cli.fem_Cli.StructureEstimateRunsOnOneAndTwoRanks PROPERTIES PROCESSORS 2)\nset_tests_properties(test_fem_cli.fem_Cli.PillarEstimateRunsOnOneAndTwoRanks PROPERTIES PROCESSORS 2)\nset_tests_properties(test_fem_cli.fem_Cli.MeshEstimateChecksAndRuns PROPERTIES PROCESSORS 2)\nset_tests_properties(test_fem_cli.fem_Cli.StoppedRunResumesBitwiseOnTwoRanks PROPERTIES PROCESSORS 2)\nset_tests_properties(test_fem_cli.fem_Cli.StoppedRunResumesBitwiseOnOneRank PROPERTIES PROCESSORS 2)\n")
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES
   ${CMAKE_CURRENT_BINARY_DIR}/test_fem_cli_properties.cmake)
 # rockcreep fit-fem: the FEM law fitted to DEM histories (in memory and through the command line).

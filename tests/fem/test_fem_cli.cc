@@ -70,7 +70,7 @@ double rel(double a, double b) { return std::abs(a - b) / std::max(std::abs(b), 
 // partition changes each step's solution by about 1e-8 relative; the adaptive step sizes follow the same
 // path as long as no step-size decision sits on a knife edge. Strains are compared at equal step numbers
 // up to 90% of t_f (beyond it the runaway amplifies any difference), t_f itself within 1e-4.
-TEST(fem_Cli, TwoRanksMatchOneRank) {
+TEST(fem_Cli, TwoAndThreeRanksMatchOneRank) {
   Scratch dir;
   const fs::path case_file = data_dir() / "mpi_creep_bonded.yaml";
   const Command one = rockcreep_run(case_file, dir.path() / "np1", 1);
@@ -111,6 +111,21 @@ TEST(fem_Cli, TwoRanksMatchOneRank) {
     ++compared;
   }
   EXPECT_GT(compared, 10u);
+  // Three ranks: a middle part of the partition borders both others, so a rank sends its cells' entries
+  // of rows owned elsewhere to, and receives them from, more than one rank (exchange_ghost_values in
+  // fem/cylinder_assemble.cc). The same histories within the same tolerances.
+  const Command three = rockcreep_run(case_file, dir.path() / "np3", 3);
+  ASSERT_EQ(three.status, 0) << three.output;
+  const Hdf5Table c = rockcreep::coupling::read_hdf5_table(dir.path() / "np3" / "histories.h5", "fem");
+  EXPECT_LT(rel(summary_number(dir.path() / "np3", "fem_time_to_failure_s"), tf1), 1e-4);
+  ASSERT_EQ(c.data.at("time").size(), t.size()) << "the step sequences differ";
+  for (std::size_t i = 1; i < n && t[i] - t_hold < 0.9 * tf1; ++i)
+    for (const char *column : {"time", "axial_strain", "lateral_strain", "max_damage"}) {
+      const double x = a.data.at(column)[i], y = c.data.at(column)[i];
+      if (std::abs(x) >= 1e-12) {
+        EXPECT_LT(rel(y, x), 1e-6) << column << " at step " << i << " on 3 ranks";
+      }
+    }
   // The fields of 2 ranks (rank 0 gathers the patches) have the nodes and cells of 1 rank: a vertex on
   // the partition boundary is one node (it was one per rank: 174 nodes against 125). The nodes come in
   // another order (rank by rank), so only order-free statistics of the values compare.
