@@ -1,7 +1,6 @@
 # rockcreep_analysis: what a history table says (creep rates, t_f, growth vs t/t_f, the volumetric turning
 # point, per-stage summaries), the same code for the DEM, the FEM and lab curves. It uses neither engine
 # (DESIGN.md "The comparator layers"); the engines and coupling/ use it.
-find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 add_library(rockcreep_analysis
   line_fit.cc
   creep.cc
@@ -10,5 +9,4 @@ add_library(rockcreep_analysis
   creep_laws.cc
 )
 target_include_directories(rockcreep_analysis PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(rockcreep_analysis PUBLIC Eigen3::Eigen)
 rockcreep_target_defaults(rockcreep_analysis)

@@ -4,8 +4,6 @@
 #include <cmath>
 #include <stdexcept>
 
-#include <Eigen/Dense>
-
 namespace rockcreep::analysis {
 
 LineFit fit_line(const std::vector<double> &x, const std::vector<double> &y, std::size_t first,
@@ -14,23 +12,29 @@ LineFit fit_line(const std::vector<double> &x, const std::vector<double> &y, std
   last = std::min(last, x.size());
   LineFit f;
   if (last <= first || last - first < 2) return f;
-  const Eigen::Index n = static_cast<Eigen::Index>(last - first);
-  const Eigen::Map<const Eigen::VectorXd> xs(x.data() + first, n), ys(y.data() + first, n);
-  const double mx = xs.mean();
-  Eigen::MatrixXd a(n, 2);
-  a.col(0).setOnes();
-  a.col(1) = xs.array() - mx;
-  if (!(a.col(1).squaredNorm() > 0)) return f;
-  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(a);
-  const Eigen::Vector2d c = qr.solve(ys);
-  f.points = static_cast<std::size_t>(n);
-  f.slope = c(1);
-  f.intercept = c(0) - c(1) * mx;
-  const Eigen::VectorXd res = ys - a * c;
-  const double ss_res = res.squaredNorm();
-  const double ss_tot = (ys.array() - ys.mean()).matrix().squaredNorm();
-  f.r_squared = ss_tot > 0 ? 1 - ss_res / ss_tot : 1;
-  f.slope_error = n > 2 ? std::sqrt(ss_res / static_cast<double>(n - 2) / a.col(1).squaredNorm()) : 0;
+  const std::size_t n = last - first;
+  // Centred sums: the slope is sum dx dy / sum dx^2 with dx = x - mean(x), dy = y - mean(y).
+  double mx = 0, my = 0;
+  for (std::size_t i = first; i < last; ++i) mx += x[i], my += y[i];
+  mx /= static_cast<double>(n), my /= static_cast<double>(n);
+  double sxx = 0, sxy = 0, syy = 0;
+  for (std::size_t i = first; i < last; ++i) {
+    const double dx = x[i] - mx, dy = y[i] - my;
+    sxx += dx * dx, sxy += dx * dy, syy += dy * dy;
+  }
+  if (!(sxx > 0)) return f;
+  const double slope = sxy / sxx;
+  // The residuals summed directly (syy - slope sxy cancels where the line fits closely).
+  double ss_res = 0;
+  for (std::size_t i = first; i < last; ++i) {
+    const double r = (y[i] - my) - slope * (x[i] - mx);
+    ss_res += r * r;
+  }
+  f.points = n;
+  f.slope = slope;
+  f.intercept = my - slope * mx;
+  f.r_squared = syy > 0 ? 1 - ss_res / syy : 1;
+  f.slope_error = n > 2 ? std::sqrt(ss_res / static_cast<double>(n - 2) / sxx) : 0;
   f.ok = std::isfinite(f.slope) && std::isfinite(f.intercept);
   if (!f.ok) f.slope = f.intercept = 0;
   return f;

@@ -1,6 +1,7 @@
 // Straight-line least squares, the one slope routine of the project (creep rates, moduli, fits of
-// rates against stress). Solved on Eigen by a QR of the centred design matrix [1, x - mean(x)], which
-// stays accurate where x spans a small range about a large value (times late in a long hold).
+// rates against stress). Solved from sums of the centred values x - mean(x), y - mean(y), which stays
+// accurate where x spans a small range about a large value (times late in a long hold), without the
+// allocation and QR factorisation of a design matrix (local_rates fits a window about every sample).
 #pragma once
 
 #include <cstddef>

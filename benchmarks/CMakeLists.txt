@@ -3,6 +3,11 @@ add_executable(bench_dem dem_benchmark.cc)
 target_link_libraries(bench_dem PRIVATE rockcreep_dem benchmark::benchmark)
 rockcreep_target_defaults(bench_dem)
 
+# History-table analysis (creep rates, line fits).
+add_executable(bench_analysis analysis_benchmark.cc)
+target_link_libraries(bench_analysis PRIVATE rockcreep_analysis benchmark::benchmark)
+rockcreep_target_defaults(bench_analysis)
+
 # Reference vs fast PSC creep scheme, to failure, with the ratio of mechanical steps (plain program).
 add_executable(bench_creep_schemes creep_schemes.cc)
 target_link_libraries(bench_creep_schemes PRIVATE rockcreep_dem)

@@ -42,7 +42,9 @@ add_custom_target(rockcreep_build_id
   VERBATIM)
 add_dependencies(rockcreep_coupling rockcreep_build_id)
 target_include_directories(rockcreep_coupling PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
-target_link_libraries(rockcreep_coupling PUBLIC rockcreep_dem rockcreep_validation yaml-cpp HDF5::HDF5)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)  # fit_fem.cc's linear algebra
+target_link_libraries(rockcreep_coupling PUBLIC rockcreep_dem rockcreep_validation yaml-cpp HDF5::HDF5
+                      Eigen3::Eigen)
 # The OpenMPI build of HDF5 (the one deal.II links) includes mpi.h from its headers.
 if(HDF5_IS_PARALLEL)
   find_package(MPI REQUIRED COMPONENTS C)

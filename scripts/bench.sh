@@ -4,6 +4,7 @@
 #   scripts/bench.sh build --benchmark_filter='Creep/20'    both PSC creep schemes on a 20 x 40 mm specimen
 #   scripts/bench.sh build --benchmark_filter=ByResolution  the size sweep: 2,600, 20,800 and ~96,000 balls
 #                                                           (genesis of the largest: tens of minutes)
+# The history-table analysis (creep rates of a curve, line fits): build/benchmarks/bench_analysis.
 set -euo pipefail
 build=${1:-build}
 shift || true
