@@ -52,16 +52,38 @@ double secondary(const std::vector<double> &t, const std::vector<double> &y, dou
 std::vector<double> local_rates(const std::vector<double> &t, const std::vector<double> &y, double T,
                                 double window_fraction) {
   const std::size_t n = t.size();
+  if (y.size() != n) throw std::invalid_argument("local_rates: t and y differ in length");
   std::vector<double> r(n, 0.0);
   if (n < 2) return r;
+  // The line fit of each window from running sums: the windows [lo, hi) only move forward, so a sample
+  // enters and leaves the sums once. The values are shifted by (c, d), the window's first sample when
+  // the sums were last taken afresh; they are taken afresh once the window has left all of those
+  // samples behind, so the shift stays within about a window's width of the window and the centred
+  // sums below lose little to cancellation.
+  std::size_t lo = 0, hi = 0, fresh_end = 0;
+  double c = 0, d = 0, s0 = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+  auto add = [&](std::size_t k, double sign) {
+    const double dx = t[k] - c, dy = y[k] - d;
+    s0 += sign, sx += sign * dx, sy += sign * dy, sxx += sign * dx * dx, sxy += sign * dx * dy;
+  };
   for (std::size_t i = 0; i < n; ++i) {
-    std::size_t lo = static_cast<std::size_t>(
+    std::size_t wlo = static_cast<std::size_t>(
         std::lower_bound(t.begin(), t.end(), t[i] - window_fraction * T) - t.begin());
-    std::size_t hi = static_cast<std::size_t>(
+    std::size_t whi = static_cast<std::size_t>(
         std::upper_bound(t.begin(), t.end(), t[i] + window_fraction * T) - t.begin());
-    lo = std::min(lo, i > 0 ? i - 1 : 0);
-    hi = std::max(hi, std::min(n, i + 2));
-    r[i] = fit_line(t, y, lo, hi).slope;
+    wlo = std::min(wlo, i > 0 ? i - 1 : 0);
+    whi = std::max(whi, std::min(n, i + 2));
+    if (i == 0 || wlo >= fresh_end) {
+      c = t[wlo], d = y[wlo];
+      s0 = sx = sy = sxx = sxy = 0;
+      for (std::size_t k = wlo; k < whi; ++k) add(k, 1.0);
+      lo = wlo, hi = fresh_end = whi;
+    } else {
+      for (; hi < whi; ++hi) add(hi, 1.0);
+      for (; lo < wlo; ++lo) add(lo, -1.0);
+    }
+    const double vxx = sxx - sx * sx / s0, vxy = sxy - sx * sy / s0;
+    r[i] = vxx > 1e-12 * sxx ? vxy / vxx : 0.0;  // (no spread in t: rounding leaves vxx a residue)
   }
   return r;
 }
