@@ -2,7 +2,9 @@
 // primary stage), straight lines with noise, a volumetric strain with a known maximum.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <stdexcept>
 #include <vector>
@@ -129,6 +131,37 @@ TEST(CreepRates, NoisyLinearCreepAndSparseSamples) {
   EXPECT_THROW(ra::creep_rates({0, 2, 1}, {0, 0, 0}, {0, 0, 0}), std::invalid_argument);
   EXPECT_THROW(ra::creep_rates({0, 1}, {0}, {0, 0}), std::invalid_argument);
   EXPECT_EQ(ra::creep_rates({0}, {0}, {0}).samples, 1);
+}
+
+// local_rates keeps running sums over windows that move forward: each rate is the least-squares slope
+// of its window (the points within window_fraction T of the sample, and at least its neighbours), as
+// fit_line gives it, on a long noisy record with narrow windows far from the first sample (where
+// sums without re-centring would cancel) and uneven sampling.
+TEST(CreepRates, LocalRatesAreTheLineFitsOfTheirWindows) {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0, 1e-8);
+  std::uniform_real_distribution<double> step(0.2, 5);
+  std::vector<double> t{0}, y{1e-3};
+  while (t.size() < 20000) {
+    t.push_back(t.back() + step(rng) * (t.size() % 500 < 50 ? 0.01 : 1.0));  // bursts of dense samples
+    y.push_back(1e-3 + 2e-9 * t.back() + 1e-6 * std::sin(t.back() / 3e3) + noise(rng));
+  }
+  const double T = t.back(), w = 2e-4;
+  const std::vector<double> r = ra::local_rates(t, y, T, w);
+  ASSERT_EQ(r.size(), t.size());
+  double worst = 0;
+  for (std::size_t i = 0; i < t.size(); i += 7) {
+    auto lo = static_cast<std::size_t>(std::lower_bound(t.begin(), t.end(), t[i] - w * T) - t.begin());
+    auto hi = static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), t[i] + w * T) - t.begin());
+    lo = std::min(lo, i > 0 ? i - 1 : 0);
+    hi = std::max(hi, std::min(t.size(), i + 2));
+    const ra::LineFit f = ra::fit_line(t, y, lo, hi);
+    ASSERT_TRUE(f.ok);
+    const double scale = std::max(std::abs(f.slope), f.slope_error);
+    worst = std::max(worst, std::abs(r[i] - f.slope) / scale);
+  }
+  std::printf("worst difference from the direct fits: %.3g of the slope (or its error)\n", worst);
+  EXPECT_LT(worst, 1e-8);
 }
 
 TEST(Growth, DamageAtFractionsOfTf) {
