@@ -11,12 +11,14 @@ function(rockcreep_target_defaults target)
 endfunction()
 
 # rockcreep_add_test(NAME <name> SOURCES <files...> LIBS <libs...> [LABELS <labels...>] [TIMEOUT <s>]
-#                    [COSTS <Suite.Test>=<s> ...])
+#                    [COSTS <Suite.Test>=<s> ...] [TWO_CORES <Suite.Test> ...])
 # One GoogleTest executable per component; each TEST is registered with ctest through gtest_discover_tests.
 # COSTS: rough run times of the long tests. ctest -j starts the costliest first; on a clean clone it has no
 # timings of earlier runs, and a long test started last leaves a core idle at the end.
+# TWO_CORES: tests that run two processes or threads side by side (PROCESSORS 2: ctest -j2 runs nothing
+# beside them).
 function(rockcreep_add_test)
-  cmake_parse_arguments(T "" "NAME;TIMEOUT" "SOURCES;LIBS;LABELS;COSTS" ${ARGN})
+  cmake_parse_arguments(T "" "NAME;TIMEOUT" "SOURCES;LIBS;LABELS;COSTS;TWO_CORES" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
   rockcreep_target_defaults(${T_NAME})
@@ -33,9 +35,10 @@ function(rockcreep_add_test)
     PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT}
                ENVIRONMENT "ROCKCREEP_SOURCE_DIR=${PROJECT_SOURCE_DIR};ROCKCREEP_BINARY_DIR=${PROJECT_BINARY_DIR}"
     DISCOVERY_TIMEOUT 60)
-  if(T_COSTS)
-    # The tests exist at ctest time only (discovered), so the costs are set by a file included after them.
-    set(costs_file ${CMAKE_CURRENT_BINARY_DIR}/${T_NAME}_costs.cmake)
+  if(T_COSTS OR T_TWO_CORES)
+    # The tests exist at ctest time only (discovered), so their properties are set by a file included after
+    # them.
+    set(properties_file ${CMAKE_CURRENT_BINARY_DIR}/${T_NAME}_properties.cmake)
     set(text "")
     foreach(c ${T_COSTS})
       string(REPLACE "=" ";" pair "${c}")
@@ -43,7 +46,10 @@ function(rockcreep_add_test)
       list(GET pair 1 cost)
       string(APPEND text "set_tests_properties(${T_NAME}.${test} PROPERTIES COST ${cost})\n")
     endforeach()
-    file(WRITE ${costs_file} "${text}")
-    set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${costs_file})
+    foreach(test ${T_TWO_CORES})
+      string(APPEND text "set_tests_properties(${T_NAME}.${test} PROPERTIES PROCESSORS 2)\n")
+    endforeach()
+    file(WRITE ${properties_file} "${text}")
+    set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${properties_file})
   endif()
 endfunction()

@@ -23,6 +23,22 @@ namespace {
 // adds a compliance of 1/kPlatenPenalty of the cell's own (stiffer springs make Newton cycle between
 // stick and slip).
 constexpr double kPlatenPenalty = 10;
+
+// Receives stretch k of `in` ([from_start[k], from_start[k + 1]) x width values) from rank from[k] and
+// sends stretch k of `out` to rank to[k], then waits for all of it.
+template <typename T>
+void exchange_stretches(MPI_Comm comm, int tag, MPI_Datatype type, int width, const std::vector<int> &to,
+                        const std::vector<PetscInt> &to_start, const T *out, const std::vector<int> &from,
+                        const std::vector<PetscInt> &from_start, T *in) {
+  std::vector<MPI_Request> requests;
+  for (std::size_t k = 0; k < from.size(); ++k)
+    MPI_Irecv(in + width * from_start[k], static_cast<int>(width * (from_start[k + 1] - from_start[k])), type,
+              from[k], tag, comm, &requests.emplace_back());
+  for (std::size_t k = 0; k < to.size(); ++k)
+    MPI_Isend(out + width * to_start[k], static_cast<int>(width * (to_start[k + 1] - to_start[k])), type,
+              to[k], tag, comm, &requests.emplace_back());
+  MPI_Waitall(static_cast<int>(requests.size()), requests.data(), MPI_STATUSES_IGNORE);
+}
 }  // namespace
 
 void CylinderProblem::add_platen_friction(const typename DoFHandler<3>::active_cell_iterator &cell,
@@ -319,7 +335,6 @@ void CylinderProblem::setup_tangent_layout() {
     return static_cast<PetscInt>(at - ghost_entries.begin());
   };
 
-  layout.ready = true;
   layout.position.clear();
   for (const auto &cell : dof_handler_.active_cell_iterators()) {
     if (!cell->is_locally_owned()) continue;
@@ -340,6 +355,7 @@ void CylinderProblem::setup_tangent_layout() {
   MatRestoreRowIJ(layout.diagonal, 0, PETSC_FALSE, PETSC_FALSE, &n_rows, &d_ia, &d_ja, &done);
   if (layout.off_diagonal)
     MatRestoreRowIJ(layout.off_diagonal, 0, PETSC_FALSE, PETSC_FALSE, &n_rows, &o_ia, &o_ja, &done);
+  layout.ready = true;
 }
 
 // The exchange of ghost-row entries (TangentLayout): who sends what to whom, and where the owner adds
@@ -380,16 +396,8 @@ void CylinderProblem::exchange_ghost_pattern(
       got(2 * static_cast<std::size_t>(layout.receive_start.back()));
   for (std::size_t k = 0; k < entries.size(); ++k)
     sent[2 * k] = entries[k].first, sent[2 * k + 1] = entries[k].second;
-  std::vector<MPI_Request> requests;
-  const MPI_Datatype type = Utilities::MPI::mpi_type_id_for_type<PetscInt>;
-  for (std::size_t k = 0; k < layout.receive_rank.size(); ++k)
-    MPI_Irecv(got.data() + 2 * layout.receive_start[k],
-              2 * (layout.receive_start[k + 1] - layout.receive_start[k]), type, layout.receive_rank[k], 0,
-              comm_, &requests.emplace_back());
-  for (std::size_t k = 0; k < layout.send_rank.size(); ++k)
-    MPI_Isend(sent.data() + 2 * layout.send_start[k], 2 * (layout.send_start[k + 1] - layout.send_start[k]),
-              type, layout.send_rank[k], 0, comm_, &requests.emplace_back());
-  MPI_Waitall(static_cast<int>(requests.size()), requests.data(), MPI_STATUSES_IGNORE);
+  exchange_stretches(comm_, 0, Utilities::MPI::mpi_type_id_for_type<PetscInt>, 2, layout.send_rank,
+                     layout.send_start, sent.data(), layout.receive_rank, layout.receive_start, got.data());
   layout.receive_position.resize(got.size() / 2);
   for (std::size_t k = 0; k < layout.receive_position.size(); ++k)
     layout.receive_position[k] = owned_position(got[2 * k], got[2 * k + 1]);
@@ -399,17 +407,9 @@ void CylinderProblem::exchange_ghost_pattern(
 // Adds what the other ranks' owned cells give the owned rows (TangentLayout) into the local blocks.
 void CylinderProblem::exchange_ghost_values(PetscScalar *diagonal_values, PetscScalar *off_values) {
   TangentLayout &layout = tangent_layout_;
-  if (layout.send_rank.empty() && layout.receive_rank.empty()) return;
-  std::vector<MPI_Request> requests;
-  for (std::size_t k = 0; k < layout.receive_rank.size(); ++k)
-    MPI_Irecv(layout.received.data() + layout.receive_start[k],
-              static_cast<int>(layout.receive_start[k + 1] - layout.receive_start[k]), MPIU_SCALAR,
-              layout.receive_rank[k], 1, comm_, &requests.emplace_back());
-  for (std::size_t k = 0; k < layout.send_rank.size(); ++k)
-    MPI_Isend(layout.ghost_values.data() + layout.send_start[k],
-              static_cast<int>(layout.send_start[k + 1] - layout.send_start[k]), MPIU_SCALAR,
-              layout.send_rank[k], 1, comm_, &requests.emplace_back());
-  MPI_Waitall(static_cast<int>(requests.size()), requests.data(), MPI_STATUSES_IGNORE);
+  exchange_stretches(comm_, 1, MPIU_SCALAR, 1, layout.send_rank, layout.send_start,
+                     layout.ghost_values.data(), layout.receive_rank, layout.receive_start,
+                     layout.received.data());
   for (std::size_t k = 0; k < layout.received.size(); ++k) {
     const PetscInt p = layout.receive_position[k];
     if (p >= 0)

@@ -35,8 +35,10 @@
 #include <petscksp.h>
 
 #include <array>
+#include <functional>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "fem/config.h"

@@ -4,14 +4,11 @@
 # Commands that need the FEM (pair, fit-fem, runs of structure estimates) are skipped when the build has none (third argument OFF).
 # The commands fall into groups: two commands that name the same runs/ path (one writes what the other
 # reads) are in one group, run in README order. The fourth argument picks one group, so that ctest can run
-# the groups side by side; --groups prints how many there are.
+# the groups side by side.
 #   tests/readme_examples.sh <source dir> <build dir> [ON|OFF] [group number, 1-based; default all]
-#   tests/readme_examples.sh --groups <source dir>
 #   tests/readme_examples.sh --costs <source dir>    a rough cost per group (seconds), for ctest's COST
 set -euo pipefail
-count_only=0
 costs_only=0
-if [[ ${1:-} == --groups ]]; then count_only=1; shift; fi
 if [[ ${1:-} == --costs ]]; then costs_only=1; shift; fi
 src=$1
 build=${2:-}
@@ -43,7 +40,6 @@ for i in range(len(cmds)):
     print(number[root(i)])')
 groups=0
 for g in "${group_of[@]}"; do ((g > groups)) && groups=$g; done
-if ((count_only)); then echo "$groups"; exit 0; fi
 # ctest -j starts the costliest tests first; on a clean clone it has no timings of earlier runs, so the
 # groups carry a rough cost: the full-size compression test, FEM estimates and validations, studies,
 # other runs, then the rest.

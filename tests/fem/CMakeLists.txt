@@ -10,7 +10,12 @@ rockcreep_add_test(NAME test_fem_cli
   SOURCES test_fem_cli.cc
   LIBS rockcreep_coupling
   COSTS fem_Cli.StoppedRunResumesBitwiseOnTwoRanks=15 fem_Cli.StructureEstimateRunsOnOneAndTwoRanks=13
-        fem_Cli.StoppedRunResumesBitwiseOnOneRank=9)
+        fem_Cli.StoppedRunResumesBitwiseOnOneRank=9
+  # The MPI tests need both cores to themselves: ranks that wait for each other in every collective crawl
+  # when a second test shares the cores.
+  TWO_CORES fem_Cli.TwoAndThreeRanksMatchOneRank fem_Cli.StructureEstimateRunsOnOneAndTwoRanks
+            fem_Cli.PillarEstimateRunsOnOneAndTwoRanks fem_Cli.MeshEstimateChecksAndRuns
+            fem_Cli.StoppedRunResumesBitwiseOnTwoRanks fem_Cli.StoppedRunResumesBitwiseOnOneRank)
 target_compile_definitions(test_fem_cli PRIVATE
   ROCKCREEP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   ROCKCREEP_TEST_BINARY_DIR="${PROJECT_BINARY_DIR}")
@@ -22,13 +27,6 @@ rockcreep_add_test(NAME test_fem_long
   LIBS rockcreep_fem
   LABELS long
   TIMEOUT 1800)
-# The 2-rank test needs both cores to itself: ranks that wait for each other in every collective crawl
-# when a second test shares the cores (ctest -j2). gtest_discover_tests defines the tests at ctest time,
-# so the property is set by a file included after the discovered list.
-file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/test_fem_cli_properties.cmake
-  "set_tests_properties(test_fem_cli.fem_Cli.TwoAndThreeRanksMatchOneRank PROPERTIES PROCESSORS 2)\nset_tests_properties(test_fem_cli.fem_Cli.StructureEstimateRunsOnOneAndTwoRanks PROPERTIES PROCESSORS 2)\nset_tests_properties(test_fem_cli.fem_Cli.PillarEstimateRunsOnOneAndTwoRanks PROPERTIES PROCESSORS 2)\nset_tests_properties(test_fem_cli.fem_Cli.MeshEstimateChecksAndRuns PROPERTIES PROCESSORS 2)\nset_tests_properties(test_fem_cli.fem_Cli.StoppedRunResumesBitwiseOnTwoRanks PROPERTIES PROCESSORS 2)\nset_tests_properties(test_fem_cli.fem_Cli.StoppedRunResumesBitwiseOnOneRank PROPERTIES PROCESSORS 2)\n")
-set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES
-  ${CMAKE_CURRENT_BINARY_DIR}/test_fem_cli_properties.cmake)
 # rockcreep fit-fem: the FEM law fitted to DEM histories (in memory and through the command line).
 rockcreep_add_test(NAME test_fit_fem
   SOURCES test_fit_fem.cc
