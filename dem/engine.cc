@@ -12,6 +12,7 @@
 #include <omp.h>
 #endif
 
+#include "dem/interaction_lanes.h"
 #include "dem/random.h"
 #include "dem/run.h"
 
@@ -390,12 +391,32 @@ void Engine::build_ball_index() {
 // ---------------------------------------------------------------------------------------------------
 // Forces
 // ---------------------------------------------------------------------------------------------------
+// GCC 12 warns of the undefined source vector that its own _mm512_sqrt_pd passes (a false positive).
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 void Engine::interaction_forces(double dt) {
+  using lanes::kLanes;
+  using lanes::Mask;
+  using lanes::Real;
+  using lanes::select;
+  using lanes::V3;
+  namespace stdx = lanes::stdx;
   const std::size_t m = inter_.size();
   const double ebar = mat_.bond_modulus, kbar_ratio = mat_.bond_kratio;
   const double estar = mat_.contact_modulus, kratio = mat_.contact_kratio, mu = mat_.friction;
+  const double tensile_default = bond_.tensile_strength, cohesion_default = bond_.shear_strength;
+  const double friction_tan = bond_.friction_tan;
   const Vec3 *x = balls_.x.data(), *v = balls_.v.data(), *w = balls_.w.data();
   const double *rad = balls_.radius.data();
+  const std::int32_t *ii = inter_.i.data(), *jj = inter_.j.data();
+  std::uint8_t *bonded_flag = inter_.bonded.data();
+  Vec3 *contact_shear = inter_.shear_force.data(), *force = inter_.force.data();
+  Vec3 *torque_i = inter_.torque_i.data(), *torque_j = inter_.torque_j.data();
+  double *contact_normal = inter_.normal_force.data();
+  BondState *bond = inter_.bond.data();
+  const std::size_t blocks = (m + kLanes - 1) / kLanes;
   std::vector<std::vector<PendingBreak>> &local = local_breaks_;
   local.resize(threads_);
   for (auto &l : local) l.clear();
@@ -408,81 +429,130 @@ void Engine::interaction_forces(double dt) {
     auto &mine = local[0];
 #endif
 #pragma omp for schedule(static)
-    for (std::size_t k = 0; k < m; ++k) {
-      const auto i = inter_.i[k], j = inter_.j[k];
-      const Vec3 dx = x[j] - x[i];
-      const double ri = rad[i], rj = rad[j], rsum = ri + rj;
-      const double d2 = norm2(dx);
-      const bool bonded = inter_.bonded[k];
-      if (!bonded && d2 >= rsum * rsum) {
-        inter_.shear_force[k] = {};
-        inter_.normal_force[k] = 0;
-        inter_.force[k] = {};
-        inter_.torque_i[k] = {};
-        inter_.torque_j[k] = {};
+    for (std::size_t blk = 0; blk < blocks; ++blk) {
+      const std::size_t k0 = blk * kLanes;
+      const int nl = static_cast<int>(std::min<std::size_t>(kLanes, m - k0));
+      auto at = [&](int l) { return k0 + static_cast<std::size_t>(l); };
+      auto g = [&](auto f) { return lanes::gather(nl, f); };
+      auto g3 = [&](auto f) { return lanes::gather3(nl, f); };
+      const V3 xi = g3([&](int l) { return x[ii[at(l)]]; }), xj = g3([&](int l) { return x[jj[at(l)]]; });
+      const Real ri = g([&](int l) { return rad[ii[at(l)]]; }), rj = g([&](int l) { return rad[jj[at(l)]]; });
+      const Real is_bonded = g([&](int l) { return static_cast<double>(bonded_flag[at(l)]); });
+      const Mask bonded = is_bonded > 0.0;
+      const V3 dx = xj - xi;
+      const Real rsum = ri + rj, d2 = lanes::norm2(dx);
+      const Mask active = bonded || d2 < rsum * rsum;
+      if (stdx::none_of(active)) {  // no pair of the block touches or is bonded
+        for (int l = 0; l < nl; ++l) {
+          const std::size_t k = at(l);
+          contact_shear[k] = {}, contact_normal[k] = 0, force[k] = {}, torque_i[k] = {}, torque_j[k] = {};
+        }
         continue;
       }
-      const double d = std::sqrt(d2);
-      const Vec3 n = (1.0 / d) * dx;
-      ContactKinematics kin;
-      kin.normal = n;
-      kin.overlap = rsum - d;
-      const double li = ri - 0.5 * kin.overlap, lj = rj - 0.5 * kin.overlap;  // centre -> contact point
-      const Vec3 vrel = (v[j] - lj * cross(w[j], n)) - (v[i] + li * cross(w[i], n));
-      const double vn = dot(vrel, n);
-      kin.dun = vn * dt;
-      kin.dus = dt * (vrel - vn * n);
-      const Vec3 wrel = w[j] - w[i];
-      const double wt = dot(wrel, n);
-      kin.dtheta_twist = wt * dt;
-      kin.dtheta_bend = dt * (wrel - wt * n);
-      const double dphi = 0.5 * dot(w[i] + w[j], n) * dt;
+      const V3 vi = g3([&](int l) { return v[ii[at(l)]]; }), vj = g3([&](int l) { return v[jj[at(l)]]; });
+      const V3 wi = g3([&](int l) { return w[ii[at(l)]]; }), wj = g3([&](int l) { return w[jj[at(l)]]; });
+      const Real d = stdx::sqrt(d2);
+      const V3 n = (1.0 / d) * dx;
+      const Real overlap = rsum - d;
+      const Real li = ri - 0.5 * overlap, lj = rj - 0.5 * overlap;  // centre -> contact point
+      const V3 vrel = (vj - lj * lanes::cross(wj, n)) - (vi + li * lanes::cross(wi, n));
+      const Real vn = lanes::dot(vrel, n);
+      const Real dun = vn * dt;
+      const V3 dus = dt * (vrel - vn * n);
+      const V3 wrel = wj - wi;
+      const Real wt = lanes::dot(wrel, n);
+      const Real dtheta_twist = wt * dt;
+      const V3 dtheta_bend = dt * (wrel - wt * n);
+      const Real dphi = 0.5 * lanes::dot(wi + wj, n) * dt;
 
-      Vec3 f{}, moment{};
-      // Linear component (always acts in parallel with the bond when the surfaces overlap).
-      if (kin.overlap > 0.0) {
-        const double rmin = std::min(ri, rj);
-        LinearContactParams lp;
-        lp.kn = kPi * rmin * rmin * estar / rsum;
-        lp.ks = lp.kn / kratio;
-        lp.friction = mu;
-        LinearContactState ls{rotate_into_plane(inter_.shear_force[k], n, dphi)};
-        const auto r = linear_contact_update(lp, ls, kin);
-        inter_.shear_force[k] = ls.shear_force;
-        inter_.normal_force[k] = r.normal_force;
-        f = r.normal_force * n + ls.shear_force;
-      } else {
-        inter_.shear_force[k] = {};
-        inter_.normal_force[k] = 0;
+      // Linear component (acts in parallel with the bond where the surfaces overlap): contact_law.h's
+      // linear_contact_update.
+      const Mask touching = active && overlap > 0.0;
+      const Real zero(0.0);
+      const Real rmin = stdx::min(ri, rj);
+      const Real kn = kPi * rmin * rmin * estar / rsum;
+      const Real ks = kn / kratio;
+      V3 fs = lanes::rotate_into_plane(g3([&](int l) { return contact_shear[at(l)]; }), n, dphi);
+      fs = fs - ks * dus;
+      const Real fn = select(touching, kn * overlap, zero);
+      const Real limit = mu * fn, fs2 = lanes::norm2(fs);
+      const Mask sliding = fs2 > limit * limit;
+      const Real safe_fs2 = select(sliding, fs2, Real(1.0));
+      fs = lanes::select(sliding, (limit / stdx::sqrt(safe_fs2)) * fs, fs);
+      fs = lanes::select(touching, fs, V3{zero, zero, zero});
+      V3 f = fn * n + fs;
+
+      // Parallel bond: contact_law.h's bond_update.
+      V3 bond_force{zero, zero, zero}, moment{zero, zero, zero};
+      Mask broken_tensile(false), broken_shear(false);
+      Real bfn = zero, bmt = zero;
+      V3 bfs{zero, zero, zero}, bmb{zero, zero, zero};
+      if (stdx::any_of(bonded)) {
+        const Real rbar = select(bonded, g([&](int l) { return bond[at(l)].radius; }), Real(1.0));
+        const Real own_tensile = g([&](int l) { return bond[at(l)].tensile_strength; });
+        const Real own_cohesion = g([&](int l) { return bond[at(l)].cohesion; });
+        bfn = g([&](int l) { return bond[at(l)].normal_force; });
+        bmt = g([&](int l) { return bond[at(l)].twist_moment; });
+        bfs = lanes::rotate_into_plane(g3([&](int l) { return bond[at(l)].shear_force; }), n, dphi);
+        bmb = lanes::rotate_into_plane(g3([&](int l) { return bond[at(l)].bend_moment; }), n, dphi);
+        const Real kn_per_area = ebar / rsum, ks_per_area = kn_per_area / kbar_ratio;
+        const Real r2 = rbar * rbar;
+        const Real area = kPi * r2, inertia = 0.25 * kPi * r2 * r2, polar = 0.5 * kPi * r2 * r2;
+        bfn = bfn + kn_per_area * area * dun;
+        bfs = bfs - (ks_per_area * area) * dus;
+        bmt = bmt - ks_per_area * polar * dtheta_twist;
+        bmb = bmb - (kn_per_area * inertia) * dtheta_bend;
+        const Real tensile = select(own_tensile > 0.0, own_tensile, Real(tensile_default));
+        const Real cohesion = select(own_cohesion > 0.0, own_cohesion, Real(cohesion_default));
+        const Real normal_stress = bfn / area;
+        const Real rem_t = tensile - normal_stress;
+        const Real mb = rbar / inertia;
+        broken_tensile = bonded && (rem_t <= 0.0 || lanes::norm2(bmb) * mb * mb >= rem_t * rem_t);
+        const Real rem_s =
+            cohesion - stdx::min(normal_stress, tensile) * friction_tan - stdx::abs(bmt) * rbar / polar;
+        broken_shear =
+            bonded && !broken_tensile && (rem_s <= 0.0 || lanes::norm2(bfs) >= rem_s * rem_s * area * area);
+        const Mask holds = bonded && !broken_tensile && !broken_shear;
+        bond_force = lanes::select(holds, bfs - bfn * n, bond_force);
+        moment = lanes::select(holds, bmt * n + bmb, moment);
       }
-      // Parallel bond.
-      if (bonded) {
-        BondState &s = inter_.bond[k];
-        s.shear_force = rotate_into_plane(s.shear_force, n, dphi);
-        s.bend_moment = rotate_into_plane(s.bend_moment, n, dphi);
-        BondParams bp = bond_;
-        bp.kn_per_area = ebar / rsum;
-        bp.ks_per_area = bp.kn_per_area / kbar_ratio;
-        const BondBreak br = bond_update(bp, s, kin);
-        if (br != BondBreak::None) {
-          mine.push_back({static_cast<std::int32_t>(k), br, s});
-          inter_.bonded[k] = 0;
+      f = f + bond_force;
+      const V3 nxf = lanes::cross(n, f);
+      const V3 ti = (-li) * nxf - moment, tj = (-lj) * nxf + moment;
+
+      for (int l = 0; l < nl; ++l) {
+        const std::size_t k = at(l);
+        if (!active[l]) {
+          contact_shear[k] = {}, contact_normal[k] = 0, force[k] = {}, torque_i[k] = {}, torque_j[k] = {};
+          continue;
+        }
+        contact_shear[k] = lanes::lane(fs, l);
+        contact_normal[k] = fn[l];
+        force[k] = lanes::lane(f, l);
+        torque_i[k] = lanes::lane(ti, l);
+        torque_j[k] = lanes::lane(tj, l);
+        if (!bonded[l]) continue;
+        BondState &s = bond[k];
+        s.normal_force = bfn[l];
+        s.shear_force = lanes::lane(bfs, l);
+        s.twist_moment = bmt[l];
+        s.bend_moment = lanes::lane(bmb, l);
+        if (broken_tensile[l] || broken_shear[l]) {
+          mine.push_back(
+              {static_cast<std::int32_t>(k), broken_tensile[l] ? BondBreak::Tensile : BondBreak::Shear, s});
+          bonded_flag[k] = 0;
           s = BondState{};
-        } else {
-          f += s.shear_force - s.normal_force * n;
-          moment = s.twist_moment * n + s.bend_moment;
         }
       }
-      const Vec3 nxf = cross(n, f);
-      inter_.force[k] = f;
-      inter_.torque_i[k] = -li * nxf - moment;
-      inter_.torque_j[k] = -lj * nxf + moment;
     }
   }
   breaks_.clear();
   for (auto &l : local) breaks_.insert(breaks_.end(), l.begin(), l.end());
   std::sort(breaks_.begin(), breaks_.end(), [](const auto &a, const auto &b) { return a.k < b.k; });
 }
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
 
 namespace {
 // Half kick of ball b: v += h (F - alpha|F|sign v)/m, w += h (T - alpha|T|sign w)/I (Cundall damping).

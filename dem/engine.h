@@ -4,7 +4,8 @@
 //   1. half kick   v += dt/2 (F - alpha|F|sign v)/m,  w += dt/2 (T - alpha|T|sign w)/I   (Cundall damping)
 //   2. drift       x += dt v;  walls move with their (servo) velocities
 //   3. neighbours  rebuild the Verlet list when a ball has moved more than half the skin
-//   4. forces      per interaction (parallel, each writes only its own slot), then per ball (parallel,
+//   4. forces      per interaction (parallel, in blocks of SIMD lanes: dem/interaction_lanes.h; each writes
+//                  only its own slots), then per ball (parallel,
 //                  each ball sums its own interactions in a fixed order) + ball-wall contacts
 //   5. half kick   as 1, with the new forces
 // Every reduction runs in a fixed order, so results are identical on any number of threads (tested).

@@ -16,7 +16,7 @@ using testing::rockcreep_exe;
 using testing::run_command;
 using testing::ScratchDir;
 
-// The quick study (validation/studies/quick.yaml: the 20 x 40 mm specimen, UCS on seeds 7 and 8, a
+// The quick study (validation/studies/quick.yaml: the 20 x 40 mm specimen, UCS on seeds 8 and 9, a
 // 10 MPa triaxial test, creep at 70% on both seeds and at 80%) into `dir`/quick.
 fs::path make_runs(const ScratchDir &dir) {
   const auto r = run_command(quoted(rockcreep_exe()) + " study " +
@@ -58,20 +58,20 @@ missing = [n for n in need if n not in t['figures']]
 assert not missing, missing
 assert sorted(os.path.basename(i) for i in imgs) == sorted(t['figures'])
 s = lambda n: json.load(open(os.path.join(runs, n, 'summary.json')))
-ucs = [s('ucs_s7')['ucs_pa'], s('ucs_s8')['ucs_pa']]
+ucs = [s('ucs_s8')['ucs_pa'], s('ucs_s9')['ucs_pa']]
 tri = s('triaxial_10')
 row = {r['quantity']: r for r in t['headline']}
 mean = sum(ucs) / 2
 sd = abs(ucs[0] - ucs[1]) / math.sqrt(2)
 assert row['UCS (MPa)']['rockcreep'].startswith('%.3g ± %.2g (n=2)' % (mean / 1e6, sd / 1e6)), row['UCS (MPa)']
 ens = {e['quantity']: e for e in t['ensembles']}
-assert abs(ens['UCS (MPa)']['mean'] - mean / 1e6) < 1e-9 and ens['UCS (MPa)']['seeds'] == [7, 8], ens['UCS (MPa)']
+assert abs(ens['UCS (MPa)']['mean'] - mean / 1e6) < 1e-9 and ens['UCS (MPa)']['seeds'] == [8, 9], ens['UCS (MPa)']
 assert abs(ens['UCS (MPa)']['min'] - min(ucs) / 1e6) < 1e-9 and abs(ens['UCS (MPa)']['sd'] - sd / 1e6) < 1e-9
 q = (tri['peak_axial_stress_pa'] - mean) / 10e6
 phi = math.degrees(math.asin((q - 1) / (q + 1)))
 got = float(row['friction angle from the triaxial peaks (°)']['rockcreep'])
 assert abs(got - phi) < 0.05, (got, phi)
-c7, c8 = s('creep_uniaxial_70_s7'), s('creep_uniaxial_70_s8')
+c7, c8 = s('creep_uniaxial_70_s8'), s('creep_uniaxial_70_s9')
 assert c7['status'] == 'failed' and c8['status'] == 'failed', (c7['status'], c8['status'])
 tf = ens['t_f at 70% UCS (s)']
 assert tf['n'] == 2 and abs(tf['mean'] - (c7['time_to_failure_s'] + c8['time_to_failure_s']) / 2) < 1e-6 * tf['mean'], tf

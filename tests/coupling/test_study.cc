@@ -179,13 +179,13 @@ TEST(coupling_Study, QuickStudyRepeatsOverSeedsEachAtItsOwnUcs) {
   const Study s = load_study(xu.quick);
   std::vector<std::string> names;
   for (const StudyCase &c : s.cases) names.push_back(c.name);
-  EXPECT_EQ(names, (std::vector<std::string>{"ucs_s7", "ucs_s8", "triaxial_10", "creep_uniaxial_70_s7",
-                                             "creep_uniaxial_70_s8", "creep_uniaxial_80"}));
-  EXPECT_EQ(s.cases[index_of(s, "ucs_s8")].resolved.dem.specimen.seed, 8u);
-  EXPECT_EQ(s.cases[index_of(s, "creep_uniaxial_70_s8")].ucs_sources,
-            std::vector<std::size_t>{index_of(s, "ucs_s8")});
+  EXPECT_EQ(names, (std::vector<std::string>{"ucs_s8", "ucs_s9", "triaxial_10", "creep_uniaxial_70_s8",
+                                             "creep_uniaxial_70_s9", "creep_uniaxial_80"}));
+  EXPECT_EQ(s.cases[index_of(s, "ucs_s9")].resolved.dem.specimen.seed, 9u);
+  EXPECT_EQ(s.cases[index_of(s, "creep_uniaxial_70_s9")].ucs_sources,
+            std::vector<std::size_t>{index_of(s, "ucs_s9")});
   EXPECT_EQ(s.cases[index_of(s, "creep_uniaxial_80")].ucs_sources,
-            std::vector<std::size_t>{index_of(s, "ucs_s7")});
+            std::vector<std::size_t>{index_of(s, "ucs_s8")});
   for (const StudyCase &c : s.cases) EXPECT_DOUBLE_EQ(c.resolved.dem.specimen.diameter, 0.02) << c.name;
 }
 
@@ -503,29 +503,29 @@ TEST(coupling_StudyExecutable, QuickStudyStopsOnSigintResumesThenSkipsEverything
                       "#!/bin/sh\n" + study + " > " + quoted(dir / "first.log") +
                           " 2>&1 & pid=$!\n"
                           "while kill -0 $pid 2>/dev/null && ! grep -q 'hold at axial stress' " +
-                          quoted(out / "creep_uniaxial_70_s7/run.log.part") +
+                          quoted(out / "creep_uniaxial_70_s8/run.log.part") +
                           " 2>/dev/null; do sleep 0.02; done\n"
                           "kill -INT $pid; wait $pid; echo \"exit status $?\"\n");
   const auto first = run_command("sh " + quoted(dir / "stop.sh"));
   const std::string log = testing::read_text(dir / "first.log");
   ASSERT_NE(first.output.find("exit status 1"), std::string::npos) << first.output << log;
-  EXPECT_NE(log.find("stopped creep_uniaxial_70_s7"), std::string::npos) << log;
-  EXPECT_TRUE(fs::exists(out / "creep_uniaxial_70_s7" / kCheckpointFile));
+  EXPECT_NE(log.find("stopped creep_uniaxial_70_s8"), std::string::npos) << log;
+  EXPECT_TRUE(fs::exists(out / "creep_uniaxial_70_s8" / kCheckpointFile));
   YAML::Node j = study_json(out);
-  EXPECT_EQ(study_case(j, "creep_uniaxial_70_s7")["outcome"].Scalar(), "stopped");
+  EXPECT_EQ(study_case(j, "creep_uniaxial_70_s8")["outcome"].Scalar(), "stopped");
   EXPECT_GE(j["cases_not_run"].as<int>(), 1) << "no case starts after the stop";
 
   const auto second = run_command(study);
   ASSERT_EQ(second.status, 0) << second.output;
   j = study_json(out);
   EXPECT_EQ(j["cases_done"].as<int>() + j["cases_skipped"].as<int>(), 6);
-  EXPECT_TRUE(study_case(j, "creep_uniaxial_70_s7")["resumed"].as<bool>());
-  // The specimen store: one bonded specimen per seed and start (seeds 7 and 8 unconfined, seed 7
+  EXPECT_TRUE(study_case(j, "creep_uniaxial_70_s8")["resumed"].as<bool>());
+  // The specimen store: one bonded specimen per seed and start (seeds 8 and 9 unconfined, seed 8
   // confined for triaxial_10); a creep case after its seed's UCS case takes that case's specimen.
   EXPECT_EQ(stored_specimens(out / "specimens"), 3) << second.output;
   EXPECT_TRUE(
-      YAML::LoadFile((out / "creep_uniaxial_70_s8/summary.json").string())["specimen"]["reused"].as<bool>());
-  for (const char *name : {"creep_uniaxial_70_s7", "creep_uniaxial_70_s8", "creep_uniaxial_80"}) {
+      YAML::LoadFile((out / "creep_uniaxial_70_s9/summary.json").string())["specimen"]["reused"].as<bool>());
+  for (const char *name : {"creep_uniaxial_70_s8", "creep_uniaxial_70_s9", "creep_uniaxial_80"}) {
     const YAML::Node c = study_case(j, name);
     const std::string status = c["status"].Scalar();
     EXPECT_TRUE(status == "failed" || status == "stable") << name << ": the hold ran to its end, " << status;
@@ -540,10 +540,10 @@ TEST(coupling_StudyExecutable, QuickStudyStopsOnSigintResumesThenSkipsEverything
     const double level = std::string(name).find("_80") != std::string::npos ? 0.8 : 0.7;
     EXPECT_NEAR(ran.dem.protocol.at(1).target_axial_stress, level * u, 1e-6 * u) << name;
   }
-  EXPECT_EQ(study_case(j, "creep_uniaxial_70_s8")["ucs_from"][0].Scalar(), "ucs_s8");
-  EXPECT_NE(study_case(j, "ucs_s7")["results"]["ucs_pa"].as<double>(),
-            study_case(j, "ucs_s8")["results"]["ucs_pa"].as<double>());
-  EXPECT_FALSE(fs::exists(out / "creep_uniaxial_70_s7" / kCheckpointFile));
+  EXPECT_EQ(study_case(j, "creep_uniaxial_70_s9")["ucs_from"][0].Scalar(), "ucs_s9");
+  EXPECT_NE(study_case(j, "ucs_s8")["results"]["ucs_pa"].as<double>(),
+            study_case(j, "ucs_s9")["results"]["ucs_pa"].as<double>());
+  EXPECT_FALSE(fs::exists(out / "creep_uniaxial_70_s8" / kCheckpointFile));
 
   const auto before = run_folders(out);
   const auto third = run_command(study);

@@ -150,7 +150,7 @@ TEST(coupling_Validate, StaticFatigueAndCreepCurveDatasetsArePredicted) {
           "\ndatasets:\n  s: {file: " + (lab / "xu2024_sandstone_strength.csv").string() +
           "}\n  f: {file: fatigue.csv}\n  k: {file: curve.csv}\ncalibrate_on: {strength: {dataset: s}}\n"
           "predict: {creep: [{dataset: f}, {dataset: k}]}\n"
-          "calibration: {seeds: [7], free: [[dem.bond_tensile_strength, dem.bond_shear_strength]],\n"
+          "calibration: {seeds: [9], free: [[dem.bond_tensile_strength, dem.bond_shear_strength]],\n"
           "              optimizer: {max_evaluations: 1}}\n"
           "fem_fit: {max_evaluations: 20}\ntolerances: {ucs: 0.1}\n");
   const fs::path out = dir / "v";

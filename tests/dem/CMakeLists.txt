@@ -1,5 +1,5 @@
 rockcreep_add_test(NAME test_dem
-  SOURCES test_laws.cc test_engine.cc test_specimen.cc test_psc.cc test_checkpoint.cc test_thread_governor.cc
+  SOURCES test_laws.cc test_engine.cc test_interaction_kernel.cc test_specimen.cc test_psc.cc test_checkpoint.cc test_thread_governor.cc
   LIBS rockcreep_dem
   COSTS Creep.HoldAtHighStressCreepsAndCracksInCreepTime=14 Checkpoint.StoppedCreepRunResumesToTheSameTimeToFailureBitwise=7)
 # The tests that compare one thread with two run two OpenMP threads on a specimen small enough that the

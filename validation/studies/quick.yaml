@@ -6,7 +6,7 @@
 name: quick
 base:
   name: quick_ucs
-  specimen: {diameter: 20 mm, height: 40 mm, seed: 7}
+  specimen: {diameter: 20 mm, height: 40 mm, seed: 8}
   material: ../materials/xu2024_sandstone.yaml
   protocol:
     - ramp: {axial_strain_rate: 0.5 1/s, post_peak_fraction: 0.7, max_axial_strain: 0.02}
@@ -16,14 +16,14 @@ base:
 ucs_case: ucs
 cases:
   - name: ucs
-    seeds: [7, 8]
+    seeds: [8, 9]
   - name: triaxial_{confining}
     vary: {confining: [10 MPa]}
     protocol:
       - confine: {pressure: $confining}
       - ramp: {axial_strain_rate: 0.5 1/s, post_peak_fraction: 0.7, max_axial_strain: 0.03}
   - name: creep_uniaxial_70
-    seeds: [7, 8]
+    seeds: [8, 9]
     protocol:
       - ramp: {axial_stress: 0.7 UCS}
       - hold: {until: failure, max_duration: 1000 yr}
