@@ -19,3 +19,8 @@ endif()
 if(ROCKCREEP_NATIVE)
   target_compile_options(rockcreep_dem PRIVATE -march=native)
 endif()
+# Under ASan the force loop's vector temporaries (dem/interaction_lanes.h) would each get instrumented
+# stack redzones, which made it ~6x slower than the scalar loop it replaced; its heap accesses stay checked.
+if(ROCKCREEP_SANITIZE)
+  set_source_files_properties(engine.cc PROPERTIES COMPILE_OPTIONS "--param=asan-stack=0")
+endif()
