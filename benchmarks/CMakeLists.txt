@@ -10,7 +10,7 @@ rockcreep_target_defaults(bench_analysis)
 
 # Reference vs fast PSC creep scheme, to failure, with the ratio of mechanical steps (plain program).
 add_executable(bench_creep_schemes creep_schemes.cc)
-target_link_libraries(bench_creep_schemes PRIVATE rockcreep_dem)
+target_link_libraries(bench_creep_schemes PRIVATE rockcreep_coupling rockcreep_dem)
 rockcreep_target_defaults(bench_creep_schemes)
 
 # rockcreep's side of scripts/bench_peers.sh (Yade and ESyS-Particle on the same bonded specimen): builds

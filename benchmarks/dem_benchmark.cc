@@ -170,9 +170,10 @@ void BM_DemUcsFull(benchmark::State &state) {
 }
 BENCHMARK(BM_DemUcsFull)->Arg(1)->Arg(2)->Iterations(1)->UseRealTime()->Unit(benchmark::kSecond);
 
-// Creep to failure at 80% of the specimen's strength with both PSC schemes (the benchmark of the creep
+// Creep to failure at 80% of the specimen's strength with the PSC schemes (the benchmark of the creep
 // issue): wall time, mechanical steps in the hold, creep steps, time to failure. Arguments: specimen
-// diameter in mm (height twice that), scheme (0 reference, 1 fast). The specimen's UCS is measured first.
+// diameter in mm (height twice that), scheme (0 reference, 1 fast, 2 rapid). The specimen's UCS is
+// measured first.
 void BM_DemCreep(benchmark::State &state) {
   Config c = default_config();
   c.solver.threads = 2;
@@ -188,7 +189,8 @@ void BM_DemCreep(benchmark::State &state) {
     Observer quiet;
     ucs[state.range(0)] = run(c, quiet).peak_axial_stress;
   }
-  c.solver.creep_scheme = state.range(1) == 0 ? "reference" : "fast";
+  static const char *const schemes[] = {"reference", "fast", "rapid"};
+  c.solver.creep_scheme = schemes[state.range(1)];
   Stage ramp;
   ramp.kind = StageKind::LoadStress;
   ramp.target_axial_stress = 0.8 * ucs[state.range(0)];
@@ -214,8 +216,10 @@ void BM_DemCreep(benchmark::State &state) {
 BENCHMARK(BM_DemCreep)
     ->Args({20, 0})
     ->Args({20, 1})
+    ->Args({20, 2})
     ->Args({50, 0})
     ->Args({50, 1})
+    ->Args({50, 2})
     ->Iterations(1)
     ->UseRealTime()
     ->Unit(benchmark::kSecond);

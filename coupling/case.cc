@@ -169,7 +169,7 @@ const Table<Case> &case_table() {
     boolean<Case>("dem.solver.average_ratio", kEngine, "false: max|Fu|/max|Fc| (PFC's maximum form); true: mean/mean", dem_solver(&dem::Solver::average_ratio)),
     number<Case>("dem.solver.servo_gain", Range::left_open(0, 1), kEngine, "servo alpha of G = alpha/(Kc dt)", dem_solver(&dem::Solver::servo_gain)),
     quantity<Case>("dem.solver.servo_max_velocity", D::Velocity, Range::positive(), kEngine, "cap on any servo wall speed", dem_solver(&dem::Solver::servo_max_velocity)),
-    choice<Case>("dem.solver.creep_scheme", dem::creep_scheme_names(), kEngine, "PSC creep loop, by registered name (dem/creep.h): fast, or reference (Itasca's loop, the baseline)", dem_solver(&dem::Solver::creep_scheme)),
+    choice<Case>("dem.solver.creep_scheme", dem::creep_scheme_names(), kEngine, "PSC creep loop, by registered name (dem/creep.h): fast, rapid (stress-path corrosion, equalised masses: fewer steps), or reference (Itasca's loop, the baseline)", dem_solver(&dem::Solver::creep_scheme)),
     integer<Case>("dem.solver.creep_max_equilibrium_steps", Range::at_least(100), kEngine, "not in equilibrium after this many steps: the specimen is failing", dem_solver(&dem::Solver::creep_max_equilibrium_steps)),
     quantity<Case>("dem.solver.creep_fixed_step", D::Time, Range::at_least(0), kEngine, "> 0: a fixed creep step instead of the scheme's choice", dem_solver(&dem::Solver::creep_fixed_step)),
     quantity<Case>("dem.solver.ramp_strain_rate", D::StrainRate, Range::left_open(0, 10), kEngine, "platen strain rate (1/s of mechanical time) that paces stress ramps and unloads; their `rate` is lab time", dem_solver(&dem::Solver::ramp_strain_rate)),

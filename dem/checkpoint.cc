@@ -25,7 +25,7 @@ template <class T>
 constexpr bool kBlock = std::is_arithmetic_v<T> || std::is_same_v<T, Vec3> || std::is_same_v<T, BondState> ||
                         std::is_same_v<T, std::array<int, 2>>;
 static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 is written as three doubles");
-static_assert(sizeof(BondState) == 12 * sizeof(double),
+static_assert(sizeof(BondState) == 14 * sizeof(double),
               "BondState is written byte for byte: a new member must be a double (or update this codec)");
 static_assert(sizeof(std::array<int, 2>) == 2 * sizeof(int));
 

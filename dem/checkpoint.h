@@ -52,7 +52,8 @@ struct CheckpointError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-constexpr std::uint32_t kCheckpointVersion = 2;  // 2: bond friction and strengths, genesis keys, crack split
+// 2: bond friction and strengths, genesis keys, crack split; 3: the bonds' record of their last corrosion
+constexpr std::uint32_t kCheckpointVersion = 3;
 
 // The protocol driver's state at a resumable point (dem/run.cc's Simulation).
 struct SimulationState {

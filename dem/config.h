@@ -102,7 +102,7 @@ struct Solver {
   bool average_ratio = false;         // false: max|Fu|/max|Fc| (PFC's maximum form); true: mean/mean
   double servo_gain = 0.5;            // alpha of G = alpha/(Kc dt)
   double servo_max_velocity = 0.2;    // m/s, cap on any servo wall speed
-  std::string creep_scheme = "fast";  // PSC creep loop, by name (dem/creep.h): fast | reference (baseline)
+  std::string creep_scheme = "fast";  // PSC creep loop, by name (dem/creep.h): fast | rapid | reference (baseline)
   int creep_max_equilibrium_steps = 50000;  // not in equilibrium after this many steps -> failure
   double creep_fixed_step = 0;              // s; > 0: a fixed creep step instead of the scheme's choice
   double ramp_strain_rate = 0.5;  // 1/s of mechanical time: paces stress ramps and unloads (quasi-static)

@@ -75,6 +75,10 @@ struct BondState {
   Vec3 bend_moment;             // N m, on j, in the contact plane
   double tensile_strength = 0;  // Pa, this bond's sigma_c (0: BondParams::tensile_strength)
   double cohesion = 0;          // Pa, this bond's c (0: BondParams::shear_strength)
+  // PSC's record of this bond's last corrosion (dem/psc.h, psc_stress_path): its stress and radius when
+  // that creep step began; 0 when it did not corrode in the last creep step.
+  double creep_sigma = 0;   // Pa
+  double creep_radius = 0;  // m
 };
 
 enum class BondBreak { None = 0, Tensile = 1, Shear = 2 };

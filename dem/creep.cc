@@ -11,9 +11,10 @@ namespace {
 const std::vector<CreepScheme> &registry() {
   // clang-format off
   static const std::vector<CreepScheme> schemes = {
-      //  name         first  quiet growth area-cap ratio  check forced failure-steps
+      //  name         first  quiet growth area-cap ratio  check forced failure  path  masses collapse: quiet chunk steps
       {"reference",    0.25,  4,    2.0,   0,       0,     500,  10},
       {"fast",         1.0,   1,    1.0,   0.2,     3e-4,  5,    10,    10000},
+      {"rapid",        1.0,   1,    1.0,   0.5,     1e-3,  5,    10,    5000,    true, true,            0.01,  1000, 10000},
   };
   // clang-format on
   return schemes;
@@ -43,7 +44,8 @@ PscParams psc_params(const Material &m) {
   return p;
 }
 
-CorrosionSurvey survey_corrosion(const Engine &engine, const PscParams &p, double area_cap, bool with_t_min) {
+CorrosionSurvey survey_corrosion(const Engine &engine, const PscParams &p, double area_cap, bool with_t_min,
+                                 bool stress_path) {
   CorrosionSurvey s;
   s.t_min = s.t_cap = std::numeric_limits<double>::infinity();
   const auto &in = engine.interactions();
@@ -58,17 +60,20 @@ CorrosionSurvey survey_corrosion(const Engine &engine, const PscParams &p, doubl
     const double rate = psc_radius_rate(p, sigma, sigma_c);
     // R' = sqrt(R^2 - area_cap R0^2), or 0 when that is gone (the bond then breaks at its floor).
     const double r2 = b.radius * b.radius - area_cap * b.radius0 * b.radius0;
-    s.t_cap = std::min(s.t_cap, (b.radius - (r2 > 0.0 ? std::sqrt(r2) : 0.0)) / rate);
+    const double loss = b.radius - (r2 > 0.0 ? std::sqrt(r2) : 0.0);
+    s.t_cap = std::min(s.t_cap, stress_path ? psc_time_along_path(p, b, loss) : loss / rate);
   }
   return s;
 }
 
-int corrode_bonds(Engine &engine, const PscParams &p, double dt) {
+int corrode_bonds(Engine &engine, const PscParams &p, double dt, bool stress_path) {
   auto &in = engine.interactions();
   std::vector<std::size_t> broken;
   for (std::size_t k = 0; k < in.size(); ++k) {
     if (!in.bonded[k]) continue;
-    if (psc_corrode(p, in.bond[k], dt) == PscOutcome::Broken) broken.push_back(k);
+    const PscOutcome o =
+        stress_path ? psc_corrode_along_path(p, in.bond[k], dt) : psc_corrode(p, in.bond[k], dt);
+    if (o == PscOutcome::Broken) broken.push_back(k);
   }
   for (auto k : broken) engine.break_bond(k, BondBreak::Tensile);
   engine.compute_forces();  // the scaled bond forces enter the balls' net forces
@@ -108,19 +113,35 @@ CreepOutcome run_hold(Engine &engine, const PscParams &p, const CreepControl &c,
       break;
     }
     const std::int64_t before = engine.steps();
+    const std::int64_t cracks_before = engine.crack_count();
+    if (c.scheme.equalise_masses) engine.equalise_masses();
     const std::int64_t limit = c.scheme.failure_steps > 0
                                    ? std::min<std::int64_t>(c.scheme.failure_steps, c.max_equilibrium_steps)
                                    : c.max_equilibrium_steps;
     const bool eq =
         engine.equilibrate(c.equilibrium_ratio, limit, c.scheme.check_interval, c.scheme.forced_steps);
     if (eq) out.longest_equilibration = std::max(out.longest_equilibration, engine.steps() - before);
+    if (!eq && c.scheme.collapse_quiet_fraction > 0.0) {
+      // The collapse goes on while it still cracks (CreepScheme::collapse_quiet_fraction).
+      while (engine.steps() - before + c.scheme.collapse_chunk <= c.scheme.collapse_steps) {
+        const std::int64_t chunk_start = engine.crack_count();
+        engine.cycle(c.scheme.collapse_chunk);
+        const double added = static_cast<double>(engine.crack_count() - chunk_start);
+        if (added <
+            c.scheme.collapse_quiet_fraction * static_cast<double>(engine.crack_count() - cracks_before))
+          break;
+      }
+    }
     if (hooks.after_equilibrium) hooks.after_equilibrium();
     out.elapsed = engine.creep_time - t0;
     if (!eq) {
       out.status = RunStatus::Failed;
       out.time_to_failure = out.elapsed;
-      std::snprintf(buf, sizeof buf, "failure: equilibrium not regained in %lld steps at creep time %.6g s",
-                    static_cast<long long>(limit), out.elapsed);
+      std::snprintf(
+          buf, sizeof buf,
+          "failure: equilibrium not regained in %lld steps at creep time %.6g s (collapse cycled %lld "
+          "steps)",
+          static_cast<long long>(limit), out.elapsed, static_cast<long long>(engine.steps() - before));
       log(buf);
       break;
     }
@@ -129,7 +150,8 @@ CreepOutcome run_hold(Engine &engine, const PscParams &p, const CreepControl &c,
       break;
     }
     const bool t_min_rule = c.fixed_step <= 0.0 && c.scheme.max_area_loss <= 0.0;
-    const CorrosionSurvey sv = survey_corrosion(engine, p, c.scheme.max_area_loss, t_min_rule);
+    const CorrosionSurvey sv =
+        survey_corrosion(engine, p, c.scheme.max_area_loss, t_min_rule, c.scheme.stress_path);
     if (sv.active == 0) {
       out.status = RunStatus::Stable;
       std::snprintf(buf, sizeof buf, "stable: no bond above the activation stress at creep time %.6g s",
@@ -152,10 +174,11 @@ CreepOutcome run_hold(Engine &engine, const PscParams &p, const CreepControl &c,
     }
     cracks_seen = cracks_now;
     const double step = std::min(dt, c.duration - out.elapsed);
-    corrode_bonds(engine, p, step);
+    corrode_bonds(engine, p, step, c.scheme.stress_path);
     engine.creep_time += step;
     ++out.creep_steps;
   }
+  if (c.scheme.equalise_masses) engine.reset_masses();
   out.mechanical_steps = engine.steps() - steps0;
   return out;
 }

@@ -7,8 +7,8 @@
 //      -> macroscopic failure, and the hold's time to failure is the creep time it was lost at;
 //   2. no corroding bond (none with sigma_a <= sigma < sigma_c) -> long-term stable;
 //   3. choose the creep step dt (by the scheme, below);
-//   4. corrode every active bond over dt at its present stress (psc_corrode), breaking those that fall
-//      under 1% of their radius;
+//   4. corrode every active bond over dt at its present stress (psc_corrode; "rapid": along its stress
+//      path), breaking those that fall under 1% of their radius;
 //   5. creep time += dt.
 // Schemes are registered by name (Solver::creep_scheme):
 //   "reference" - Itasca's PSC loop as DESIGN.md states it: dt = t_min/4 at the start and after any
@@ -32,8 +32,21 @@
 //                 smaller load sheds trigger the final cascade later than the reference's steps do);
 //                 ratio 1e-3 (t_f +9% at 90% UCS); ramping the corrosion in over 10 steps (no gain);
 //                 warm-starting each equilibration from the last step's displacements (t_f -7%).
-// Measured on the default specimen (seed 1) to failure: see README "Creep (PSC)" and the benchmark
-// BM_DemCreep (benchmarks/dem_benchmark.cc), which runs both schemes.
+//   "rapid"     - fast's step rule with four changes:
+//                 * each bond corrodes along its stress path instead of at fixed stress
+//                   (psc_corrode_along_path): as its section shrinks its stress grows, by the exponent its
+//                   previous creep step showed, and the exponential rate is integrated along that growth;
+//                   holding the stress fixed lags it (first order in the step) and biases t_f long;
+//                 * area cap 50% of the original section (a bond from intact to its floor in ~2 steps);
+//                 * equilibrations on equalised masses (Engine::equalise_masses: every ball relaxes at the
+//                   stiffest one's rate) to a ratio of 1e-3, checked every 5 steps after 10; equilibrium
+//                   is lost after 5,000 steps;
+//                 * the collapse then goes on in chunks of 1,000 steps while a chunk adds at least 1% of
+//                   the cracks the collapse has formed, up to 10,000 steps from the failing
+//                   equilibration's start: the failure pattern forms, and the cycling after it is saved.
+// Measured on the default specimen to failure against the reference: README "Creep (PSC)" and
+// benchmarks/creep_schemes.cc (bench_creep_schemes: several packing seeds, the reference's results kept
+// in a cache file); BM_DemCreep (benchmarks/dem_benchmark.cc) times the schemes on one specimen.
 #pragma once
 
 #include <cstdint>
@@ -62,6 +75,17 @@ struct CreepScheme {
   int check_interval = 500;
   int forced_steps = 10;
   int failure_steps = 0;  // > 0: equilibrium lost after this many steps (else the solver's limit)
+  // Each bond corrodes along its stress path (psc_corrode_along_path) instead of at fixed stress.
+  bool stress_path = false;
+  // Quasi-static relaxation: every equilibration on equalised masses (Engine::equalise_masses).
+  bool equalise_masses = false;
+  // > 0: once equilibrium is lost, the collapse goes on in chunks of `collapse_chunk` steps while a chunk
+  // adds at least this fraction of the cracks formed since the failing equilibration began, up to
+  // `collapse_steps` steps from its start in all (the failure pattern forms; the cycling after it has
+  // nothing to add). 0: the collapse is the failing equilibration.
+  double collapse_quiet_fraction = 0;
+  int collapse_chunk = 1000;
+  int collapse_steps = 10000;
 };
 
 // The scheme registered under `name`; throws std::out_of_range for an unknown name.
@@ -76,11 +100,13 @@ struct CorrosionSurvey {
 };
 // t_min (a bisection per bond) only when `with_t_min`: the reference step rule needs it, the capped one
 // does not.
-CorrosionSurvey survey_corrosion(const Engine &engine, const PscParams &p, double area_cap, bool with_t_min);
+// With `stress_path`, t_cap along each bond's stress path (psc_time_along_path).
+CorrosionSurvey survey_corrosion(const Engine &engine, const PscParams &p, double area_cap, bool with_t_min,
+                                 bool stress_path = false);
 
 // Corrodes every active bond of the engine over dt; breaks (and records) those under the radius floor.
-// Returns the number broken.
-int corrode_bonds(Engine &engine, const PscParams &p, double dt);
+// Returns the number broken. `stress_path`: along each bond's stress path (psc_corrode_along_path).
+int corrode_bonds(Engine &engine, const PscParams &p, double dt, bool stress_path = false);
 
 PscParams psc_params(const Material &m);
 

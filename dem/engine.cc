@@ -881,12 +881,12 @@ int Engine::bond_count() const {
   return c;
 }
 
-double Engine::critical_timestep() const {
+void Engine::ball_stiffness(std::vector<double> &kt, std::vector<double> &kr) const {
   // Per ball: translational stiffness kt = sum (kn + ks), rotational kr = sum (ks l^2 + bond moments),
-  // dt_b = min(sqrt(m/kt), sqrt(I/kr)). Counts every interaction that is touching or bonded and every
-  // wall the ball touches. Gershgorin's bound makes sqrt(m/kt) safe with the safety factor.
+  // over every interaction that is touching or bonded and every wall the ball touches.
   const std::size_t n = balls_.size();
-  std::vector<double> kt(n, 0.0), kr(n, 0.0);
+  kt.assign(n, 0.0);
+  kr.assign(n, 0.0);
   for (std::size_t k = 0; k < inter_.size(); ++k) {
     const auto i = inter_.i[k], j = inter_.j[k];
     const double ri = balls_.radius[i], rj = balls_.radius[j];
@@ -907,17 +907,47 @@ double Engine::critical_timestep() const {
     kt[i] += kn + ks, kt[j] += kn + ks;
     kr[i] += krot_i, kr[j] += krot_j;
   }
-  double dt = std::numeric_limits<double>::infinity();
   for (std::size_t b = 0; b < n; ++b) {
     const double r = balls_.radius[b];
     const auto wp = wall_contact_params(r, 0.0);
     // A ball may touch a platen and the lateral wall at the same time: count two walls for all balls.
-    const double ktb = kt[b] + 2.0 * (wp.kn + wp.ks);
-    const double krb = kr[b] + 2.0 * wp.ks * r * r;
-    dt = std::min(dt, std::sqrt(balls_.mass[b] / ktb));
-    dt = std::min(dt, std::sqrt(balls_.inertia[b] / krb));
+    kt[b] += 2.0 * (wp.kn + wp.ks);
+    kr[b] += 2.0 * wp.ks * r * r;
+  }
+}
+
+double Engine::critical_timestep() const {
+  // dt_b = min(sqrt(m/kt), sqrt(I/kr)) per ball (ball_stiffness); Gershgorin's bound makes sqrt(m/kt) safe
+  // with the safety factor.
+  std::vector<double> kt, kr;
+  ball_stiffness(kt, kr);
+  double dt = std::numeric_limits<double>::infinity();
+  for (std::size_t b = 0; b < balls_.size(); ++b) {
+    dt = std::min(dt, std::sqrt(balls_.mass[b] / kt[b]));
+    dt = std::min(dt, std::sqrt(balls_.inertia[b] / kr[b]));
   }
   return dt;
+}
+
+void Engine::equalise_masses() {
+  reset_masses();
+  if (dt_ <= 0.0) return;
+  std::vector<double> kt, kr;
+  ball_stiffness(kt, kr);
+  const double tc = dt_ / solver_.timestep_safety, tc2 = tc * tc;
+  for (std::size_t b = 0; b < balls_.size(); ++b) {
+    balls_.mass[b] = std::min(balls_.mass[b], kt[b] * tc2);
+    balls_.inertia[b] = std::min(balls_.inertia[b], kr[b] * tc2);
+  }
+}
+
+void Engine::reset_masses() {
+  for (std::size_t b = 0; b < balls_.size(); ++b) {
+    const double r = balls_.radius[b];
+    const double m = density_scale_ * mat_.density * 4.0 / 3.0 * kPi * r * r * r;
+    balls_.mass[b] = m;
+    balls_.inertia[b] = 0.4 * m * r * r;
+  }
 }
 
 double Engine::choose_timestep() {

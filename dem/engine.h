@@ -105,6 +105,14 @@ class Engine {
   double critical_timestep() const;  // estimate from masses and stiffnesses (no safety factor)
   double choose_timestep();          // safety x critical (or the fixed one); sets and returns it
   void set_density_scale(double s);
+  // Quasi-static relaxation (creep holds): gives every ball the mass and rotational inertia at which its
+  // own stability limit (Gershgorin's, as critical_timestep()) equals the present time step over the
+  // safety factor, where that is lighter than its true mass, so that every ball relaxes at the rate of
+  // the stiffest one instead of at its own. Equilibrium states do not depend on the masses; the dynamics
+  // in between are fictitious. reset_masses() gives back the true masses (from the radii and the density
+  // scale).
+  void equalise_masses();
+  void reset_masses();
   void set_friction(double ball, double platen, double lateral_wall);
   // Takes from `m` the material's fields that the mechanics do not read (the PSC parameters and the
   // reference UCS): a stored specimen (dem/checkpoint.h) serves runs that differ only in them.
@@ -183,6 +191,9 @@ class Engine {
   void half_kick();
   void kick_and_drift();
   int size_cap(std::size_t balls) const;  // automatic threads: the most a specimen of that size gets
+  // Per ball: translational and rotational stiffness of everything touching or bonded to it, walls
+  // counted twice (critical_timestep's bound).
+  void ball_stiffness(std::vector<double> &kt, std::vector<double> &kr) const;
 
   Material mat_;
   Solver solver_;

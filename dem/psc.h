@@ -59,6 +59,23 @@ double psc_time_to_failure(const PscParams &p, const BondState &s);
 
 enum class PscOutcome { Intact, Broken };
 
+// The stress path of a bond within a creep step, for schemes that do not hold the stress fixed: as the
+// section shrinks the bond sheds load to its neighbours, which return part of it, so its stress grows as
+//     sigma(R) = sigma_n (R / R_n)^(-2 gamma),   0 <= gamma <= 1
+// (gamma = 0: the bond's elongation is held by its neighbours and its stress stays; 1: its force is held
+// and its stress grows as 1/area). gamma is what the bond's last creep step showed: its stress went from
+// creep_sigma to sigma_n while its area went from pi creep_radius^2 to pi R_n^2 (0 where it did not corrode
+// then, or its stress fell). Neighbours breaking in between show as load shed onto it too.
+double psc_stress_exponent(const BondState &s, double sigma_now);
+
+// Radius loss of a bond over dt along that path: the rate grows exponentially with the radius lost,
+// integrated exactly over four pieces on each of which that growth is taken constant (psc.cc). Like
+// psc_corrode it scales forces by (R'/R)^2 and moments by (R'/R)^4; it records creep_sigma and
+// creep_radius. Returns Broken below the minimum radius fraction.
+PscOutcome psc_corrode_along_path(const PscParams &p, BondState &s, double dt);
+// The time for the bond to lose `loss` of its radius along that path (as above).
+double psc_time_along_path(const PscParams &p, const BondState &s, double loss);
+
 // Corrodes one bond over dt at its present stress (held fixed), scaling its forces and moments.
 // Returns Broken when the radius falls below the minimum fraction of its original.
 PscOutcome psc_corrode(const PscParams &p, BondState &s, double dt);

@@ -185,6 +185,30 @@ TEST(Checkpoint, StoppedCreepRunResumesToTheSameTimeToFailureBitwise) {
   EXPECT_EQ(e.time_to_failure, a.time_to_failure);
 }
 
+TEST(Checkpoint, RapidSchemeResumesBitwiseOnEqualisedMassesAndTheBondsCorrosionRecords) {
+  // The rapid scheme's state between creep steps is more than the fast one's: each bond's record of its
+  // last corrosion (BondState::creep_sigma, creep_radius) and the equalised masses. A run resumed from a
+  // checkpoint taken in its hold ends as the one that never stopped, and a later stage gets the true
+  // masses back.
+  Config cfg = creep_config();
+  cfg.solver.creep_scheme = "rapid";
+  Recorder whole;
+  whole.keep_at_creep_step = 4;
+  const Result a = run(cfg, whole);
+  ASSERT_EQ(a.status, RunStatus::Failed);
+  ASSERT_GT(a.creep_steps, 6);
+  ASSERT_TRUE(whole.kept);
+  Recorder second;
+  const Result b = resume(cfg, second, *whole.kept);
+  expect_same_run(a, whole, b, second);
+  Engine e(cfg.material, cfg.solver);
+  restore_engine(e, whole.kept->engine);
+  int recorded = 0;
+  for (std::size_t k = 0; k < e.interactions().size(); ++k)
+    recorded += e.interactions().bonded[k] && e.interactions().bond[k].creep_sigma > 0.0;
+  EXPECT_GT(recorded, 0) << "bonds that corroded in the last creep step carry its record";
+}
+
 TEST(Checkpoint, RunStoppedInARampRestartsTheRampToTheSameResult) {
   const Config cfg = creep_config();
   Recorder whole;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <vector>
 
 #include "dem/engine.h"
@@ -261,6 +262,59 @@ TEST(Lattice, SimpleCubicAxialModulusMatchesSprings) {
   const double stress = 0.5 * (e.walls().top.force + e.walls().bottom.force) / e.platen_area;
   const double strain = 2 * delta / height;
   EXPECT_NEAR(stress / strain, expected, 0.01 * expected);
+}
+
+TEST(Lattice, EqualisedMassesReachTheSameEquilibriumInFewerSteps) {
+  // Engine::equalise_masses (creep holds): every ball gets the mass and inertia at which its own stability
+  // bound is the time step over the safety factor, where that is lighter than its true mass. The lattice
+  // of the modulus test, squeezed: the equilibrium (platen stress) must not depend on the masses, the
+  // relaxation must take fewer steps, and reset_masses must give back the true masses bit for bit.
+  Material m;
+  const double r = 2e-3;
+  const int nx = 3, ny = 3, nz = 6;
+  const double delta = 1e-7;
+  auto squeezed = [&] {
+    Engine e = cubic_lattice(m, nx, ny, nz, r);
+    e.walls().bottom.z += delta;
+    e.walls().top.z -= delta;
+    return e;
+  };
+  auto settle = [](Engine &e, std::int64_t &steps) {
+    const std::int64_t s0 = e.steps();
+    const bool ok = e.equilibrate(1e-9, 400000, 10);
+    steps = e.steps() - s0;
+    return ok;
+  };
+  Engine plain = squeezed();
+  std::int64_t plain_steps = 0;
+  ASSERT_TRUE(settle(plain, plain_steps));
+
+  Engine fast = squeezed();
+  const std::vector<double> mass = fast.balls().mass, inertia = fast.balls().inertia;
+  fast.equalise_masses();
+  const double tc = fast.timestep() / Solver{}.timestep_safety;
+  EXPECT_NEAR(fast.critical_timestep(), tc, 1e-12 * tc) << "every ball at the same stability margin";
+  int lighter = 0;
+  for (std::size_t b = 0; b < mass.size(); ++b) {
+    EXPECT_LE(fast.balls().mass[b], mass[b]);
+    EXPECT_LE(fast.balls().inertia[b], inertia[b]);
+    lighter += fast.balls().mass[b] < 0.9 * mass[b];
+  }
+  EXPECT_GT(lighter, 0);
+  std::int64_t fast_steps = 0;
+  ASSERT_TRUE(settle(fast, fast_steps));
+  auto stress = [&](const Engine &e) {
+    return 0.5 * (e.walls().top.force + e.walls().bottom.force) / e.platen_area;
+  };
+  EXPECT_NEAR(stress(fast), stress(plain), 1e-6 * stress(plain)) << "the same equilibrium";
+  EXPECT_LT(fast_steps, plain_steps);
+  std::printf("relaxation to 1e-9: %lld steps with the true masses, %lld with equalised ones\n",
+              static_cast<long long>(plain_steps), static_cast<long long>(fast_steps));
+  fast.reset_masses();
+  for (std::size_t b = 0; b < mass.size(); ++b) {
+    EXPECT_EQ(fast.balls().mass[b], mass[b]);
+    EXPECT_EQ(fast.balls().inertia[b], inertia[b]);
+  }
 }
 
 TEST(Servo, PlatensHoldTheirTarget) {

@@ -129,6 +129,103 @@ TEST(PscCreep, PairUnderConstantTensionBreaksAtTheIntegralOfEq5) {
   EXPECT_EQ(out.status, RunStatus::Failed);  // the pair flies apart: equilibrium is never regained
 }
 
+namespace {
+// The pair of PairUnderConstantTensionBreaksAtTheIntegralOfEq5 run with fixed creep steps of tf/n, with
+// each bond corroding at fixed stress or along its stress path; returns the crack time over the Eq. 5
+// integral's t_f.
+double pair_time_to_failure_ratio(int n, bool stress_path) {
+  Material m;
+  Solver sol;
+  sol.threads = 1;
+  Engine e(m, sol);
+  e.walls().bottom.active = e.walls().top.active = e.walls().lateral.active = false;
+  const double r = 2e-3;
+  e.add_ball({0, 0, 0}, r, 0);
+  e.add_ball({2 * r, 0, 0}, r, 1);
+  EXPECT_EQ(e.install_bonds(1e-12), 1);
+  const PscParams p = psc_params(m);
+  const double f = 0.7 * p.tensile_strength * kPi * r * r;
+  e.external_forces = {{0, {-f, 0, 0}}, {1, {f, 0, 0}}};
+  e.choose_timestep();
+  double crack_time = -1;
+  e.on_crack = [&](const Crack &c) {
+    if (crack_time < 0) crack_time = c.creep_time;
+  };
+  const double rstar = std::sqrt(f / (kPi * p.tensile_strength));
+  auto inv_rate = [&](double R) { return 1.0 / psc_radius_rate(p, f / (kPi * R * R)); };
+  const int q = 20000;
+  double integral = 0;
+  for (int i = 0; i <= q; ++i) {
+    const double R = rstar + (r - rstar) * i / q;
+    integral += (i == 0 || i == q ? 1 : (i % 2 ? 4 : 2)) * inv_rate(R);
+  }
+  const double tf = integral * (r - rstar) / (3.0 * q);
+  CreepControl c;
+  c.scheme = creep_scheme("fast");
+  c.scheme.stress_path = stress_path;
+  c.equilibrium_ratio = 1e-6;
+  c.max_equilibrium_steps = 5000;
+  c.duration = 10 * tf;
+  c.fixed_step = tf / n;
+  run_hold(e, p, c, {});
+  EXPECT_GT(crack_time, 0.0);
+  return crack_time / tf;
+}
+}  // namespace
+
+TEST(PscLaw, StressExponentIsWhatTheLastCreepStepShowed) {
+  // The bond's stress went from creep_sigma to sigma while its radius went from creep_radius to R:
+  // gamma = ln(sigma / creep_sigma) / ln((creep_radius / R)^2), within [0, 1]; 0 without a record.
+  PscParams p;
+  const double r0 = 2e-3, r = 1.8e-3, s0 = 30e6;
+  BondState s = loaded_bond(r, 0);
+  EXPECT_EQ(psc_stress_exponent(s, 40e6), 0.0) << "no record";
+  s.creep_sigma = s0, s.creep_radius = r0;
+  const double a = (r0 / r) * (r0 / r);
+  EXPECT_NEAR(psc_stress_exponent(s, s0 * std::pow(a, 0.6)), 0.6, 1e-12);
+  EXPECT_EQ(psc_stress_exponent(s, 0.9 * s0), 0.0) << "stress fell: held";
+  EXPECT_EQ(psc_stress_exponent(s, s0 * a * a), 1.0) << "more than the force held gives: capped";
+  // Along the path of gamma = 1 (force held) the time to meet sigma_c is Eq. 5's integral with the stress
+  // F / (pi R^2), and a path of gamma = 0 corrodes as psc_corrode does.
+  const double f = 0.7 * p.tensile_strength * kPi * r * r;
+  BondState held = loaded_bond(r, f);
+  held.creep_sigma = 0.7 * p.tensile_strength / a, held.creep_radius = r0;  // shows gamma = 1
+  ASSERT_NEAR(psc_stress_exponent(held, 0.7 * p.tensile_strength), 1.0, 1e-12);
+  const double rstar = std::sqrt(f / (kPi * p.tensile_strength));
+  const int q = 20000;
+  double integral = 0;
+  for (int i = 0; i <= q; ++i) {
+    const double R = rstar + (r - rstar) * i / q;
+    const double rate = 0.5 * p.beta1 * std::exp(p.beta2 * f / (kPi * R * R) / p.tensile_strength);
+    integral += (i == 0 || i == q ? 1 : (i % 2 ? 4 : 2)) / rate;
+  }
+  integral *= (r - rstar) / (3.0 * q);
+  const double t_path = psc_time_along_path(p, held, r - rstar);
+  EXPECT_NEAR(t_path, integral, 0.05 * integral);
+  const double t_fixed_force = psc_time_to_failure(p, held);  // at the present rate all the way
+  EXPECT_GT(t_fixed_force, 3 * integral);
+  std::printf(
+      "time to sigma_c under a held force: Eq. 5 integral %.5g s, stress path %.5g s, present rate %.5g s\n",
+      integral, t_path, t_fixed_force);
+  BondState plain = loaded_bond(r, f), path = loaded_bond(r, f);
+  ASSERT_EQ(psc_corrode(p, plain, 0.1 * t_fixed_force), PscOutcome::Intact);
+  ASSERT_EQ(psc_corrode_along_path(p, path, 0.1 * t_fixed_force), PscOutcome::Intact);
+  EXPECT_NEAR(path.radius, plain.radius, 1e-15 * r);
+  EXPECT_NEAR(path.normal_force, plain.normal_force, 1e-14 * f);
+  EXPECT_EQ(path.creep_radius, r) << "the record of this step";
+  EXPECT_EQ(path.creep_sigma, 0.7 * p.tensile_strength);
+}
+
+TEST(PscCreep, StressPathFollowsThePairsRisingStressInFewSteps) {
+  // Under a constant force the bond's stress rises as 1/area: corrosion at fixed stress lags it (first
+  // order in the step), the stress path (gamma = 1, learnt from the pair's own first step) follows it.
+  const double fixed = pair_time_to_failure_ratio(10, false), path = pair_time_to_failure_ratio(10, true);
+  std::printf("t_f / Eq. 5 integral with 10 creep steps to failure: fixed stress %.4f, stress path %.4f\n",
+              fixed, path);
+  EXPECT_GT(fixed, 1.05);
+  EXPECT_LT(std::fabs(path - 1.0), 0.2 * std::fabs(fixed - 1.0));
+}
+
 TEST(CreepRates, LinearAndParabolicStrainHistories) {
   // eps = k t (+ c (t - T/2)^2): the secondary rate (fit over [T/3, 2T/3]) is k in both cases by symmetry
   // (to the unevenness of the sampling);

@@ -411,9 +411,9 @@ TEST(Protocol, AHoldWithItsOwnStressRampsToItFirst) {
 TEST(Creep, HoldAtHighStressCreepsAndCracksInCreepTime) {
   // Ramp a small specimen to ~80% of its strength (about 20 MPa, see the compression test) and hold:
   // strain grows with creep time and bonds break by corrosion, stamped with their creep time.
-  double tf[2] = {-1, -1};
+  double tf[3] = {-1, -1, -1};
   int which = 0;
-  for (const char *scheme : {"reference", "fast"}) {
+  for (const char *scheme : {"reference", "fast", "rapid"}) {
     Config c = small_config();
     c.solver.creep_scheme = scheme;
     Stage ramp;
@@ -469,6 +469,7 @@ TEST(Creep, HoldAtHighStressCreepsAndCracksInCreepTime) {
     tf[which++] = res.time_to_failure;
     EXPECT_NEAR(in_hold.front().axial_stress, 16e6, 0.02 * 16e6) << scheme;
   }
-  // The two schemes integrate the same law: same outcome, times to failure within 10%.
-  EXPECT_NEAR(tf[1], tf[0], 0.1 * std::fabs(tf[0]));
+  // The schemes integrate the same law: same outcome, times to failure within 10%.
+  EXPECT_NEAR(tf[1], tf[0], 0.1 * std::fabs(tf[0])) << "fast";
+  EXPECT_NEAR(tf[2], tf[0], 0.1 * std::fabs(tf[0])) << "rapid";
 }
