@@ -91,18 +91,19 @@ struct Genesis {
 
 // Time stepping, damping and neighbour search.
 struct Solver {
-  double timestep_safety = 0.8;       // dt = safety x critical dt estimate
-  double fixed_timestep = 0;          // s; > 0 overrides the estimate (must stay below the estimate)
-  double local_damping = 0.7;         // Cundall alpha
-  double density_scale = 1.0;         // >= 1 multiplies every mass and inertia (logged, never silent)
-  double skin_factor = 0.2;           // Verlet skin = skin_factor x Rmin
-  int threads = 0;                    // 0 = automatic (Engine::set_threads)
-  int sample_interval = 200;          // mechanical steps between history samples
-  double equilibrium_ratio = 1e-4;    // unbalanced-force ratio that counts as equilibrium
-  bool average_ratio = false;         // false: max|Fu|/max|Fc| (PFC's maximum form); true: mean/mean
-  double servo_gain = 0.5;            // alpha of G = alpha/(Kc dt)
-  double servo_max_velocity = 0.2;    // m/s, cap on any servo wall speed
-  std::string creep_scheme = "fast";  // PSC creep loop, by name (dem/creep.h): fast | rapid | reference (baseline)
+  double timestep_safety = 0.8;     // dt = safety x critical dt estimate
+  double fixed_timestep = 0;        // s; > 0 overrides the estimate (must stay below the estimate)
+  double local_damping = 0.7;       // Cundall alpha
+  double density_scale = 1.0;       // >= 1 multiplies every mass and inertia (logged, never silent)
+  double skin_factor = 0.2;         // Verlet skin = skin_factor x Rmin
+  int threads = 0;                  // 0 = automatic (Engine::set_threads)
+  int sample_interval = 200;        // mechanical steps between history samples
+  double equilibrium_ratio = 1e-4;  // unbalanced-force ratio that counts as equilibrium
+  bool average_ratio = false;       // false: max|Fu|/max|Fc| (PFC's maximum form); true: mean/mean
+  double servo_gain = 0.5;          // alpha of G = alpha/(Kc dt)
+  double servo_max_velocity = 0.2;  // m/s, cap on any servo wall speed
+  std::string creep_scheme =
+      "fast";  // PSC creep loop, by name (dem/creep.h): fast | rapid | reference (baseline)
   int creep_max_equilibrium_steps = 50000;  // not in equilibrium after this many steps -> failure
   double creep_fixed_step = 0;              // s; > 0: a fixed creep step instead of the scheme's choice
   double ramp_strain_rate = 0.5;  // 1/s of mechanical time: paces stress ramps and unloads (quasi-static)
