@@ -57,6 +57,22 @@ double psc_stress_exponent(const BondState &s, double sigma_now) {
 }
 
 namespace {
+// The bond's new radius r_new: below the floor it breaks; else its forces scale by (r_new/R)^2 and its
+// moments by (r_new/R)^4.
+PscOutcome shrink_to(const PscParams &p, BondState &s, double r_new) {
+  if (r_new < p.min_radius_fraction * s.radius0) {
+    s.radius = std::max(r_new, 0.0);
+    return PscOutcome::Broken;
+  }
+  const double q = r_new / s.radius, q2 = q * q, q4 = q2 * q2;
+  s.radius = r_new;
+  s.normal_force *= q2;
+  s.shear_force *= q2;
+  s.twist_moment *= q4;
+  s.bend_moment *= q4;
+  return PscOutcome::Intact;
+}
+
 // The path through radius r: the radius rate there and its growth per unit of radius lost,
 // k = d ln(rate) / d(-R) = beta2 d(sigma/sigma_c)/d(-R), so that near r rate(R) ~ rate exp(k (r - R)).
 // The stress is capped at sigma_c, where the rate stops growing.
@@ -118,34 +134,13 @@ PscOutcome psc_corrode_along_path(const PscParams &p, BondState &s, double dt) {
   const double r_new = path_radius(p, sigma, s.radius, gamma, sigma_c, dt);
   s.creep_sigma = sigma;
   s.creep_radius = s.radius;
-  if (r_new < p.min_radius_fraction * s.radius0) {
-    s.radius = r_new;
-    return PscOutcome::Broken;
-  }
-  const double q = r_new / s.radius, q2 = q * q, q4 = q2 * q2;
-  s.radius = r_new;
-  s.normal_force *= q2;
-  s.shear_force *= q2;
-  s.twist_moment *= q4;
-  s.bend_moment *= q4;
-  return PscOutcome::Intact;
+  return shrink_to(p, s, r_new);
 }
 
 PscOutcome psc_corrode(const PscParams &p, BondState &s, double dt) {
   const double rate = psc_radius_rate(p, s);
   if (rate <= 0.0 || dt <= 0.0) return PscOutcome::Intact;
-  const double r_new = s.radius - rate * dt;
-  if (r_new < p.min_radius_fraction * s.radius0) {
-    s.radius = std::max(r_new, 0.0);
-    return PscOutcome::Broken;
-  }
-  const double q = r_new / s.radius, q2 = q * q, q4 = q2 * q2;
-  s.radius = r_new;
-  s.normal_force *= q2;
-  s.shear_force *= q2;
-  s.twist_moment *= q4;
-  s.bend_moment *= q4;
-  return PscOutcome::Intact;
+  return shrink_to(p, s, s.radius - rate * dt);
 }
 
 }  // namespace rockcreep::dem

@@ -82,58 +82,30 @@ TEST(PscLaw, TimeToFailureWithForcesHeldFixed) {
   EXPECT_NEAR(psc_time_to_failure(p, s), expected, 1e-9 * expected);
 }
 
-TEST(PscCreep, PairUnderConstantTensionBreaksAtTheIntegralOfEq5) {
-  // Two bonded balls pulled apart by a constant force F. As the bond thins, its stress F/(pi R^2) rises;
-  // Eq. 5 integrated with that stress gives t_f = int_{R*}^{R0} dR / (beta1/2 exp(beta2 F/(pi R^2 sigma_c))).
-  Material m;
-  Solver sol;
-  sol.threads = 1;
-  Engine e(m, sol);
-  e.walls().bottom.active = e.walls().top.active = e.walls().lateral.active = false;
-  const double r = 2e-3;
-  e.add_ball({0, 0, 0}, r, 0);
-  e.add_ball({2 * r, 0, 0}, r, 1);
-  ASSERT_EQ(e.install_bonds(1e-12), 1);
-  const PscParams p = psc_params(m);
-  const double f = 0.7 * p.tensile_strength * kPi * r * r;
-  e.external_forces = {{0, {-f, 0, 0}}, {1, {f, 0, 0}}};
-  e.choose_timestep();
-  double crack_time = -1;
-  CrackMode mode = CrackMode::Shear;
-  e.on_crack = [&](const Crack &c) {
-    if (crack_time < 0) crack_time = c.creep_time, mode = c.mode;
-  };
-  // The integral, by Simpson's rule on R.
+namespace {
+// Eq. 5 integrated over a bond of radius r under a constant tensile force f, whose stress f/(pi R^2)
+// rises as it thins: t_f = int_{R*}^{r} dR / (beta1/2 exp(beta2 f/(pi R^2 sigma_c))), R* where the stress
+// meets sigma_c; Simpson's rule on R.
+double eq5_time_to_failure(const PscParams &p, double f, double r) {
   const double rstar = std::sqrt(f / (kPi * p.tensile_strength));
-  auto inv_rate = [&](double R) { return 1.0 / psc_radius_rate(p, f / (kPi * R * R)); };
   const int n = 20000;
   double integral = 0;
   for (int i = 0; i <= n; ++i) {
     const double R = rstar + (r - rstar) * i / n;
-    integral += (i == 0 || i == n ? 1 : (i % 2 ? 4 : 2)) * inv_rate(R);
+    const double rate = 0.5 * p.beta1 * std::exp(p.beta2 * f / (kPi * R * R) / p.tensile_strength);
+    integral += (i == 0 || i == n ? 1 : (i % 2 ? 4 : 2)) / rate;
   }
-  const double tf = integral * (r - rstar) / (3.0 * n);
-  CreepControl c;
-  c.scheme = creep_scheme("fast");  // equilibrium checked often: a pair settles in a few hundred steps
-  c.equilibrium_ratio = 1e-6;
-  c.max_equilibrium_steps = 5000;
-  c.duration = 10 * tf;
-  c.fixed_step = tf / 1000;  // explicit in the stress: the error is first order in the step
-  const CreepOutcome out = run_hold(e, p, c, {});
-  ASSERT_GT(crack_time, 0.0);
-  EXPECT_EQ(mode, CrackMode::Tensile);
-  EXPECT_NEAR(crack_time, tf, 0.01 * tf) << "t_f from Eq. 5: " << tf << " s";
-  RecordProperty("relative_error", std::to_string(crack_time / tf - 1));
-  std::printf("pair under constant tension: t_f %.6g s (Eq. 5 integral %.6g s), %lld creep steps\n",
-              crack_time, tf, static_cast<long long>(out.creep_steps));
-  EXPECT_EQ(out.status, RunStatus::Failed);  // the pair flies apart: equilibrium is never regained
+  return integral * (r - rstar) / (3.0 * n);
 }
 
-namespace {
-// The pair of PairUnderConstantTensionBreaksAtTheIntegralOfEq5 run with fixed creep steps of tf/n, with
-// each bond corroding at fixed stress or along its stress path; returns the crack time over the Eq. 5
-// integral's t_f.
-double pair_time_to_failure_ratio(int n, bool stress_path) {
+// Two bonded balls pulled apart by a constant force F = 0.7 sigma_c pi r^2, held with fixed creep steps
+// of t_f/n (t_f from eq5_time_to_failure), each bond corroding at fixed stress or along its stress path.
+struct PairRun {
+  double crack_time = -1, tf = 0;
+  CrackMode mode = CrackMode::Shear;
+  CreepOutcome out;
+};
+PairRun run_tension_pair(int n, bool stress_path) {
   Material m;
   Solver sol;
   sol.threads = 1;
@@ -147,31 +119,34 @@ double pair_time_to_failure_ratio(int n, bool stress_path) {
   const double f = 0.7 * p.tensile_strength * kPi * r * r;
   e.external_forces = {{0, {-f, 0, 0}}, {1, {f, 0, 0}}};
   e.choose_timestep();
-  double crack_time = -1;
+  PairRun run;
   e.on_crack = [&](const Crack &c) {
-    if (crack_time < 0) crack_time = c.creep_time;
+    if (run.crack_time < 0) run.crack_time = c.creep_time, run.mode = c.mode;
   };
-  const double rstar = std::sqrt(f / (kPi * p.tensile_strength));
-  auto inv_rate = [&](double R) { return 1.0 / psc_radius_rate(p, f / (kPi * R * R)); };
-  const int q = 20000;
-  double integral = 0;
-  for (int i = 0; i <= q; ++i) {
-    const double R = rstar + (r - rstar) * i / q;
-    integral += (i == 0 || i == q ? 1 : (i % 2 ? 4 : 2)) * inv_rate(R);
-  }
-  const double tf = integral * (r - rstar) / (3.0 * q);
+  run.tf = eq5_time_to_failure(p, f, r);
   CreepControl c;
-  c.scheme = creep_scheme("fast");
+  c.scheme = creep_scheme("fast");  // equilibrium checked often: a pair settles in a few hundred steps
   c.scheme.stress_path = stress_path;
   c.equilibrium_ratio = 1e-6;
   c.max_equilibrium_steps = 5000;
-  c.duration = 10 * tf;
-  c.fixed_step = tf / n;
-  run_hold(e, p, c, {});
-  EXPECT_GT(crack_time, 0.0);
-  return crack_time / tf;
+  c.duration = 10 * run.tf;
+  c.fixed_step = run.tf / n;
+  run.out = run_hold(e, p, c, {});
+  return run;
 }
 }  // namespace
+
+TEST(PscCreep, PairUnderConstantTensionBreaksAtTheIntegralOfEq5) {
+  // At fixed stress within a step the error is first order in the step: 1000 steps to failure.
+  const PairRun run = run_tension_pair(1000, false);
+  ASSERT_GT(run.crack_time, 0.0);
+  EXPECT_EQ(run.mode, CrackMode::Tensile);
+  EXPECT_NEAR(run.crack_time, run.tf, 0.01 * run.tf) << "t_f from Eq. 5: " << run.tf << " s";
+  RecordProperty("relative_error", std::to_string(run.crack_time / run.tf - 1));
+  std::printf("pair under constant tension: t_f %.6g s (Eq. 5 integral %.6g s), %lld creep steps\n",
+              run.crack_time, run.tf, static_cast<long long>(run.out.creep_steps));
+  EXPECT_EQ(run.out.status, RunStatus::Failed);  // the pair flies apart: equilibrium is never regained
+}
 
 TEST(PscLaw, StressExponentIsWhatTheLastCreepStepShowed) {
   // The bond's stress went from creep_sigma to sigma while its radius went from creep_radius to R:
@@ -192,14 +167,7 @@ TEST(PscLaw, StressExponentIsWhatTheLastCreepStepShowed) {
   held.creep_sigma = 0.7 * p.tensile_strength / a, held.creep_radius = r0;  // shows gamma = 1
   ASSERT_NEAR(psc_stress_exponent(held, 0.7 * p.tensile_strength), 1.0, 1e-12);
   const double rstar = std::sqrt(f / (kPi * p.tensile_strength));
-  const int q = 20000;
-  double integral = 0;
-  for (int i = 0; i <= q; ++i) {
-    const double R = rstar + (r - rstar) * i / q;
-    const double rate = 0.5 * p.beta1 * std::exp(p.beta2 * f / (kPi * R * R) / p.tensile_strength);
-    integral += (i == 0 || i == q ? 1 : (i % 2 ? 4 : 2)) / rate;
-  }
-  integral *= (r - rstar) / (3.0 * q);
+  const double integral = eq5_time_to_failure(p, f, r);
   const double t_path = psc_time_along_path(p, held, r - rstar);
   EXPECT_NEAR(t_path, integral, 0.05 * integral);
   const double t_fixed_force = psc_time_to_failure(p, held);  // at the present rate all the way
@@ -219,7 +187,10 @@ TEST(PscLaw, StressExponentIsWhatTheLastCreepStepShowed) {
 TEST(PscCreep, StressPathFollowsThePairsRisingStressInFewSteps) {
   // Under a constant force the bond's stress rises as 1/area: corrosion at fixed stress lags it (first
   // order in the step), the stress path (gamma = 1, learnt from the pair's own first step) follows it.
-  const double fixed = pair_time_to_failure_ratio(10, false), path = pair_time_to_failure_ratio(10, true);
+  const PairRun a = run_tension_pair(10, false), b = run_tension_pair(10, true);
+  ASSERT_GT(a.crack_time, 0.0);
+  ASSERT_GT(b.crack_time, 0.0);
+  const double fixed = a.crack_time / a.tf, path = b.crack_time / b.tf;
   std::printf("t_f / Eq. 5 integral with 10 creep steps to failure: fixed stress %.4f, stress path %.4f\n",
               fixed, path);
   EXPECT_GT(fixed, 1.05);
