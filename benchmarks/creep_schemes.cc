@@ -113,9 +113,9 @@ class Cache {
     std::string build = coupling::build_id();
     std::replace(build.begin(), build.end(), ',', ';');
     char buf[512];
-    std::snprintf(buf, sizeof buf, "%s,%d,%.4f,%s,%s,%.17g,%.17g,%.3f,%lld,%lld,%lld,%lld,%s\n", config.c_str(),
-                  seed, level, scheme.c_str(), w.status.c_str(), w.t_f, w.ucs, w.wall, w.cracks,
-                  w.before_collapse, w.creep_steps, w.hold_steps, build.c_str());
+    std::snprintf(buf, sizeof buf, "%s,%d,%.4f,%s,%s,%.17g,%.17g,%.3f,%lld,%lld,%lld,%lld,%s\n",
+                  config.c_str(), seed, level, scheme.c_str(), w.status.c_str(), w.t_f, w.ucs, w.wall,
+                  w.cracks, w.before_collapse, w.creep_steps, w.hold_steps, build.c_str());
     out << buf;
   }
 
