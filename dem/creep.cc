@@ -14,7 +14,7 @@ const std::vector<CreepScheme> &registry() {
       //  name         first  quiet growth area-cap ratio  check forced failure  path  masses collapse: quiet chunk steps
       {"reference",    0.25,  4,    2.0,   0,       0,     500,  10},
       {"fast",         1.0,   1,    1.0,   0.2,     3e-4,  5,    10,    10000},
-      {"rapid",        1.0,   1,    1.0,   0.5,     1e-3,  5,    10,    5000,    true, true,            0.01,  1000, 10000},
+      {"rapid",        1.0,   1,    1.0,   0.5,     1e-3,  5,    10,    5000,    true, true,            0.005, 500,  10000},
   };
   // clang-format on
   return schemes;

@@ -41,7 +41,7 @@
 //                 * equilibrations on equalised masses (Engine::equalise_masses: every ball relaxes at the
 //                   stiffest one's rate) to a ratio of 1e-3, checked every 5 steps after 10; equilibrium
 //                   is lost after 5,000 steps;
-//                 * the collapse then goes on in chunks of 1,000 steps while a chunk adds at least 1% of
+//                 * the collapse then goes on in chunks of 500 steps while a chunk adds at least 0.5% of
 //                   the cracks the collapse has formed, up to 10,000 steps from the failing
 //                   equilibration's start: the failure pattern forms, and the cycling after it is saved.
 // Measured on the default specimen to failure against the reference: README "Creep (PSC)" and
