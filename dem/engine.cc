@@ -386,6 +386,33 @@ void Engine::build_ball_index() {
     ball_entries_[fill[inter_.i[k]]++] = static_cast<std::int32_t>(2 * k);
     ball_entries_[fill[inter_.j[k]]++] = static_cast<std::int32_t>(2 * k + 1);
   }
+  // The threads' shares of the interaction blocks, by the blocks' cost as the interactions stand: a block
+  // with a pair that touches or is bonded runs the laws on all its lanes, the others only their tests.
+  const std::size_t m = inter_.size(), blocks = (m + lanes::kLanes - 1) / lanes::kLanes;
+  block_cost_.assign(blocks + 1, 0.0);
+  for (std::size_t blk = 0; blk < blocks; ++blk) {
+    bool active = false;
+    for (std::size_t k = blk * lanes::kLanes; k < std::min(m, (blk + 1) * lanes::kLanes) && !active; ++k) {
+      const auto i = inter_.i[k], j = inter_.j[k];
+      const double rsum = balls_.radius[i] + balls_.radius[j];
+      active = inter_.bonded[k] || norm2(balls_.x[j] - balls_.x[i]) < rsum * rsum;
+    }
+    block_cost_[blk + 1] = block_cost_[blk] + (active ? 1.0 : kInactiveBlockCost);
+  }
+}
+
+// Blocks [first, last) of interaction_forces for thread `t` of `team`: equal shares of block_cost_.
+std::pair<std::size_t, std::size_t> Engine::block_share(int t, int team, std::size_t blocks) const {
+  if (block_cost_.size() != blocks + 1)  // interactions changed since the last index: equal counts
+    return {blocks * t / team, blocks * (t + 1) / team};
+  auto cut = [&](int q) -> std::size_t {
+    if (q <= 0) return 0;
+    if (q >= team) return blocks;
+    const double target = block_cost_.back() * q / team;
+    return static_cast<std::size_t>(std::lower_bound(block_cost_.begin(), block_cost_.end(), target) -
+                                    block_cost_.begin());
+  };
+  return {cut(t), cut(t + 1)};
 }
 
 // ---------------------------------------------------------------------------------------------------
@@ -424,12 +451,13 @@ void Engine::interaction_forces(double dt) {
 #pragma omp parallel num_threads(team)
   {
 #ifdef _OPENMP
-    auto &mine = local[omp_get_thread_num()];
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
 #else
-    auto &mine = local[0];
+    const int t = 0, nt = 1;
 #endif
-#pragma omp for schedule(static)
-    for (std::size_t blk = 0; blk < blocks; ++blk) {
+    auto &mine = local[t];
+    const auto [first_block, last_block] = block_share(t, nt, blocks);
+    for (std::size_t blk = first_block; blk < last_block; ++blk) {
       const std::size_t k0 = blk * kLanes;
       const int nl = static_cast<int>(std::min<std::size_t>(kLanes, m - k0));
       auto at = [&](int l) { return k0 + static_cast<std::size_t>(l); };
