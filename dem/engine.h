@@ -213,10 +213,10 @@ class Engine {
   bool forces_valid_ = false;
   // Per-ball incident interactions: offsets (size n+1) and entries 2k+side (side 1: ball is j).
   std::vector<std::int32_t> ball_offset_, ball_entries_;
-  // Prefix sums of the estimated cost of interaction_forces' blocks (size blocks + 1; build_ball_index).
+  // Prefix sums of the estimated cost of interaction_forces' blocks (size blocks + 1; build_ball_index),
+  // a block with no pair touching or bonded costing kInactiveBlockCost of one with such a pair.
   std::vector<double> block_cost_;
-  static constexpr double kInactiveBlockCost =
-      0.2;  // a block with no pair touching or bonded, per active one
+  static constexpr double kInactiveBlockCost = 0.2;
   std::pair<std::size_t, std::size_t> block_share(int t, int team, std::size_t blocks) const;
   // Per-ball ball-wall state: shear force on the ball from bottom, top, lateral wall.
   std::array<std::vector<Vec3>, 3> wall_shear_;
