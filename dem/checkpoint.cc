@@ -4,6 +4,7 @@
 #include <cstring>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 #include <type_traits>
 #include <utility>
 
@@ -281,6 +282,7 @@ struct EngineStateCodec {
 
   static void restore(Engine &engine, const std::string &state) {
     Engine e = engine;  // the thread count, callback and settings stay; the state is replaced
+    e.logical_.clear(), e.stored_at_.clear();  // a checkpoint is stored in its logical order
     Reader r(state.data(), state.size());
     fields(r, e);
     if (!r.at_end()) throw CheckpointError("corrupt: the engine state has trailing bytes");
@@ -291,6 +293,7 @@ struct EngineStateCodec {
 };
 
 std::string save_engine(const Engine &engine) {
+  if (engine.reordered()) throw std::logic_error("save_engine: restore_order() first");
   Writer w;
   EngineStateCodec::fields(w, engine);
   return std::move(w.out);

@@ -110,6 +110,10 @@ void Engine::add_ball(const Vec3 &x, double radius, std::int32_t id) {
     wall_kn_[w].push_back(0);
   }
   set_radius(balls_.size() - 1, radius);
+  if (!logical_.empty()) {  // last in the logical order too
+    logical_.push_back(static_cast<std::int32_t>(balls_.size() - 1));
+    stored_at_.push_back(static_cast<std::int32_t>(balls_.size() - 1));
+  }
   need_rebuild_ = true;
 }
 
@@ -163,8 +167,18 @@ void Engine::remove_balls(const std::vector<std::uint8_t> &remove) {
   compact(balls_.x), compact(balls_.v), compact(balls_.w), compact(balls_.force), compact(balls_.torque);
   compact(balls_.radius), compact(balls_.mass), compact(balls_.inertia), compact(balls_.id);
   for (int w = 0; w < 3; ++w) compact(wall_shear_[w]), compact(wall_normal_[w]), compact(wall_kn_[w]);
+  if (!logical_.empty()) {  // the kept balls keep their logical order
+    std::vector<std::int32_t> logical(m), stored_at(m);
+    std::int32_t q = 0;
+    for (std::size_t p = 0; p < n; ++p) {
+      const std::size_t b = stored_at_[p];
+      if (remove[b]) continue;
+      logical[new_index[b]] = q, stored_at[q] = new_index[b], ++q;
+    }
+    logical_ = std::move(logical), stored_at_ = std::move(stored_at);
+  }
   // Interactions of kept pairs survive with their state; indices are renumbered (order is preserved, so
-  // the list stays sorted by (i, j)).
+  // the list stays sorted by the logical positions of (i, j)).
   Interactions kept;
   for (std::size_t k = 0; k < inter_.size(); ++k) {
     const auto a = new_index[inter_.i[k]], b = new_index[inter_.j[k]];
@@ -179,11 +193,13 @@ void Engine::remove_balls(const std::vector<std::uint8_t> &remove) {
     kept.torque_j.push_back(inter_.torque_j[k]);
   }
   inter_ = std::move(kept);
+  build_interaction_order();
   need_rebuild_ = true;
   forces_valid_ = false;
 }
 
 void Engine::sort_spatially() {
+  restore_order();
   const std::size_t n = balls_.size();
   if (n == 0) return;
   Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
@@ -204,24 +220,88 @@ void Engine::sort_spatially() {
   std::vector<std::size_t> order(n);
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](auto a, auto b) { return key[a] < key[b]; });
+  for (std::size_t k = 0; k < inter_.size(); ++k)
+    if (inter_.bonded[k]) throw std::logic_error("sort_spatially: call before install_bonds");
+  inter_ = Interactions{};  // unbonded contact state is rebuilt on the next step
+  x_at_build_.clear();
+  permute_balls(order, {});
+  need_rebuild_ = true;
+  forces_valid_ = false;
+}
+
+void Engine::permute_balls(const std::vector<std::size_t> &order, std::vector<std::int32_t> logical) {
+  const std::size_t n = balls_.size();
   auto permute = [&](auto &vec) {
+    if (vec.size() != n) return;
     auto copy = vec;
     for (std::size_t b = 0; b < n; ++b) vec[b] = copy[order[b]];
   };
   permute(balls_.x), permute(balls_.v), permute(balls_.w), permute(balls_.force), permute(balls_.torque);
   permute(balls_.radius), permute(balls_.mass), permute(balls_.inertia), permute(balls_.id);
   for (int w = 0; w < 3; ++w) permute(wall_shear_[w]), permute(wall_normal_[w]), permute(wall_kn_[w]);
-  if (inter_.size() > 0) {
-    for (std::size_t k = 0; k < inter_.size(); ++k)
-      if (inter_.bonded[k]) throw std::logic_error("sort_spatially: call before install_bonds");
+  permute(x_at_build_);
+  std::vector<std::int32_t> new_index(n);
+  for (std::size_t b = 0; b < n; ++b) new_index[order[b]] = static_cast<std::int32_t>(b);
+  const std::size_t m = inter_.size();
+  for (std::size_t k = 0; k < m; ++k)
+    inter_.i[k] = new_index[inter_.i[k]], inter_.j[k] = new_index[inter_.j[k]];
+  // Sorted by (i, j) again, as the neighbour search keeps the list.
+  std::vector<std::size_t> by_pair(m);
+  std::iota(by_pair.begin(), by_pair.end(), 0);
+  std::sort(by_pair.begin(), by_pair.end(), [&](std::size_t a, std::size_t b) {
+    return inter_.i[a] != inter_.i[b] ? inter_.i[a] < inter_.i[b] : inter_.j[a] < inter_.j[b];
+  });
+  auto permute_pairs = [&](auto &vec) {
+    auto copy = vec;
+    for (std::size_t k = 0; k < m; ++k) vec[k] = copy[by_pair[k]];
+  };
+  permute_pairs(inter_.i), permute_pairs(inter_.j), permute_pairs(inter_.shear_force);
+  permute_pairs(inter_.normal_force), permute_pairs(inter_.bonded), permute_pairs(inter_.bond);
+  permute_pairs(inter_.force), permute_pairs(inter_.torque_i), permute_pairs(inter_.torque_j);
+  logical_ = std::move(logical);
+  stored_at_.assign(logical_.size(), 0);
+  for (std::size_t b = 0; b < logical_.size(); ++b) stored_at_[logical_[b]] = static_cast<std::int32_t>(b);
+  build_ball_index();
+}
+
+void Engine::reorder_for_locality() {
+  const std::size_t n = balls_.size();
+  if (n == 0) return;
+  if (!external_forces.empty())
+    throw std::logic_error("reorder_for_locality: external forces name balls by their stored index");
+  for (auto bonded : inter_.bonded)
+    if (bonded) throw std::logic_error("reorder_for_locality: for unbonded balls (cracks follow the list)");
+  Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+  for (const auto &p : balls_.x) {
+    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
   }
-  inter_ = Interactions{};  // unbonded contact state is rebuilt on the next step
-  x_at_build_.clear();
-  need_rebuild_ = true;
-  forces_valid_ = false;
+  const double h = 2.0 * max_radius();
+  auto cell = [&](const Vec3 &p, int axis) {
+    return static_cast<std::int64_t>(std::floor((p[axis] - lo[axis]) / h));
+  };
+  const std::int64_t nx = cell(hi, 0) + 1, ny = cell(hi, 1) + 1;
+  std::vector<std::int64_t> key(n);
+  for (std::size_t b = 0; b < n; ++b) {
+    const auto &p = balls_.x[b];
+    key[b] = (cell(p, 2) * ny + cell(p, 1)) * nx + cell(p, 0);
+  }
+  std::vector<std::size_t> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](auto a, auto b) { return key[a] < key[b]; });
+  std::vector<std::int32_t> logical(n);
+  for (std::size_t b = 0; b < n; ++b) logical[b] = static_cast<std::int32_t>(logical_position(order[b]));
+  permute_balls(order, std::move(logical));
+}
+
+void Engine::restore_order() {
+  if (logical_.empty()) return;
+  std::vector<std::size_t> order(stored_at_.begin(), stored_at_.end());
+  permute_balls(order, {});
 }
 
 int Engine::install_bonds(double gap, std::uint64_t strength_seed) {
+  if (!logical_.empty()) throw std::logic_error("install_bonds: restore_order() first");
   if (need_rebuild_) rebuild_neighbours();
   // Strengths are drawn in interaction order from their own stream, so the same specimen and seed give
   // the same bonds whatever else draws random numbers.
@@ -288,7 +368,8 @@ void Engine::rebuild_neighbours() {
     std::vector<std::int32_t> fill(cell_start.begin(), cell_start.end() - 1);
     for (std::size_t b = 0; b < n; ++b) cell_balls[fill[ball_cell[b]]++] = static_cast<std::int32_t>(b);
   }
-  // Candidate pairs per ball (j > i), two passes: count, then fill; each ball's list sorted by j.
+  // Candidate pairs per ball (j after i in the logical order: j > i unless reordered), two passes: count,
+  // then fill; each ball's list sorted by j.
   std::vector<std::int32_t> cand_offset(n + 1, 0);
   std::vector<std::int32_t> cand;
   auto scan = [&](std::size_t i, auto &&emit) {
@@ -308,7 +389,7 @@ void Engine::rebuild_neighbours() {
           const std::size_t c = (static_cast<std::size_t>(z) * ny + y) * nx + x;
           for (auto e = cell_start[c]; e < cell_start[c + 1]; ++e) {
             const auto j = cell_balls[e];
-            if (static_cast<std::size_t>(j) <= i) continue;
+            if (logical_position(j) <= logical_position(i)) continue;
             const double cut = ri + balls_.radius[j] + skin_;
             if (norm2(balls_.x[j] - xi) < cut * cut) emit(j);
           }
@@ -335,7 +416,9 @@ void Engine::rebuild_neighbours() {
   // are no longer candidates are kept anyway, other old pairs are dropped.
   Interactions next;
   const std::size_t reserve = cand.size() + 16;
-  next.i.reserve(reserve), next.j.reserve(reserve);
+  next.i.reserve(reserve), next.j.reserve(reserve), next.shear_force.reserve(reserve);
+  next.normal_force.reserve(reserve), next.bonded.reserve(reserve), next.bond.reserve(reserve);
+  next.force.reserve(reserve), next.torque_i.reserve(reserve), next.torque_j.reserve(reserve);
   auto push = [&](std::int32_t a, std::int32_t b) {
     next.i.push_back(a), next.j.push_back(b);
     next.shear_force.push_back({}), next.normal_force.push_back(0), next.bonded.push_back(0);
@@ -380,9 +463,12 @@ void Engine::build_ball_index() {
     ++ball_offset_[inter_.i[k] + 1], ++ball_offset_[inter_.j[k] + 1];
   for (std::size_t b = 0; b < n; ++b) ball_offset_[b + 1] += ball_offset_[b];
   ball_entries_.resize(ball_offset_[n]);
+  build_interaction_order();
   std::vector<std::int32_t> fill(ball_offset_.begin(), ball_offset_.end() - 1);
-  // k ascending, so each ball's entries are in interaction order: a fixed summation order.
-  for (std::size_t k = 0; k < inter_.size(); ++k) {
+  // In the logical order of the interactions, so each ball's entries are in that order: a fixed
+  // summation order.
+  for (std::size_t q = 0; q < inter_.size(); ++q) {
+    const std::size_t k = interaction_at(q);
     ball_entries_[fill[inter_.i[k]]++] = static_cast<std::int32_t>(2 * k);
     ball_entries_[fill[inter_.j[k]]++] = static_cast<std::int32_t>(2 * k + 1);
   }
@@ -398,6 +484,25 @@ void Engine::build_ball_index() {
       active = inter_.bonded[k] || norm2(balls_.x[j] - balls_.x[i]) < rsum * rsum;
     }
     block_cost_[blk + 1] = block_cost_[blk] + (active ? 1.0 : kInactiveBlockCost);
+  }
+}
+
+void Engine::build_interaction_order() {
+  inter_order_.clear();
+  if (logical_.empty()) return;
+  // The list is sorted by (i, j) and i comes first in the logical order: each ball's pairs as i are one
+  // run of the list; taken in the logical order of i, each run sorted by the logical position of j.
+  const std::size_t n = balls_.size(), m = inter_.size();
+  std::vector<std::int32_t> run(n + 1, 0);
+  for (std::size_t k = 0; k < m; ++k) ++run[inter_.i[k] + 1];
+  for (std::size_t b = 0; b < n; ++b) run[b + 1] += run[b];
+  inter_order_.reserve(m);
+  for (std::size_t p = 0; p < n; ++p) {
+    const std::size_t i = stored_at_[p];
+    const auto first = inter_order_.size();
+    for (auto k = run[i]; k < run[i + 1]; ++k) inter_order_.push_back(k);
+    std::sort(inter_order_.begin() + static_cast<std::ptrdiff_t>(first), inter_order_.end(),
+              [&](std::int32_t a, std::int32_t b) { return logical_[inter_.j[a]] < logical_[inter_.j[b]]; });
   }
 }
 
@@ -603,9 +708,11 @@ void Engine::ball_forces(double dt, bool kick) {
   const double estar = mat_.contact_modulus, kratio = mat_.contact_kratio;
   const Walls &W = walls_;
   // Balls in a fixed number of blocks: the wall reactions are summed per block, then over the blocks,
-  // in an order that does not depend on the thread count.
+  // in an order that does not depend on the thread count. Reordered, the blocks are of the logical order:
+  // the reactions are summed in a pass of their own over the stored per-ball wall state.
   constexpr std::size_t kBlocks = 64;
   std::array<std::array<double, 9>, kBlocks> block{};
+  const bool sum_here = logical_.empty();
   [[maybe_unused]] const int team = threads_for(balls_.size());
 #pragma omp parallel for schedule(static) num_threads(team)
   for (std::size_t blk = 0; blk < kBlocks; ++blk) {
@@ -650,9 +757,11 @@ void Engine::ball_forces(double dt, bool kick) {
         wall_shear_[which][b] = s.shear_force;
         wall_normal_[which][b] = res.normal_force;
         wall_kn_[which][b] = p.kn;
-        acc[3 * which] += res.normal_force;
-        acc[3 * which + 1] += p.kn;
-        acc[3 * which + 2] += 1.0;
+        if (sum_here) {
+          acc[3 * which] += res.normal_force;
+          acc[3 * which + 1] += p.kn;
+          acc[3 * which + 2] += 1.0;
+        }
         const Vec3 fw = res.normal_force * n + s.shear_force;
         f += fw;
         t += -l * cross(n, fw);
@@ -674,6 +783,22 @@ void Engine::ball_forces(double dt, bool kick) {
       balls_.force[b] = f;
       balls_.torque[b] = t;
       if (kick) kick_ball(balls_, b, h, alpha);
+    }
+  }
+  if (!sum_here) {
+    // The same additions as above: a contact's normal force and stiffness, where its stiffness is > 0.
+#pragma omp parallel for schedule(static) num_threads(team)
+    for (std::size_t blk = 0; blk < kBlocks; ++blk) {
+      auto &acc = block[blk];
+      for (std::size_t p = blk * n / kBlocks; p < (blk + 1) * n / kBlocks; ++p) {
+        const std::size_t b = stored_at_[p];
+        for (int which = 0; which < 3; ++which) {
+          if (!(wall_kn_[which][b] > 0.0)) continue;
+          acc[3 * which] += wall_normal_[which][b];
+          acc[3 * which + 1] += wall_kn_[which][b];
+          acc[3 * which + 2] += 1.0;
+        }
+      }
     }
   }
   for (const auto &[b, f] : external_forces) balls_.force[b] += f;
@@ -844,9 +969,9 @@ double Engine::unbalanced_ratio() const {
   }
   double su = 0.0, sc = 0.0;
   std::size_t nc = 0;
-  for (std::size_t b = 0; b < n; ++b) su += norm(balls_.force[b]);
-  for (std::size_t k = 0; k < m; ++k) {
-    const double f = norm(inter_.force[k]);
+  for (std::size_t p = 0; p < n; ++p) su += norm(balls_.force[stored_at(p)]);
+  for (std::size_t q = 0; q < m; ++q) {
+    const double f = norm(inter_.force[interaction_at(q)]);
     if (f > 0.0) sc += f, ++nc;
   }
   if (nc == 0) return su > 0.0 ? std::numeric_limits<double>::infinity() : 0.0;
@@ -855,14 +980,17 @@ double Engine::unbalanced_ratio() const {
 
 double Engine::kinetic_energy() const {
   double e = 0.0;
-  for (std::size_t b = 0; b < balls_.size(); ++b)
+  for (std::size_t p = 0; p < balls_.size(); ++p) {
+    const std::size_t b = stored_at(p);
     e += 0.5 * balls_.mass[b] * norm2(balls_.v[b]) + 0.5 * balls_.inertia[b] * norm2(balls_.w[b]);
+  }
   return e;
 }
 
 double Engine::strain_energy() const {
   double e = 0.0;
-  for (std::size_t k = 0; k < inter_.size(); ++k) {
+  for (std::size_t q = 0; q < inter_.size(); ++q) {
+    const std::size_t k = interaction_at(q);
     const auto i = inter_.i[k], j = inter_.j[k];
     const double ri = balls_.radius[i], rj = balls_.radius[j];
     if (inter_.normal_force[k] > 0.0 || norm2(inter_.shear_force[k]) > 0.0)
@@ -875,7 +1003,8 @@ double Engine::strain_energy() const {
     }
   }
   for (int w = 0; w < 3; ++w)
-    for (std::size_t b = 0; b < balls_.size(); ++b) {
+    for (std::size_t p = 0; p < balls_.size(); ++p) {
+      const std::size_t b = stored_at(p);
       const double kn = wall_kn_[w][b];
       if (kn <= 0.0) continue;
       const double fn = wall_normal_[w][b];

@@ -98,6 +98,18 @@ class Engine {
   void scale_radii(double factor);
   void remove_balls(const std::vector<std::uint8_t> &remove);  // drops interactions of removed balls
   void sort_spatially();  // reorders balls along cells for memory locality (once, before bonding)
+  // Stores the balls in cell order for memory locality but keeps the arithmetic of the order they have
+  // now, their logical order: the interactions stay listed in it (the neighbour search keeps listing them
+  // so), each ball's forces are summed in it, and so are the sums over balls (wall reactions, unbalanced
+  // ratio, energies), so every result is bit for bit what it would have been without. For long unbonded
+  // cycling of a packing stored in random order (genesis). restore_order() stores the balls in their
+  // logical order again; sort_spatially() does that first, install_bonds and checkpoints require it.
+  void reorder_for_locality();
+  void restore_order();
+  bool reordered() const { return !logical_.empty(); }
+  // The interaction at position q of the logical order (q itself unless reordered): a sum over the
+  // interactions taken in this order is the same whatever the storage order.
+  std::size_t interaction_at(std::size_t q) const { return inter_order_.empty() ? q : inter_order_[q]; }
   // Bonds every pair with surface gap <= gap (m), each with strengths drawn from the material's
   // distributions (Material::bond_tensile_strength and its sd, ...) with `strength_seed`. Returns the
   // number of bonds installed.
@@ -209,6 +221,16 @@ class Engine {
   double skin_ = 0;
   bool need_rebuild_ = true;
   std::vector<Vec3> x_at_build_;
+  // reorder_for_locality: logical_[b] is the logical position of stored ball b, stored_at_[p] the ball
+  // stored at logical position p; both empty when the two orders are the same.
+  std::vector<std::int32_t> logical_, stored_at_;
+  std::vector<std::int32_t> inter_order_;  // interaction_at; empty unless reordered
+  void build_interaction_order();
+  std::size_t logical_position(std::size_t b) const { return logical_.empty() ? b : logical_[b]; }
+  std::size_t stored_at(std::size_t p) const { return stored_at_.empty() ? p : stored_at_[p]; }
+  // Stores old ball order[b] at b (every per-ball array, the interactions' ball indices, the build
+  // positions) and takes `logical` (empty: storage order) as the new logical order.
+  void permute_balls(const std::vector<std::size_t> &order, std::vector<std::int32_t> logical);
   double radius_growth_ = 0;  // largest radius increase since the last neighbour build
   bool forces_valid_ = false;
   // Per-ball incident interactions: offsets (size n+1) and entries 2k+side (side 1: ball is j).

@@ -216,7 +216,8 @@ void grow_floaters(Engine &engine, const Genesis &g, double bond_gap, GenesisRep
   int loaded = 0;
   {
     const Interactions &in = engine.interactions();
-    for (std::size_t k = 0; k < in.size(); ++k) {
+    for (std::size_t q = 0; q < in.size(); ++q) {
+      const std::size_t k = engine.interaction_at(q);
       const double o = b.radius[in.i[k]] + b.radius[in.j[k]] - norm(b.x[in.j[k]] - b.x[in.i[k]]);
       if (o > 0.0) overlap += o, ++loaded;
     }
@@ -277,9 +278,13 @@ void grow_floaters(Engine &engine, const Genesis &g, double bond_gap, GenesisRep
   }
   // Out of passes or steps: whatever still floats goes, as with Delete.
   if (pass == kMaxPasses || budget_left() <= 0) delete_floaters(engine, g, bond_gap, rep, budget_left, stop);
-  double growth_sum = 0.0;
+  // Summed in id order: the order the balls were added in, whatever order they are stored in.
+  std::vector<double> ratio(r0.size(), 0.0);
   for (std::size_t i = 0; i < b.size(); ++i)
-    if (grown[b.id[i]]) growth_sum += b.radius[i] / r0[b.id[i]], ++rep.floaters_grown;
+    if (grown[b.id[i]]) ratio[b.id[i]] = b.radius[i] / r0[b.id[i]], ++rep.floaters_grown;
+  double growth_sum = 0.0;
+  for (std::size_t id = 0; id < ratio.size(); ++id)
+    if (ratio[id] > 0.0) growth_sum += ratio[id];
   rep.floater_growth = rep.floaters_grown > 0 ? growth_sum / rep.floaters_grown : 1.0;
 }
 
@@ -312,6 +317,9 @@ CompactedPacking compact_packing(const Config &cfg, const std::function<void(con
   set_vessel(engine, cfg);
   const double f = g.initial_radius_factor;
   place_balls(engine, cfg, f, log);
+  // The balls are stored in cell order while they are compacted (a random order makes every neighbour a
+  // cache miss); the packing is the same (Engine::reorder_for_locality).
+  engine.reorder_for_locality();
   // Grow to full size over grow_steps, then settle. (Stopping the growth where the wall stress first
   // passes the target is fooled by impacts on the walls: the packing is not yet jammed then.)
   std::vector<double> target(engine.balls().size());
@@ -333,6 +341,7 @@ CompactedPacking compact_packing(const Config &cfg, const std::function<void(con
       "genesis: grown to %.4f of full size, mean wall stress %.3g MPa (compaction contact E* %.3g GPa) after "
       "%.0f steps",
       size, mean_wall_stress(engine) / 1e6, g.contact_modulus / 1e9, static_cast<double>(engine.steps())));
+  engine.restore_order();
   CompactedPacking out;
   out.steps = engine.steps();
   out.radius_scale = size;
@@ -368,6 +377,7 @@ GenesisReport build_specimen(Engine &engine, const Config &cfg,
   if (cfg.specimen.packing)
     log("genesis: imported packing of " + std::to_string(packing.centers.size()) + " balls");
   engine.set_timestep(genesis_timestep(engine, engine.balls().radius, cfg.solver.timestep_safety));
+  engine.reorder_for_locality();  // until the floaters are done, as in compact_packing
 
   const std::int64_t start_steps = engine.steps() - compaction_steps;
   auto budget_left = [&]() { return g.max_steps - (engine.steps() - start_steps); };
@@ -393,7 +403,8 @@ GenesisReport build_specimen(Engine &engine, const Config &cfg,
     const auto &in = engine.interactions();
     const auto &b = engine.balls();
     double k = 0.0;
-    for (std::size_t q = 0; q < in.size(); ++q) {
+    for (std::size_t s = 0; s < in.size(); ++s) {
+      const std::size_t q = engine.interaction_at(s);
       if (in.normal_force[q] <= 0.0) continue;
       const double ri = b.radius[in.i[q]], rj = b.radius[in.j[q]];
       k += engine.ball_contact_params(ri, rj).kn * (ri + rj) * (ri + rj);
@@ -421,6 +432,7 @@ GenesisReport build_specimen(Engine &engine, const Config &cfg,
         std::to_string(g.min_contacts) + " contacts)");
   }
 
+  engine.restore_order();
   double vb = 0.0;
   for (double r : engine.balls().radius) vb += 4.0 / 3.0 * kPi * r * r * r;
   rep.porosity = 1.0 - vb / (kPi * R * R * H);

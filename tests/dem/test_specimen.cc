@@ -1,10 +1,12 @@
 // Genesis, determinism (seed, threads), servo-confined specimens, configuration errors, a small UCS run.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
 
+#include "dem/checkpoint.h"
 #include "dem/genesis.h"
 #include "dem/run.h"
 
@@ -240,6 +242,88 @@ TEST(Determinism, OneAndTwoThreadsGiveIdenticalStates) {
     ASSERT_EQ(e1.balls().w[b].y, e2.balls().w[b].y);
   }
   EXPECT_EQ(e1.walls().top.force, e2.walls().top.force);
+}
+
+TEST(Determinism, ReorderingForLocalityChangesOnlyTheStorageOrder) {
+  // A packing in placement order (random in space), cycled with friction and a moving platen, grown and
+  // thinned, three times: as stored on one thread, and reordered for locality on one and two threads. The
+  // mean-form unbalanced ratio, the energies and the wall reactions sum over balls and interactions, so
+  // they are only the same if those sums keep the logical order.
+  Config cfg = small_config();
+  cfg.solver.average_ratio = true;
+  const Packing packing = compact_packing(cfg, [](const std::string &) {}).packing;
+  const double R = 0.5 * cfg.specimen.diameter, H = cfg.specimen.height;
+  auto make = [&](int threads) {
+    Engine e(cfg.material, cfg.solver);
+    e.set_threads(threads);
+    e.walls().bottom.z = 0.0, e.walls().top.z = H, e.walls().lateral.radius = R;
+    e.platen_area = kPi * R * R;
+    for (std::size_t b = 0; b < packing.radii.size(); ++b)
+      e.add_ball(packing.centers[b], packing.radii[b], static_cast<std::int32_t>(b));
+    e.set_friction(0.5, 0.3, 0.2);
+    e.choose_timestep();
+    e.walls().top.velocity = -0.05;
+    return e;
+  };
+  Engine plain = make(1), one = make(1), two = make(2);
+  one.reorder_for_locality(), two.reorder_for_locality();
+  ASSERT_TRUE(one.reordered());
+  bool moved = false;  // the storage order is another one
+  for (std::size_t b = 0; b < one.balls().size(); ++b)
+    moved = moved || one.balls().id[b] != plain.balls().id[b];
+  ASSERT_TRUE(moved);
+  EXPECT_THROW(save_engine(one), std::logic_error);
+  EXPECT_THROW(one.install_bonds(1e-5), std::logic_error);
+  std::array<Engine *, 3> engines{&plain, &one, &two};
+  auto same_measures = [&] {
+    for (Engine *e : {&one, &two}) {
+      EXPECT_EQ(e->unbalanced_ratio(), plain.unbalanced_ratio());
+      EXPECT_EQ(e->kinetic_energy(), plain.kinetic_energy());
+      EXPECT_EQ(e->strain_energy(), plain.strain_energy());
+      EXPECT_EQ(e->walls().top.force, plain.walls().top.force);
+      EXPECT_EQ(e->walls().lateral.force, plain.walls().lateral.force);
+      EXPECT_EQ(e->walls().lateral.stiffness, plain.walls().lateral.stiffness);
+      EXPECT_EQ(e->contact_count(), plain.contact_count());
+    }
+  };
+  for (Engine *e : engines) e->scale_radii(1.01), e->cycle(300);
+  same_measures();
+  EXPECT_GT(plain.walls().top.force, 0.0);
+  for (Engine *e : engines) {  // every 17th ball by id goes, one grows
+    std::vector<std::uint8_t> remove(e->balls().size(), 0);
+    for (std::size_t b = 0; b < remove.size(); ++b) {
+      remove[b] = e->balls().id[b] % 17 == 3;
+      if (e->balls().id[b] == 40) e->set_radius(b, 1.05 * e->balls().radius[b]);
+    }
+    e->remove_balls(remove);
+    e->cycle(300);
+  }
+  same_measures();
+  one.restore_order(), two.restore_order();
+  ASSERT_FALSE(one.reordered());
+  for (Engine *e : {&one, &two}) {
+    const Balls &a = plain.balls(), &b = e->balls();
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t q = 0; q < a.size(); ++q) {
+      ASSERT_EQ(a.id[q], b.id[q]);
+      ASSERT_EQ(a.radius[q], b.radius[q]);
+      for (int c = 0; c < 3; ++c) {
+        ASSERT_EQ(a.x[q][c], b.x[q][c]);
+        ASSERT_EQ(a.v[q][c], b.v[q][c]);
+        ASSERT_EQ(a.w[q][c], b.w[q][c]);
+        ASSERT_EQ(a.force[q][c], b.force[q][c]);
+        ASSERT_EQ(a.torque[q][c], b.torque[q][c]);
+      }
+    }
+    const Interactions &p = plain.interactions(), &r = e->interactions();
+    ASSERT_EQ(p.size(), r.size());
+    for (std::size_t k = 0; k < p.size(); ++k) {
+      ASSERT_EQ(p.i[k], r.i[k]);
+      ASSERT_EQ(p.j[k], r.j[k]);
+      ASSERT_EQ(p.normal_force[k], r.normal_force[k]);
+      for (int c = 0; c < 3; ++c) ASSERT_EQ(p.shear_force[k][c], r.shear_force[k][c]);
+    }
+  }
 }
 
 TEST(Servo, ConfiningWallAndPlatensHoldTheConfiningStress) {
