@@ -198,10 +198,8 @@ void Engine::remove_balls(const std::vector<std::uint8_t> &remove) {
   forces_valid_ = false;
 }
 
-void Engine::sort_spatially() {
-  restore_order();
+std::vector<std::size_t> Engine::cell_order() const {
   const std::size_t n = balls_.size();
-  if (n == 0) return;
   Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
   for (const auto &p : balls_.x) {
     lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
@@ -220,6 +218,14 @@ void Engine::sort_spatially() {
   std::vector<std::size_t> order(n);
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](auto a, auto b) { return key[a] < key[b]; });
+  return order;
+}
+
+void Engine::sort_spatially() {
+  restore_order();
+  const std::size_t n = balls_.size();
+  if (n == 0) return;
+  const std::vector<std::size_t> order = cell_order();
   for (std::size_t k = 0; k < inter_.size(); ++k)
     if (inter_.bonded[k]) throw std::logic_error("sort_spatially: call before install_bonds");
   inter_ = Interactions{};  // unbonded contact state is rebuilt on the next step
@@ -271,24 +277,7 @@ void Engine::reorder_for_locality() {
     throw std::logic_error("reorder_for_locality: external forces name balls by their stored index");
   for (auto bonded : inter_.bonded)
     if (bonded) throw std::logic_error("reorder_for_locality: for unbonded balls (cracks follow the list)");
-  Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
-  for (const auto &p : balls_.x) {
-    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
-    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
-  }
-  const double h = 2.0 * max_radius();
-  auto cell = [&](const Vec3 &p, int axis) {
-    return static_cast<std::int64_t>(std::floor((p[axis] - lo[axis]) / h));
-  };
-  const std::int64_t nx = cell(hi, 0) + 1, ny = cell(hi, 1) + 1;
-  std::vector<std::int64_t> key(n);
-  for (std::size_t b = 0; b < n; ++b) {
-    const auto &p = balls_.x[b];
-    key[b] = (cell(p, 2) * ny + cell(p, 1)) * nx + cell(p, 0);
-  }
-  std::vector<std::size_t> order(n);
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&](auto a, auto b) { return key[a] < key[b]; });
+  const std::vector<std::size_t> order = cell_order();
   std::vector<std::int32_t> logical(n);
   for (std::size_t b = 0; b < n; ++b) logical[b] = static_cast<std::int32_t>(logical_position(order[b]));
   permute_balls(order, std::move(logical));

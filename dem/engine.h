@@ -231,6 +231,8 @@ class Engine {
   // Stores old ball order[b] at b (every per-ball array, the interactions' ball indices, the build
   // positions) and takes `logical` (empty: storage order) as the new logical order.
   void permute_balls(const std::vector<std::size_t> &order, std::vector<std::int32_t> logical);
+  // The balls' stored indices in the order of the cells (2 Rmax wide, x fastest, then y, z) they lie in.
+  std::vector<std::size_t> cell_order() const;
   double radius_growth_ = 0;  // largest radius increase since the last neighbour build
   bool forces_valid_ = false;
   // Per-ball incident interactions: offsets (size n+1) and entries 2k+side (side 1: ball is j).
