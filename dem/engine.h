@@ -98,10 +98,11 @@ class Engine {
   void scale_radii(double factor);
   void remove_balls(const std::vector<std::uint8_t> &remove);  // drops interactions of removed balls
   void sort_spatially();  // reorders balls along cells for memory locality (once, before bonding)
-  // Stores the balls in cell order for memory locality but keeps the arithmetic of the order they have
-  // now, their logical order: the interactions stay listed in it (the neighbour search keeps listing them
-  // so), each ball's forces are summed in it, and so are the sums over balls (wall reactions, unbalanced
-  // ratio, energies), so every result is bit for bit what it would have been without. For long unbonded
+  // Stores the balls, and the interaction list with them, in cell order for memory locality but keeps
+  // the arithmetic of the order the balls have now, their logical order: each pair keeps its orientation
+  // (i before j in that order), each ball's forces are summed over its pairs in their logical order, and
+  // so are the sums over balls (wall reactions, unbalanced ratio, energies) and over interactions
+  // (interaction_at), so every result is bit for bit what it would have been without. For long unbonded
   // cycling of a packing stored in random order (genesis). restore_order() stores the balls in their
   // logical order again; sort_spatially() does that first, install_bonds and checkpoints require it.
   void reorder_for_locality();

@@ -317,8 +317,8 @@ CompactedPacking compact_packing(const Config &cfg, const std::function<void(con
   set_vessel(engine, cfg);
   const double f = g.initial_radius_factor;
   place_balls(engine, cfg, f, log);
-  // The balls are stored in cell order while they are compacted (a random order makes every neighbour a
-  // cache miss); the packing is the same (Engine::reorder_for_locality).
+  // The balls are stored in cell order while they are compacted (in a random order most neighbours are
+  // cache misses); the packing is the same (Engine::reorder_for_locality).
   engine.reorder_for_locality();
   // Grow to full size over grow_steps, then settle. (Stopping the growth where the wall stress first
   // passes the target is fooled by impacts on the walls: the packing is not yet jammed then.)
