@@ -178,7 +178,7 @@ void Engine::remove_balls(const std::vector<std::uint8_t> &remove) {
     logical_ = std::move(logical), stored_at_ = std::move(stored_at);
   }
   // Interactions of kept pairs survive with their state; indices are renumbered (order is preserved, so
-  // the list stays sorted by the logical positions of (i, j)).
+  // the list stays sorted by (i, j)).
   Interactions kept;
   for (std::size_t k = 0; k < inter_.size(); ++k) {
     const auto a = new_index[inter_.i[k]], b = new_index[inter_.j[k]];
