@@ -11,10 +11,10 @@ namespace {
 const std::vector<CreepScheme> &registry() {
   // clang-format off
   static const std::vector<CreepScheme> schemes = {
-      //  name         first  quiet growth area-cap ratio  check forced failure  path  masses collapse: quiet chunk steps
+      //  name         first  quiet growth area-cap ratio  check forced failure  path  masses collapse: quiet chunk steps  servo
       {"reference",    0.25,  4,    2.0,   0,       0,     500,  10},
       {"fast",         1.0,   1,    1.0,   0.2,     3e-4,  5,    10,    10000},
-      {"rapid",        1.0,   1,    1.0,   0.5,     1e-3,  5,    10,    5000,    true, true,            0.005, 500,  10000},
+      {"rapid",        1.0,   1,    1.0,   0.5,     1e-3,  5,    10,    5000,    true, true,            0.005, 500,  10000, 1.5},
   };
   // clang-format on
   return schemes;
@@ -104,6 +104,8 @@ CreepOutcome run_hold(Engine &engine, const PscParams &p, const CreepControl &c,
   auto log = [&](const std::string &m) {
     if (hooks.log) hooks.log(m);
   };
+  const double speedup_before = engine.servo_speedup();
+  engine.set_servo_speedup(c.scheme.servo_speedup);
   char buf[256];
   while (true) {
     ls.creep_steps = out.creep_steps, ls.longest_equilibration = out.longest_equilibration;
@@ -179,6 +181,7 @@ CreepOutcome run_hold(Engine &engine, const PscParams &p, const CreepControl &c,
     ++out.creep_steps;
   }
   if (c.scheme.equalise_masses) engine.reset_masses();
+  engine.set_servo_speedup(speedup_before);
   out.mechanical_steps = engine.steps() - steps0;
   return out;
 }

@@ -43,7 +43,10 @@
 //                   is lost after 5,000 steps;
 //                 * the collapse then goes on in chunks of 500 steps while a chunk adds at least 0.5% of
 //                   the cracks the collapse has formed, up to 10,000 steps from the failing
-//                   equilibration's start: the failure pattern forms, and the cycling after it is saved.
+//                   equilibration's start: the failure pattern forms, and the cycling after it is saved;
+//                 * the servo platens may move 1.5x Solver::servo_max_velocity: only the collapse drives
+//                   them at the cap, and the reference crushes its collapsing specimen for 50,000 steps,
+//                   rapid for at most 10,000.
 // Measured on the default specimen to failure against the reference: README "Creep (PSC)" and
 // benchmarks/creep_schemes.cc (bench_creep_schemes: several packing seeds, the reference's results kept
 // in a cache file); BM_DemCreep (benchmarks/dem_benchmark.cc) times the schemes on one specimen.
@@ -86,6 +89,10 @@ struct CreepScheme {
   double collapse_quiet_fraction = 0;
   int collapse_chunk = 1000;
   int collapse_steps = 10000;
+  // The hold's servo walls may move this many times Solver::servo_max_velocity (Engine::set_servo_speedup).
+  // The cap binds only where a wall's force is far from its target: in the collapse, which then crushes the
+  // specimen as far in fewer steps; equilibrations that recover are the same as with the plain cap.
+  double servo_speedup = 1.0;
 };
 
 // The scheme registered under `name`; throws std::out_of_range for an unknown name.

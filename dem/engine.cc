@@ -878,7 +878,7 @@ void Engine::kick_and_drift() {
 }
 
 void Engine::apply_servos() {
-  const double cap = solver_.servo_max_velocity, gain = solver_.servo_gain, dt = dt_;
+  const double cap = solver_.servo_max_velocity * servo_speedup_, gain = solver_.servo_gain, dt = dt_;
   // Closing speed u >= 0 moves the wall into the specimen.
   auto closing_speed = [&](double target_force, double force, double stiffness) {
     double u;

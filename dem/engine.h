@@ -127,6 +127,12 @@ class Engine {
   // scale).
   void equalise_masses();
   void reset_masses();
+  // Multiplies Solver::servo_max_velocity, the cap on every servo wall's speed (1 unless set). The cap binds
+  // only where a wall's force is far from its target, as in a specimen's collapse. run_hold sets it for
+  // the hold of a scheme with CreepScheme::servo_speedup and gives back the previous value at its end; it
+  // is not part of a checkpoint (a hold continued from one sets it again).
+  void set_servo_speedup(double factor) { servo_speedup_ = factor; }
+  double servo_speedup() const { return servo_speedup_; }
   void set_friction(double ball, double platen, double lateral_wall);
   // Takes from `m` the material's fields that the mechanics do not read (the PSC parameters and the
   // reference UCS): a stored specimen (dem/checkpoint.h) serves runs that differ only in them.
@@ -219,6 +225,7 @@ class Engine {
   double time_ = 0;
   std::int64_t steps_ = 0;
   double density_scale_ = 1.0;
+  double servo_speedup_ = 1.0;
   double skin_ = 0;
   bool need_rebuild_ = true;
   std::vector<Vec3> x_at_build_;

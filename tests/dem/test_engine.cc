@@ -331,6 +331,35 @@ TEST(Servo, PlatensHoldTheirTarget) {
   EXPECT_NEAR(st, 2e6, 0.01 * 2e6);
 }
 
+TEST(Servo, SpeedupRaisesOnlyTheCapOnTheWallSpeed) {
+  // Engine::set_servo_speedup multiplies Solver::servo_max_velocity. Near the target the servo is not
+  // capped: the same motion bit for bit with and without the speedup. Far from it the wall closes at the
+  // cap times the speedup.
+  Material m;
+  const double r = 2e-3, cap = Solver{}.servo_max_velocity;
+  Engine plain = cubic_lattice(m, 3, 3, 6, r);
+  plain.walls().bottom_servo = {true, 2e6};
+  plain.walls().top_servo = {true, 2e6};
+  plain.cycle(20000);
+  Engine faster = plain;
+  faster.set_servo_speedup(3.0);
+  EXPECT_EQ(faster.servo_speedup(), 3.0);
+  plain.cycle(500);
+  faster.cycle(500);
+  EXPECT_EQ(faster.walls().top.z, plain.walls().top.z);
+  EXPECT_EQ(faster.walls().bottom.z, plain.walls().bottom.z);
+  EXPECT_EQ(faster.walls().top.force, plain.walls().top.force);
+  ASSERT_LT(std::fabs(plain.walls().top.velocity), cap);
+  for (Engine *e : {&plain, &faster}) {
+    e->walls().bottom_servo.target_stress = e->walls().top_servo.target_stress = 1e9;  // far above
+    e->step();
+  }
+  EXPECT_DOUBLE_EQ(plain.walls().bottom.velocity, cap);
+  EXPECT_DOUBLE_EQ(plain.walls().top.velocity, -cap);
+  EXPECT_DOUBLE_EQ(faster.walls().bottom.velocity, 3 * cap);
+  EXPECT_DOUBLE_EQ(faster.walls().top.velocity, -3 * cap);
+}
+
 namespace {
 // Strengths of the bonds of a 14^3 simple-cubic lattice (7,644 bonds) installed with `seed`.
 std::vector<std::pair<double, double>> lattice_strengths(const Material &m, std::uint64_t seed) {

@@ -136,6 +136,31 @@ PairRun run_tension_pair(int n, bool stress_path) {
 }
 }  // namespace
 
+TEST(PscCreep, HoldRunsOnItsSchemesServoSpeedupAndGivesThePreviousOneBack) {
+  Material m;
+  Solver sol;
+  sol.threads = 1;
+  Engine e(m, sol);
+  e.walls().bottom.active = e.walls().top.active = e.walls().lateral.active = false;
+  e.add_ball({0, 0, 0}, 2e-3, 0);
+  e.add_ball({4e-3, 0, 0}, 2e-3, 1);
+  ASSERT_EQ(e.install_bonds(1e-12), 1);
+  e.choose_timestep();
+  e.set_servo_speedup(1.25);
+  CreepControl c;
+  c.scheme = creep_scheme("rapid");
+  ASSERT_GT(c.scheme.servo_speedup, 1.0);
+  c.duration = 0;  // one equilibration, then the hold is over
+  double during = 0;
+  CreepHooks hooks;
+  hooks.after_equilibrium = [&] { during = e.servo_speedup(); };
+  const CreepOutcome out = run_hold(e, psc_params(m), c, hooks);
+  EXPECT_EQ(out.status, RunStatus::Completed);
+  EXPECT_EQ(during, c.scheme.servo_speedup);
+  EXPECT_EQ(e.servo_speedup(), 1.25);
+  EXPECT_EQ(creep_scheme("reference").servo_speedup, 1.0) << "the reference keeps Solver::servo_max_velocity";
+}
+
 TEST(PscCreep, PairUnderConstantTensionBreaksAtTheIntegralOfEq5) {
   // At fixed stress within a step the error is first order in the step: 1000 steps to failure.
   const PairRun run = run_tension_pair(1000, false);
