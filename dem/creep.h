@@ -91,7 +91,8 @@ struct CreepScheme {
   int collapse_steps = 10000;
   // The hold's servo walls may move this many times Solver::servo_max_velocity (Engine::set_servo_speedup).
   // The cap binds only where a wall's force is far from its target: in the collapse, which then crushes the
-  // specimen as far in fewer steps; equilibrations that recover are the same as with the plain cap.
+  // specimen as far in fewer steps; equilibrations that recover seldom reach it, so t_f does not move
+  // (README, "Creep (PSC)").
   double servo_speedup = 1.0;
 };
 

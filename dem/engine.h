@@ -225,7 +225,7 @@ class Engine {
   double time_ = 0;
   std::int64_t steps_ = 0;
   double density_scale_ = 1.0;
-  double servo_speedup_ = 1.0;
+  double servo_speedup_ = 1.0;  // not checkpointed: run_hold sets it (set_servo_speedup)
   double skin_ = 0;
   bool need_rebuild_ = true;
   std::vector<Vec3> x_at_build_;
