@@ -11,10 +11,10 @@ namespace {
 const std::vector<CreepScheme> &registry() {
   // clang-format off
   static const std::vector<CreepScheme> schemes = {
-      //  name         first  quiet growth area-cap ratio  check forced failure  path  masses collapse: quiet chunk steps  servo
+      //  name         first  quiet growth area-cap ratio  check forced failure  path  masses runaway collapse: quiet chunk steps  servo  servo in collapse
       {"reference",    0.25,  4,    2.0,   0,       0,     500,  10},
       {"fast",         1.0,   1,    1.0,   0.2,     3e-4,  5,    10,    10000},
-      {"rapid",        1.0,   1,    1.0,   0.5,     1e-3,  5,    10,    5000,    true, true,            0.005, 500,  10000, 1.5},
+      {"rapid",        1.0,   1,    1.0,   0.5,     1e-3,  5,    10,    5000,    true, true,  0.04,             0.005, 500,  3000,  1.5,   2.0},
   };
   // clang-format on
   return schemes;
@@ -42,6 +42,22 @@ PscParams psc_params(const Material &m) {
   p.shear_strength = m.bond_shear_strength;
   p.friction_tan = std::tan(m.bond_friction_angle);
   return p;
+}
+
+bool equilibrate_hold(Engine &engine, double ratio, std::int64_t max_steps, std::int64_t chunk,
+                      std::int64_t first, std::int64_t max_cracks) {
+  const std::int64_t cracks0 = engine.crack_count();
+  std::int64_t done = 0;
+  engine.cycle(first);
+  done += first;
+  while (engine.unbalanced_ratio() > ratio) {
+    if (done >= max_steps) return false;
+    if (max_cracks >= 0 && engine.crack_count() - cracks0 > max_cracks) return false;
+    const std::int64_t n = std::min(chunk, max_steps - done);
+    engine.cycle(n);
+    done += n;
+  }
+  return true;
 }
 
 CorrosionSurvey survey_corrosion(const Engine &engine, const PscParams &p, double area_cap, bool with_t_min,
@@ -120,12 +136,21 @@ CreepOutcome run_hold(Engine &engine, const PscParams &p, const CreepControl &c,
     const std::int64_t limit = c.scheme.failure_steps > 0
                                    ? std::min<std::int64_t>(c.scheme.failure_steps, c.max_equilibrium_steps)
                                    : c.max_equilibrium_steps;
-    const bool eq =
-        engine.equilibrate(c.equilibrium_ratio, limit, c.scheme.check_interval, c.scheme.forced_steps);
+    const std::int64_t max_cracks =
+        c.scheme.runaway_fraction > 0.0
+            ? static_cast<std::int64_t>(c.scheme.runaway_fraction * engine.bond_count())
+            : -1;
+    const bool eq = equilibrate_hold(engine, c.equilibrium_ratio, limit, c.scheme.check_interval,
+                                     c.scheme.forced_steps, max_cracks);
     if (eq) out.longest_equilibration = std::max(out.longest_equilibration, engine.steps() - before);
+    const std::int64_t lost_at = engine.steps(), cracks_at_loss = engine.crack_count() - cracks_before;
+    if (!eq) {
+      out.runaway = max_cracks >= 0 && cracks_at_loss > max_cracks && lost_at - before < limit;
+      if (c.scheme.collapse_servo_speedup > 0.0) engine.set_servo_speedup(c.scheme.collapse_servo_speedup);
+    }
     if (!eq && c.scheme.collapse_quiet_fraction > 0.0) {
       // The collapse goes on while it still cracks (CreepScheme::collapse_quiet_fraction).
-      while (engine.steps() - before + c.scheme.collapse_chunk <= c.scheme.collapse_steps) {
+      while (engine.steps() - lost_at + c.scheme.collapse_chunk <= c.scheme.collapse_steps) {
         const std::int64_t chunk_start = engine.crack_count();
         engine.cycle(c.scheme.collapse_chunk);
         const double added = static_cast<double>(engine.crack_count() - chunk_start);
@@ -139,11 +164,19 @@ CreepOutcome run_hold(Engine &engine, const PscParams &p, const CreepControl &c,
     if (!eq) {
       out.status = RunStatus::Failed;
       out.time_to_failure = out.elapsed;
-      std::snprintf(
-          buf, sizeof buf,
-          "failure: equilibrium not regained in %lld steps at creep time %.6g s (collapse cycled %lld "
-          "steps)",
-          static_cast<long long>(limit), out.elapsed, static_cast<long long>(engine.steps() - before));
+      if (out.runaway)
+        std::snprintf(buf, sizeof buf,
+                      "failure: runaway cascade at creep time %.6g s: %lld bonds broke in %lld steps of "
+                      "one equilibration (more than %lld) (collapse cycled %lld steps)",
+                      out.elapsed, static_cast<long long>(cracks_at_loss),
+                      static_cast<long long>(lost_at - before), static_cast<long long>(max_cracks),
+                      static_cast<long long>(engine.steps() - before));
+      else
+        std::snprintf(
+            buf, sizeof buf,
+            "failure: equilibrium not regained in %lld steps at creep time %.6g s (collapse cycled %lld "
+            "steps)",
+            static_cast<long long>(limit), out.elapsed, static_cast<long long>(engine.steps() - before));
       log(buf);
       break;
     }

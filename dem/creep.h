@@ -40,13 +40,15 @@
 //                 * area cap 50% of the original section (a bond from intact to its floor in ~2 steps);
 //                 * equilibrations on equalised masses (Engine::equalise_masses: every ball relaxes at the
 //                   stiffest one's rate) to a ratio of 1e-3, checked every 5 steps after 10; equilibrium
-//                   is lost after 5,000 steps;
+//                   is lost after 5,000 steps, or as soon as one equilibration has broken more than 4% of
+//                   the bonds intact at its start (a runaway cascade; README "Creep (PSC)" gives the
+//                   largest cascades that recovered);
 //                 * the collapse then goes on in chunks of 500 steps while a chunk adds at least 0.5% of
-//                   the cracks the collapse has formed, up to 10,000 steps from the failing
-//                   equilibration's start: the failure pattern forms, and the cycling after it is saved;
-//                 * the servo platens may move 1.5x Solver::servo_max_velocity: only the collapse drives
-//                   them at the cap, and the reference crushes its collapsing specimen for 50,000 steps,
-//                   rapid for at most 10,000.
+//                   the cracks the failing equilibration has formed, up to 3,000 steps after equilibrium
+//                   was lost: the failure pattern forms, and the cycling after it is saved;
+//                 * the servo platens may move 1.5x Solver::servo_max_velocity, and 2x from the loss of
+//                   equilibrium on: only the collapse drives them at the cap, and the reference crushes
+//                   its collapsing specimen for 50,000 steps, rapid for a few thousand.
 // Measured on the default specimen to failure against the reference: README "Creep (PSC)" and
 // benchmarks/creep_schemes.cc (bench_creep_schemes: several packing seeds, the reference's results kept
 // in a cache file); BM_DemCreep (benchmarks/dem_benchmark.cc) times the schemes on one specimen.
@@ -82,9 +84,12 @@ struct CreepScheme {
   bool stress_path = false;
   // Quasi-static relaxation: every equilibration on equalised masses (Engine::equalise_masses).
   bool equalise_masses = false;
+  // > 0: an equilibration that breaks more than this fraction of the bonds intact at its start has lost
+  // equilibrium there (a runaway cascade), without cycling on to the failure_steps budget.
+  double runaway_fraction = 0;
   // > 0: once equilibrium is lost, the collapse goes on in chunks of `collapse_chunk` steps while a chunk
   // adds at least this fraction of the cracks formed since the failing equilibration began, up to
-  // `collapse_steps` steps from its start in all (the failure pattern forms; the cycling after it has
+  // `collapse_steps` steps after equilibrium was lost (the failure pattern forms; the cycling after it has
   // nothing to add). 0: the collapse is the failing equilibration.
   double collapse_quiet_fraction = 0;
   int collapse_chunk = 1000;
@@ -94,6 +99,8 @@ struct CreepScheme {
   // specimen as far in fewer steps; equilibrations that recover seldom reach it, so t_f does not move
   // (README, "Creep (PSC)").
   double servo_speedup = 1.0;
+  // > 0: the servo speedup from the loss of equilibrium to the hold's end, in place of servo_speedup.
+  double collapse_servo_speedup = 0;
 };
 
 // The scheme registered under `name`; throws std::out_of_range for an unknown name.
@@ -117,6 +124,11 @@ CorrosionSurvey survey_corrosion(const Engine &engine, const PscParams &p, doubl
 int corrode_bonds(Engine &engine, const PscParams &p, double dt, bool stress_path = false);
 
 PscParams psc_params(const Material &m);
+
+// Engine::equilibrate (the same cycles and checks) with one more way to lose equilibrium: more than
+// `max_cracks` bonds broken since its start, checked where the ratio is (max_cracks < 0: no such limit).
+bool equilibrate_hold(Engine &engine, double ratio, std::int64_t max_steps, std::int64_t chunk,
+                      std::int64_t first, std::int64_t max_cracks);
 
 struct CreepControl {
   CreepScheme scheme;
@@ -159,6 +171,7 @@ struct CreepOutcome {
   std::int64_t creep_steps = 0;
   std::int64_t mechanical_steps = 0;
   std::int64_t longest_equilibration = 0;  // mechanical steps of the longest equilibration that succeeded
+  bool runaway = false;  // Failed by CreepScheme::runaway_fraction, not by the failure_steps budget
 };
 
 // Runs one hold stage on the engine as it stands (its walls and servos are the caller's), advancing

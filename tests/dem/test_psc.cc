@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <string>
 
 #include "dem/creep.h"
 #include "dem/creep_rates.h"
@@ -159,6 +160,101 @@ TEST(PscCreep, HoldRunsOnItsSchemesServoSpeedupAndGivesThePreviousOneBack) {
   EXPECT_EQ(during, c.scheme.servo_speedup);
   EXPECT_EQ(e.servo_speedup(), 1.25);
   EXPECT_EQ(creep_scheme("reference").servo_speedup, 1.0) << "the reference keeps Solver::servo_max_velocity";
+}
+
+namespace {
+// `pairs` bonded pairs of balls far apart along y, each pulled apart along x by +-`load` x the bond's
+// tensile strength times its section: above 1 the bonds break at once and the halves fly apart, so
+// equilibrium is never regained; below it each pair settles.
+Engine pulled_pairs(const Material &m, int pairs, double load) {
+  Solver sol;
+  sol.threads = 1;
+  Engine e(m, sol);
+  e.walls().bottom.active = e.walls().top.active = e.walls().lateral.active = false;
+  const double r = 2e-3;
+  for (int k = 0; k < pairs; ++k) {
+    e.add_ball({0, 10 * r * k, 0}, r, 2 * k);
+    e.add_ball({2 * r, 10 * r * k, 0}, r, 2 * k + 1);
+  }
+  EXPECT_EQ(e.install_bonds(1e-12), pairs);
+  const double f = load * psc_params(m).tensile_strength * kPi * r * r;
+  for (int k = 0; k < pairs; ++k) {
+    e.external_forces.push_back({2 * k, {-f, 0, 0}});
+    e.external_forces.push_back({2 * k + 1, {f, 0, 0}});
+  }
+  e.choose_timestep();
+  return e;
+}
+}  // namespace
+
+TEST(PscCreep, EquilibrationWithoutACrackLimitIsTheEnginesOwn) {
+  // equilibrate_hold with no limit, or a limit nothing reaches, cycles exactly as Engine::equilibrate.
+  Material m;
+  Engine a = pulled_pairs(m, 3, 0.5), b = pulled_pairs(m, 3, 0.5), c = pulled_pairs(m, 3, 0.5);
+  ASSERT_TRUE(a.equilibrate(1e-6, 20000, 5, 10));
+  ASSERT_TRUE(equilibrate_hold(b, 1e-6, 20000, 5, 10, -1));
+  ASSERT_TRUE(equilibrate_hold(c, 1e-6, 20000, 5, 10, 0));
+  EXPECT_GT(a.steps(), 10);
+  EXPECT_EQ(b.steps(), a.steps());
+  EXPECT_EQ(c.steps(), a.steps());
+  EXPECT_EQ(a.crack_count(), 0);
+  for (std::size_t i = 0; i < a.balls().x.size(); ++i) {
+    EXPECT_EQ(b.balls().x[i].x, a.balls().x[i].x);
+    EXPECT_EQ(c.balls().x[i].x, a.balls().x[i].x);
+  }
+}
+
+TEST(PscCreep, EquilibrationThatBreaksMoreBondsThanItsLimitHasLostEquilibrium) {
+  // Four pairs pulled apart at 3x their strength break in the first steps; the halves fly apart.
+  Material m;
+  Engine a = pulled_pairs(m, 4, 3.0), b = pulled_pairs(m, 4, 3.0), c = pulled_pairs(m, 4, 3.0);
+  EXPECT_FALSE(a.equilibrate(1e-3, 2000, 5, 10));
+  EXPECT_EQ(a.steps(), 2000) << "without a crack limit: the whole budget";
+  EXPECT_EQ(a.crack_count(), 4);
+  EXPECT_FALSE(equilibrate_hold(b, 1e-3, 2000, 5, 10, 3));
+  EXPECT_EQ(b.crack_count(), 4);
+  EXPECT_LE(b.steps(), 10 + 5 * 20) << "lost at the first check after the fourth break";
+  EXPECT_FALSE(equilibrate_hold(c, 1e-3, 2000, 5, 10, 4));
+  EXPECT_EQ(c.steps(), 2000) << "four breaks do not exceed a limit of four";
+}
+
+TEST(PscCreep, RunawayCascadeFailsTheHoldAndItsCollapseRunsOnTheCollapseServoSpeedup) {
+  Material m;
+  Engine e = pulled_pairs(m, 4, 3.0);
+  CreepControl c;
+  c.scheme = creep_scheme("rapid");
+  ASSERT_GT(c.scheme.runaway_fraction, 0.0);
+  ASSERT_GT(c.scheme.collapse_servo_speedup, c.scheme.servo_speedup);
+  c.scheme.equalise_masses = false;
+  c.scheme.runaway_fraction = 0.5;  // more than 2 of the 4 bonds
+  c.duration = 1e9;
+  c.until_failure = true;
+  double during = 0;
+  CreepHooks hooks;
+  hooks.after_equilibrium = [&] { during = e.servo_speedup(); };
+  std::string message;
+  hooks.log = [&](const std::string &s) { message = s; };
+  const CreepOutcome out = run_hold(e, psc_params(m), c, hooks);
+  EXPECT_EQ(out.status, RunStatus::Failed);
+  EXPECT_TRUE(out.runaway);
+  EXPECT_EQ(out.time_to_failure, 0.0) << "lost in the hold's first equilibration";
+  EXPECT_EQ(e.crack_count(), 4);
+  // The failing equilibration ended at its first check after the breaks; the collapse then stopped at
+  // its first chunk, which added no crack.
+  EXPECT_LT(out.mechanical_steps, c.scheme.failure_steps);
+  EXPECT_LE(out.mechanical_steps, 10 + 5 * 20 + c.scheme.collapse_chunk);
+  EXPECT_EQ(during, c.scheme.collapse_servo_speedup);
+  EXPECT_EQ(e.servo_speedup(), 1.0) << "given back at the hold's end";
+  EXPECT_NE(message.find("runaway cascade"), std::string::npos) << message;
+
+  // Without the runaway rule the same hold cycles its whole failure budget first.
+  Engine f = pulled_pairs(m, 4, 3.0);
+  c.scheme.runaway_fraction = 0;
+  c.scheme.failure_steps = 1000;  // the flying halves spread the neighbour grid: keep the test short
+  const CreepOutcome slow = run_hold(f, psc_params(m), c, {});
+  EXPECT_EQ(slow.status, RunStatus::Failed);
+  EXPECT_FALSE(slow.runaway);
+  EXPECT_GE(slow.mechanical_steps, c.scheme.failure_steps);
 }
 
 TEST(PscCreep, PairUnderConstantTensionBreaksAtTheIntegralOfEq5) {
