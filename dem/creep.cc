@@ -44,22 +44,6 @@ PscParams psc_params(const Material &m) {
   return p;
 }
 
-bool equilibrate_hold(Engine &engine, double ratio, std::int64_t max_steps, std::int64_t chunk,
-                      std::int64_t first, std::int64_t max_cracks) {
-  const std::int64_t cracks0 = engine.crack_count();
-  std::int64_t done = 0;
-  engine.cycle(first);
-  done += first;
-  while (engine.unbalanced_ratio() > ratio) {
-    if (done >= max_steps) return false;
-    if (max_cracks >= 0 && engine.crack_count() - cracks0 > max_cracks) return false;
-    const std::int64_t n = std::min(chunk, max_steps - done);
-    engine.cycle(n);
-    done += n;
-  }
-  return true;
-}
-
 CorrosionSurvey survey_corrosion(const Engine &engine, const PscParams &p, double area_cap, bool with_t_min,
                                  bool stress_path) {
   CorrosionSurvey s;
@@ -140,8 +124,8 @@ CreepOutcome run_hold(Engine &engine, const PscParams &p, const CreepControl &c,
         c.scheme.runaway_fraction > 0.0
             ? static_cast<std::int64_t>(c.scheme.runaway_fraction * engine.bond_count())
             : -1;
-    const bool eq = equilibrate_hold(engine, c.equilibrium_ratio, limit, c.scheme.check_interval,
-                                     c.scheme.forced_steps, max_cracks);
+    const bool eq = engine.equilibrate(c.equilibrium_ratio, limit, c.scheme.check_interval,
+                                       c.scheme.forced_steps, max_cracks);
     if (eq) out.longest_equilibration = std::max(out.longest_equilibration, engine.steps() - before);
     const std::int64_t lost_at = engine.steps(), cracks_at_loss = engine.crack_count() - cracks_before;
     if (!eq) {

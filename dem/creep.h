@@ -125,11 +125,6 @@ int corrode_bonds(Engine &engine, const PscParams &p, double dt, bool stress_pat
 
 PscParams psc_params(const Material &m);
 
-// Engine::equilibrate (the same cycles and checks) with one more way to lose equilibrium: more than
-// `max_cracks` bonds broken since its start, checked where the ratio is (max_cracks < 0: no such limit).
-bool equilibrate_hold(Engine &engine, double ratio, std::int64_t max_steps, std::int64_t chunk,
-                      std::int64_t first, std::int64_t max_cracks);
-
 struct CreepControl {
   CreepScheme scheme;
   double equilibrium_ratio = 1e-4;  // the scheme's, or else the solver's (Simulation picks)

@@ -928,12 +928,15 @@ void Engine::cycle(std::int64_t n) {
   for (std::int64_t s = 0; s < n; ++s) step();
 }
 
-bool Engine::equilibrate(double ratio, std::int64_t max_steps, std::int64_t chunk, std::int64_t first) {
+bool Engine::equilibrate(double ratio, std::int64_t max_steps, std::int64_t chunk, std::int64_t first,
+                         std::int64_t max_new_cracks) {
+  const std::int64_t cracks0 = crack_count();
   std::int64_t done = 0;
   cycle(first);
   done += first;
   while (unbalanced_ratio() > ratio) {
     if (done >= max_steps) return false;
+    if (max_new_cracks >= 0 && crack_count() - cracks0 > max_new_cracks) return false;
     const std::int64_t n = std::min(chunk, max_steps - done);
     cycle(n);
     done += n;

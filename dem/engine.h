@@ -154,8 +154,10 @@ class Engine {
   // also refreshes the wall measurements. step() advances them by the motion of the step.
   void compute_forces();
   // Cycles until unbalanced_ratio() <= ratio (checked every `chunk` steps after `first` steps).
-  // Returns false if max_steps pass first.
-  bool equilibrate(double ratio, std::int64_t max_steps, std::int64_t chunk = 500, std::int64_t first = 10);
+  // Returns false if max_steps pass first, or (max_new_cracks >= 0) once more than max_new_cracks bonds
+  // have broken since its start, checked where the ratio is.
+  bool equilibrate(double ratio, std::int64_t max_steps, std::int64_t chunk = 500, std::int64_t first = 10,
+                   std::int64_t max_new_cracks = -1);
   void apply_servos();  // sets wall velocities from the servo targets
 
   // --- measurements ---

@@ -187,13 +187,13 @@ Engine pulled_pairs(const Material &m, int pairs, double load) {
 }
 }  // namespace
 
-TEST(PscCreep, EquilibrationWithoutACrackLimitIsTheEnginesOwn) {
-  // equilibrate_hold with no limit, or a limit nothing reaches, cycles exactly as Engine::equilibrate.
+TEST(PscCreep, EquilibrationWithACrackLimitNothingReachesCyclesAsWithout) {
+  // A crack limit that no break exceeds leaves Engine::equilibrate's cycles exactly as they are.
   Material m;
   Engine a = pulled_pairs(m, 3, 0.5), b = pulled_pairs(m, 3, 0.5), c = pulled_pairs(m, 3, 0.5);
   ASSERT_TRUE(a.equilibrate(1e-6, 20000, 5, 10));
-  ASSERT_TRUE(equilibrate_hold(b, 1e-6, 20000, 5, 10, -1));
-  ASSERT_TRUE(equilibrate_hold(c, 1e-6, 20000, 5, 10, 0));
+  ASSERT_TRUE(b.equilibrate(1e-6, 20000, 5, 10, 3));
+  ASSERT_TRUE(c.equilibrate(1e-6, 20000, 5, 10, 0));
   EXPECT_GT(a.steps(), 10);
   EXPECT_EQ(b.steps(), a.steps());
   EXPECT_EQ(c.steps(), a.steps());
@@ -211,10 +211,10 @@ TEST(PscCreep, EquilibrationThatBreaksMoreBondsThanItsLimitHasLostEquilibrium) {
   EXPECT_FALSE(a.equilibrate(1e-3, 2000, 5, 10));
   EXPECT_EQ(a.steps(), 2000) << "without a crack limit: the whole budget";
   EXPECT_EQ(a.crack_count(), 4);
-  EXPECT_FALSE(equilibrate_hold(b, 1e-3, 2000, 5, 10, 3));
+  EXPECT_FALSE(b.equilibrate(1e-3, 2000, 5, 10, 3));
   EXPECT_EQ(b.crack_count(), 4);
   EXPECT_LE(b.steps(), 10 + 5 * 20) << "lost at the first check after the fourth break";
-  EXPECT_FALSE(equilibrate_hold(c, 1e-3, 2000, 5, 10, 4));
+  EXPECT_FALSE(c.equilibrate(1e-3, 2000, 5, 10, 4));
   EXPECT_EQ(c.steps(), 2000) << "four breaks do not exceed a limit of four";
 }
 
