@@ -152,7 +152,7 @@ void fields(IO &io, T &r, std::enable_if_t<std::is_same_v<std::remove_const_t<T>
 template <class IO, class T>
 void fields(IO &io, T &r, std::enable_if_t<std::is_same_v<std::remove_const_t<T>, CreepLoopState>, int> = 0) {
   io(r.started), io(r.start_creep_time), io(r.start_steps), io(r.dt), io(r.quiet), io(r.first);
-  io(r.cracks_seen), io(r.creep_steps), io(r.longest_equilibration);
+  io(r.cracks_seen), io(r.creep_steps), io(r.longest_equilibration), io(r.last_step);
 }
 
 template <class IO, class T>

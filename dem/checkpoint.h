@@ -21,9 +21,9 @@
 // during it takes effect after the relaxation, with the checkpoint at the start of the first stage. A stop
 // that comes when nothing is left to do (in the equilibration that fails) is moot: the run ends as usual.
 //
-// File format, version 2 (native byte order, checked by a byte-order mark):
+// File format, version 4 (native byte order, checked by a byte-order mark):
 //   offset  0  8 bytes  magic "RCKDEMCP"
-//           8  u32      format version (2)
+//           8  u32      format version (4)
 //          12  u32      byte-order mark 0x01020304
 //          16  u64      config fingerprint (config_fingerprint of the run's configuration)
 //          24  u64      case hash (the caller's id of its case; coupling/: a hash of the resolved case)
@@ -52,8 +52,9 @@ struct CheckpointError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// 2: bond friction and strengths, genesis keys, crack split; 3: the bonds' record of their last corrosion
-constexpr std::uint32_t kCheckpointVersion = 3;
+// 2: bond friction and strengths, genesis keys, crack split; 3: the bonds' record of their last corrosion;
+// 4: the creep loop's last step (CreepLoopState::last_step)
+constexpr std::uint32_t kCheckpointVersion = 4;
 
 // The protocol driver's state at a resumable point (dem/run.cc's Simulation).
 struct SimulationState {

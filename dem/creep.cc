@@ -11,10 +11,10 @@ namespace {
 const std::vector<CreepScheme> &registry() {
   // clang-format off
   static const std::vector<CreepScheme> schemes = {
-      //  name         first  quiet growth area-cap ratio  check forced failure  path  masses runaway collapse: quiet chunk steps  servo  servo in collapse
+      //  name         first  quiet growth area-cap ratio  check forced failure  path  masses runaway collapse: quiet chunk steps  servo  servo in collapse  t_f mid-step
       {"reference",    0.25,  4,    2.0,   0,       0,     500,  10},
       {"fast",         1.0,   1,    1.0,   0.2,     3e-4,  5,    10,    10000},
-      {"rapid",        1.0,   1,    1.0,   0.5,     1e-3,  5,    10,    5000,    true, true,  0.04,             0.005, 500,  3000,  1.5,   2.0},
+      {"rapid",        1.0,   1,    1.0,   0.5,     1e-3,  5,    10,    5000,    true, true,  0.04,             0.005, 500,  3000,  1.5,   2.0,               true},
   };
   // clang-format on
   return schemes;
@@ -80,6 +80,43 @@ int corrode_bonds(Engine &engine, const PscParams &p, double dt, bool stress_pat
   return static_cast<int>(broken.size());
 }
 
+namespace {
+// While `on`, the engine's cracks go to a buffer instead of its callback; release() reports them, each at
+// the given creep time (the destructor, as they were).
+class HeldCracks {
+ public:
+  HeldCracks(Engine &engine, bool on) : engine_(engine), on_(on) {
+    if (!on_) return;
+    report_ = std::move(engine_.on_crack);
+    engine_.on_crack = [this](const Crack &c) { held_.push_back(c); };
+  }
+  HeldCracks(const HeldCracks &) = delete;
+  HeldCracks &operator=(const HeldCracks &) = delete;
+  void release(double creep_time) {
+    if (!on_) return;
+    on_ = false;
+    engine_.on_crack = std::move(report_);
+    if (!engine_.on_crack) return;
+    for (Crack &c : held_) {
+      c.creep_time = creep_time;
+      engine_.on_crack(c);
+    }
+  }
+  ~HeldCracks() {
+    if (!on_) return;
+    engine_.on_crack = std::move(report_);
+    if (engine_.on_crack)
+      for (const Crack &c : held_) engine_.on_crack(c);
+  }
+
+ private:
+  Engine &engine_;
+  bool on_;
+  std::function<void(const Crack &)> report_;
+  std::vector<Crack> held_;
+};
+}  // namespace
+
 CreepOutcome run_hold(Engine &engine, const PscParams &p, const CreepControl &c, const CreepHooks &hooks,
                       CreepLoopState *state) {
   // The loop state lives in `state` (checkpoints, resume): see CreepLoopState.
@@ -124,8 +161,19 @@ CreepOutcome run_hold(Engine &engine, const PscParams &p, const CreepControl &c,
         c.scheme.runaway_fraction > 0.0
             ? static_cast<std::int64_t>(c.scheme.runaway_fraction * engine.bond_count())
             : -1;
-    const bool eq = engine.equilibrate(c.equilibrium_ratio, limit, c.scheme.check_interval,
-                                       c.scheme.forced_steps, max_cracks);
+    bool eq;
+    {
+      // With the failure put at the step's middle, the cracks of an equilibration that fails are reported
+      // at that creep time: they are held back until its outcome is known.
+      HeldCracks held(engine, c.scheme.failure_at_step_middle);
+      eq = engine.equilibrate(c.equilibrium_ratio, limit, c.scheme.check_interval, c.scheme.forced_steps,
+                              max_cracks);
+      if (!eq) {
+        out.failing_step = ls.last_step;
+        if (c.scheme.failure_at_step_middle) engine.creep_time -= 0.5 * ls.last_step;
+      }
+      held.release(engine.creep_time);
+    }
     if (eq) out.longest_equilibration = std::max(out.longest_equilibration, engine.steps() - before);
     const std::int64_t lost_at = engine.steps(), cracks_at_loss = engine.crack_count() - cracks_before;
     if (!eq) {
@@ -161,7 +209,15 @@ CreepOutcome run_hold(Engine &engine, const PscParams &p, const CreepControl &c,
             "failure: equilibrium not regained in %lld steps at creep time %.6g s (collapse cycled %lld "
             "steps)",
             static_cast<long long>(limit), out.elapsed, static_cast<long long>(engine.steps() - before));
-      log(buf);
+      std::string line = buf;
+      if (c.scheme.failure_at_step_middle && out.failing_step > 0.0) {
+        std::snprintf(buf, sizeof buf,
+                      "; t_f is the middle of the creep step from %.6g to %.6g s after which equilibrium "
+                      "was lost",
+                      out.elapsed - 0.5 * out.failing_step, out.elapsed + 0.5 * out.failing_step);
+        line += buf;
+      }
+      log(line);
       break;
     }
     if (out.elapsed >= c.duration) {
@@ -193,6 +249,7 @@ CreepOutcome run_hold(Engine &engine, const PscParams &p, const CreepControl &c,
     }
     cracks_seen = cracks_now;
     const double step = std::min(dt, c.duration - out.elapsed);
+    ls.last_step = step;
     corrode_bonds(engine, p, step, c.scheme.stress_path);
     engine.creep_time += step;
     ++out.creep_steps;

@@ -4,7 +4,8 @@
 //   1. equilibrate at the current boundary conditions (servo platens keep the axial stress) until the
 //      unbalanced-force ratio <= the equilibrium ratio, checked every `check_interval` steps after
 //      `forced_steps`; not regained within `failure_steps` (or Solver::creep_max_equilibrium_steps)
-//      -> macroscopic failure, and the hold's time to failure is the creep time it was lost at;
+//      -> macroscopic failure, and the hold's time to failure is the creep time it was lost at (the end of
+//      the creep step before; "rapid": its middle, CreepScheme::failure_at_step_middle);
 //   2. no corroding bond (none with sigma_a <= sigma < sigma_c) -> long-term stable;
 //   3. choose the creep step dt (by the scheme, below);
 //   4. corrode every active bond over dt at its present stress (psc_corrode; "rapid": along its stress
@@ -32,7 +33,7 @@
 //                 smaller load sheds trigger the final cascade later than the reference's steps do);
 //                 ratio 1e-3 (t_f +9% at 90% UCS); ramping the corrosion in over 10 steps (no gain);
 //                 warm-starting each equilibration from the last step's displacements (t_f -7%).
-//   "rapid"     - fast's step rule with four changes:
+//   "rapid"     - fast's step rule with these changes:
 //                 * each bond corrodes along its stress path instead of at fixed stress
 //                   (psc_corrode_along_path): as its section shrinks its stress grows, by the exponent its
 //                   previous creep step showed, and the exponential rate is integrated along that growth;
@@ -48,7 +49,10 @@
 //                   was lost: the failure pattern forms, and the cycling after it is saved;
 //                 * the servo platens may move 1.5x Solver::servo_max_velocity, and 2x from the loss of
 //                   equilibrium on: only the collapse drives them at the cap, and the reference crushes
-//                   its collapsing specimen for 50,000 steps, rapid for a few thousand.
+//                   its collapsing specimen for 50,000 steps, rapid for a few thousand;
+//                 * the time to failure is the middle of the creep step after which equilibrium was lost
+//                   (CreepScheme::failure_at_step_middle): near failure rapid's steps can be a sizeable
+//                   part of the hold (README "Creep (PSC)"), where the reference's are very short.
 // Measured on the default specimen to failure against the reference: README "Creep (PSC)" and
 // benchmarks/creep_schemes.cc (bench_creep_schemes: several packing seeds, the reference's results kept
 // in a cache file); BM_DemCreep (benchmarks/dem_benchmark.cc) times the schemes on one specimen.
@@ -101,6 +105,12 @@ struct CreepScheme {
   double servo_speedup = 1.0;
   // > 0: the servo speedup from the loss of equilibrium to the hold's end, in place of servo_speedup.
   double collapse_servo_speedup = 0;
+  // Where in the creep step after which equilibrium is lost the time to failure is put: false, at its end
+  // (the creep time the failing equilibration ran at); true, at its middle. Equilibrium held at the step's
+  // start and is lost by its end, so the loss lies within it: its end is late by up to the whole step,
+  // its middle by at most half of it either way. With the middle, the failing equilibration, its cracks
+  // and the collapse after it run at that creep time.
+  bool failure_at_step_middle = false;
 };
 
 // The scheme registered under `name`; throws std::out_of_range for an unknown name.
@@ -147,6 +157,7 @@ struct CreepLoopState {
   std::int64_t cracks_seen = 0;            // engine.crack_count() at the last step choice
   std::int64_t creep_steps = 0;            // creep steps taken in this hold
   std::int64_t longest_equilibration = 0;  // mechanical steps
+  double last_step = 0;                    // s, the creep step taken last (0: none yet)
 };
 
 struct CreepHooks {
@@ -166,7 +177,8 @@ struct CreepOutcome {
   std::int64_t creep_steps = 0;
   std::int64_t mechanical_steps = 0;
   std::int64_t longest_equilibration = 0;  // mechanical steps of the longest equilibration that succeeded
-  bool runaway = false;  // Failed by CreepScheme::runaway_fraction, not by the failure_steps budget
+  bool runaway = false;     // Failed by CreepScheme::runaway_fraction, not by the failure_steps budget
+  double failing_step = 0;  // s, the creep step after which equilibrium was lost (Failed only; 0: none)
 };
 
 // Runs one hold stage on the engine as it stands (its walls and servos are the caller's), advancing

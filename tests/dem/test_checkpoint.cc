@@ -198,6 +198,18 @@ TEST(Checkpoint, RapidSchemeResumesBitwiseOnEqualisedMassesAndTheBondsCorrosionR
   ASSERT_EQ(a.status, RunStatus::Failed);
   ASSERT_GT(a.creep_steps, 6);
   ASSERT_TRUE(whole.kept);
+  // rapid puts the failure at the middle of its last creep step (CreepScheme::failure_at_step_middle): the
+  // failing equilibration and the collapse run at that creep time, where the hold's last sample and their
+  // cracks are; nothing comes later.
+  ASSERT_FALSE(whole.samples.empty());
+  EXPECT_EQ(whole.samples.back().creep_time, a.time_to_failure);
+  int at_failure = 0;
+  for (const Crack &cr : whole.cracks) {
+    EXPECT_LE(cr.creep_time, a.time_to_failure);
+    at_failure += cr.creep_time == a.time_to_failure;
+  }
+  EXPECT_GE(at_failure, a.collapse_cracks_tensile + a.collapse_cracks_shear);
+  EXPECT_GT(at_failure, 0);
   Recorder second;
   const Result b = resume(cfg, second, *whole.kept);
   expect_same_run(a, whole, b, second);

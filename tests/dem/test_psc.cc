@@ -318,6 +318,58 @@ TEST(PscCreep, StressPathFollowsThePairsRisingStressInFewSteps) {
   EXPECT_LT(std::fabs(path - 1.0), 0.2 * std::fabs(fixed - 1.0));
 }
 
+TEST(PscCreep, RapidPutsTheFailureAtTheMiddleOfTheStepAfterWhichEquilibriumWasLost) {
+  // The tension pair stepped by t_f / 7.5 (t_f: the Eq. 5 integral) along its stress path: its bond meets
+  // sigma_c in the eighth creep step, from 0.933 t_f to 1.067 t_f, corrodes to its floor within it (a
+  // corrosion break, recorded at the step's start), and the halves fly apart in the equilibration after it.
+  // At the step's middle the reported time is t_f; at its end, 8 / 7.5 t_f.
+  for (const bool middle : {true, false}) {
+    Material m;
+    Solver sol;
+    sol.threads = 1;
+    Engine e(m, sol);
+    e.walls().bottom.active = e.walls().top.active = e.walls().lateral.active = false;
+    const double r = 2e-3;
+    e.add_ball({0, 0, 0}, r, 0);
+    e.add_ball({2 * r, 0, 0}, r, 1);
+    ASSERT_EQ(e.install_bonds(1e-12), 1);
+    const PscParams p = psc_params(m);
+    const double f = 0.7 * p.tensile_strength * kPi * r * r;
+    e.external_forces = {{0, {-f, 0, 0}}, {1, {f, 0, 0}}};
+    e.choose_timestep();
+    std::vector<double> crack_times, sample_times;
+    e.on_crack = [&](const Crack &cr) { crack_times.push_back(cr.creep_time); };
+    const double tf = eq5_time_to_failure(p, f, r);
+    CreepControl c;
+    c.scheme = creep_scheme("rapid");
+    ASSERT_TRUE(c.scheme.failure_at_step_middle);
+    c.scheme.failure_at_step_middle = middle;
+    c.equilibrium_ratio = 1e-6;
+    c.max_equilibrium_steps = 5000;
+    c.duration = 10 * tf;
+    c.until_failure = true;
+    c.fixed_step = tf / 7.5;
+    CreepHooks hooks;
+    hooks.after_equilibrium = [&] { sample_times.push_back(e.creep_time); };
+    std::string message;
+    hooks.log = [&](const std::string &s) { message = s; };
+    const CreepOutcome out = run_hold(e, p, c, hooks);
+    ASSERT_EQ(out.status, RunStatus::Failed) << middle;
+    EXPECT_EQ(out.creep_steps, 8) << middle;
+    EXPECT_EQ(out.failing_step, c.fixed_step) << middle;
+    const double expected = middle ? tf : 8 / 7.5 * tf;
+    EXPECT_NEAR(out.time_to_failure, expected, 2e-3 * tf) << middle;
+    ASSERT_EQ(crack_times.size(), 1u) << middle;
+    ASSERT_EQ(sample_times.size(), 9u) << middle;
+    EXPECT_NEAR(sample_times[7], 7 / 7.5 * tf, 1e-9 * tf)
+        << "equilibrium held at the step's start; " << middle;
+    EXPECT_EQ(crack_times[0], sample_times[7]) << middle;
+    EXPECT_EQ(sample_times.back(), out.time_to_failure)
+        << "the failure's sample at its creep time; " << middle;
+    EXPECT_EQ(message.find("middle of the creep step") != std::string::npos, middle) << message;
+  }
+}
+
 TEST(CreepRates, LinearAndParabolicStrainHistories) {
   // eps = k t (+ c (t - T/2)^2): the secondary rate (fit over [T/3, 2T/3]) is k in both cases by symmetry
   // (to the unevenness of the sampling);
