@@ -14,7 +14,7 @@ const std::vector<CreepScheme> &registry() {
       //  name         first  quiet growth area-cap ratio  check forced failure  path  masses runaway collapse: quiet chunk steps  servo  servo in collapse  t_f mid-step
       {"reference",    0.25,  4,    2.0,   0,       0,     500,  10},
       {"fast",         1.0,   1,    1.0,   0.2,     3e-4,  5,    10,    10000},
-      {"rapid",        1.0,   1,    1.0,   0.5,     1e-3,  5,    10,    5000,    true, true,  0.04,             0.005, 500,  3000,  1.5,   2.0,               true},
+      {"rapid",        1.0,   1,    1.0,   0.5,     2e-3,  5,    10,    5000,    true, true,  0.04,             0.005, 500,  3000,  1.5,   2.0,               true},
   };
   // clang-format on
   return schemes;

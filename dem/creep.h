@@ -40,7 +40,7 @@
 //                   holding the stress fixed lags it (first order in the step) and biases t_f long;
 //                 * area cap 50% of the original section (a bond from intact to its floor in ~2 steps);
 //                 * equilibrations on equalised masses (Engine::equalise_masses: every ball relaxes at the
-//                   stiffest one's rate) to a ratio of 1e-3, checked every 5 steps after 10; equilibrium
+//                   stiffest one's rate) to a ratio of 2e-3, checked every 5 steps after 10; equilibrium
 //                   is lost after 5,000 steps, or as soon as one equilibration has broken more than 4% of
 //                   the bonds intact at its start (a runaway cascade; README "Creep (PSC)" gives the
 //                   largest cascades that recovered);
