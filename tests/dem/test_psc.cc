@@ -99,14 +99,14 @@ double eq5_time_to_failure(const PscParams &p, double f, double r) {
   return integral * (r - rstar) / (3.0 * n);
 }
 
-// Two bonded balls pulled apart by a constant force F = 0.7 sigma_c pi r^2, held with fixed creep steps
-// of t_f/n (t_f from eq5_time_to_failure), each bond corroding at fixed stress or along its stress path.
-struct PairRun {
-  double crack_time = -1, tf = 0;
-  CrackMode mode = CrackMode::Shear;
-  CreepOutcome out;
+// Two bonded balls of 2 mm pulled apart by a constant force F = 0.7 sigma_c pi r^2; tf: their time to
+// failure, the Eq. 5 integral (eq5_time_to_failure).
+struct TensionPair {
+  Engine engine;
+  PscParams p;
+  double tf;
 };
-PairRun run_tension_pair(int n, bool stress_path) {
+TensionPair tension_pair() {
   Material m;
   Solver sol;
   sol.threads = 1;
@@ -120,11 +120,25 @@ PairRun run_tension_pair(int n, bool stress_path) {
   const double f = 0.7 * p.tensile_strength * kPi * r * r;
   e.external_forces = {{0, {-f, 0, 0}}, {1, {f, 0, 0}}};
   e.choose_timestep();
+  return {std::move(e), p, eq5_time_to_failure(p, f, r)};
+}
+
+// The tension pair held with fixed creep steps of t_f/n, its bond corroding at fixed stress or along its
+// stress path.
+struct PairRun {
+  double crack_time = -1, tf = 0;
+  CrackMode mode = CrackMode::Shear;
+  CreepOutcome out;
+};
+PairRun run_tension_pair(int n, bool stress_path) {
+  TensionPair pair = tension_pair();
+  Engine &e = pair.engine;
+  const PscParams &p = pair.p;
   PairRun run;
   e.on_crack = [&](const Crack &c) {
     if (run.crack_time < 0) run.crack_time = c.creep_time, run.mode = c.mode;
   };
-  run.tf = eq5_time_to_failure(p, f, r);
+  run.tf = pair.tf;
   CreepControl c;
   c.scheme = creep_scheme("fast");  // equilibrium checked often: a pair settles in a few hundred steps
   c.scheme.stress_path = stress_path;
@@ -324,22 +338,12 @@ TEST(PscCreep, RapidPutsTheFailureAtTheMiddleOfTheStepAfterWhichEquilibriumWasLo
   // corrosion break, recorded at the step's start), and the halves fly apart in the equilibration after it.
   // At the step's middle the reported time is t_f; at its end, 8 / 7.5 t_f.
   for (const bool middle : {true, false}) {
-    Material m;
-    Solver sol;
-    sol.threads = 1;
-    Engine e(m, sol);
-    e.walls().bottom.active = e.walls().top.active = e.walls().lateral.active = false;
-    const double r = 2e-3;
-    e.add_ball({0, 0, 0}, r, 0);
-    e.add_ball({2 * r, 0, 0}, r, 1);
-    ASSERT_EQ(e.install_bonds(1e-12), 1);
-    const PscParams p = psc_params(m);
-    const double f = 0.7 * p.tensile_strength * kPi * r * r;
-    e.external_forces = {{0, {-f, 0, 0}}, {1, {f, 0, 0}}};
-    e.choose_timestep();
+    TensionPair pair = tension_pair();
+    Engine &e = pair.engine;
+    const PscParams &p = pair.p;
+    const double tf = pair.tf;
     std::vector<double> crack_times, sample_times;
     e.on_crack = [&](const Crack &cr) { crack_times.push_back(cr.creep_time); };
-    const double tf = eq5_time_to_failure(p, f, r);
     CreepControl c;
     c.scheme = creep_scheme("rapid");
     ASSERT_TRUE(c.scheme.failure_at_step_middle);
