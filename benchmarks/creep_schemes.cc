@@ -22,7 +22,9 @@
 //
 // Targets (issue 16): hold mechanical steps >= R x fewer than the baseline, mean t_f within 10% and mean
 // crack count within 5% of the baseline's; both crack counts are judged: the hold's cracks up to t_f
-// (before the collapse) and all cracks at the end.
+// (before the collapse) and all cracks at the end. Beside each difference of the means, in brackets, the
+// standard error of the mean of the per-seed differences (x / x_baseline - 1 on the same specimen), which
+// says how far the seeds resolve it (one specimen's t_f is chaotic).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -342,18 +344,31 @@ int main(int argc, char **argv) {
         const double m0 = stats(column(0, f)).mean;
         return m0 != 0 ? stats(column(k, f)).mean / m0 - 1 : 0.0;
       };
-      const double dt = rel([](const Row &w) { return w.t_f; });
-      const double dc = rel([](const Row &w) { return static_cast<double>(w.cracks); });
-      const double db = rel([](const Row &w) { return static_cast<double>(w.before_collapse); });
+      // Standard error of the mean per-seed relative difference (0 with fewer than two seeds).
+      auto paired_se = [&](const std::function<double(const Row &)> &f) {
+        std::vector<double> d;
+        for (std::size_t s = 0; s < b.size(); ++s)
+          if (f(b[s]) != 0) d.push_back(f(r[s]) / f(b[s]) - 1);
+        return stats(d).sd / std::sqrt(static_cast<double>(std::max<std::size_t>(d.size(), 1)));
+      };
+      const std::function<double(const Row &)> t_f = [](const Row &w) { return w.t_f; };
+      const std::function<double(const Row &)> cracks = [](const Row &w) {
+        return static_cast<double>(w.cracks);
+      };
+      const std::function<double(const Row &)> before = [](const Row &w) {
+        return static_cast<double>(w.before_collapse);
+      };
+      const double dt = rel(t_f), dc = rel(cracks), db = rel(before);
       const double wall = sum(column(0, [](const Row &w) { return w.wall; })) /
                           std::max(1e-9, sum(column(k, [](const Row &w) { return w.wall; })));
       const bool met = ratio >= target_ratio && std::abs(dt) <= 0.1 && std::abs(dc) <= 0.05 &&
                        std::abs(db) <= 0.05 && same_status;
       all_met = all_met && met;
       std::printf(
-          "%-6.2f %s vs %s: %.1fx fewer hold mechanical steps, %.1fx less wall time, mean t_f %+.1f%%, "
-          "cracks %+.1f%%, to t_f %+.1f%%%s -> %s\n",
-          levels[l], schemes[k].c_str(), schemes[0].c_str(), ratio, wall, 100 * dt, 100 * dc, 100 * db,
+          "%-6.2f %s vs %s: %.1fx fewer hold mechanical steps, %.1fx less wall time, mean t_f %+.1f%% "
+          "(%.1f), cracks %+.1f%% (%.1f), to t_f %+.1f%% (%.1f)%s -> %s\n",
+          levels[l], schemes[k].c_str(), schemes[0].c_str(), ratio, wall, 100 * dt, 100 * paired_se(t_f),
+          100 * dc, 100 * paired_se(cracks), 100 * db, 100 * paired_se(before),
           same_status ? "" : ", statuses differ", met ? "targets met" : "TARGETS MISSED");
     }
   }
