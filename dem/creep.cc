@@ -81,8 +81,9 @@ int corrode_bonds(Engine &engine, const PscParams &p, double dt, bool stress_pat
 }
 
 namespace {
-// While `on`, the engine's cracks go to a buffer instead of its callback; release() reports them, each at
-// the given creep time (the destructor, as they were).
+// While `on`, the engine's cracks go to a buffer instead of its callback; release() gives the callback back
+// and reports them, each at the given creep time. Left without release() (an exception on the way), the
+// callback is given back and the held cracks are dropped: reporting from a destructor could throw.
 class HeldCracks {
  public:
   HeldCracks(Engine &engine, bool on) : engine_(engine), on_(on) {
@@ -103,10 +104,7 @@ class HeldCracks {
     }
   }
   ~HeldCracks() {
-    if (!on_) return;
-    engine_.on_crack = std::move(report_);
-    if (engine_.on_crack)
-      for (const Crack &c : held_) engine_.on_crack(c);
+    if (on_) engine_.on_crack = std::move(report_);
   }
 
  private:
