@@ -11,10 +11,10 @@ namespace {
 const std::vector<CreepScheme> &registry() {
   // clang-format off
   static const std::vector<CreepScheme> schemes = {
-      //  name         first  quiet growth area-cap ratio  check forced failure  path  masses runaway collapse: quiet chunk steps  servo  servo in collapse  t_f mid-step
+      //  name         first  quiet growth area-cap ratio  check forced failure  path  masses runaway collapse: quiet chunk steps  servo  servo in collapse  t_f mid-step  mass fraction
       {"reference",    0.25,  4,    2.0,   0,       0,     500,  10},
       {"fast",         1.0,   1,    1.0,   0.2,     3e-4,  5,    10,    10000},
-      {"rapid",        1.0,   1,    1.0,   0.5,     2e-3,  5,    10,    5000,    true, true,  0.04,             0.005, 500,  3000,  1.5,   2.0,               true},
+      {"rapid",        1.0,   1,    1.0,   0.5,     2e-3,  5,    10,    5000,    true, true,  0.04,             0.05,  500,  2500,  1.5,   3.0,               true,         0.4},
   };
   // clang-format on
   return schemes;
@@ -151,7 +151,7 @@ CreepOutcome run_hold(Engine &engine, const PscParams &p, const CreepControl &c,
     }
     const std::int64_t before = engine.steps();
     const std::int64_t cracks_before = engine.crack_count();
-    if (c.scheme.equalise_masses) engine.equalise_masses();
+    if (c.scheme.equalise_masses) engine.equalise_masses(c.scheme.mass_fraction);
     const std::int64_t limit = c.scheme.failure_steps > 0
                                    ? std::min<std::int64_t>(c.scheme.failure_steps, c.max_equilibrium_steps)
                                    : c.max_equilibrium_steps;

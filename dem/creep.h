@@ -40,14 +40,16 @@
 //                   holding the stress fixed lags it (first order in the step) and biases t_f long;
 //                 * area cap 50% of the original section (a bond from intact to its floor in ~2 steps);
 //                 * equilibrations on equalised masses (Engine::equalise_masses: every ball relaxes at the
-//                   stiffest one's rate) to a ratio of 2e-3, checked every 5 steps after 10; equilibrium
-//                   is lost after 5,000 steps, or as soon as one equilibration has broken more than 4% of
-//                   the bonds intact at its start (a runaway cascade; README "Creep (PSC)" gives the
-//                   largest cascades that recovered);
-//                 * the collapse then goes on in chunks of 500 steps while a chunk adds at least 0.5% of
-//                   the cracks the failing equilibration has formed, up to 3,000 steps after equilibrium
-//                   was lost: the failure pattern forms, and the cycling after it is saved;
-//                 * the servo platens may move 1.5x Solver::servo_max_velocity, and 2x from the loss of
+//                   stiffest one's rate), at 0.4 of the masses that put each ball at the time step's own
+//                   safety margin (a disturbance then crosses a ball in fewer steps; 0.4 keeps Gershgorin's
+//                   bound on the translational rows at the default safety), to a ratio of 2e-3, checked
+//                   every 5 steps after 10; equilibrium is lost after 5,000 steps, or as soon as one
+//                   equilibration has broken more than 4% of the bonds intact at its start (a runaway
+//                   cascade; README "Creep (PSC)" gives the largest cascades that recovered);
+//                 * the collapse then goes on in chunks of 500 steps while a chunk adds at least 5% of
+//                   the cracks formed since the failing equilibration began, up to 2,500 steps after
+//                   equilibrium was lost: the failure pattern forms, and the cycling after it is saved;
+//                 * the servo platens may move 1.5x Solver::servo_max_velocity, and 3x from the loss of
 //                   equilibrium on: only the collapse drives them at the cap, and the reference crushes
 //                   its collapsing specimen for 50,000 steps, rapid for a few thousand;
 //                 * the time to failure is the middle of the creep step after which equilibrium was lost
@@ -86,7 +88,8 @@ struct CreepScheme {
   int failure_steps = 0;  // > 0: equilibrium lost after this many steps (else the solver's limit)
   // Each bond corrodes along its stress path (psc_corrode_along_path) instead of at fixed stress.
   bool stress_path = false;
-  // Quasi-static relaxation: every equilibration on equalised masses (Engine::equalise_masses).
+  // Quasi-static relaxation: every equilibration on equalised masses (Engine::equalise_masses), at
+  // `mass_fraction` of the masses that put every ball at the time step's own safety margin.
   bool equalise_masses = false;
   // > 0: an equilibration that breaks more than this fraction of the bonds intact at its start has lost
   // equilibrium there (a runaway cascade), without cycling on to the failure_steps budget.
@@ -111,6 +114,7 @@ struct CreepScheme {
   // its middle by at most half of it either way. With the middle, the failing equilibration, its cracks
   // and the collapse after it run at that creep time.
   bool failure_at_step_middle = false;
+  double mass_fraction = 1.0;  // in (0, 1]; see equalise_masses
 };
 
 // The scheme registered under `name`; throws std::out_of_range for an unknown name.

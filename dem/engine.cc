@@ -1078,12 +1078,14 @@ double Engine::critical_timestep() const {
   return dt;
 }
 
-void Engine::equalise_masses() {
+void Engine::equalise_masses(double fraction) {
+  if (!(fraction > 0.0 && fraction <= 1.0))
+    throw std::invalid_argument("Engine::equalise_masses: fraction must be in (0, 1]");
   reset_masses();
   if (dt_ <= 0.0) return;
   std::vector<double> kt, kr;
   ball_stiffness(kt, kr);
-  const double tc = dt_ / solver_.timestep_safety, tc2 = tc * tc;
+  const double tc = dt_ / solver_.timestep_safety, tc2 = tc * tc * fraction;
   for (std::size_t b = 0; b < balls_.size(); ++b) {
     balls_.mass[b] = std::min(balls_.mass[b], kt[b] * tc2);
     balls_.inertia[b] = std::min(balls_.inertia[b], kr[b] * tc2);

@@ -119,13 +119,19 @@ class Engine {
   double critical_timestep() const;  // estimate from masses and stiffnesses (no safety factor)
   double choose_timestep();          // safety x critical (or the fixed one); sets and returns it
   void set_density_scale(double s);
-  // Quasi-static relaxation (creep holds): gives every ball the mass and rotational inertia at which its
-  // own stability limit (Gershgorin's, as critical_timestep()) equals the present time step over the
-  // safety factor, where that is lighter than its true mass, so that every ball relaxes at the rate of
-  // the stiffest one instead of at its own. Equilibrium states do not depend on the masses; the dynamics
-  // in between are fictitious. reset_masses() gives back the true masses (from the radii and the density
-  // scale).
-  void equalise_masses();
+  // Quasi-static relaxation (creep holds): gives every ball `fraction` (in (0, 1]) times the mass and
+  // rotational inertia at which its own stability limit (Gershgorin's, as critical_timestep()) equals the
+  // present time step over the safety factor, where that is lighter than its true mass, so that every
+  // ball relaxes at the rate of the stiffest one instead of at its own. Equilibrium states do not depend
+  // on the masses; the dynamics in between are fictitious. With fraction f the step is safety / sqrt(f)
+  // times each ball's own estimate sqrt(m / kt). The leapfrog step is stable while dt^2 times the largest
+  // eigenvalue of M^-1 K stays below 4; Gershgorin's bound on the translational rows (a ball's own
+  // stiffness plus its neighbours', 2 kt / m) keeps it for f >= safety^2 / 2 (0.32 at the default 0.8).
+  // A contact's shear couples the balls' rotations to that: two balls that touch nothing else, sticking,
+  // need f >= safety^2 / 2 x (1 + ks / (kn + ks)) (a bond's bending stiffness relaxes it); balls in a
+  // packing have many neighbours and stay stable far below (tests/dem/test_engine.cc, README "Creep").
+  // reset_masses() gives back the true masses (from the radii and the density scale).
+  void equalise_masses(double fraction = 1.0);
   void reset_masses();
   // Multiplies Solver::servo_max_velocity, the cap on every servo wall's speed (1 unless set). The cap binds
   // only where a wall's force is far from its target, as in a specimen's collapse. run_hold sets it for

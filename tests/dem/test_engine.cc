@@ -2,10 +2,14 @@
 // conservation, servo control and the modulus of a simple-cubic lattice.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <stdexcept>
 #include <vector>
 
+#include "dem/creep.h"
 #include "dem/engine.h"
 
 using namespace rockcreep::dem;
@@ -222,6 +226,56 @@ TEST(Energy, UndampedBondedClusterConservesEnergy) {
   EXPECT_EQ(e.bond_count(), 54);
 }
 
+TEST(Energy, EqualisedMassesAtTheRapidSchemesFractionStayStableAndFarLighterOnesDoNot) {
+  // Engine::equalise_masses(f) at the solver's time step (safety x the critical estimate): the bonded
+  // cluster of the energy test with random velocities, no damping. The "rapid" creep scheme's f keeps
+  // Gershgorin's bound on the translational stiffness (f >= safety^2 / 2 = 0.32): the energy only wobbles
+  // about its start (leapfrog near its limit). f = 0.02 puts the step far past the cluster's stability
+  // limit: the energy grows without bound.
+  const double rapid = creep_scheme("rapid").mass_fraction;
+  ASSERT_GE(rapid, 0.5 * Solver{}.timestep_safety * Solver{}.timestep_safety);
+  auto largest_energy_rise = [](double fraction) {
+    Material m;
+    m.bond_tensile_strength = m.bond_shear_strength = 1e12;
+    Engine e(m, no_damping());
+    no_walls(e);
+    const double r = 2e-3, gap = 2e-5;
+    int id = 0;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        for (int k = 0; k < 3; ++k)
+          e.add_ball({i * (2 * r + gap), j * (2 * r + gap), k * (2 * r + gap)}, r, id++);
+    EXPECT_EQ(e.install_bonds(1.5 * gap), 54);
+    std::uint64_t z = 777;
+    auto rnd = [&]() {
+      z = z * 6364136223846793005ULL + 1442695040888963407ULL;
+      return static_cast<double>(z >> 11) * 0x1.0p-53 - 0.5;
+    };
+    e.choose_timestep();
+    const std::vector<double> mass = e.balls().mass;
+    e.equalise_masses(fraction);
+    for (std::size_t b = 0; b < e.balls().size(); ++b) {
+      EXPECT_LE(e.balls().mass[b], fraction * mass[b] * (1 + 1e-12));
+      e.balls().v[b] = {1e-3 * rnd(), 1e-3 * rnd(), 1e-3 * rnd()};
+      e.balls().w[b] = {0.5 * rnd(), 0.5 * rnd(), 0.5 * rnd()};
+    }
+    e.compute_forces();
+    const double e0 = e.kinetic_energy() + e.strain_energy();
+    double rise = 1.0;
+    for (int s = 0; s < 20000 && rise < 1e6; ++s) {
+      e.step();
+      rise = std::max(rise, (e.kinetic_energy() + e.strain_energy()) / e0);
+    }
+    return rise;
+  };
+  const double stable = largest_energy_rise(rapid), unstable = largest_energy_rise(0.02);
+  std::printf("largest energy over its start in 20,000 undamped steps: %.4g at f = %g, %.4g at f = 0.02\n",
+              stable, rapid, unstable);
+  EXPECT_LT(stable, 1.5);
+  EXPECT_GT(unstable, 1e3);
+  EXPECT_THROW(largest_energy_rise(0.0), std::invalid_argument);
+}
+
 namespace {
 // A simple-cubic lattice nx x ny x nz of equal balls, bonded to its 6 neighbours, between platens.
 Engine cubic_lattice(const Material &m, int nx, int ny, int nz, double r) {
@@ -308,8 +362,22 @@ TEST(Lattice, EqualisedMassesReachTheSameEquilibriumInFewerSteps) {
   };
   EXPECT_NEAR(stress(fast), stress(plain), 1e-6 * stress(plain)) << "the same equilibrium";
   EXPECT_LT(fast_steps, plain_steps);
-  std::printf("relaxation to 1e-9: %lld steps with the true masses, %lld with equalised ones\n",
-              static_cast<long long>(plain_steps), static_cast<long long>(fast_steps));
+  // A fraction of those masses ("rapid" creep holds): the same equilibrium, in fewer steps still.
+  const double f = creep_scheme("rapid").mass_fraction;
+  ASSERT_LT(f, 1.0);
+  Engine light = squeezed();
+  light.equalise_masses(f);
+  for (std::size_t b = 0; b < mass.size(); ++b)
+    EXPECT_NEAR(light.balls().mass[b], f * fast.balls().mass[b], 1e-15 * fast.balls().mass[b]);
+  std::int64_t light_steps = 0;
+  ASSERT_TRUE(settle(light, light_steps));
+  EXPECT_NEAR(stress(light), stress(plain), 1e-6 * stress(plain)) << "the same equilibrium";
+  EXPECT_LT(light_steps, fast_steps);
+  std::printf(
+      "relaxation to 1e-9: %lld steps with the true masses, %lld with equalised ones, %lld with %g of "
+      "those\n",
+      static_cast<long long>(plain_steps), static_cast<long long>(fast_steps),
+      static_cast<long long>(light_steps), f);
   fast.reset_masses();
   for (std::size_t b = 0; b < mass.size(); ++b) {
     EXPECT_EQ(fast.balls().mass[b], mass[b]);

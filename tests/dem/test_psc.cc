@@ -342,6 +342,9 @@ TEST(PscCreep, RapidPutsTheFailureAtTheMiddleOfTheStepAfterWhichEquilibriumWasLo
     Engine &e = pair.engine;
     const PscParams &p = pair.p;
     const double tf = pair.tf;
+    // Settled under its load on its true masses first: loaded at once on the hold's lighter ones, the bond
+    // would overshoot past sigma_c in the first equilibration.
+    ASSERT_TRUE(e.equilibrate(1e-9, 100000, 10));
     std::vector<double> crack_times, sample_times;
     e.on_crack = [&](const Crack &cr) { crack_times.push_back(cr.creep_time); };
     CreepControl c;
