@@ -186,9 +186,10 @@ TEST(BondedPair, SwappingTheBallsChangesNothing) {
   EXPECT_GT(norm(e1.balls().force[0]), 0.0);
 }
 
-TEST(Energy, UndampedBondedClusterConservesEnergy) {
-  // A 3x3x3 cubic cluster of bonded balls with a small gap (so the frictional part never engages),
-  // random initial velocities, no damping: total energy drifts by < 1e-6 relative.
+namespace {
+// A 3x3x3 cubic cluster of balls bonded (unbreakably) across a small gap, so the frictional part never
+// engages, no damping, no walls, with random velocities and spins drawn from `seed`.
+Engine bonded_cluster(std::uint64_t seed) {
   Material m;
   m.bond_tensile_strength = m.bond_shear_strength = 1e12;
   Engine e(m, no_damping());
@@ -199,8 +200,8 @@ TEST(Energy, UndampedBondedClusterConservesEnergy) {
     for (int j = 0; j < 3; ++j)
       for (int k = 0; k < 3; ++k)
         e.add_ball({i * (2 * r + gap), j * (2 * r + gap), k * (2 * r + gap)}, r, id++);
-  ASSERT_EQ(e.install_bonds(1.5 * gap), 54);
-  std::uint64_t z = 12345;
+  EXPECT_EQ(e.install_bonds(1.5 * gap), 54);
+  std::uint64_t z = seed;
   auto rnd = [&]() {
     z = z * 6364136223846793005ULL + 1442695040888963407ULL;
     return static_cast<double>(z >> 11) * 0x1.0p-53 - 0.5;
@@ -209,6 +210,13 @@ TEST(Energy, UndampedBondedClusterConservesEnergy) {
     e.balls().v[b] = {1e-3 * rnd(), 1e-3 * rnd(), 1e-3 * rnd()};
     e.balls().w[b] = {0.5 * rnd(), 0.5 * rnd(), 0.5 * rnd()};
   }
+  return e;
+}
+}  // namespace
+
+TEST(Energy, UndampedBondedClusterConservesEnergy) {
+  // The bonded cluster, no damping: total energy drifts by < 1e-6 relative.
+  Engine e = bonded_cluster(12345);
   e.set_timestep(0.05 * e.critical_timestep());
   e.compute_forces();
   const double e0 = e.kinetic_energy() + e.strain_energy();
@@ -235,30 +243,12 @@ TEST(Energy, EqualisedMassesAtTheRapidSchemesFractionStayStableAndFarLighterOnes
   const double rapid = creep_scheme("rapid").mass_fraction;
   ASSERT_GE(rapid, 0.5 * Solver{}.timestep_safety * Solver{}.timestep_safety);
   auto largest_energy_rise = [](double fraction) {
-    Material m;
-    m.bond_tensile_strength = m.bond_shear_strength = 1e12;
-    Engine e(m, no_damping());
-    no_walls(e);
-    const double r = 2e-3, gap = 2e-5;
-    int id = 0;
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j)
-        for (int k = 0; k < 3; ++k)
-          e.add_ball({i * (2 * r + gap), j * (2 * r + gap), k * (2 * r + gap)}, r, id++);
-    EXPECT_EQ(e.install_bonds(1.5 * gap), 54);
-    std::uint64_t z = 777;
-    auto rnd = [&]() {
-      z = z * 6364136223846793005ULL + 1442695040888963407ULL;
-      return static_cast<double>(z >> 11) * 0x1.0p-53 - 0.5;
-    };
+    Engine e = bonded_cluster(777);
     e.choose_timestep();
     const std::vector<double> mass = e.balls().mass;
     e.equalise_masses(fraction);
-    for (std::size_t b = 0; b < e.balls().size(); ++b) {
+    for (std::size_t b = 0; b < e.balls().size(); ++b)
       EXPECT_LE(e.balls().mass[b], fraction * mass[b] * (1 + 1e-12));
-      e.balls().v[b] = {1e-3 * rnd(), 1e-3 * rnd(), 1e-3 * rnd()};
-      e.balls().w[b] = {0.5 * rnd(), 0.5 * rnd(), 0.5 * rnd()};
-    }
     e.compute_forces();
     const double e0 = e.kinetic_energy() + e.strain_energy();
     double rise = 1.0;
