@@ -4,15 +4,28 @@
 //   build/benchmarks/bench_dem --benchmark_filter=Step  throughput only
 //   build/benchmarks/bench_dem --benchmark_filter='Creep/20'  both creep schemes, 20 x 40 mm specimen
 //   build/benchmarks/bench_dem --benchmark_filter='Creep/50'  both creep schemes, default specimen (slow)
+//   ROCKCREEP_BENCH_SPECIMENS=DIR build/benchmarks/bench_dem --benchmark_filter=ByResolution
+//       the size sweep, keeping each bonded specimen in DIR (the ~96,000-ball one takes half an hour of
+//       genesis on two cores): a later run reads it and reports the genesis figures of the run that built it
+//   build/benchmarks/bench_dem --benchmark_filter=Triad  memory bandwidth, to read the size sweep by
 // Figures: "items_per_second" is particle-steps per second (balls x steps / wall second).
 #include <benchmark/benchmark.h>
 
+#include <malloc.h>
+
 #include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <memory>
+#include <sstream>
 #include <string>
+#include <vector>
 
+#include "dem/checkpoint.h"
 #include "dem/engine.h"
 #include "dem/genesis.h"
 #include "dem/run.h"
@@ -86,24 +99,21 @@ BENCHMARK(BM_DemStepBySize)
     ->Unit(benchmark::kMillisecond)
     ->MinTime(1.0);
 
-// Resident memory of this process (kB, /proc/self/status VmRSS).
-double resident_kb() {
-  std::ifstream status("/proc/self/status");
-  std::string key;
-  while (status >> key) {
-    if (key == "VmRSS:") {
-      double kb = 0;
-      status >> kb;
-      return kb;
-    }
-    status.ignore(4096, '\n');
-  }
-  return 0;
+// Heap memory this process holds in allocated blocks (kB; glibc's mallinfo2: blocks freed but kept by the
+// allocator do not count, so the growth over a build is what the built object holds).
+double heap_in_use_kb() {
+  const struct mallinfo2 m = mallinfo2();
+  return static_cast<double>(m.uordblks + m.hblkhd) / 1024.0;
 }
 
 // The default 50 x 100 mm specimen at a resolution (Specimen::resolution_scale; 1: about 2,600 balls,
 // 0.5: 20,800 with Rmin = 1 mm, 0.3: about 96,000), built once per process: its genesis wall time and
-// steps, and the memory the bonded specimen holds (the growth of the resident set while it is built).
+// steps, and the memory the bonded specimen holds (the growth of the heap in use while it is built or read).
+// With ROCKCREEP_BENCH_SPECIMENS=DIR the bonded specimen is kept in DIR/resolution_R.engine (R the resolution
+// x 1000; the engine's state, dem/checkpoint.h) with its genesis wall time in DIR/resolution_R.genesis, and
+// read from there when present: the same specimen bit for bit, as long as genesis has not changed since
+// (the files are keyed by the resolution only: empty DIR after a change to genesis). A file that cannot
+// be read is built again.
 struct SizedSpecimen {
   std::unique_ptr<Engine> engine;
   double genesis_s = 0, genesis_steps = 0, memory_kb = 0;
@@ -115,31 +125,62 @@ const SizedSpecimen &specimen_at(double resolution, int threads) {
     Config c = default_config();
     c.specimen.resolution_scale = resolution;
     c.solver.threads = threads;
-    const double before = resident_kb();
-    const auto t0 = std::chrono::steady_clock::now();
+    namespace fs = std::filesystem;
+    const char *dir = std::getenv("ROCKCREEP_BENCH_SPECIMENS");
+    const std::string stem =
+        dir ? (fs::path(dir) / ("resolution_" + std::to_string(std::lround(resolution * 1000)))).string()
+            : "";
+    const double before = heap_in_use_kb();
     s.engine = std::make_unique<Engine>(c.material, c.solver);
-    build_specimen(*s.engine, c, [](const std::string &) {});
-    s.genesis_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    bool read = false;
+    std::ifstream stored(stem + ".engine", std::ios::binary), timing(stem + ".genesis");
+    if (dir && stored && timing >> s.genesis_s) {
+      std::ostringstream bytes;
+      bytes << stored.rdbuf();
+      try {
+        restore_engine(*s.engine, bytes.str());
+        read = true;
+      } catch (const CheckpointError &e) {
+        std::fprintf(stderr, "%s.engine: %s; building the specimen again\n", stem.c_str(), e.what());
+        s.engine = std::make_unique<Engine>(c.material, c.solver);
+      }
+    }
+    if (!read) {
+      const auto t0 = std::chrono::steady_clock::now();
+      build_specimen(*s.engine, c, [](const std::string &) {});
+      s.genesis_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      s.engine->choose_timestep();
+      s.engine->walls().lateral.active = false;
+      if (dir) {
+        fs::create_directories(dir);
+        std::ofstream(stem + ".engine", std::ios::binary) << save_engine(*s.engine);
+        std::ofstream(stem + ".genesis") << s.genesis_s << "\n";
+      }
+    }
     s.genesis_steps = static_cast<double>(s.engine->steps());
-    s.engine->choose_timestep();
-    s.engine->walls().lateral.active = false;
-    s.memory_kb = resident_kb() - before;
+    s.memory_kb = heap_in_use_kb() - before;
   }
   return s;
 }
 
 // The size sweep: particle-steps per second against the number of balls, on the default specimen at a
-// resolution. Arguments: resolution x 1000, threads. Counters: balls, interactions, time per particle-step,
-// genesis wall time and steps (on the first thread count asked for), bytes of memory per ball.
+// resolution. Arguments: resolution x 1000, threads. Counters: balls, interactions (and per ball), time per
+// particle-step and per interaction-step, genesis wall time and steps (on the first thread count asked
+// for), bytes of memory per ball. A larger specimen has fewer of its balls at the surface, so more
+// interactions per ball: the time per interaction-step is the kernel's own growth with size.
 void BM_DemStepByResolution(benchmark::State &state) {
   const SizedSpecimen &s = specimen_at(state.range(0) / 1000.0, static_cast<int>(state.range(1)));
   const Engine e = crush(state, *s.engine, static_cast<int>(state.range(1)), 0.5);
   const double balls = static_cast<double>(e.balls().size());
   state.counters["balls"] = balls;
-  state.counters["interactions"] = static_cast<double>(e.interactions().size());
-  // Seconds per particle-step (printed with an SI prefix: 130n is 130 ns).
+  const double interactions = static_cast<double>(e.interactions().size());
+  state.counters["interactions"] = interactions;
+  state.counters["per_ball"] = interactions / balls;
+  // Seconds per particle-step and per interaction-step (printed with an SI prefix: 130n is 130 ns).
   state.counters["s_per_ball_step"] = benchmark::Counter(
       balls * 100, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["s_per_pair_step"] = benchmark::Counter(
+      interactions * 100, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   state.counters["genesis_s"] = s.genesis_s;
   state.counters["genesis_steps"] = s.genesis_steps;
   state.counters["bytes_per_ball"] = s.memory_kb * 1024.0 / balls;
@@ -149,6 +190,23 @@ BENCHMARK(BM_DemStepByResolution)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond)
     ->MinTime(3.0);
+
+// The machine's memory bandwidth, to read the size sweep by: a[i] = 0.999 a[i] + b[i] over two arrays of
+// 256 MB (far larger than the caches) on `threads` threads (the argument); bytes counted: a and b read and
+// a written, each pass.
+void BM_MemoryTriad(benchmark::State &state) {
+  const std::size_t n = std::size_t{32} << 20;
+  std::vector<double> a(n, 1.0), b(n, 2.0);
+  [[maybe_unused]] const int threads = static_cast<int>(state.range(0));
+  for (auto _ : state) {
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (std::size_t i = 0; i < n; ++i) a[i] = 0.999 * a[i] + b[i];
+    benchmark::DoNotOptimize(a.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * 3 * n * sizeof(double)));
+}
+BENCHMARK(BM_MemoryTriad)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 void BM_DemUcsFull(benchmark::State &state) {
   Config c = default_config();
