@@ -111,9 +111,9 @@ double heap_in_use_kb() {
 // steps, and the memory the bonded specimen holds (the growth of the heap in use while it is built or read).
 // With ROCKCREEP_BENCH_SPECIMENS=DIR the bonded specimen is kept in DIR/resolution_R.engine (R the resolution
 // x 1000; the engine's state, dem/checkpoint.h) with its genesis wall time in DIR/resolution_R.genesis, and
-// read from there when present: the same specimen bit for bit, as long as genesis has not changed since
-// (the files are keyed by the resolution only: empty DIR after a change to genesis). A file that cannot
-// be read is built again.
+// read from there when present: the same specimen bit for bit, as long as genesis and the default material
+// have not changed since (the files are keyed by the resolution only: empty DIR after such a change). A
+// file that cannot be read is built again.
 struct SizedSpecimen {
   std::unique_ptr<Engine> engine;
   double genesis_s = 0, genesis_steps = 0, memory_kb = 0;
