@@ -4,7 +4,9 @@
 // whatever the thread count, and the lanes of a short last block repeat its first interaction without being
 // stored, so every interaction is computed by the same operations on any number of threads (test_dem's
 // Determinism tests); InteractionKernel.EveryLaneGivesWhatTheScalarLawsGive checks the lanes against the
-// scalar laws.
+// scalar laws. GCC fuses a * b + c into one rounding (FMA) wherever it sees fit (-ffp-contract=fast, its
+// default even under -std=c++17), so a reshaped kernel can change results in the last bits though its
+// expressions are the same: compare a run's positions bit for bit before and after such a change.
 #pragma once
 
 #include <experimental/simd>
