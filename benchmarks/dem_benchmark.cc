@@ -109,11 +109,11 @@ double heap_in_use_kb() {
 // The default 50 x 100 mm specimen at a resolution (Specimen::resolution_scale; 1: about 2,600 balls,
 // 0.5: 20,800 with Rmin = 1 mm, 0.3: about 96,000), built once per process: its genesis wall time and
 // steps, and the memory the bonded specimen holds (the growth of the heap in use while it is built or read).
-// With ROCKCREEP_BENCH_SPECIMENS=DIR the bonded specimen is kept in DIR/resolution_R.engine (R the resolution
-// x 1000; the engine's state, dem/checkpoint.h) with its genesis wall time in DIR/resolution_R.genesis, and
-// read from there when present: the same specimen bit for bit, as long as genesis and the default material
-// have not changed since (the files are keyed by the resolution only: empty DIR after such a change). A
-// file that cannot be read is built again.
+// With ROCKCREEP_BENCH_SPECIMENS=DIR the bonded specimen is kept in DIR/resolution_R.specimen (R the
+// resolution x 1000) in the specimen store's format (dem/checkpoint.h: encode_specimen, keyed by
+// specimen_fingerprint, its genesis wall time as the result's wall time) and read from there when present:
+// the same specimen bit for bit. A file that cannot be read or was built from another configuration is
+// built again; after a change to genesis's code, empty DIR.
 struct SizedSpecimen {
   std::unique_ptr<Engine> engine;
   double genesis_s = 0, genesis_steps = 0, memory_kb = 0;
@@ -127,21 +127,24 @@ const SizedSpecimen &specimen_at(double resolution, int threads) {
     c.solver.threads = threads;
     namespace fs = std::filesystem;
     const char *dir = std::getenv("ROCKCREEP_BENCH_SPECIMENS");
-    const std::string stem =
-        dir ? (fs::path(dir) / ("resolution_" + std::to_string(std::lround(resolution * 1000)))).string()
-            : "";
+    const fs::path file =
+        dir ? fs::path(dir) / ("resolution_" + std::to_string(std::lround(resolution * 1000)) + ".specimen")
+            : fs::path();
+    const std::uint64_t key = specimen_fingerprint(c);
     const double before = heap_in_use_kb();
     s.engine = std::make_unique<Engine>(c.material, c.solver);
     bool read = false;
-    std::ifstream stored(stem + ".engine", std::ios::binary), timing(stem + ".genesis");
-    if (dir && stored && timing >> s.genesis_s) {
+    if (std::ifstream stored{file, std::ios::binary}; dir && stored) {
       std::ostringstream bytes;
       bytes << stored.rdbuf();
       try {
-        restore_engine(*s.engine, bytes.str());
+        const BondedSpecimen b = decode_specimen(bytes.str());
+        if (b.key != key) throw CheckpointError("built from another configuration");
+        restore_engine(*s.engine, b.engine);
+        s.genesis_s = b.result.wall_time;
         read = true;
       } catch (const CheckpointError &e) {
-        std::fprintf(stderr, "%s.engine: %s; building the specimen again\n", stem.c_str(), e.what());
+        std::fprintf(stderr, "%s: %s; building the specimen again\n", file.c_str(), e.what());
         s.engine = std::make_unique<Engine>(c.material, c.solver);
       }
     }
@@ -152,9 +155,14 @@ const SizedSpecimen &specimen_at(double resolution, int threads) {
       s.engine->choose_timestep();
       s.engine->walls().lateral.active = false;
       if (dir) {
+        BondedSpecimen b;
+        b.key = key;
+        b.result.wall_time = s.genesis_s;
+        b.engine = save_engine(*s.engine);
         fs::create_directories(dir);
-        std::ofstream(stem + ".engine", std::ios::binary) << save_engine(*s.engine);
-        std::ofstream(stem + ".genesis") << s.genesis_s << "\n";
+        const fs::path part = file.string() + ".part";
+        std::ofstream(part, std::ios::binary) << encode_specimen(b);
+        fs::rename(part, file);
       }
     }
     s.genesis_steps = static_cast<double>(s.engine->steps());
