@@ -8,6 +8,7 @@
 //       the size sweep, keeping each bonded specimen in DIR (the ~96,000-ball one takes half an hour of
 //       genesis on two cores): a later run reads it and reports the genesis figures of the run that built it
 //   build/benchmarks/bench_dem --benchmark_filter=Triad  memory bandwidth, to read the size sweep by
+//   build/benchmarks/bench_dem --benchmark_filter=Genesis  genesis of the default specimen on 1 and 2 threads
 // Figures: "items_per_second" is particle-steps per second (balls x steps / wall second).
 #include <benchmark/benchmark.h>
 
@@ -215,6 +216,24 @@ void BM_MemoryTriad(benchmark::State &state) {
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * 3 * n * sizeof(double)));
 }
 BENCHMARK(BM_MemoryTriad)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+// Genesis of the default specimen on 1 and 2 threads (0: automatic): wall time, the steps after the
+// compaction (the compaction's own, on an engine of its own, are not counted) and the balls; the specimen
+// is the same bit for bit on any thread count.
+void BM_Genesis(benchmark::State &state) {
+  Config c = default_config();
+  c.solver.threads = static_cast<int>(state.range(0));
+  double steps = 0, balls = 0;
+  for (auto _ : state) {
+    Engine e(c.material, c.solver);
+    const GenesisReport rep = build_specimen(e, c, [](const std::string &) {});
+    steps = static_cast<double>(e.steps()), balls = static_cast<double>(e.balls().size());
+    benchmark::DoNotOptimize(rep);
+  }
+  state.counters["steps_after_compaction"] = steps;
+  state.counters["balls"] = balls;
+}
+BENCHMARK(BM_Genesis)->Arg(1)->Arg(2)->Arg(0)->Iterations(1)->UseRealTime()->Unit(benchmark::kSecond);
 
 void BM_DemUcsFull(benchmark::State &state) {
   Config c = default_config();

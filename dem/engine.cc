@@ -357,72 +357,67 @@ void Engine::rebuild_neighbours() {
     std::vector<std::int32_t> fill(cell_start.begin(), cell_start.end() - 1);
     for (std::size_t b = 0; b < n; ++b) cell_balls[fill[ball_cell[b]]++] = static_cast<std::int32_t>(b);
   }
-  // Candidate pairs per ball (j after i in the logical order: j > i unless reordered), two passes: count,
-  // then fill; each ball's list sorted by j.
-  std::vector<std::int32_t> cand_offset(n + 1, 0);
-  std::vector<std::int32_t> cand;
-  auto scan = [&](std::size_t i, auto &&emit) {
-    int cx, cy, cz;
-    cell_of(balls_.x[i], cx, cy, cz);
-    const Vec3 xi = balls_.x[i];
-    const double ri = balls_.radius[i];
-    for (int dz = -1; dz <= 1; ++dz) {
-      const int z = cz + dz;
-      if (z < 0 || z >= nz) continue;
-      for (int dy = -1; dy <= 1; ++dy) {
-        const int y = cy + dy;
-        if (y < 0 || y >= ny) continue;
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int x = cx + dx;
-          if (x < 0 || x >= nx) continue;
-          const std::size_t c = (static_cast<std::size_t>(z) * ny + y) * nx + x;
-          for (auto e = cell_start[c]; e < cell_start[c + 1]; ++e) {
-            const auto j = cell_balls[e];
-            if (logical_position(j) <= logical_position(i)) continue;
-            const double cut = ri + balls_.radius[j] + skin_;
-            if (norm2(balls_.x[j] - xi) < cut * cut) emit(j);
-          }
-        }
+  // Candidate pairs: a pair closer than its radii plus the skin lies in one cell or in two adjacent ones
+  // (h >= 2 rmax + skin), so each cell is searched against itself and the 13 cells after it, and each pair
+  // of balls is tested once. A pair is listed under its ball that comes first in the logical order (i:
+  // the lower index unless reordered); each ball's list is sorted by j, so the list is sorted by (i, j).
+  static constexpr int kForward[13][3] = {{1, 0, 0},  {-1, 1, 0}, {0, 1, 0},  {1, 1, 0},  {-1, -1, 1},
+                                          {0, -1, 1}, {1, -1, 1}, {-1, 0, 1}, {0, 0, 1},  {1, 0, 1},
+                                          {-1, 1, 1}, {0, 1, 1},  {1, 1, 1}};
+  [[maybe_unused]] const int team = threads_for(balls_.size());
+  std::vector<std::vector<std::array<std::int32_t, 2>>> found(static_cast<std::size_t>(team));
+#pragma omp parallel num_threads(team)
+  {
+#ifdef _OPENMP
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+#else
+    const int t = 0, nt = 1;
+#endif
+    auto &out = found[static_cast<std::size_t>(t)];
+    auto test = [&](std::int32_t a, std::int32_t b) {
+      const double cut = balls_.radius[a] + balls_.radius[b] + skin_;
+      if (!(norm2(balls_.x[b] - balls_.x[a]) < cut * cut)) return;
+      if (logical_position(a) < logical_position(b))
+        out.push_back({a, b});
+      else
+        out.push_back({b, a});
+    };
+    for (std::size_t c = ncell * t / nt; c < ncell * (t + 1) / nt; ++c) {
+      const auto c_first = cell_start[c], c_last = cell_start[c + 1];
+      if (c_first == c_last) continue;
+      for (auto e = c_first; e < c_last; ++e)
+        for (auto f = e + 1; f < c_last; ++f) test(cell_balls[e], cell_balls[f]);
+      const int cx = static_cast<int>(c % nx), cy = static_cast<int>(c / nx % ny), cz = static_cast<int>(c / nx / ny);
+      for (const auto &d : kForward) {
+        const int x = cx + d[0], y = cy + d[1], z = cz + d[2];
+        if (x < 0 || x >= nx || y < 0 || y >= ny || z >= nz) continue;
+        const std::size_t o = (static_cast<std::size_t>(z) * ny + y) * nx + x;
+        for (auto e = c_first; e < c_last; ++e)
+          for (auto f = cell_start[o]; f < cell_start[o + 1]; ++f) test(cell_balls[e], cell_balls[f]);
       }
     }
-  };
-  [[maybe_unused]] const int team = threads_for(balls_.size());
-#pragma omp parallel for schedule(static) num_threads(team)
-  for (std::size_t i = 0; i < n; ++i) {
-    std::int32_t count = 0;
-    scan(i, [&](std::int32_t) { ++count; });
-    cand_offset[i + 1] = count;
   }
+  std::vector<std::int32_t> cand_offset(n + 1, 0);
+  for (const auto &pairs : found)
+    for (const auto &p : pairs) ++cand_offset[p[0] + 1];
   for (std::size_t i = 0; i < n; ++i) cand_offset[i + 1] += cand_offset[i];
-  cand.resize(cand_offset[n]);
-#pragma omp parallel for schedule(static) num_threads(team)
-  for (std::size_t i = 0; i < n; ++i) {
-    auto out = cand_offset[i];
-    scan(i, [&](std::int32_t j) { cand[out++] = j; });
-    std::sort(cand.begin() + cand_offset[i], cand.begin() + cand_offset[i + 1]);
+  std::vector<std::int32_t> cand(cand_offset[n]);
+  {
+    std::vector<std::int32_t> fill(cand_offset.begin(), cand_offset.end() - 1);
+    for (const auto &pairs : found)
+      for (const auto &p : pairs) cand[fill[p[0]]++] = p[1];
   }
+#pragma omp parallel for schedule(static) num_threads(team)
+  for (std::size_t i = 0; i < n; ++i) std::sort(cand.begin() + cand_offset[i], cand.begin() + cand_offset[i + 1]);
   // Merge with the old list (both sorted by (i, j)): matching pairs keep their state, bonded pairs that
-  // are no longer candidates are kept anyway, other old pairs are dropped.
-  Interactions next;
+  // are no longer candidates are kept anyway, other old pairs are dropped. `from` is each new pair's
+  // index in the old list (-1: a new pair).
+  std::vector<std::int32_t> next_i, next_j, from;
   const std::size_t reserve = cand.size() + 16;
-  next.i.reserve(reserve), next.j.reserve(reserve), next.shear_force.reserve(reserve);
-  next.normal_force.reserve(reserve), next.bonded.reserve(reserve), next.bond.reserve(reserve);
-  next.force.reserve(reserve), next.torque_i.reserve(reserve), next.torque_j.reserve(reserve);
-  auto push = [&](std::int32_t a, std::int32_t b) {
-    next.i.push_back(a), next.j.push_back(b);
-    next.shear_force.push_back({}), next.normal_force.push_back(0), next.bonded.push_back(0);
-    next.bond.push_back({}), next.force.push_back({}), next.torque_i.push_back({}),
-        next.torque_j.push_back({});
-  };
-  auto copy_state = [&](std::size_t k) {
-    const std::size_t t = next.size() - 1;
-    next.shear_force[t] = inter_.shear_force[k];
-    next.normal_force[t] = inter_.normal_force[k];
-    next.bonded[t] = inter_.bonded[k];
-    next.bond[t] = inter_.bond[k];
-    next.force[t] = inter_.force[k];
-    next.torque_i[t] = inter_.torque_i[k];
-    next.torque_j[t] = inter_.torque_j[k];
+  next_i.reserve(reserve), next_j.reserve(reserve), from.reserve(reserve);
+  auto push = [&](std::size_t a, std::int32_t b, std::int64_t old) {
+    next_i.push_back(static_cast<std::int32_t>(a)), next_j.push_back(b);
+    from.push_back(static_cast<std::int32_t>(old));
   };
   std::size_t k = 0;
   const std::size_t nold = inter_.size();
@@ -432,15 +427,25 @@ void Engine::rebuild_neighbours() {
       // Old pairs that sort before (i, j): keep only the bonded ones.
       while (k < nold && (static_cast<std::size_t>(inter_.i[k]) < i ||
                           (static_cast<std::size_t>(inter_.i[k]) == i && inter_.j[k] < j))) {
-        if (inter_.bonded[k]) push(inter_.i[k], inter_.j[k]), copy_state(k);
+        if (inter_.bonded[k]) push(inter_.i[k], inter_.j[k], k);
         ++k;
       }
-      push(static_cast<std::int32_t>(i), j);
-      if (k < nold && static_cast<std::size_t>(inter_.i[k]) == i && inter_.j[k] == j) copy_state(k), ++k;
+      const bool kept = k < nold && static_cast<std::size_t>(inter_.i[k]) == i && inter_.j[k] == j;
+      push(i, j, kept ? static_cast<std::int64_t>(k++) : -1);
     }
   }
   for (; k < nold; ++k)
-    if (inter_.bonded[k]) push(inter_.i[k], inter_.j[k]), copy_state(k);
+    if (inter_.bonded[k]) push(inter_.i[k], inter_.j[k], k);
+  Interactions next;
+  next.i = std::move(next_i), next.j = std::move(next_j);
+  auto carry = [&](auto &to, const auto &old) {
+    to.resize(from.size());
+    for (std::size_t t = 0; t < from.size(); ++t)
+      if (from[t] >= 0) to[t] = old[static_cast<std::size_t>(from[t])];
+  };
+  carry(next.shear_force, inter_.shear_force), carry(next.normal_force, inter_.normal_force);
+  carry(next.bonded, inter_.bonded), carry(next.bond, inter_.bond), carry(next.force, inter_.force);
+  carry(next.torque_i, inter_.torque_i), carry(next.torque_j, inter_.torque_j);
   inter_ = std::move(next);
   build_ball_index();
 }

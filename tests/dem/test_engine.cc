@@ -1,11 +1,13 @@
 // Engine-level physics: contact stiffness, bond loading against seed Eq. 1, pair-swap symmetry, energy
-// conservation, servo control and the modulus of a simple-cubic lattice.
+// conservation, servo control and the modulus of a simple-cubic lattice; the neighbour list.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <random>
 #include <stdexcept>
 #include <vector>
 
@@ -498,4 +500,111 @@ TEST(Threads, AutomaticCountGivesSmallSpecimensFewerThreadsAndAnExplicitCountIsK
 #endif
   two.set_threads(0);
   EXPECT_EQ(two.threads_for(1), 1);
+}
+
+// The neighbour search lists every pair of balls closer than their radii plus the skin, once, under the
+// ball added first, and the list is sorted by (i, j): on one and on two threads, with the balls stored in
+// the order they were added and in cell order. Some balls are crowded into a corner so that cells hold
+// many balls, and most radii are near the largest, so that the cells (2 rmax + skin) are barely larger
+// than the pairs' reach and pairs across a cell's edges and corners are many (no step is taken: overlaps
+// do not matter).
+TEST(Neighbours, ListHoldsEveryPairWithinTheSkinOnceSortedByPair) {
+  const Material m;
+  const Solver s = no_damping();
+  const double rmin = m.radius_min, skin = s.skin_factor * rmin;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::vector<Vec3> x;
+  std::vector<double> radius;
+  const int n = 3000;
+  for (int b = 0; b < n; ++b) {
+    const double extent = b < 300 ? 6.0 * rmin : 40.0 * rmin;
+    x.push_back({extent * unit(rng), extent * unit(rng), 2.0 * extent * unit(rng)});
+    radius.push_back(rmin * (b % 10 == 0 ? 1.0 + 1.5 * unit(rng) : 2.4 + 0.1 * unit(rng)));
+  }
+  std::vector<std::array<int, 2>> expected;
+  for (int a = 0; a < n; ++a)
+    for (int b = a + 1; b < n; ++b) {
+      const double cut = radius[a] + radius[b] + skin;
+      if (norm2(x[b] - x[a]) < cut * cut) expected.push_back({a, b});
+    }
+  ASSERT_GT(expected.size(), 1000u);
+  for (int threads : {1, 2})
+    for (bool cell_order : {false, true}) {
+      Engine e(m, s);
+      no_walls(e);
+      e.set_threads(threads);
+      for (int b = 0; b < n; ++b) e.add_ball(x[b], radius[b], b);
+      if (cell_order) e.reorder_for_locality();
+      e.compute_forces();
+      const auto &in = e.interactions();
+      const auto &id = e.balls().id;
+      std::vector<std::array<int, 2>> listed;
+      for (std::size_t k = 0; k < in.size(); ++k) {
+        ASSERT_LT(id[in.i[k]], id[in.j[k]]) << "pair " << k;
+        if (k > 0) {
+          ASSERT_TRUE(in.i[k - 1] < in.i[k] || (in.i[k - 1] == in.i[k] && in.j[k - 1] < in.j[k])) << k;
+        }
+        listed.push_back({id[in.i[k]], id[in.j[k]]});
+      }
+      std::sort(listed.begin(), listed.end());
+      EXPECT_EQ(listed, expected) << threads << " thread(s), cell order " << cell_order;
+    }
+}
+
+// A rebuild of the list changes nothing but the list: a bonded pair pulled apart beyond the skin stays
+// listed with its bond, and the pairs it keeps keep their state, bit for bit (an engine whose list is
+// rebuilt at a step against one whose list is not).
+TEST(Neighbours, RebuildKeepsBondedPairsAndTheStateOfThePairsItKeeps) {
+  Material m;
+  m.bond_tensile_strength = m.bond_shear_strength = 1e30;
+  const double r = m.radius_min;
+  auto make = [&] {
+    Engine e(m, no_damping());
+    no_walls(e);
+    e.add_ball({0, 0, 0}, r, 0);
+    e.add_ball({2 * r, 0, 0}, r, 1);
+    EXPECT_EQ(e.install_bonds(1e-9, 1), 1);
+    e.add_ball({0, 10 * r, 0}, r, 2);  // touching ball 3, sheared by its motion: not bonded
+    e.add_ball({2 * r - 1e-3 * r, 10 * r, 0}, r, 3);
+    e.set_density_scale(1e20);
+    e.set_timestep(1e-7);
+    e.balls().v[3] = {0, 0.01, 0.002};
+    e.balls().v[1] = {1e-3, 0, 0};
+    e.cycle(20);
+    return e;
+  };
+  Engine a = make(), b = make();
+  ASSERT_EQ(a.interactions().size(), 2u);
+  ASSERT_GT(norm(a.interactions().shear_force[1]), 0.0);
+  a.add_ball({0, 0, 100 * r}, r, 4);  // far from the others: only makes `a` rebuild its list
+  a.set_density_scale(1e20);
+  a.step(), b.step();
+  const auto &ia = a.interactions(), &ib = b.interactions();
+  ASSERT_EQ(ia.size(), 2u);
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_EQ(ia.i[k], ib.i[k]);
+    EXPECT_EQ(ia.j[k], ib.j[k]);
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_EQ(ia.shear_force[k][c], ib.shear_force[k][c]) << k;
+      EXPECT_EQ(ia.force[k][c], ib.force[k][c]) << k;
+      EXPECT_EQ(ia.bond[k].shear_force[c], ib.bond[k].shear_force[c]) << k;
+    }
+    EXPECT_EQ(ia.normal_force[k], ib.normal_force[k]) << k;
+    EXPECT_EQ(ia.bond[k].normal_force, ib.bond[k].normal_force) << k;
+  }
+  EXPECT_GT(ia.bond[0].normal_force, 0.0);  // the bond was stretched
+
+  // Ball 1 moved 5 radii away (25 skins; the bond's force is incremental, so this does not stretch it):
+  // the next step rebuilds the list, keeps the bond and drops nothing else.
+  const BondState before = a.interactions().bond[0];
+  a.balls().x[1].x += 5 * r;
+  a.step();
+  ASSERT_EQ(a.interactions().size(), 2u);
+  EXPECT_EQ(a.interactions().i[0], 0);
+  EXPECT_EQ(a.interactions().j[0], 1);
+  EXPECT_EQ(a.interactions().bonded[0], 1);
+  EXPECT_EQ(a.interactions().bond[0].radius, before.radius);
+  EXPECT_EQ(a.interactions().bond[0].tensile_strength, before.tensile_strength);
+  EXPECT_GT(a.interactions().bond[0].normal_force, 0.0);
 }
