@@ -373,7 +373,9 @@ void Engine::rebuild_neighbours() {
 #else
     const int t = 0, nt = 1;
 #endif
-    auto &out = found[static_cast<std::size_t>(t)];
+    // The thread's pairs, moved into found[t] at the end: found[t]'s own end pointer would share a cache
+    // line with the other threads' (every push_back would then move it between the cores).
+    std::vector<std::array<std::int32_t, 2>> out;
     auto test = [&](std::int32_t a, std::int32_t b) {
       const double cut = balls_.radius[a] + balls_.radius[b] + skin_;
       if (!(norm2(balls_.x[b] - balls_.x[a]) < cut * cut)) return;
@@ -396,6 +398,7 @@ void Engine::rebuild_neighbours() {
           for (auto f = cell_start[o]; f < cell_start[o + 1]; ++f) test(cell_balls[e], cell_balls[f]);
       }
     }
+    found[static_cast<std::size_t>(t)] = std::move(out);
   }
   std::vector<std::int32_t> cand_offset(n + 1, 0);
   for (const auto &pairs : found)
@@ -703,10 +706,12 @@ void Engine::ball_forces(double dt, bool kick) {
   const Walls &W = walls_;
   // Balls in a fixed number of blocks: the wall reactions are summed per block, then over the blocks,
   // in an order that does not depend on the thread count. Reordered, the blocks are of the logical order:
-  // the reactions are summed in a pass of their own over the stored per-ball wall state.
+  // the reactions are summed in a pass of their own over the stored per-ball wall state, which reads a
+  // ball's wall state only where wall_touch_ says that a wall touches it.
   constexpr std::size_t kBlocks = 64;
   std::array<std::array<double, 9>, kBlocks> block{};
   const bool sum_here = logical_.empty();
+  if (!sum_here) wall_touch_.resize(n);
   [[maybe_unused]] const int team = threads_for(balls_.size());
 #pragma omp parallel for schedule(static) num_threads(team)
   for (std::size_t blk = 0; blk < kBlocks; ++blk) {
@@ -727,6 +732,7 @@ void Engine::ball_forces(double dt, bool kick) {
       // Ball-wall contacts: the wall plays "i", the ball "j"; n points from the wall into the specimen.
       const Vec3 xb = balls_.x[b], vb = balls_.v[b], wb = balls_.w[b];
       const double r = balls_.radius[b];
+      unsigned touch = 0;
       auto wall_contact = [&](int which, const Vec3 &n, double overlap, const Vec3 &v_wall, double friction) {
         if (overlap <= 0.0) {  // also for an inactive wall (overlap -1): nothing stale is left
           wall_shear_[which][b] = {};
@@ -751,6 +757,7 @@ void Engine::ball_forces(double dt, bool kick) {
         wall_shear_[which][b] = s.shear_force;
         wall_normal_[which][b] = res.normal_force;
         wall_kn_[which][b] = p.kn;
+        if (p.kn > 0.0) touch |= 1u << which;
         if (sum_here) {
           acc[3 * which] += res.normal_force;
           acc[3 * which + 1] += p.kn;
@@ -774,6 +781,7 @@ void Engine::ball_forces(double dt, bool kick) {
           wall_contact(2, {1, 0, 0}, -1.0, {}, 0.0);
         }
       }
+      if (!sum_here) wall_touch_[b] = static_cast<std::uint8_t>(touch);
       balls_.force[b] = f;
       balls_.torque[b] = t;
       if (kick) kick_ball(balls_, b, h, alpha);
@@ -786,8 +794,10 @@ void Engine::ball_forces(double dt, bool kick) {
       auto &acc = block[blk];
       for (std::size_t p = blk * n / kBlocks; p < (blk + 1) * n / kBlocks; ++p) {
         const std::size_t b = stored_at_[p];
+        const unsigned touch = wall_touch_[b];
+        if (touch == 0) continue;
         for (int which = 0; which < 3; ++which) {
-          if (!(wall_kn_[which][b] > 0.0)) continue;
+          if (!(touch >> which & 1u)) continue;
           acc[3 * which] += wall_normal_[which][b];
           acc[3 * which + 1] += wall_kn_[which][b];
           acc[3 * which + 2] += 1.0;

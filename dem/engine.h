@@ -261,6 +261,8 @@ class Engine {
   // Per-ball ball-wall state: shear force on the ball from bottom, top, lateral wall.
   std::array<std::vector<Vec3>, 3> wall_shear_;
   std::array<std::vector<double>, 3> wall_normal_, wall_kn_;
+  // Scratch of ball_forces while reordered: bit w set where wall w touches the ball (wall_kn_[w] > 0).
+  std::vector<std::uint8_t> wall_touch_;
   struct PendingBreak {
     std::int32_t k;
     BondBreak mode;
