@@ -23,6 +23,22 @@ constexpr double kPi = 3.14159265358979323846;
 
 inline double sgn(double v) { return (v > 0.0) - (v < 0.0); }
 
+// Inside a parallel region: this thread's number in the team and the team's size (0 and 1 without OpenMP).
+inline int thread_number() {
+#ifdef _OPENMP
+  return omp_get_thread_num();
+#else
+  return 0;
+#endif
+}
+inline int team_size() {
+#ifdef _OPENMP
+  return omp_get_num_threads();
+#else
+  return 1;
+#endif
+}
+
 // Cundall local damping of one component: F - alpha |F| sign(v).
 inline double damped(double f, double v, double alpha) { return f - alpha * std::fabs(f) * sgn(v); }
 
@@ -368,11 +384,7 @@ void Engine::rebuild_neighbours() {
   std::vector<std::vector<std::array<std::int32_t, 2>>> found(static_cast<std::size_t>(team));
 #pragma omp parallel num_threads(team)
   {
-#ifdef _OPENMP
-    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-#else
-    const int t = 0, nt = 1;
-#endif
+    const int t = thread_number(), nt = team_size();
     // The thread's pairs, moved into found[t] at the end: found[t]'s own end pointer would share a cache
     // line with the other threads' (every push_back would then move it between the cores).
     std::vector<std::array<std::int32_t, 2>> out;
@@ -552,11 +564,7 @@ void Engine::interaction_forces(double dt) {
   [[maybe_unused]] const int team = threads_for(balls_.size());
 #pragma omp parallel num_threads(team)
   {
-#ifdef _OPENMP
-    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-#else
-    const int t = 0, nt = 1;
-#endif
+    const int t = thread_number(), nt = team_size();
     auto &mine = local[t];
     const auto [first_block, last_block] = block_share(t, nt, blocks);
     for (std::size_t blk = first_block; blk < last_block; ++blk) {
