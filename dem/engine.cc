@@ -377,8 +377,8 @@ void Engine::rebuild_neighbours() {
   // (h >= 2 rmax + skin), so each cell is searched against itself and the 13 cells after it, and each pair
   // of balls is tested once. A pair is listed under its ball that comes first in the logical order (i:
   // the lower index unless reordered); each ball's list is sorted by j, so the list is sorted by (i, j).
-  static constexpr int kForward[13][3] = {{1, 0, 0},  {-1, 1, 0}, {0, 1, 0},  {1, 1, 0},  {-1, -1, 1},
-                                          {0, -1, 1}, {1, -1, 1}, {-1, 0, 1}, {0, 0, 1},  {1, 0, 1},
+  static constexpr int kForward[13][3] = {{1, 0, 0},  {-1, 1, 0}, {0, 1, 0},  {1, 1, 0}, {-1, -1, 1},
+                                          {0, -1, 1}, {1, -1, 1}, {-1, 0, 1}, {0, 0, 1}, {1, 0, 1},
                                           {-1, 1, 1}, {0, 1, 1},  {1, 1, 1}};
   [[maybe_unused]] const int team = threads_for(balls_.size());
   std::vector<std::vector<std::array<std::int32_t, 2>>> found(static_cast<std::size_t>(team));
@@ -401,7 +401,8 @@ void Engine::rebuild_neighbours() {
       if (c_first == c_last) continue;
       for (auto e = c_first; e < c_last; ++e)
         for (auto f = e + 1; f < c_last; ++f) test(cell_balls[e], cell_balls[f]);
-      const int cx = static_cast<int>(c % nx), cy = static_cast<int>(c / nx % ny), cz = static_cast<int>(c / nx / ny);
+      const int cx = static_cast<int>(c % nx), cy = static_cast<int>(c / nx % ny),
+                cz = static_cast<int>(c / nx / ny);
       for (const auto &d : kForward) {
         const int x = cx + d[0], y = cy + d[1], z = cz + d[2];
         if (x < 0 || x >= nx || y < 0 || y >= ny || z >= nz) continue;
@@ -423,7 +424,8 @@ void Engine::rebuild_neighbours() {
       for (const auto &p : pairs) cand[fill[p[0]]++] = p[1];
   }
 #pragma omp parallel for schedule(static) num_threads(team)
-  for (std::size_t i = 0; i < n; ++i) std::sort(cand.begin() + cand_offset[i], cand.begin() + cand_offset[i + 1]);
+  for (std::size_t i = 0; i < n; ++i)
+    std::sort(cand.begin() + cand_offset[i], cand.begin() + cand_offset[i + 1]);
   // Merge with the old list (both sorted by (i, j)): matching pairs keep their state, bonded pairs that
   // are no longer candidates are kept anyway, other old pairs are dropped. `from` is each new pair's
   // index in the old list (-1: a new pair).
