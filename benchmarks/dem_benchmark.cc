@@ -8,7 +8,8 @@
 //       the size sweep, keeping each bonded specimen in DIR (the ~96,000-ball one takes half an hour of
 //       genesis on two cores): a later run reads it and reports the genesis figures of the run that built it
 //   build/benchmarks/bench_dem --benchmark_filter=Triad  memory bandwidth, to read the size sweep by
-//   build/benchmarks/bench_dem --benchmark_filter=Genesis  genesis of the default specimen on 1 and 2 threads
+//   build/benchmarks/bench_dem --benchmark_filter=Genesis  genesis of the default specimen, 1, 2, auto
+//   threads
 // Figures: "items_per_second" is particle-steps per second (balls x steps / wall second).
 #include <benchmark/benchmark.h>
 

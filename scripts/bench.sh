@@ -6,7 +6,7 @@
 #                                                           (genesis of the largest: tens of minutes; with
 #                                                           ROCKCREEP_BENCH_SPECIMENS=DIR each is built once)
 #   scripts/bench.sh build --benchmark_filter=Triad         the machine's memory bandwidth, 1 and 2 threads
-#   scripts/bench.sh build --benchmark_filter=Genesis       genesis of the default specimen, 1 and 2 threads
+#   scripts/bench.sh build --benchmark_filter=Genesis       genesis of the default specimen, 1, 2, auto threads
 # The history-table analysis (creep rates of a curve, line fits): build/benchmarks/bench_analysis.
 set -euo pipefail
 build=${1:-build}
